@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because CMake's FindHDF5 needs it.
+project(rubble VERSION 0.1.0 LANGUAGES CXX C)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RUBBLE_NATIVE "Tune for the build machine (-march=native)" ON)
+option(RUBBLE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RUBBLE_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ON)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(MPI COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+
+# Warnings are errors-in-spirit: the tree is kept at zero with these flags.
+add_compile_options(-Wall -Wextra -Wpedantic)
+# -fno-math-errno lets g++ vectorise 1/sqrt (measured 8x on direct gravity here); no -ffast-math, so
+# results stay IEEE and reproducible.
+add_compile_options($<$<CONFIG:Release>:-fno-math-errno>)
+if(RUBBLE_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# The code version recorded in every result (git describe, with a dirty flag).
+execute_process(COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE RUBBLE_GIT_VERSION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RUBBLE_GIT_VERSION)
+  set(RUBBLE_GIT_VERSION "unknown")
+endif()
+
+add_subdirectory(solver)
+add_subdirectory(sweep)
+add_subdirectory(analysis)
+add_subdirectory(cli)
+
+if(RUBBLE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RUBBLE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,20 @@
+# The solver: soft-sphere DEM + self-gravity for one collision scene.
+add_library(rubble_solver
+  scene_config.cpp
+  atomic_file.cpp
+  hdf5_io.cpp
+  gravity_direct.cpp
+  gravity_tree.cpp
+  neighbours.cpp
+  contacts.cpp
+  simulation.cpp
+  pile_builder.cpp
+  scene_setup.cpp
+  outcome.cpp
+  result_io.cpp
+  progress.cpp
+)
+target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(rubble_solver PRIVATE RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
+target_link_libraries(rubble_solver PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
+  OpenMP::OpenMP_CXX PRIVATE hdf5::hdf5 PkgConfig::XXHASH)
