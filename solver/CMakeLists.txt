@@ -5,6 +5,7 @@ add_library(rubble_solver
   hdf5_io.cpp
   gravity_direct.cpp
   gravity_tree.cpp
+  material.cpp
   neighbours.cpp
   contacts.cpp
   simulation.cpp

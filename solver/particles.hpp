@@ -1,11 +1,11 @@
 // Particle state as structure-of-arrays, double precision, SI units.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry> // cross products
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace rubble {
 
@@ -43,13 +43,13 @@ struct Vec3Array {
 enum class Body : std::int32_t { Target = 0, Projectile = 1 };
 
 struct Particles {
-  Vec3Array pos;   // m
-  Vec3Array vel;   // m/s
-  Vec3Array spin;  // angular velocity, rad/s
-  std::vector<double> mass;          // kg
-  std::vector<double> radius;        // m
-  std::vector<std::int32_t> body;    // Body as integer (0 target, 1 projectile)
-  std::vector<std::int32_t> origin;  // index of the particle in its own body's pile
+  Vec3Array pos;                    // m
+  Vec3Array vel;                    // m/s
+  Vec3Array spin;                   // angular velocity, rad/s
+  std::vector<double> mass;         // kg
+  std::vector<double> radius;       // m
+  std::vector<std::int32_t> body;   // Body as integer (0 target, 1 projectile)
+  std::vector<std::int32_t> origin; // index of the particle in its own body's pile
 
   std::size_t size() const { return mass.size(); }
   void resize(std::size_t n) {

@@ -1,0 +1,71 @@
+// Contact material constants derived once per run (METHOD 2).
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+namespace rubble {
+
+// Damping coefficient giving restitution eps for a spring k between bodies of reduced mass mu, for the
+// linear oscillator (METHOD 2): C = -2 ln(eps) sqrt(k mu / (pi^2 + ln^2 eps)); eps = 1 gives C = 0.
+inline double damping_from_restitution(double eps, double k, double mu) {
+  if (eps >= 1.0) return 0.0;
+  const double l = std::log(eps);
+  return -2.0 * l * std::sqrt(k * mu / (std::numbers::pi * std::numbers::pi + l * l));
+}
+
+// The same for the normal force clamped at zero (never attractive). The clamp ends the contact when the force
+// vanishes, before the overlap does, so the oscillator formula above returns faster than requested (0.32 for
+// 0.2, measured in tests/solver/test_contacts.cpp). This solves the clamped dimensionless oscillator
+// s'' = -max(0, s + 2 zeta s') for the damping ratio zeta whose rebound speed is eps, by bisection.
+double damping_ratio_clamped(double eps);
+inline double damping_from_restitution_clamped(double eps, double k, double mu) {
+  return 2.0 * damping_ratio_clamped(eps) * std::sqrt(k * mu);
+}
+
+// Contact duration of a linear spring k between bodies of reduced mass mu: tau = pi sqrt(mu / k).
+inline double contact_duration(double k, double mu) {
+  return std::numbers::pi * std::sqrt(mu / k);
+}
+
+// Stiffness from the largest expected speed and overlap: k_n = m (v_max / x_max)^2.
+inline double stiffness_from_speed(double m, double v_max, double x_max) {
+  return m * (v_max / x_max) * (v_max / x_max);
+}
+
+// Everything the contact kernel needs. Equal particles are the study's case, so damping is computed for the
+// reduced mass of two particles of mass `m_ref`; the kernel rescales per pair only when masses differ.
+struct ContactMaterial {
+  double k_n = 0, k_t = 0; // kg/s^2
+  double C_n = 0, C_t = 0; // kg/s (for reduced mass mu_ref)
+  double mu_ref = 0;       // kg
+  double mu_s = 0, mu_r = 0, mu_t = 0, beta = 0.5;
+  double k_roll = 0, C_roll = 0; // rolling/twisting moment springs: N m / rad, N m s / rad
+  double eps_n = 1, eps_t = 1;
+};
+
+// Material for particles of mass m and radius r: rolling/twisting springs k_roll = k_t Rbar^2 with
+// Rbar = r/2 (reduced radius of two equal spheres), damped like the normal spring on the reduced moment of
+// inertia, so their oscillation is no faster than the tangential one and the time step covers them.
+inline ContactMaterial material_make(double k_n, double kt_over_kn, double eps_n, double eps_t, double mu_s,
+                                     double mu_r, double mu_t, double beta, double m, double r) {
+  ContactMaterial c;
+  c.k_n = k_n;
+  c.k_t = kt_over_kn * k_n;
+  c.mu_ref = 0.5 * m;
+  c.C_n = damping_from_restitution_clamped(eps_n, c.k_n, c.mu_ref);
+  c.C_t = damping_from_restitution(eps_t, c.k_t, c.mu_ref);
+  c.mu_s = mu_s;
+  c.mu_r = mu_r;
+  c.mu_t = mu_t;
+  c.beta = beta;
+  c.eps_n = eps_n;
+  c.eps_t = eps_t;
+  const double rbar = 0.5 * r;
+  c.k_roll = c.k_t * rbar * rbar;
+  const double inertia_reduced = 0.5 * 0.4 * m * r * r;
+  c.C_roll = damping_from_restitution(eps_n, c.k_roll, inertia_reduced);
+  return c;
+}
+
+} // namespace rubble

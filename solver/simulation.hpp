@@ -1,0 +1,99 @@
+// The step loop: leapfrog kick-drift-kick with spins (METHOD 4), contacts every step, gravity every
+// `gravity_every` steps with r-RESPA impulses (half a gravity kick of n dt before and after the n contact
+// steps), so that updating gravity less often stays symplectic and long runs stay stable.
+//
+// Health: the largest overlap is tracked every step; past `overlap_warn` a warning is recorded, past
+// `overlap_fail` (or on any non-finite value) the run stops with a SolverError naming particles, step, time.
+#pragma once
+
+#include "solver/contacts.hpp"
+#include "solver/gravity.hpp"
+#include "solver/material.hpp"
+#include "solver/neighbours.hpp"
+#include "solver/particles.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rubble {
+
+struct SolverError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct SimulationConfig {
+  ContactMaterial material;
+  double dt = 0.0; // s
+  bool gravity_on = true;
+  gravity::Options gravity; // softening is set from the particle radius when left at 0
+  int gravity_every = 1;
+  double skin = 0.0;                              // m; 0 = 0.2 r_max
+  double overlap_warn = 0.05, overlap_fail = 0.5; // fractions of r
+};
+
+struct EnergyLedger {
+  double kinetic = 0, rotational = 0, gravitational = 0, spring = 0, dissipated = 0;
+  double total() const { return kinetic + rotational + gravitational + spring + dissipated; }
+};
+
+struct PhaseTimes {
+  double neighbours = 0, contacts = 0, gravity = 0, integrate = 0;
+};
+
+class Simulation {
+public:
+  Simulation(Particles particles, SimulationConfig config);
+
+  // Advances one block of gravity_every contact steps (the block is the unit at which the ledger is valid).
+  void block_advance();
+
+  EnergyLedger ledger() const;
+  Vec3 angular_momentum() const;
+  Vec3 momentum() const;
+
+  const Particles& particles() const { return p_; }
+  Particles& particles_mutable() { return p_; }
+  std::int64_t step() const { return step_; }
+  double time() const { return time_; }
+  double dt() const { return cfg_.dt; }
+  const SimulationConfig& config() const { return cfg_; }
+  const ContactEffects& effects() const { return effects_; }
+  double max_overlap() const { return max_overlap_; }
+  std::int64_t max_overlap_step() const { return max_overlap_step_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  const PhaseTimes& times() const { return times_; }
+  std::int64_t neighbour_builds() const { return nl_.builds; }
+  double last_overlap() const { return last_totals_.max_overlap; }
+
+private:
+  void contacts_evaluate();
+  void gravity_evaluate();
+  void kick_contacts(double h);
+  void kick_gravity(double h);
+  void drift_and_predict(double h);
+  void health_check();
+
+  Particles p_;
+  SimulationConfig cfg_;
+  ContactEffects effects_;
+  ContactKernel kernel_ = nullptr;
+  NeighbourList nl_;
+  ContactWorkspace ws_;
+  Vec3Array force_, torque_, acc_grav_;
+  Vec3Array vel_pred_, spin_pred_; // velocities predicted at the force evaluation time (second order)
+  std::vector<double> inv_mass_, inv_inertia_;
+  double potential_ = 0.0, dissipated_ = 0.0;
+  ContactTotals last_totals_;
+  double max_overlap_ = 0.0;
+  std::int64_t max_overlap_step_ = 0;
+  bool warned_overlap_ = false;
+  std::vector<std::string> warnings_;
+  std::int64_t step_ = 0;
+  double time_ = 0.0;
+  PhaseTimes times_;
+};
+
+} // namespace rubble
