@@ -13,6 +13,8 @@ add_library(rubble_solver
   scene_setup.cpp
   outcome.cpp
   result_io.cpp
+  solve.cpp
+  version.cpp
   progress.cpp
 )
 target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
