@@ -4,14 +4,13 @@
 //   "campaigns/scenes/headon.yaml:4: unknown key 'v_imp' (did you mean 'v_imp_mps'?)".
 #pragma once
 
+#include "solver/scene_params.hpp"
+
+#include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 #include <yaml-cpp/yaml.h>
-
-#include "solver/scene_params.hpp"
 
 namespace rubble {
 
@@ -22,22 +21,40 @@ struct ConfigError : std::runtime_error {
 // All keys of the schema, in documentation order.
 const std::vector<std::string>& scene_keys();
 
+// Names of the numerical-knob presets (fast, standard, paper); their values: docs/scene.md.
+const std::vector<std::string>& scene_preset_names();
+
 // Set one key from a YAML scalar (value checked for type and range). `where` is "file:line" for messages.
+// Setting "preset" applies that preset's knobs to p at once.
 void scene_set(SceneParams& p, const std::string& key, const YAML::Node& value, const std::string& where);
 
 // Apply a YAML mapping of scene keys onto p (a preset key is applied first). source names the file.
 void scene_apply(SceneParams& p, const YAML::Node& map, const std::string& source);
 
-// Apply "key=value" overrides (the value is parsed as YAML), in order.
+// Apply "key=value" overrides (the value is parsed as YAML), in order; a preset among them goes first.
 void scene_apply_overrides(SceneParams& p, const std::vector<std::string>& overrides);
 
-// Load a scene file (defaults, then the file, then overrides) and check cross-key constraints.
+// Load a scene file: defaults, then the preset (the last one named by the overrides, else the file's), then
+// the file's other keys, then the overrides' other keys; then scene_validate (its warnings are dropped here:
+// call scene_validate again to show them).
 SceneParams scene_load(const std::string& path, const std::vector<std::string>& overrides = {});
 
-// Cross-key checks that need the whole scene; throws ConfigError. Returns warnings (e.g. spin above break-up).
+// Cross-key checks that need the whole scene; throws ConfigError. Returns warnings (e.g. spin above
+// break-up).
 std::vector<std::string> scene_validate(const SceneParams& p);
 
-// Fully resolved scene as JSON (every key, canonical types; inf as the string "inf"; unset optionals as null).
+// The projectile's particle count with N_p = -1 resolved (N_t / 10, integer division).
+int scene_projectile_count(const SceneParams& p);
+
+// Fully resolved scene as JSON (every key, canonical types; inf as the string "inf"; unset optionals as
+// null).
 nlohmann::json scene_to_json(const SceneParams& p);
+
+// Inverse of scene_to_json: defaults, then the preset, then every key present (values checked as in YAML;
+// a number key takes a JSON number or the string "inf"). Errors name `source`.
+SceneParams scene_from_json(const nlohmann::json& j, const std::string& source = "json");
+
+// A YAML scene file holding every key, which scene_load reads back to an identical SceneParams.
+std::string scene_to_yaml(const SceneParams& p);
 
 } // namespace rubble

@@ -1,0 +1,40 @@
+// Atomic file replacement: a reader sees either the old file or the complete new one, never a partial
+// write (a crashed run, a full disk or a killed sweep worker must not leave a truncated result behind).
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace rubble {
+
+// Write contents to a temporary file in path's directory, fsync it, rename it over path and fsync the
+// directory. On any failure the temporary file is removed, an existing file at path is left untouched, and
+// std::runtime_error is thrown naming path and the system's reason (strerror).
+void file_write_atomic(const std::filesystem::path& path, std::string_view contents);
+
+// For writers that create the file themselves (HDF5): reserves a unique temporary path next to the target;
+// the writer writes temp(), then commit() fsyncs and renames it onto target(). If commit() was not reached
+// (exception, early return) the destructor removes the temporary file.
+class AtomicPath {
+public:
+  // Throws std::runtime_error if no temporary file can be created in target's directory.
+  explicit AtomicPath(std::filesystem::path target);
+  ~AtomicPath();
+  AtomicPath(const AtomicPath&) = delete;
+  AtomicPath& operator=(const AtomicPath&) = delete;
+
+  const std::filesystem::path& temp() const { return temp_; }
+  const std::filesystem::path& target() const { return target_; }
+  bool committed() const { return committed_; }
+
+  // fsync the temporary file, rename it onto target, fsync the directory. Throws std::runtime_error (and
+  // removes the temporary file) on failure. Calling it twice is an error.
+  void commit();
+
+private:
+  std::filesystem::path target_;
+  std::filesystem::path temp_;
+  bool committed_ = false;
+};
+
+} // namespace rubble
