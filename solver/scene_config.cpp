@@ -408,7 +408,7 @@ std::size_t text_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-// The closest key, if close enough to be a plausible typo: small edit distance (case-insensitive) or a
+// The closest key, if close enough to be a plausible typo: a small edit distance (case-insensitive) or a
 // prefix of at least 3 characters (v_imp -> v_imp_mps).
 std::string key_suggest(const std::string& key) {
   const std::string low = text_lower(key);
@@ -418,8 +418,10 @@ std::string key_suggest(const std::string& key) {
     const std::string kl = text_lower(k.name);
     std::size_t d = text_distance(low, kl);
     const bool prefix = low.size() >= 3 && (kl.starts_with(low) || low.starts_with(kl));
-    const std::size_t limit = std::max<std::size_t>(2, std::min(low.size(), kl.size()) / 3);
-    if (d > limit && !prefix) continue;
+    // A third of the shorter name may be wrong, at least one character, but never the whole key ('x' is not
+    // a typo of 'b').
+    const std::size_t limit = std::max<std::size_t>(1, std::min(low.size(), kl.size()) / 3);
+    if ((d > limit || d >= low.size()) && !prefix) continue;
     if (prefix) d = std::min(d, limit); // a prefix counts as close as the loosest typo
     if (d < best_d) {
       best_d = d;

@@ -111,6 +111,9 @@ TEST_F(SceneConfigTest, UnknownKeyNamesFileLineKeyAndSuggestion) {
   }
   EXPECT_CONTAINS(load_error("delta_dge: 90\n"), "did you mean 'delta_deg'?");
   EXPECT_CONTAINS(load_error("n_t: 90\n"), "did you mean 'N_t'?");
+  EXPECT_CONTAINS(load_error("gravity_evry: 2\n"), "did you mean 'gravity_every'?");
+  EXPECT_CONTAINS(load_error("thetta: 0.5\n"), "did you mean 'theta'?");
+  EXPECT_NOT_CONTAINS(load_error("x: 1\n"), "did you mean");
   // Far from every key: no suggestion.
   const std::string far = load_error("zzzzzzzzzzzz: 1\n");
   EXPECT_CONTAINS(far, ":1: unknown key 'zzzzzzzzzzzz'");
