@@ -46,7 +46,8 @@ double direct_sum(const Vec3Array& pos, std::span<const double> mass, double h, 
   const double *x = pos.x.data(), *y = pos.y.data(), *z = pos.z.data(), *m = mass.data();
   // Full rows (each pair evaluated twice) keep each particle's sum on one thread: no write conflicts and a
   // result independent of the thread count. The self term is excluded by splitting the row at i.
-#pragma omp parallel for schedule(static)
+// Small N (e.g. two bodies) stays serial: a parallel region would cost more than the sum.
+#pragma omp parallel for schedule(static) if (n > 256)
   for (std::size_t i = 0; i < n; ++i) {
     double ax = 0.0, ay = 0.0, az = 0.0, p = 0.0;
     field_accumulate<Softened>(x, y, z, m, 0, i, x[i], y[i], z[i], s, ax, ay, az, p);

@@ -20,12 +20,14 @@ struct Softening {
   explicit Softening(double h) : h2(h * h), hinv(1.0 / h), hinv3(1.0 / (h * h * h)) {}
 };
 
-// For squared separation r2 > 0: fac with a = m fac (x_j - x_i), pot with phi = m pot. Exactly the Newtonian
+// For squared separation r2 >= 0: fac with a = m fac (x_j - x_i), pot with phi = m pot. Exactly the Newtonian
 // expressions for r2 >= h^2.
 inline void pair_softened(double r2, const Softening& s, double& fac, double& pot) {
-  const double rinv = 1.0 / std::sqrt(r2);
+  // r2 == 0 (coincident particles) is the inner piece: u = 0, and the infinite rinv is only selected away.
+  const double r = std::sqrt(r2);
+  const double rinv = 1.0 / r;
   const double rinv3 = rinv * rinv * rinv;
-  const double u = r2 * rinv * s.hinv;
+  const double u = r * s.hinv;
   const double u2 = u * u;
   const double u3 = u2 * u;
   // 1/u and 1/u^3 through rinv: one square root and one division per pair.

@@ -36,15 +36,15 @@ struct InteractionList {
   }
 };
 
-// Near field: particle-particle, softened; r2 == 0 is the particle itself (or an exact duplicate) and adds 0.
+// Near field: particle-particle, softened, over list entries [j0, j1) (the caller leaves out the particle
+// itself, so coincident particles are treated exactly as in the direct sum).
 template <bool Softened>
-void list_particles_apply(const InteractionList& l, double xi, double yi, double zi, const Softening& s,
-                          double& ax, double& ay, double& az, double& phi) {
-  const std::size_t n = l.px.size();
+void list_particles_apply(const InteractionList& l, std::size_t j0, std::size_t j1, double xi, double yi,
+                          double zi, const Softening& s, double& ax, double& ay, double& az, double& phi) {
   const double *x = l.px.data(), *y = l.py.data(), *z = l.pz.data(), *m = l.pm.data();
   double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
 #pragma omp simd reduction(+ : sx, sy, sz, sp)
-  for (std::size_t j = 0; j < n; ++j) {
+  for (std::size_t j = j0; j < j1; ++j) {
     const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
     const double r2 = dx * dx + dy * dy + dz * dz;
     double fac, pot;
@@ -53,13 +53,11 @@ void list_particles_apply(const InteractionList& l, double xi, double yi, double
     } else {
       pair_newton(r2, fac, pot);
     }
-    const bool other = r2 > 0.0;
-    fac = other ? fac * m[j] : 0.0;
-    pot = other ? pot * m[j] : 0.0;
+    fac *= m[j];
     sx += fac * dx;
     sy += fac * dy;
     sz += fac * dz;
-    sp += pot;
+    sp += m[j] * pot;
   }
   ax += sx;
   ay += sy;
@@ -283,7 +281,7 @@ double Tree::walk(Vec3Array& acc) {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
 
-#pragma omp parallel
+#pragma omp parallel if (n > 256)
   {
     InteractionList list;
     list.px.reserve(1024);
@@ -304,6 +302,7 @@ double Tree::walk(Vec3Array& acc) {
       // Stackless depth-first walk: accept a cell if its centre of mass is beyond its opening radius from
       // every point of the group's bounding box; else enter it (a leaf gives its particles).
       list.clear();
+      std::size_t self_offset = 0;
       for (std::int32_t i = 0; i < nnodes;) {
         const Node& nd = nodes_[i];
         double d2 = 0.0;
@@ -324,6 +323,8 @@ double Tree::walk(Vec3Array& acc) {
           list.q5.push_back(nd.quad[5]);
           i = nd.skip;
         } else if (nd.leaf) {
+          // The group's leaves are entered in tree order, so its own particles sit contiguously from here.
+          if (nd.begin == grp.begin) self_offset = list.px.size();
           list.px.insert(list.px.end(), x_.begin() + nd.begin, x_.begin() + nd.end);
           list.py.insert(list.py.end(), y_.begin() + nd.begin, y_.begin() + nd.end);
           list.pz.insert(list.pz.end(), z_.begin() + nd.begin, z_.begin() + nd.end);
@@ -335,10 +336,15 @@ double Tree::walk(Vec3Array& acc) {
       }
       for (std::int32_t k = grp.begin; k < grp.end; ++k) {
         double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
+        // Split the near-field list around the particle itself.
+        const std::size_t self = self_offset + static_cast<std::size_t>(k - grp.begin);
+        const std::size_t nlist = list.px.size();
         if (softened) {
-          list_particles_apply<true>(list, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          list_particles_apply<true>(list, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          list_particles_apply<true>(list, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
         } else {
-          list_particles_apply<false>(list, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          list_particles_apply<false>(list, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          list_particles_apply<false>(list, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
         }
         if (opt_.quadrupole) {
           list_cells_apply<true>(list, x_[k], y_[k], z_[k], ax, ay, az, phi);

@@ -1,1 +1,312 @@
-// (being written)
+// Self-gravity: softened kernel, direct summation, Barnes-Hut tree (METHOD 3).
+#include "solver/gravity.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <gtest/gtest.h>
+#include <numbers>
+#include <omp.h>
+#include <random>
+#include <vector>
+
+namespace {
+
+using rubble::Vec3;
+using rubble::Vec3Array;
+namespace gravity = rubble::gravity;
+
+gravity::Options direct_options(double h) {
+  gravity::Options opt;
+  opt.method = gravity::Method::Direct;
+  opt.softening = h;
+  return opt;
+}
+
+// Two bodies on the x axis at 0 and d: (force on body 1 along +x, potential energy).
+std::pair<double, double> two_body(double d, double m1, double m2, double h) {
+  Vec3Array pos;
+  pos.push_back(Vec3(0.0, 0.0, 0.0));
+  pos.push_back(Vec3(d, 0.0, 0.0));
+  const std::vector<double> mass = {m1, m2};
+  Vec3Array acc;
+  const double energy = gravity::compute(pos, mass, direct_options(h), acc);
+  return {m1 * acc.x[0], energy};
+}
+
+TEST(GravityDirect, TwoBodyNewtonianAtAndBeyondSoftening) {
+  const double m1 = 3.0e10, m2 = 7.0e9, h = 10.0;
+  for (double d : {10.0, 10.5, 20.0, 1.0e3, 1.0e6}) {
+    const auto [force, energy] = two_body(d, m1, m2, h);
+    const double newton = gravity::G * m1 * m2 / (d * d);
+    // Exactly the Newtonian expression beyond h: only rounding of a few operations remains.
+    EXPECT_NEAR(force / newton, 1.0, 1e-12) << "d = " << d;
+    EXPECT_NEAR(energy / (-gravity::G * m1 * m2 / d), 1.0, 1e-12) << "d = " << d;
+  }
+  // Softening 0 is pure Newton at any separation.
+  const auto [force, energy] = two_body(0.01, m1, m2, 0.0);
+  EXPECT_NEAR(force / (gravity::G * m1 * m2 / 1e-4), 1.0, 1e-12);
+  EXPECT_NEAR(energy / (-gravity::G * m1 * m2 / 0.01), 1.0, 1e-12);
+}
+
+TEST(GravityDirect, SoftenedForceFiniteAndWeakerInside) {
+  const double m = 1.0e10, h = 2.0;
+  // Coincident particles: zero force (symmetry) and the kernel's central potential -14/5 G m^2/h.
+  const auto [f0, e0] = two_body(0.0, m, m, h);
+  EXPECT_EQ(f0, 0.0);
+  EXPECT_NEAR(e0 / (-2.8 * gravity::G * m * m / h), 1.0, 1e-12);
+  double previous = 0.0;
+  for (double d = 0.05; d < h; d += 0.05) {
+    const auto [force, energy] = two_body(d, m, m, h);
+    ASSERT_TRUE(std::isfinite(force) && std::isfinite(energy));
+    // Inside h the spline is weaker than Newton, and rises from zero (harmonic core) up to u ~ 0.4.
+    EXPECT_LT(force, gravity::G * m * m / (d * d));
+    EXPECT_GT(force, 0.0);
+    if (d < 0.4 * h) {
+      EXPECT_GT(force, previous);
+    }
+    previous = force;
+  }
+  // Harmonic core: F -> (32/3) G m^2 d / h^3; at u = 0.025 the u^2 term changes it by 0.23%.
+  const double d = 0.025 * h;
+  EXPECT_NEAR(two_body(d, m, m, h).first / (32.0 / 3.0 * gravity::G * m * m * d / (h * h * h)), 1.0, 3e-3);
+}
+
+TEST(GravityDirect, ForceIsMinusGradientOfPotentialInsideKernel) {
+  const double m1 = 2.0e10, m2 = 5.0e10, h = 3.0;
+  // Central differences, step 1e-5 h: truncation ~ (1e-5)^2 relative, rounding ~ 1e-16 / 1e-5 = 1e-11;
+  // 1e-7 leaves room for both. Covers both spline pieces, the joint at h/2 and the edge at h.
+  for (double u : {0.05, 0.2, 0.45, 0.5, 0.55, 0.8, 0.99, 1.0, 1.3}) {
+    const double d = u * h, step = 1e-5 * h;
+    const auto [force, energy] = two_body(d, m1, m2, h);
+    const double e_plus = two_body(d + step, m1, m2, h).second;
+    const double e_minus = two_body(d - step, m1, m2, h).second;
+    const double grad = (e_plus - e_minus) / (2.0 * step); // dE/dd; force on body 1 toward +x = dE/dd
+    EXPECT_NEAR(force / grad, 1.0, 1e-7) << "u = " << u;
+  }
+}
+
+// Uniform random ball: the solver's target (radius 1000 m, N particles, r = R (0.6/N)^(1/3), h = 2r).
+struct Ball {
+  Vec3Array pos;
+  std::vector<double> mass;
+  double softening;
+};
+
+Ball ball_random(std::size_t n, unsigned seed) {
+  Ball b;
+  const double radius = 1000.0;
+  b.softening = 2.0 * radius * std::cbrt(0.6 / static_cast<double>(n));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-radius, radius);
+  std::uniform_real_distribution<double> mass_jitter(0.5, 1.5); // unequal masses test the multipoles harder
+  while (b.pos.size() < n) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    if (p.norm() > radius) continue;
+    b.pos.push_back(p);
+    b.mass.push_back(1.0e9 * mass_jitter(rng));
+  }
+  return b;
+}
+
+TEST(GravityDirect, MomentumConserved) {
+  const Ball b = ball_random(2000, 7);
+  Vec3Array acc;
+  gravity::compute(b.pos, b.mass, direct_options(b.softening), acc);
+  Vec3 total = Vec3::Zero();
+  double scale = 0.0;
+  for (std::size_t i = 0; i < b.mass.size(); ++i) {
+    total += b.mass[i] * acc.get(i);
+    scale += b.mass[i] * acc.get(i).norm();
+  }
+  // Pair forces are antisymmetric to rounding (~1e-16 each); their sum cancels far below 1e-12.
+  EXPECT_LT(total.norm(), 1e-12 * scale);
+}
+
+// Two equal bodies on a circular orbit, kick-drift-kick leapfrog with gravity::compute.
+TEST(GravityDirect, CircularOrbitLeapfrog) {
+  const double m = 1.0e10, a = 100.0;
+  const double total = 2.0 * m;
+  const double omega = std::sqrt(gravity::G * total / (a * a * a));
+  const double period = 2.0 * std::numbers::pi / omega;
+  // Leapfrog on a circular orbit: energy error ~ (omega dt)^2 / 8 and phase error ~ (omega dt)^2 / 24 per
+  // radian. 4000 steps per orbit gives omega dt = 1.6e-3, i.e. ~3e-7 in energy and ~1e-7 in period,
+  // below the 1e-6 and 1e-4 bounds with margin, at 40000 two-body calls (milliseconds).
+  const int steps_per_orbit = 4000, orbits = 10;
+  const double dt = period / steps_per_orbit;
+  const double v = 0.5 * omega * a; // each body's speed about the centre of mass
+  Vec3Array pos, vel, acc;
+  pos.push_back(Vec3(-0.5 * a, 0.0, 0.0));
+  pos.push_back(Vec3(0.5 * a, 0.0, 0.0));
+  vel.push_back(Vec3(0.0, -v, 0.0));
+  vel.push_back(Vec3(0.0, v, 0.0));
+  const std::vector<double> mass = {m, m};
+  const auto opt = direct_options(1.0); // h << a: Newtonian
+  auto energy_total = [&](double potential) {
+    double kinetic = 0.0;
+    for (int i = 0; i < 2; ++i) kinetic += 0.5 * mass[i] * vel.get(i).squaredNorm();
+    return kinetic + potential;
+  };
+  double potential = gravity::compute(pos, mass, opt, acc);
+  const double e0 = energy_total(potential);
+  double max_drift = 0.0, angle = 0.0, previous_angle = 0.0, t_orbits = 0.0;
+  for (int step = 1; step <= steps_per_orbit * orbits + steps_per_orbit / 10; ++step) {
+    for (int i = 0; i < 2; ++i) vel.add(i, 0.5 * dt * acc.get(i));
+    for (int i = 0; i < 2; ++i) pos.add(i, dt * vel.get(i));
+    potential = gravity::compute(pos, mass, opt, acc);
+    for (int i = 0; i < 2; ++i) vel.add(i, 0.5 * dt * acc.get(i));
+    max_drift = std::max(max_drift, std::abs(energy_total(potential) / e0 - 1.0));
+    // Unwrapped angle of the separation vector; interpolate the time it reaches 10 turns.
+    const Vec3 sep = pos.get(1) - pos.get(0);
+    double now = std::atan2(sep.y(), sep.x());
+    double delta = now - previous_angle;
+    if (delta < -std::numbers::pi) delta += 2.0 * std::numbers::pi;
+    const double target = 2.0 * std::numbers::pi * orbits;
+    if (angle < target && angle + delta >= target && t_orbits == 0.0)
+      t_orbits = (step - 1 + (target - angle) / delta) * dt;
+    angle += delta;
+    previous_angle = now;
+  }
+  ASSERT_GT(t_orbits, 0.0);
+  std::printf("orbit: period error %.2e, max energy drift %.2e\n", t_orbits / orbits / period - 1.0, max_drift);
+  EXPECT_NEAR(t_orbits / orbits / period, 1.0, 1e-4);
+  EXPECT_LT(max_drift, 1e-6);
+}
+
+struct ForceErrors {
+  double median, p90, energy;
+};
+
+ForceErrors tree_errors(const Ball& b, const Vec3Array& acc_direct, double energy_direct, double theta) {
+  gravity::Options opt;
+  opt.method = gravity::Method::Tree;
+  opt.theta = theta;
+  opt.softening = b.softening;
+  Vec3Array acc;
+  const double energy = gravity::compute(b.pos, b.mass, opt, acc);
+  std::vector<double> err(b.mass.size());
+  for (std::size_t i = 0; i < err.size(); ++i)
+    err[i] = (acc.get(i) - acc_direct.get(i)).norm() / acc_direct.get(i).norm();
+  std::sort(err.begin(), err.end());
+  return {err[err.size() / 2], err[err.size() * 9 / 10], std::abs(energy / energy_direct - 1.0)};
+}
+
+TEST(GravityTree, MatchesDirectOnRandomBall) {
+  const Ball b = ball_random(10000, 42);
+  Vec3Array acc_direct;
+  const double energy_direct = gravity::direct_compute(b.pos, b.mass, b.softening, acc_direct);
+  const ForceErrors e3 = tree_errors(b, acc_direct, energy_direct, 0.3);
+  const ForceErrors e5 = tree_errors(b, acc_direct, energy_direct, 0.5);
+  const ForceErrors e7 = tree_errors(b, acc_direct, energy_direct, 0.7);
+  for (const auto& [theta, e] : {std::pair{0.3, e3}, {0.5, e5}, {0.7, e7}})
+    std::printf("theta %.1f: median %.3e  p90 %.3e  |dE/E| %.3e\n", theta, e.median, e.p90, e.energy);
+  // METHOD 3 asks for theta ~ 0.5 with quadrupoles; 1e-3 median force and energy error is the brief's bound.
+  EXPECT_LT(e5.median, 1e-3);
+  EXPECT_LT(e5.energy, 1e-3);
+  EXPECT_LT(e5.p90, 3e-3); // the tail stays within a few times the median
+  // A smaller opening angle opens more cells: the error must fall monotonically.
+  EXPECT_LT(e3.median, e5.median);
+  EXPECT_LT(e5.median, e7.median);
+  EXPECT_LT(e3.p90, e5.p90);
+  EXPECT_LT(e5.p90, e7.p90);
+
+  // Monopole only is worse than monopole + quadrupole at the same theta.
+  gravity::Options mono;
+  mono.theta = 0.5;
+  mono.softening = b.softening;
+  mono.quadrupole = false;
+  Vec3Array acc;
+  gravity::compute(b.pos, b.mass, mono, acc);
+  std::vector<double> err(b.mass.size());
+  for (std::size_t i = 0; i < err.size(); ++i)
+    err[i] = (acc.get(i) - acc_direct.get(i)).norm() / acc_direct.get(i).norm();
+  std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+  EXPECT_GT(err[err.size() / 2], e5.median);
+}
+
+TEST(GravityTree, TinyTheta) {
+  // With theta -> 0 every cell is opened: the tree reduces to the direct sum (same kernel, other order).
+  const Ball b = ball_random(300, 3);
+  Vec3Array acc_direct, acc_tree;
+  const double e_direct = gravity::direct_compute(b.pos, b.mass, b.softening, acc_direct);
+  gravity::Options opt;
+  opt.theta = 1e-6;
+  opt.softening = b.softening;
+  const double e_tree = gravity::compute(b.pos, b.mass, opt, acc_tree);
+  for (std::size_t i = 0; i < b.mass.size(); ++i)
+    EXPECT_LT((acc_tree.get(i) - acc_direct.get(i)).norm(), 1e-12 * acc_direct.get(i).norm()); // rounding
+  EXPECT_NEAR(e_tree / e_direct, 1.0, 1e-12);
+}
+
+TEST(GravityTree, DeterministicAndThreadIndependent) {
+  const Ball b = ball_random(5000, 11);
+  gravity::Options opt;
+  opt.softening = b.softening;
+  Vec3Array a1, a2, a3;
+  const int threads = omp_get_max_threads();
+  const double e1 = gravity::compute(b.pos, b.mass, opt, a1);
+  const double e2 = gravity::compute(b.pos, b.mass, opt, a2);
+  omp_set_num_threads(1);
+  const double e3 = gravity::compute(b.pos, b.mass, opt, a3);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(e1, e2);
+  EXPECT_EQ(e1, e3);
+  EXPECT_EQ(a1.x, a2.x);
+  EXPECT_EQ(a1.y, a2.y);
+  EXPECT_EQ(a1.z, a2.z);
+  EXPECT_EQ(a1.x, a3.x);
+  EXPECT_EQ(a1.z, a3.z);
+
+  Vec3Array d1, d2;
+  gravity::direct_compute(b.pos, b.mass, b.softening, d1);
+  gravity::direct_compute(b.pos, b.mass, b.softening, d2);
+  EXPECT_EQ(d1.x, d2.x);
+  EXPECT_EQ(d1.y, d2.y);
+  EXPECT_EQ(d1.z, d2.z);
+}
+
+TEST(GravityTree, ReusableTreeMatchesCompute) {
+  const Ball b = ball_random(1000, 5);
+  gravity::Options opt;
+  opt.softening = b.softening;
+  gravity::Tree tree;
+  Vec3Array a_tree, a_compute;
+  tree.build(b.pos, b.mass, opt);
+  tree.walk(a_tree);
+  const double e1 = tree.walk(a_tree); // walking twice is the same as once
+  const double e2 = gravity::compute(b.pos, b.mass, opt, a_compute);
+  EXPECT_EQ(e1, e2);
+  EXPECT_EQ(a_tree.x, a_compute.x);
+  // Every particle lies in exactly one leaf and the root holds the total mass.
+  double total = 0.0;
+  for (double m : b.mass) total += m;
+  EXPECT_NEAR(tree.nodes()[0].mass / total, 1.0, 1e-14);
+  std::size_t in_leaves = 0;
+  for (const auto& nd : tree.nodes())
+    if (nd.leaf) in_leaves += static_cast<std::size_t>(nd.end - nd.begin);
+  EXPECT_EQ(in_leaves, b.mass.size());
+}
+
+TEST(GravityTree, EdgeCases) {
+  gravity::Options opt;
+  Vec3Array pos, acc;
+  std::vector<double> mass;
+  EXPECT_EQ(gravity::compute(pos, mass, opt, acc), 0.0);
+  EXPECT_EQ(acc.size(), 0U);
+  pos.push_back(Vec3(1.0, 2.0, 3.0));
+  mass.push_back(5.0);
+  EXPECT_EQ(gravity::compute(pos, mass, opt, acc), 0.0);
+  EXPECT_EQ(acc.x[0], 0.0);
+  // Many coincident particles (deeper than the key resolution) must not recurse forever.
+  opt.softening = 1.0;
+  for (int i = 0; i < 50; ++i) {
+    pos.push_back(Vec3(1.0, 2.0, 3.0));
+    mass.push_back(5.0);
+  }
+  const double e = gravity::compute(pos, mass, opt, acc);
+  EXPECT_TRUE(std::isfinite(e));
+  EXPECT_EQ(acc.x[10], 0.0);
+  mass.pop_back();
+  EXPECT_THROW(gravity::compute(pos, mass, opt, acc), std::invalid_argument);
+}
+
+} // namespace
