@@ -122,25 +122,27 @@ TEST(GravityDirect, MomentumConserved) {
   EXPECT_LT(total.norm(), 1e-12 * scale);
 }
 
-// Two equal bodies on a circular orbit, kick-drift-kick leapfrog with gravity::compute.
-TEST(GravityDirect, CircularOrbitLeapfrog) {
+struct OrbitResult {
+  double period_ratio; // measured period / Kepler period
+  double max_drift;    // max |E/E0 - 1|
+};
+
+// Two equal bodies started at apocentre of an orbit of eccentricity e, kick-drift-kick leapfrog driven by
+// gravity::compute (Direct); the period is timed from the unwrapped angle of the separation vector.
+OrbitResult orbit_run(double e, int steps_per_orbit, int orbits) {
   const double m = 1.0e10, a = 100.0;
-  const double total = 2.0 * m;
-  const double omega = std::sqrt(gravity::G * total / (a * a * a));
-  const double period = 2.0 * std::numbers::pi / omega;
-  // Leapfrog on a circular orbit: energy error ~ (omega dt)^2 / 8 and phase error ~ (omega dt)^2 / 24 per
-  // radian. 4000 steps per orbit gives omega dt = 1.6e-3, i.e. ~3e-7 in energy and ~1e-7 in period,
-  // below the 1e-6 and 1e-4 bounds with margin, at 40000 two-body calls (milliseconds).
-  const int steps_per_orbit = 4000, orbits = 10;
+  const double gm = gravity::G * 2.0 * m;
+  const double period = 2.0 * std::numbers::pi * std::sqrt(a * a * a / gm);
   const double dt = period / steps_per_orbit;
-  const double v = 0.5 * omega * a; // each body's speed about the centre of mass
+  const double r_apo = a * (1.0 + e);
+  const double v_apo = std::sqrt(gm / a * (1.0 - e) / (1.0 + e)); // relative speed at apocentre
   Vec3Array pos, vel, acc;
-  pos.push_back(Vec3(-0.5 * a, 0.0, 0.0));
-  pos.push_back(Vec3(0.5 * a, 0.0, 0.0));
-  vel.push_back(Vec3(0.0, -v, 0.0));
-  vel.push_back(Vec3(0.0, v, 0.0));
+  pos.push_back(Vec3(-0.5 * r_apo, 0.0, 0.0));
+  pos.push_back(Vec3(0.5 * r_apo, 0.0, 0.0));
+  vel.push_back(Vec3(0.0, -0.5 * v_apo, 0.0));
+  vel.push_back(Vec3(0.0, 0.5 * v_apo, 0.0));
   const std::vector<double> mass = {m, m};
-  const auto opt = direct_options(1.0); // h << a: Newtonian
+  const auto opt = direct_options(1.0); // h = 1 m << pericentre: Newtonian
   auto energy_total = [&](double potential) {
     double kinetic = 0.0;
     for (int i = 0; i < 2; ++i) kinetic += 0.5 * mass[i] * vel.get(i).squaredNorm();
@@ -148,6 +150,7 @@ TEST(GravityDirect, CircularOrbitLeapfrog) {
   };
   double potential = gravity::compute(pos, mass, opt, acc);
   const double e0 = energy_total(potential);
+  const double target = 2.0 * std::numbers::pi * orbits;
   double max_drift = 0.0, angle = 0.0, previous_angle = 0.0, t_orbits = 0.0;
   for (int step = 1; step <= steps_per_orbit * orbits + steps_per_orbit / 10; ++step) {
     for (int i = 0; i < 2; ++i) vel.add(i, 0.5 * dt * acc.get(i));
@@ -155,21 +158,37 @@ TEST(GravityDirect, CircularOrbitLeapfrog) {
     potential = gravity::compute(pos, mass, opt, acc);
     for (int i = 0; i < 2; ++i) vel.add(i, 0.5 * dt * acc.get(i));
     max_drift = std::max(max_drift, std::abs(energy_total(potential) / e0 - 1.0));
-    // Unwrapped angle of the separation vector; interpolate the time it reaches 10 turns.
     const Vec3 sep = pos.get(1) - pos.get(0);
-    double now = std::atan2(sep.y(), sep.x());
+    const double now = std::atan2(sep.y(), sep.x());
     double delta = now - previous_angle;
     if (delta < -std::numbers::pi) delta += 2.0 * std::numbers::pi;
-    const double target = 2.0 * std::numbers::pi * orbits;
-    if (angle < target && angle + delta >= target && t_orbits == 0.0)
-      t_orbits = (step - 1 + (target - angle) / delta) * dt;
+    if (t_orbits == 0.0 && angle + delta >= target) t_orbits = (step - 1 + (target - angle) / delta) * dt;
     angle += delta;
     previous_angle = now;
   }
-  ASSERT_GT(t_orbits, 0.0);
-  std::printf("orbit: period error %.2e, max energy drift %.2e\n", t_orbits / orbits / period - 1.0, max_drift);
-  EXPECT_NEAR(t_orbits / orbits / period, 1.0, 1e-4);
-  EXPECT_LT(max_drift, 1e-6);
+  return {t_orbits / orbits / period, max_drift};
+}
+
+TEST(GravityDirect, CircularOrbitLeapfrog) {
+  // Leapfrog errors scale as (omega dt)^2: 4000 steps per orbit gives (omega dt)^2 = 2.5e-6, so a period
+  // error ~1e-6 (inside the 1e-4 bound). A circular start stays near-circular under leapfrog, so the energy
+  // error is far below (omega dt)^2 and 1e-6 is a loose bound. 10 orbits = 40000 two-body calls (~50 ms).
+  const OrbitResult r = orbit_run(0.0, 4000, 10);
+  std::printf("circular orbit: period error %.2e, max energy drift %.2e\n", r.period_ratio - 1.0,
+              r.max_drift);
+  EXPECT_NEAR(r.period_ratio, 1.0, 1e-4);
+  EXPECT_LT(r.max_drift, 1e-6);
+}
+
+TEST(GravityDirect, EccentricOrbitConservesEnergy) {
+  // On a circular orbit K and U are constant, so energy would be conserved even if the potential did not
+  // match the force. At e = 0.5 they trade by O(1) along the orbit: a mismatch shows at O(1), while
+  // leapfrog's own error is ~ (omega_peri dt)^2 with omega_peri = omega (1+e)^(1/2)/(1-e)^(3/2) ~ 3.5 omega:
+  // ~3e-5 at 4000 steps per orbit. 1e-4 separates the two by four orders of magnitude.
+  const OrbitResult r = orbit_run(0.5, 4000, 3);
+  std::printf("e = 0.5 orbit: period error %.2e, max energy drift %.2e\n", r.period_ratio - 1.0, r.max_drift);
+  EXPECT_NEAR(r.period_ratio, 1.0, 1e-4);
+  EXPECT_LT(r.max_drift, 1e-4);
 }
 
 struct ForceErrors {
