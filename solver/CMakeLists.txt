@@ -11,6 +11,10 @@ add_library(rubble_solver
   pile_builder.cpp
   scene_setup.cpp
   outcome.cpp
+  outcome_clumps.cpp
+  outcome_bound.cpp
+  outcome_shape.cpp
+  outcome_provenance.cpp
   result_io.cpp
   progress.cpp
 )

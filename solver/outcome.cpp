@@ -1,1 +1,82 @@
-// (being written)
+#include "solver/outcome.hpp"
+
+#include "solver/outcome_bound.hpp"
+#include "solver/outcome_clumps.hpp"
+#include "solver/outcome_provenance.hpp"
+#include "solver/outcome_shape.hpp"
+
+namespace rubble {
+namespace {
+
+// Seed mask of the heaviest clump among the particles in `mask`; empty optional-like result if none.
+std::vector<std::uint8_t> seed_heaviest_clump(const std::vector<ParticlePair>& pairs, const Particles& p,
+                                              const std::vector<std::uint8_t>& mask, bool& found) {
+  const Clumps clumps = clumps_label(pairs, p.mass, mask);
+  const int best = clumps.heaviest();
+  found = best >= 0;
+  std::vector<std::uint8_t> seed(p.size(), 0);
+  for (std::size_t i = 0; i < p.size(); ++i) seed[i] = clumps.label[i] == best && best >= 0;
+  return seed;
+}
+
+} // namespace
+
+Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const OutcomeOptions& opt) {
+  const std::size_t n = p.size();
+  Outcome out;
+  out.M_tot = p.total_mass();
+  out.in_LR.assign(n, 0);
+  if (n == 0) {
+    outcome_provenance_fill(p, origins, out);
+    return out;
+  }
+
+  // Contacts are found once; the SLR and fragment counts reuse them on the particles that are left.
+  const std::vector<ParticlePair> pairs = touching_pairs_find(p.pos, p.radius, opt.touch_tolerance);
+  std::vector<std::uint8_t> left(n, 1);
+
+  // Largest remnant: heaviest clump plus everything bound to it.
+  bool found = false;
+  const std::vector<std::uint8_t> lr_seed = seed_heaviest_clump(pairs, p, left, found);
+  const RemnantGrowth lr = remnant_grow(p, lr_seed, left, opt.max_bound_iterations);
+  out.in_LR = lr.member;
+  out.bound_iterations = lr.iterations;
+  out.bound_converged = lr.converged;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!lr.member[i]) continue;
+    left[i] = 0;
+    ++out.n_LR;
+    out.M_LR += p.mass[i];
+    if (p.body[i] == static_cast<std::int32_t>(Body::Projectile)) out.M_proj_in_LR += p.mass[i];
+  }
+  out.n_fragments = 1;
+
+  // Second-largest remnant: the same procedure on what the LR left.
+  const std::vector<std::uint8_t> slr_seed = seed_heaviest_clump(pairs, p, left, found);
+  if (found) {
+    const RemnantGrowth slr = remnant_grow(p, slr_seed, left, opt.max_bound_iterations);
+    out.bound_converged = out.bound_converged && slr.converged;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!slr.member[i]) continue;
+      left[i] = 0;
+      ++out.n_SLR;
+      out.M_SLR += p.mass[i];
+    }
+    out.n_fragments += 1 + clumps_label(pairs, p.mass, left).count();
+  }
+
+  if (out.M_tot > 0.0) {
+    out.M_LR_over_M_tot = out.M_LR / out.M_tot;
+    out.M_SLR_over_M_tot = out.M_SLR / out.M_tot;
+  }
+  if (out.M_LR > 0.0) {
+    const RemnantRotation rot = remnant_rotation(p, out.in_LR);
+    out.LR_spin_period_h = rot.spin_period_h;
+    out.LR_axis_ratio_b_over_a = rot.b_over_a;
+    out.LR_axis_ratio_c_over_a = rot.c_over_a;
+  }
+  outcome_provenance_fill(p, origins, out);
+  return out;
+}
+
+} // namespace rubble
