@@ -1,1 +1,428 @@
-// (being written)
+// Outcome analysis (METHOD 6) on hand-made configurations whose answer is known exactly.
+#include "solver/outcome.hpp"
+#include "solver/outcome_bound.hpp"
+#include "solver/outcome_clumps.hpp"
+#include "solver/outcome_shape.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <gtest/gtest.h>
+#include <numbers>
+#include <random>
+#include <set>
+
+namespace rubble {
+namespace {
+
+constexpr double kG = kGravitationalConstant;
+constexpr double kRadius = 40.0;                                               // m, study-like
+constexpr double kMass = 2000.0 * 4.0 / 3.0 * std::numbers::pi * 40 * 40 * 40; // kg, one grain at 2000 kg/m^3
+// Lattice spacing: surface gap 0.008 r, inside the default touch tolerance 0.01 (r_i + r_j) = 0.02 r.
+constexpr double kSpacing = 2.0 * kRadius * 1.004;
+
+void particle_add(Particles& p, const Vec3& x, const Vec3& v, double m = kMass, double r = kRadius,
+                  Body body = Body::Target) {
+  const std::size_t i = p.size();
+  p.pos.push_back(x);
+  p.vel.push_back(v);
+  p.spin.push_back(Vec3::Zero());
+  p.mass.push_back(m);
+  p.radius.push_back(r);
+  p.body.push_back(static_cast<std::int32_t>(body));
+  // Target and projectile particles are numbered separately, as in their own piles.
+  std::int32_t origin = 0;
+  for (std::size_t j = 0; j < i; ++j) origin += p.body[j] == static_cast<std::int32_t>(body);
+  p.origin.push_back(origin);
+}
+
+// Simple cubic lattice of touching grains inside a sphere of radius R about c, all moving with v.
+// Returns the indices added.
+std::vector<std::size_t> ball_add(Particles& p, const Vec3& c, double R, const Vec3& v) {
+  std::vector<std::size_t> added;
+  const int k = static_cast<int>(R / kSpacing) + 1;
+  for (int i = -k; i <= k; ++i)
+    for (int j = -k; j <= k; ++j)
+      for (int l = -k; l <= k; ++l) {
+        const Vec3 d = kSpacing * Vec3(i, j, l);
+        if (d.norm() > R) continue;
+        added.push_back(p.size());
+        particle_add(p, c + d, v);
+      }
+  return added;
+}
+
+double mass_of(const Particles& p, const std::vector<std::size_t>& idx) {
+  double m = 0.0;
+  for (std::size_t i : idx) m += p.mass[i];
+  return m;
+}
+
+// Origins for all target particles, from their current positions relative to the target's COM.
+TargetOrigins origins_of(const Particles& p) {
+  Vec3Array rel;
+  Vec3 X = Vec3::Zero();
+  double M = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.body[i] == 0) {
+      X += p.mass[i] * p.pos.get(i);
+      M += p.mass[i];
+    }
+  X /= M;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.body[i] == 0) rel.push_back(p.pos.get(i) - X);
+  return target_origins_compute(rel);
+}
+
+TEST(Clumps, GridPairsEqualBruteForce) {
+  // Random radii and positions, plus far outliers that stretch the bounding box (the sparse grid must not
+  // care).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> pos(-600.0, 600.0), rad(20.0, 45.0);
+  Particles p;
+  for (int i = 0; i < 3000; ++i)
+    particle_add(p, Vec3(pos(rng), pos(rng), pos(rng)), Vec3::Zero(), kMass, rad(rng));
+  particle_add(p, Vec3(1e9, -3e9, 2e8), Vec3::Zero());
+  particle_add(p, Vec3(1e9 + 70.0, -3e9, 2e8), Vec3::Zero());
+  const double tol = 0.01;
+  std::set<ParticlePair> brute;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double d = (p.pos.get(i) - p.pos.get(j)).norm();
+      if (d - (p.radius[i] + p.radius[j]) < tol * (p.radius[i] + p.radius[j]))
+        brute.emplace(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j));
+    }
+  const auto pairs = touching_pairs_find(p.pos, p.radius, tol);
+  const std::set<ParticlePair> grid(pairs.begin(), pairs.end());
+  EXPECT_EQ(grid.size(), pairs.size()); // no pair found twice
+  EXPECT_EQ(grid, brute);
+  EXPECT_GT(brute.size(), 1000u); // the configuration really has contacts to find
+  EXPECT_TRUE(grid.count({3000, 3001}));
+}
+
+TEST(Clumps, TouchToleranceIsTheThreshold) {
+  // Two grains flying apart fast (never bound), with a surface gap just inside / outside the tolerance.
+  for (const double f : {0.99, 1.01}) {
+    Particles p;
+    const double gap = f * 0.01 * 2.0 * kRadius;
+    particle_add(p, Vec3::Zero(), Vec3(-10, 0, 0));
+    particle_add(p, Vec3(2 * kRadius + gap, 0, 0), Vec3(10, 0, 0));
+    const Outcome o = outcome_compute(p, origins_of(p));
+    EXPECT_EQ(o.n_fragments, f < 1 ? 1 : 2) << f;
+    EXPECT_EQ(o.n_LR, f < 1 ? 2 : 1) << f;
+  }
+}
+
+TEST(Outcome, TwoSeparateClumpsFarApartUnbound) {
+  Particles p;
+  const auto a = ball_add(p, Vec3::Zero(), 6 * kRadius, Vec3::Zero());
+  // Smaller clump 1000 km away, receding at 5 m/s: escape speed there is ~1e-4 m/s.
+  const auto b = ball_add(p, Vec3(1e6, 2e5, 0), 4 * kRadius, Vec3(5, 0, 0));
+  // Two of A's grains are projectile material.
+  p.body[a[0]] = p.body[a[1]] = static_cast<std::int32_t>(Body::Projectile);
+  p.origin[a[0]] = 0;
+  p.origin[a[1]] = 1;
+  for (std::size_t i = 0, t = 0; i < p.size(); ++i)
+    if (p.body[i] == 0) p.origin[i] = static_cast<std::int32_t>(t++);
+  ASSERT_GT(a.size(), b.size());
+
+  const Outcome o = outcome_compute(p, origins_of(p));
+  EXPECT_EQ(o.n_LR, static_cast<int>(a.size()));
+  for (std::size_t i : a) EXPECT_TRUE(o.in_LR[i]);
+  for (std::size_t i : b) EXPECT_FALSE(o.in_LR[i]);
+  EXPECT_DOUBLE_EQ(o.M_LR, mass_of(p, a));
+  EXPECT_DOUBLE_EQ(o.M_SLR, mass_of(p, b));
+  EXPECT_EQ(o.n_SLR, static_cast<int>(b.size()));
+  EXPECT_EQ(o.n_fragments, 2);
+  EXPECT_DOUBLE_EQ(o.M_proj_in_LR, 2 * kMass);
+  EXPECT_DOUBLE_EQ(o.M_LR_over_M_tot, o.M_LR / p.total_mass());
+  EXPECT_EQ(o.bound_iterations, 1); // nothing to join: the first pass already changes nothing
+  EXPECT_TRUE(o.bound_converged);
+}
+
+TEST(Outcome, FastShellIsNotInTheRemnant) {
+  Particles p;
+  const auto core = ball_add(p, Vec3::Zero(), 8 * kRadius, Vec3::Zero());
+  const double M = mass_of(p, core);
+  // 200 non-touching grains on a sphere of radius 3 R, moving radially out at 10x the escape speed
+  // (0.28 m/s). Neighbours >= 3 r apart then separate at >= 0.12 m/s, while the two-grain escape speed at
+  // 3 r is 0.035 m/s (40 m grains have a surface escape speed of ~5 cm/s), so no two shell grains are bound.
+  const double Rs = 24 * kRadius;
+  const double v = 10.0 * std::sqrt(2.0 * kG * (M + kMass) / Rs);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> gauss;
+  std::vector<std::size_t> shell;
+  while (shell.size() < 200) {
+    const Vec3 u = Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
+    bool clear = true; // keep shell grains apart so each one is its own fragment
+    for (std::size_t j : shell) clear = clear && (p.pos.get(j) - Rs * u).norm() > 3 * kRadius;
+    if (!clear) continue;
+    shell.push_back(p.size());
+    particle_add(p, Rs * u, v * u);
+  }
+  const Outcome o = outcome_compute(p, origins_of(p));
+  for (std::size_t i : shell) EXPECT_FALSE(o.in_LR[i]);
+  EXPECT_EQ(o.n_LR, static_cast<int>(core.size()));
+  EXPECT_DOUBLE_EQ(o.M_LR, M);
+  EXPECT_DOUBLE_EQ(o.M_SLR, kMass); // the shell grains diverge: none is bound to another
+  EXPECT_EQ(o.n_fragments, 1 + 200);
+}
+
+TEST(Outcome, SlowBoundSatelliteJoinsTheRemnant) {
+  Particles p;
+  const auto core = ball_add(p, Vec3::Zero(), 8 * kRadius, Vec3::Zero());
+  const double M = mass_of(p, core);
+  // Circular two-body orbit at 4 R, far from touching: E = -G m M / (2 d) < 0.
+  const double d = 32 * kRadius;
+  const Vec3 x(d / std::sqrt(2.0), 0, d / std::sqrt(2.0));
+  particle_add(p, x, Vec3(0, std::sqrt(kG * (M + kMass) / d), 0));
+  const Outcome o = outcome_compute(p, origins_of(p));
+  EXPECT_TRUE(o.in_LR.back());
+  EXPECT_EQ(o.n_LR, static_cast<int>(core.size()) + 1);
+  EXPECT_DOUBLE_EQ(o.M_LR, M + kMass);
+  EXPECT_EQ(o.M_SLR, 0.0);
+  EXPECT_EQ(o.n_fragments, 1);
+  EXPECT_EQ(o.bound_iterations, 2); // pass 1: the satellite joins; pass 2: no change
+}
+
+TEST(Outcome, EscapeSpeedSeparatesBoundFromUnbound) {
+  // The two-body escape speed from the remnant's COM: v_esc^2 = 2 G (M + m) / d. 1% either side decides.
+  for (const double f : {0.99, 1.01}) {
+    Particles p;
+    const auto core = ball_add(p, Vec3::Zero(), 8 * kRadius, Vec3::Zero());
+    const double M = mass_of(p, core);
+    const Vec3 X = [&] {
+      Vec3 s = Vec3::Zero();
+      for (std::size_t i : core) s += p.mass[i] * p.pos.get(i);
+      return Vec3(s / M);
+    }();
+    const Vec3 x(0, 20 * kRadius, 0);
+    const double v_esc = std::sqrt(2.0 * kG * (M + kMass) / (x - X).norm());
+    particle_add(p, x, f * v_esc * Vec3(0.6, 0.8, 0)); // direction does not matter for E
+    const Outcome o = outcome_compute(p, origins_of(p));
+    EXPECT_EQ(static_cast<bool>(o.in_LR.back()), f < 1.0) << f;
+    EXPECT_EQ(o.n_fragments, f < 1.0 ? 1 : 2) << f;
+  }
+}
+
+TEST(Outcome, BoundIterationJoinsAndLeaves) {
+  // Seed: one heavy grain S (mass M) at rest. A (0.9 M) at distance D with u^2 = 3.4 G M / D is bound to S
+  // (needs u^2 < 3.8 G M / D). C, a light grain at rest 10 D behind S, is bound to S alone but not to S + A:
+  // relative to their COM it moves at 0.47 u, E/m = G M / D (0.38 - 0.18) > 0. So pass 1: A and C join,
+  // pass 2: C leaves, pass 3: no change.
+  const double M = 1e12, D = 1000.0;
+  const double u = std::sqrt(3.4 * kG * M / D);
+  Particles p;
+  particle_add(p, Vec3::Zero(), Vec3::Zero(), M, 50.0);
+  particle_add(p, Vec3(D, 0, 0), Vec3(0, u, 0), 0.9 * M, 50.0);
+  particle_add(p, Vec3(-10 * D, 0, 0), Vec3::Zero(), 1e3, 1.0);
+  const Outcome o = outcome_compute(p, origins_of(p));
+  EXPECT_TRUE(o.in_LR[0]);
+  EXPECT_TRUE(o.in_LR[1]);
+  EXPECT_FALSE(o.in_LR[2]);
+  EXPECT_EQ(o.bound_iterations, 3);
+  EXPECT_TRUE(o.bound_converged);
+  EXPECT_DOUBLE_EQ(o.M_LR, 1.9 * M);
+  EXPECT_DOUBLE_EQ(o.M_SLR, 1e3);
+  EXPECT_EQ(o.n_fragments, 2);
+}
+
+TEST(Outcome, IterationLimitIsReported) {
+  // Same scene with one pass allowed: the iteration has not finished.
+  const double M = 1e12, D = 1000.0;
+  Particles p;
+  particle_add(p, Vec3::Zero(), Vec3::Zero(), M, 50.0);
+  particle_add(p, Vec3(D, 0, 0), Vec3(0, std::sqrt(3.4 * kG * M / D), 0), 0.9 * M, 50.0);
+  particle_add(p, Vec3(-10 * D, 0, 0), Vec3::Zero(), 1e3, 1.0);
+  OutcomeOptions opt;
+  opt.max_bound_iterations = 1;
+  const Outcome o = outcome_compute(p, origins_of(p), opt);
+  EXPECT_EQ(o.bound_iterations, 1);
+  EXPECT_FALSE(o.bound_converged);
+}
+
+TEST(Outcome, ProvenanceConservesMass) {
+  // A target ball hit by a projectile ball: some target grains are flung away, the rest is one clump.
+  Particles p;
+  ball_add(p, Vec3::Zero(), 8 * kRadius, Vec3::Zero());
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (uni(rng) < 0.3) p.vel.set(i, 3.0 * p.pos.get(i).normalized()); // cleared below if interior
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.pos.get(i).norm() < 6 * kRadius) p.vel.set(i, Vec3::Zero());
+  // Move the fast surface grains out of contact so they are free material.
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.vel.get(i).norm() > 0) p.pos.set(i, 4.0 * p.pos.get(i));
+  const TargetOrigins origins = [&] {
+    Particles initial = p;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.vel.get(i).norm() > 0) initial.pos.set(i, 0.25 * p.pos.get(i));
+    return origins_of(initial);
+  }();
+  const auto proj = ball_add(p, Vec3(0, 0, -4 * kRadius), 3 * kRadius, Vec3::Zero());
+  for (std::size_t k = 0; k < proj.size(); ++k) {
+    p.body[proj[k]] = 1;
+    p.origin[proj[k]] = static_cast<std::int32_t>(k);
+  }
+  const Outcome o = outcome_compute(p, origins);
+  double M_t = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) M_t += p.body[i] == 0 ? p.mass[i] : 0.0;
+  double lon = 0, lon_lr = 0, lat = 0, lat_lr = 0;
+  for (double m : o.lon_mass) lon += m;
+  for (double m : o.lon_mass_in_LR) lon_lr += m;
+  for (double m : o.lat_mass) lat += m;
+  for (double m : o.lat_mass_in_LR) lat_lr += m;
+  // Sums of ~1e3 equal terms: agreement to 1e-12 relative is rounding only.
+  EXPECT_NEAR(lon, M_t, 1e-12 * M_t);
+  EXPECT_NEAR(lat, M_t, 1e-12 * M_t);
+  EXPECT_NEAR(lon_lr, o.M_LR - o.M_proj_in_LR, 1e-12 * M_t);
+  EXPECT_NEAR(lat_lr, o.M_LR - o.M_proj_in_LR, 1e-12 * M_t);
+  EXPECT_LT(o.M_LR - o.M_proj_in_LR, M_t); // some target material did leave
+  EXPECT_GT(o.M_proj_in_LR, 0.0);
+  for (int k = 0; k < kLongitudeBins; ++k) EXPECT_LE(o.lon_mass_in_LR[k], o.lon_mass[k]);
+  EXPECT_EQ(o.lon_bin_edges_deg.front(), -180.0);
+  EXPECT_EQ(o.lon_bin_edges_deg[1], -150.0);
+  EXPECT_EQ(o.lon_bin_edges_deg.back(), 180.0);
+}
+
+TEST(Outcome, LatitudeBinsHoldEqualMassWithinOneParticle) {
+  // A random ball of grains with unequal masses (0.5..1.5 m): every bin must hold M_t / 6 within the
+  // largest grain mass, and the edges must be consistent with the binning.
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0), mass(0.5 * kMass, 1.5 * kMass);
+  Particles p;
+  const double R = 1000.0;
+  while (p.size() < 5000) {
+    const Vec3 x(uni(rng), uni(rng), uni(rng));
+    if (x.norm() <= 1.0) particle_add(p, R * x, Vec3::Zero(), mass(rng), 1.0);
+  }
+  const TargetOrigins origins = origins_of(p);
+  const Outcome o = outcome_compute(p, origins);
+  const double M_t = p.total_mass();
+  const double m_max = *std::max_element(p.mass.begin(), p.mass.end());
+  EXPECT_EQ(o.lat_bin_edges_deg.front(), 0.0);
+  EXPECT_EQ(o.lat_bin_edges_deg.back(), 90.0);
+  std::array<double, kLatitudeBins> by_edges{};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double a = std::abs(origins.latitude_deg[p.origin[i]]);
+    for (int k = 0; k < kLatitudeBins; ++k)
+      if (a >= o.lat_bin_edges_deg[k] && a < o.lat_bin_edges_deg[k + 1]) by_edges[k] += p.mass[i];
+  }
+  for (int k = 0; k < kLatitudeBins; ++k) {
+    EXPECT_LE(std::abs(o.lat_mass[k] - M_t / kLatitudeBins), m_max) << k;
+    EXPECT_LT(o.lat_bin_edges_deg[k], o.lat_bin_edges_deg[k + 1]) << k;
+    // No ties in random |latitude|: the edges reproduce the bins to rounding.
+    EXPECT_NEAR(by_edges[k], o.lat_mass[k], 1e-12 * M_t) << k;
+  }
+  // For a uniform ball the equal-mass edges follow sin(edge) = k/6 in the cumulative mass of |z|/r:
+  // the volume fraction with |sin(lat)| < s is s. Sampling noise with 5000 grains ~1% -> 2 deg is generous.
+  for (int k = 1; k < kLatitudeBins; ++k)
+    EXPECT_NEAR(o.lat_bin_edges_deg[k], std::asin(k / 6.0) * 180.0 / std::numbers::pi, 2.0) << k;
+}
+
+TEST(TargetOrigins, Conventions) {
+  Vec3Array x;
+  x.push_back(Vec3(2, 0, 0));  // faces the projectile coming from +x
+  x.push_back(Vec3(0, 3, 0));  // +y: longitude +90
+  x.push_back(Vec3(0, -3, 0)); // -90
+  x.push_back(Vec3(-1, 0, 0)); // back side: +-180
+  x.push_back(Vec3(0, 0, 5));  // north pole
+  x.push_back(Vec3(1, 0, -1)); // 45 deg south
+  x.push_back(Vec3(0, 0, 0));  // centre
+  const TargetOrigins o = target_origins_compute(x);
+  constexpr double eps = 1e-12; // degrees, rounding of atan2/asin
+  EXPECT_NEAR(o.longitude_deg[0], 0.0, eps);
+  EXPECT_NEAR(o.longitude_deg[1], 90.0, eps);
+  EXPECT_NEAR(o.longitude_deg[2], -90.0, eps);
+  EXPECT_NEAR(std::abs(o.longitude_deg[3]), 180.0, eps);
+  EXPECT_NEAR(o.latitude_deg[0], 0.0, eps);
+  EXPECT_NEAR(o.latitude_deg[4], 90.0, eps);
+  EXPECT_NEAR(o.latitude_deg[5], -45.0, eps);
+  EXPECT_EQ(o.latitude_deg[6], 0.0);
+  // Projectile from +y: that side becomes longitude 0, +x becomes -90, and -y wraps to +-180.
+  const TargetOrigins r = target_origins_compute(x, std::numbers::pi / 2);
+  EXPECT_NEAR(r.longitude_deg[1], 0.0, eps);
+  EXPECT_NEAR(r.longitude_deg[0], -90.0, eps);
+  EXPECT_NEAR(std::abs(r.longitude_deg[2]), 180.0, eps);
+  EXPECT_NEAR(r.longitude_deg[3], 90.0, eps);
+}
+
+TEST(Rotation, RigidlyRotatingBallHasItsPeriod) {
+  Particles p;
+  const Vec3 c(3e3, -2e3, 500.0), V0(0.3, -1.2, 0.05);
+  const auto ball = ball_add(p, c, 10 * kRadius, Vec3::Zero());
+  const double P_h = 4.5;
+  const Vec3 omega = (2.0 * std::numbers::pi / (P_h * 3600.0)) * Vec3(1, -2, 3).normalized();
+  for (std::size_t i : ball) {
+    p.vel.set(i, V0 + omega.cross(p.pos.get(i) - c));
+    p.spin.set(i, omega); // grains of a rigid body turn with it
+  }
+  const Outcome o = outcome_compute(p, origins_of(p));
+  ASSERT_EQ(o.n_LR, static_cast<int>(ball.size()));
+  // L = I omega holds exactly for a rigid body; only rounding of ~1e3-term sums remains.
+  EXPECT_NEAR(o.LR_spin_period_h, P_h, 1e-9 * P_h);
+  const RemnantRotation rot = remnant_rotation(p, o.in_LR);
+  EXPECT_NEAR((rot.omega - omega).norm(), 0.0, 1e-9 * omega.norm());
+}
+
+TEST(Rotation, BallAtRestDoesNotRotate) {
+  Particles p;
+  ball_add(p, Vec3::Zero(), 6 * kRadius, Vec3(1, 2, 3));
+  const Outcome o = outcome_compute(p, origins_of(p));
+  EXPECT_TRUE(std::isinf(o.LR_spin_period_h));
+  // A lattice ball is isotropic: cubic symmetry makes the inertia tensor a multiple of the identity.
+  EXPECT_NEAR(o.LR_axis_ratio_b_over_a, 1.0, 1e-9);
+  EXPECT_NEAR(o.LR_axis_ratio_c_over_a, 1.0, 1e-9);
+}
+
+TEST(Rotation, AxisRatiosOfARandomEllipsoid) {
+  // 5000 grains uniformly at random inside an ellipsoid with semi-axes 2, 1.5, 1 km, turned by a random
+  // rotation, all at rest (so all bound). Tolerance 3%: the sample variance of <x^2> over a uniform
+  // ellipsoid gives a relative error 1.07 / sqrt(N) = 1.5% per squared axis, so ~1.1% on each ratio; the
+  // grains' own (2/5) m r^2 (r from a 0.6 packing, 71 m) raises every squared axis by 0.005 km^2, a 0.2%
+  // bias on c/a. 3% is ~2.5 sigma plus the bias, with the seed fixed.
+  const double a = 2000.0, b = 1500.0, c = 1000.0;
+  const int N = 5000;
+  const double r = std::cbrt(0.6 * a * b * c / N);
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const Eigen::Matrix3d Q =
+      Eigen::Quaterniond(Eigen::Vector4d(uni(rng), uni(rng), uni(rng), uni(rng)).normalized())
+          .toRotationMatrix();
+  Particles p;
+  while (static_cast<int>(p.size()) < N) {
+    const Vec3 u(uni(rng), uni(rng), uni(rng));
+    if (u.squaredNorm() <= 1.0)
+      particle_add(p, Q * Vec3(a * u.x(), b * u.y(), c * u.z()), Vec3::Zero(), kMass, r);
+  }
+  const Outcome o = outcome_compute(p, origins_of(p));
+  ASSERT_EQ(o.n_LR, N);
+  EXPECT_NEAR(o.LR_axis_ratio_b_over_a, b / a, 0.03 * b / a);
+  EXPECT_NEAR(o.LR_axis_ratio_c_over_a, c / a, 0.03 * c / a);
+}
+
+TEST(Outcome, LinearTimeOnALargeScene) {
+  // 1e5 grains: a 9e4-grain lattice ball plus 1e4 free grains around it. The pair search and every bound
+  // pass are O(N); an O(N^2) step would need ~5e9 pair tests (> 5 s). 11000 grains is the study's size.
+  Particles p;
+  ball_add(p, Vec3::Zero(), 27.8 * kSpacing, Vec3::Zero());
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  while (p.size() < 100000) {
+    const Vec3 u(uni(rng), uni(rng), uni(rng));
+    if (u.norm() < 1.0) continue;
+    particle_add(p, 1e5 * u, 0.5 * Vec3(uni(rng), uni(rng), uni(rng)));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const Outcome o = outcome_compute(p, origins_of(p));
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  RecordProperty("outcome_seconds_N1e5", std::to_string(s));
+  EXPECT_LT(s, 2.0);
+  EXPECT_GT(o.n_LR, 90000);
+  EXPECT_TRUE(o.bound_converged);
+}
+
+} // namespace
+} // namespace rubble
