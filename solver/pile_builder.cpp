@@ -28,7 +28,9 @@ constexpr double kRestSpeed = 2e-3; // at rest: RMS speed below this fraction of
 
 // Random non-overlapping positions inside a sphere (random sequential addition on a hashed grid).
 Vec3Array cloud_place(int n, double r, std::uint64_t seed) {
-  const double cloud_radius = r * std::cbrt(n / kCloudPacking);
+  // Centres fill a sphere of radius `reach` at packing kCloudPacking, well below random sequential addition's
+  // jamming limit (~0.38); if placement still stalls (tiny n), the cloud grows by 5%.
+  double reach = r * std::cbrt(n / kCloudPacking);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   const double cell = 2.0 * r;
@@ -40,8 +42,12 @@ Vec3Array cloud_place(int n, double r, std::uint64_t seed) {
   };
   std::unordered_map<std::uint64_t, std::vector<int>> grid;
   Vec3Array pos;
-  const double reach = cloud_radius - r;
+  int misses = 0;
   while (static_cast<int>(pos.size()) < n) {
+    if (++misses > 100000) {
+      reach *= 1.05;
+      misses = 0;
+    }
     const Vec3 x(uni(rng) * reach, uni(rng) * reach, uni(rng) * reach);
     if (x.squaredNorm() > reach * reach) continue;
     bool free = true;
@@ -61,6 +67,7 @@ Vec3Array cloud_place(int n, double r, std::uint64_t seed) {
             }
         }
     if (!free) continue;
+    misses = 0;
     grid[key(x)].push_back(static_cast<int>(pos.size()));
     pos.push_back(x);
   }
