@@ -1,1 +1,90 @@
-// (being written)
+// Self-gravity kernels: tree build, tree walk (theta 0.5) and direct summation on a uniform random ball
+// shaped like the solver's bodies (R = 1000 m, h = 2 r, r = R (0.6/N)^(1/3)). Arguments: {N, threads}. Run:
+// build/benchmarks/bench_kernels --benchmark_filter=Gravity
+#include "solver/gravity.hpp"
+
+#include <benchmark/benchmark.h>
+#include <cmath>
+#include <omp.h>
+#include <random>
+#include <vector>
+
+namespace {
+
+using rubble::Vec3;
+using rubble::Vec3Array;
+namespace gravity = rubble::gravity;
+
+struct BenchBall {
+  Vec3Array pos;
+  std::vector<double> mass;
+  gravity::Options opt;
+};
+
+BenchBall bench_ball(std::size_t n) {
+  BenchBall b;
+  const double radius = 1000.0;
+  b.opt.theta = 0.5;
+  b.opt.softening = 2.0 * radius * std::cbrt(0.6 / static_cast<double>(n));
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(-radius, radius);
+  while (b.pos.size() < n) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    if (p.norm() > radius) continue;
+    b.pos.push_back(p);
+    b.mass.push_back(1.0e9);
+  }
+  return b;
+}
+
+// Sets the OpenMP thread count for one benchmark and restores it afterwards.
+struct ThreadScope {
+  int saved = omp_get_max_threads();
+  explicit ThreadScope(int n) { omp_set_num_threads(n); }
+  ~ThreadScope() { omp_set_num_threads(saved); }
+};
+
+void BM_GravityTreeBuild(benchmark::State& state) {
+  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
+  const ThreadScope threads(static_cast<int>(state.range(1)));
+  gravity::Tree tree;
+  for (auto _ : state) {
+    tree.build(b.pos, b.mass, b.opt);
+    benchmark::DoNotOptimize(tree.nodes().data());
+  }
+  state.counters["nodes"] = static_cast<double>(tree.nodes().size());
+}
+
+void BM_GravityTreeWalk(benchmark::State& state) {
+  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
+  const ThreadScope threads(static_cast<int>(state.range(1)));
+  gravity::Tree tree;
+  tree.build(b.pos, b.mass, b.opt);
+  Vec3Array acc;
+  for (auto _ : state) benchmark::DoNotOptimize(tree.walk(acc));
+}
+
+void BM_GravityDirect(benchmark::State& state) {
+  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
+  const ThreadScope threads(static_cast<int>(state.range(1)));
+  Vec3Array acc;
+  for (auto _ : state) benchmark::DoNotOptimize(gravity::direct_compute(b.pos, b.mass, b.opt.softening, acc));
+  const double n = static_cast<double>(b.pos.size());
+  state.counters["pairs/s"] =
+      benchmark::Counter(n * (n - 1.0), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+BENCHMARK(BM_GravityTreeBuild)
+    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_GravityTreeWalk)
+    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_GravityDirect)
+    ->ArgsProduct({{1100, 11000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+} // namespace

@@ -55,11 +55,17 @@ public:
     std::int32_t skip;       // next node in depth-first order when the subtree is not entered
     bool leaf;
   };
+  // Interactions evaluated by the last walk (summed over particles): near-field pairs and far-field cells.
+  struct WalkStats {
+    std::int64_t particle_interactions = 0, cell_interactions = 0;
+  };
+  WalkStats walk_stats() const { return stats_; }
   std::span<const Node> nodes() const { return nodes_; }
   std::span<const std::int32_t> order() const { return order_; } // tree position -> original index
 
 private:
   Options opt_{};
+  WalkStats stats_{};
   std::vector<Node> nodes_;
   std::vector<std::int32_t> order_;
   std::vector<double> x_, y_, z_, m_;      // particles in tree order

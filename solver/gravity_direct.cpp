@@ -8,36 +8,6 @@
 namespace rubble::gravity {
 namespace {
 
-// Sum over j in [j0, j1) of the field of particle j at (xi, yi, zi). `omp simd reduction` permits the
-// reordered (vector) sum without -ffast-math; the order is fixed at compile time, so results are
-// reproducible.
-template <bool Softened>
-void field_accumulate(const double* x, const double* y, const double* z, const double* m, std::size_t j0,
-                      std::size_t j1, double xi, double yi, double zi, const Softening& s, double& ax,
-                      double& ay, double& az, double& phi) {
-  double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
-#pragma omp simd reduction(+ : sx, sy, sz, sp)
-  for (std::size_t j = j0; j < j1; ++j) {
-    const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    double fac, pot;
-    if constexpr (Softened) {
-      pair_softened(r2, s, fac, pot);
-    } else {
-      pair_newton(r2, fac, pot);
-    }
-    fac *= m[j];
-    sx += fac * dx;
-    sy += fac * dy;
-    sz += fac * dz;
-    sp += m[j] * pot;
-  }
-  ax += sx;
-  ay += sy;
-  az += sz;
-  phi += sp;
-}
-
 template <bool Softened>
 double direct_sum(const Vec3Array& pos, std::span<const double> mass, double h, Vec3Array& acc) {
   const std::size_t n = pos.size();
@@ -50,8 +20,8 @@ double direct_sum(const Vec3Array& pos, std::span<const double> mass, double h, 
 #pragma omp parallel for schedule(static) if (n > 256)
   for (std::size_t i = 0; i < n; ++i) {
     double ax = 0.0, ay = 0.0, az = 0.0, p = 0.0;
-    field_accumulate<Softened>(x, y, z, m, 0, i, x[i], y[i], z[i], s, ax, ay, az, p);
-    field_accumulate<Softened>(x, y, z, m, i + 1, n, x[i], y[i], z[i], s, ax, ay, az, p);
+    near_field_accumulate<Softened>(x, y, z, m, 0, i, x[i], y[i], z[i], s, ax, ay, az, p);
+    near_field_accumulate<Softened>(x, y, z, m, i + 1, n, x[i], y[i], z[i], s, ax, ay, az, p);
     acc.x[i] = G * ax;
     acc.y[i] = G * ay;
     acc.z[i] = G * az;

@@ -36,69 +36,50 @@ struct InteractionList {
   }
 };
 
-// Near field: particle-particle, softened, over list entries [j0, j1) (the caller leaves out the particle
-// itself, so coincident particles are treated exactly as in the direct sum).
-template <bool Softened>
-void list_particles_apply(const InteractionList& l, std::size_t j0, std::size_t j1, double xi, double yi,
-                          double zi, const Softening& s, double& ax, double& ay, double& az, double& phi) {
-  const double *x = l.px.data(), *y = l.py.data(), *z = l.pz.data(), *m = l.pm.data();
-  double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
-#pragma omp simd reduction(+ : sx, sy, sz, sp)
-  for (std::size_t j = j0; j < j1; ++j) {
-    const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    double fac, pot;
-    if constexpr (Softened) {
-      pair_softened(r2, s, fac, pot);
-    } else {
-      pair_newton(r2, fac, pot);
-    }
-    fac *= m[j];
-    sx += fac * dx;
-    sy += fac * dy;
-    sz += fac * dz;
-    sp += m[j] * pot;
-  }
-  ax += sx;
-  ay += sy;
-  az += sz;
-  phi += sp;
-}
-
 // Far field: Newtonian monopole + quadrupole. With d from the field point to the cell's centre of mass,
 // phi = -(M/r + dQd/(2 r^5)) and a = M d/r^3 - Q d/r^5 + 5/2 (dQd) d/r^7 (G applied by the caller).
 template <bool Quadrupole>
 void list_cells_apply(const InteractionList& l, double xi, double yi, double zi, double& ax, double& ay,
                       double& az, double& phi) {
+  alignas(64) double r2b[kPairBlock];
+  alignas(64) double rib[kPairBlock];
   const std::size_t n = l.cx.size();
-  const double *x = l.cx.data(), *y = l.cy.data(), *z = l.cz.data(), *m = l.cm.data();
-  const double *q0 = l.q0.data(), *q1 = l.q1.data(), *q2 = l.q2.data(), *q3 = l.q3.data(), *q4 = l.q4.data(),
-               *q5 = l.q5.data();
   double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
+  for (std::size_t b0 = 0; b0 < n; b0 += kPairBlock) {
+    const std::size_t nb = std::min(n - b0, kPairBlock);
+    const double *x = l.cx.data() + b0, *y = l.cy.data() + b0, *z = l.cz.data() + b0, *m = l.cm.data() + b0;
+    const double *q0 = l.q0.data() + b0, *q1 = l.q1.data() + b0, *q2 = l.q2.data() + b0,
+                 *q3 = l.q3.data() + b0, *q4 = l.q4.data() + b0, *q5 = l.q5.data() + b0;
+#pragma omp simd
+    for (std::size_t j = 0; j < nb; ++j) {
+      const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
+      r2b[j] = dx * dx + dy * dy + dz * dz;
+    }
+    rsqrt_batch(r2b, rib, nb);
 #pragma omp simd reduction(+ : sx, sy, sz, sp)
-  for (std::size_t j = 0; j < n; ++j) {
-    const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double rinv = 1.0 / std::sqrt(r2);
-    const double rinv2 = rinv * rinv;
-    const double rinv3 = rinv * rinv2;
-    if constexpr (Quadrupole) {
-      const double rinv5 = rinv3 * rinv2;
-      const double qx = q0[j] * dx + q1[j] * dy + q2[j] * dz;
-      const double qy = q1[j] * dx + q3[j] * dy + q4[j] * dz;
-      const double qz = q2[j] * dx + q4[j] * dy + q5[j] * dz;
-      const double dqd = dx * qx + dy * qy + dz * qz;
-      const double fac = m[j] * rinv3 + 2.5 * dqd * rinv5 * rinv2;
-      sx += fac * dx - rinv5 * qx;
-      sy += fac * dy - rinv5 * qy;
-      sz += fac * dz - rinv5 * qz;
-      sp -= m[j] * rinv + 0.5 * dqd * rinv5;
-    } else {
-      const double fac = m[j] * rinv3;
-      sx += fac * dx;
-      sy += fac * dy;
-      sz += fac * dz;
-      sp -= m[j] * rinv;
+    for (std::size_t j = 0; j < nb; ++j) {
+      const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
+      const double rinv = rib[j];
+      const double rinv2 = rinv * rinv;
+      const double rinv3 = rinv * rinv2;
+      if constexpr (Quadrupole) {
+        const double rinv5 = rinv3 * rinv2;
+        const double qx = q0[j] * dx + q1[j] * dy + q2[j] * dz;
+        const double qy = q1[j] * dx + q3[j] * dy + q4[j] * dz;
+        const double qz = q2[j] * dx + q4[j] * dy + q5[j] * dz;
+        const double dqd = dx * qx + dy * qy + dz * qz;
+        const double fac = m[j] * rinv3 + 2.5 * dqd * rinv5 * rinv2;
+        sx += fac * dx - rinv5 * qx;
+        sy += fac * dy - rinv5 * qy;
+        sz += fac * dz - rinv5 * qz;
+        sp -= m[j] * rinv + 0.5 * dqd * rinv5;
+      } else {
+        const double fac = m[j] * rinv3;
+        sx += fac * dx;
+        sy += fac * dy;
+        sz += fac * dz;
+        sp -= m[j] * rinv;
+      }
     }
   }
   ax += sx;
@@ -281,7 +262,8 @@ double Tree::walk(Vec3Array& acc) {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
 
-#pragma omp parallel if (n > 256)
+  std::int64_t near = 0, far = 0;
+#pragma omp parallel if (n > 256) reduction(+ : near, far)
   {
     InteractionList list;
     list.px.reserve(1024);
@@ -334,17 +316,22 @@ double Tree::walk(Vec3Array& acc) {
           ++i;
         }
       }
+      near += static_cast<std::int64_t>(list.px.size() - 1) * (grp.end - grp.begin);
+      far += static_cast<std::int64_t>(list.cx.size()) * (grp.end - grp.begin);
       for (std::int32_t k = grp.begin; k < grp.end; ++k) {
         double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
         // Split the near-field list around the particle itself.
         const std::size_t self = self_offset + static_cast<std::size_t>(k - grp.begin);
         const std::size_t nlist = list.px.size();
+        const double *px = list.px.data(), *py = list.py.data(), *pz = list.pz.data(), *pm = list.pm.data();
         if (softened) {
-          list_particles_apply<true>(list, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
-          list_particles_apply<true>(list, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<true>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<true>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
+                                      phi);
         } else {
-          list_particles_apply<false>(list, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
-          list_particles_apply<false>(list, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<false>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<false>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
+                                       phi);
         }
         if (opt_.quadrupole) {
           list_cells_apply<true>(list, x_[k], y_[k], z_[k], ax, ay, az, phi);
@@ -359,6 +346,7 @@ double Tree::walk(Vec3Array& acc) {
     }
   }
 
+  stats_ = {near, far};
   double energy = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(order_[k]);
