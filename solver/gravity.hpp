@@ -21,7 +21,7 @@ struct Options {
   double softening = 0.0; // spline softening length h, m (force Newtonian beyond h)
   int leaf_size = 8;      // max particles per tree leaf
   bool quadrupole = true; // monopole + quadrupole (false: monopole only)
-  int group_size = 32;    // tree walk: particles sharing one interaction list (largest cells up to this size)
+  int group_size = 64;    // tree walk: particles sharing one interaction list (largest cells up to this size)
 };
 
 constexpr double G = 6.674e-11; // m^3 kg^-1 s^-2

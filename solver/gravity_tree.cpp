@@ -15,6 +15,7 @@ namespace rubble::gravity {
 namespace {
 
 constexpr int kMaxLevel = 21; // 21 bits per axis in a 63-bit Morton key
+constexpr std::int32_t kLeafAsParticles = 2;
 
 // Spread the low 21 bits of v so that bit k lands at bit 3k.
 std::uint64_t morton_spread(std::uint64_t v) {
@@ -292,7 +293,8 @@ double Tree::walk(Vec3Array& acc) {
           const double d = std::max({lo[a] - nd.com[a], 0.0, nd.com[a] - hi[a]});
           d2 += d * d;
         }
-        if (d2 > nd.open_radius * nd.open_radius) {
+        const bool far = d2 > nd.open_radius * nd.open_radius;
+        if (far && !(nd.leaf && nd.end - nd.begin <= kLeafAsParticles)) {
           list.cx.push_back(nd.com[0]);
           list.cy.push_back(nd.com[1]);
           list.cz.push_back(nd.com[2]);
@@ -305,8 +307,11 @@ double Tree::walk(Vec3Array& acc) {
           list.q5.push_back(nd.quad[5]);
           i = nd.skip;
         } else if (nd.leaf) {
+          // (Also far leaves of one or two particles: their exact Newtonian pairs cost no more than a
+          // quadrupole cell.)
           // The group's leaves are entered in tree order, so its own particles sit contiguously from here.
           if (nd.begin == grp.begin) self_offset = list.px.size();
+          (void)far;
           list.px.insert(list.px.end(), x_.begin() + nd.begin, x_.begin() + nd.end);
           list.py.insert(list.py.end(), y_.begin() + nd.begin, y_.begin() + nd.end);
           list.pz.insert(list.pz.end(), z_.begin() + nd.begin, z_.begin() + nd.end);
