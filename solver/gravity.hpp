@@ -72,6 +72,17 @@ private:
   std::vector<double> ax_, ay_, az_, phi_; // results in tree order
   std::vector<std::uint64_t> keys_;        // Morton keys in tree order
   std::vector<std::int32_t> groups_;       // nodes walked as one group
+  // What the walk reads per node, packed (56 bytes instead of the full Node) for cache use.
+  struct WalkNode {
+    double com[3];
+    double open2;  // open_radius^2
+    double reach2; // (bmax + h)^2: inside it a particle of this cell may be within h
+    std::int32_t skip, begin, end,
+        cell; // cell: 1 if accepted as a multipole when far, 0 if taken as particles
+  };
+  static constexpr std::int32_t kWalkMultipole = 1; // when far, taken as a multipole (else as particles)
+  static constexpr std::int32_t kWalkLeaf = 2;
+  std::vector<WalkNode> walk_nodes_;
   std::int32_t node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],
                           double size);
 };

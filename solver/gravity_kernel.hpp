@@ -16,38 +16,12 @@
 #include <cstddef>
 #include <cstdint>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
-
 namespace rubble::gravity {
 
 struct Softening {
   double h, h2, h3, hinv, hinv3; // h^k and 1/h^k (h > 0)
   explicit Softening(double h_) : h(h_), h2(h_ * h_), h3(h_ * h_ * h_), hinv(1.0 / h_), hinv3(1.0 / h3) {}
 };
-
-// rinv[k] = 1/sqrt(r2[k]). sqrt + divide is the bottleneck of every pair loop; on AVX-512 the 14-bit
-// estimate plus two Newton steps (each squares the relative error: 2^-14 -> 2^-28 -> 2^-56) is a few ulp
-// from the correctly rounded value and about 3x faster. r2 == 0 gives NaN here (callers select it away).
-inline void rsqrt_batch(const double* r2, double* rinv, std::size_t n) {
-#if defined(__AVX512F__)
-  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
-  for (std::size_t k = 0; k < n; k += 8) {
-    const auto mask = static_cast<__mmask8>(n - k >= 8 ? 0xFF : (1U << (n - k)) - 1U);
-    const __m512d x = _mm512_maskz_loadu_pd(mask, r2 + k);
-    const __m512d half_x = _mm512_mul_pd(half, x);
-    __m512d y = _mm512_maskz_rsqrt14_pd(0xFF, x); // (maskz: g++ 12 warns on the unmasked form)
-    // y <- y (3/2 - (x/2) y y), with y y formed last so it cannot overflow before the product with x/2.
-    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(half_x, y), y, three_halves));
-    y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(half_x, y), y, three_halves));
-    _mm512_mask_storeu_pd(rinv + k, mask, y);
-  }
-#else
-#pragma omp simd
-  for (std::size_t k = 0; k < n; ++k) rinv[k] = 1.0 / std::sqrt(r2[k]);
-#endif
-}
 
 // For squared separation r2 >= 0 and rinv ~ 1/sqrt(r2): fac with a = m fac (x_j - x_i), pot with phi = m pot.
 // Exactly the Newtonian expressions for r2 >= h^2. r2 == 0 (coincident particles) is the inner piece with
@@ -75,53 +49,47 @@ inline void pair_newton(double rinv, double& fac, double& pot) {
   pot = -rinv;
 }
 
-// Pair loops run over blocks this long: the r2/rinv scratch stays on the stack and in L1.
+// Pair loops run over blocks this long, so that the spline pass below covers a short index range.
 constexpr std::size_t kPairBlock = 256;
 
 // Field of sources j in [j0, j1) at (xi, yi, zi), added to (ax, ay, az) and phi (G applied by the caller).
-// Per block: a Newtonian pass over pairs with r >= h, then the (4x costlier) spline only over the index range
-// holding pairs with r < h; in tree order those few neighbours sit close together. `omp simd reduction`
-// permits the vector (reordered) sums without -ffast-math; the order is fixed at compile time, so results are
-// reproducible.
+// Per block: a Newtonian pass over the pairs with r >= h that also finds the index range of pairs with r < h,
+// then the (3x costlier) spline over that range only; in tree order those few neighbours sit close together.
+// sqrt + divide (vectorised thanks to -fno-math-errno) measured faster here than rsqrt14 + Newton steps.
+// `omp simd reduction` permits the vector (reordered) sums without -ffast-math; the order is fixed at
+// compile time, so results are reproducible.
 template <bool Softened>
 void near_field_accumulate(const double* x, const double* y, const double* z, const double* m, std::size_t j0,
                            std::size_t j1, double xi, double yi, double zi, const Softening& s, double& ax,
                            double& ay, double& az, double& phi) {
-  alignas(64) double r2b[kPairBlock];
-  alignas(64) double rib[kPairBlock];
   const double h2 = Softened ? s.h2 : 0.0;
   double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
   for (std::size_t b0 = j0; b0 < j1; b0 += kPairBlock) {
     const auto nb = static_cast<std::int64_t>(j1 - b0 < kPairBlock ? j1 - b0 : kPairBlock);
     const double *xb = x + b0, *yb = y + b0, *zb = z + b0, *mb = m + b0;
     std::int64_t lo = nb, hi = -1; // index range of the softened pairs
-#pragma omp simd reduction(min : lo) reduction(max : hi)
+#pragma omp simd reduction(+ : sx, sy, sz, sp) reduction(min : lo) reduction(max : hi)
     for (std::int64_t j = 0; j < nb; ++j) {
       const double dx = xb[j] - xi, dy = yb[j] - yi, dz = zb[j] - zi;
       const double r2 = dx * dx + dy * dy + dz * dz;
-      r2b[j] = r2;
-      const bool soft = r2 < h2;
-      lo = soft && j < lo ? j : lo;
-      hi = soft && j > hi ? j : hi;
-    }
-    rsqrt_batch(r2b, rib, static_cast<std::size_t>(nb));
-#pragma omp simd reduction(+ : sx, sy, sz, sp)
-    for (std::int64_t j = 0; j < nb; ++j) {
-      const double dx = xb[j] - xi, dy = yb[j] - yi, dz = zb[j] - zi;
-      const bool newton = r2b[j] >= h2;
-      const double fac = newton ? mb[j] * rib[j] * rib[j] * rib[j] : 0.0;
+      const bool newton = r2 >= h2;
+      const double rinv = newton ? 1.0 / std::sqrt(r2) : 0.0;
+      const double fac = mb[j] * rinv * rinv * rinv;
       sx += fac * dx;
       sy += fac * dy;
       sz += fac * dz;
-      sp -= newton ? mb[j] * rib[j] : 0.0;
+      sp -= mb[j] * rinv;
+      lo = !newton && j < lo ? j : lo;
+      hi = !newton && j > hi ? j : hi;
     }
     if constexpr (Softened) {
 #pragma omp simd reduction(+ : sx, sy, sz, sp)
       for (std::int64_t j = lo; j <= hi; ++j) {
         const double dx = xb[j] - xi, dy = yb[j] - yi, dz = zb[j] - zi;
+        const double r2 = dx * dx + dy * dy + dz * dz;
         double fac, pot;
-        pair_softened(r2b[j], rib[j], s, fac, pot);
-        const bool soft = r2b[j] < h2;
+        pair_softened(r2, 1.0 / std::sqrt(r2), s, fac, pot);
+        const bool soft = r2 < h2;
         fac = soft ? fac * mb[j] : 0.0;
         sx += fac * dx;
         sy += fac * dy;

@@ -30,10 +30,12 @@ std::uint64_t morton_spread(std::uint64_t v) {
 
 // Interaction list of one group, structure-of-arrays so the per-particle loops vectorise.
 struct InteractionList {
-  std::vector<double> px, py, pz, pm;                         // particles (near field)
+  std::vector<double> px, py, pz, pm; // particles that may lie within h of the group (spline kernel)
+  std::vector<double> nx, ny, nz, nm; // particles farther than h from every group member (Newtonian)
   std::vector<double> cx, cy, cz, cm, q0, q1, q2, q3, q4, q5; // cells (far field)
   void clear() {
-    for (auto* v : {&px, &py, &pz, &pm, &cx, &cy, &cz, &cm, &q0, &q1, &q2, &q3, &q4, &q5}) v->clear();
+    for (auto* v : {&px, &py, &pz, &pm, &nx, &ny, &nz, &nm, &cx, &cy, &cz, &cm, &q0, &q1, &q2, &q3, &q4, &q5})
+      v->clear();
   }
 };
 
@@ -42,45 +44,35 @@ struct InteractionList {
 template <bool Quadrupole>
 void list_cells_apply(const InteractionList& l, double xi, double yi, double zi, double& ax, double& ay,
                       double& az, double& phi) {
-  alignas(64) double r2b[kPairBlock];
-  alignas(64) double rib[kPairBlock];
   const std::size_t n = l.cx.size();
+  const double *x = l.cx.data(), *y = l.cy.data(), *z = l.cz.data(), *m = l.cm.data();
+  const double *q0 = l.q0.data(), *q1 = l.q1.data(), *q2 = l.q2.data(), *q3 = l.q3.data(), *q4 = l.q4.data(),
+               *q5 = l.q5.data();
   double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
-  for (std::size_t b0 = 0; b0 < n; b0 += kPairBlock) {
-    const std::size_t nb = std::min(n - b0, kPairBlock);
-    const double *x = l.cx.data() + b0, *y = l.cy.data() + b0, *z = l.cz.data() + b0, *m = l.cm.data() + b0;
-    const double *q0 = l.q0.data() + b0, *q1 = l.q1.data() + b0, *q2 = l.q2.data() + b0,
-                 *q3 = l.q3.data() + b0, *q4 = l.q4.data() + b0, *q5 = l.q5.data() + b0;
-#pragma omp simd
-    for (std::size_t j = 0; j < nb; ++j) {
-      const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-      r2b[j] = dx * dx + dy * dy + dz * dz;
-    }
-    rsqrt_batch(r2b, rib, nb);
 #pragma omp simd reduction(+ : sx, sy, sz, sp)
-    for (std::size_t j = 0; j < nb; ++j) {
-      const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-      const double rinv = rib[j];
-      const double rinv2 = rinv * rinv;
-      const double rinv3 = rinv * rinv2;
-      if constexpr (Quadrupole) {
-        const double rinv5 = rinv3 * rinv2;
-        const double qx = q0[j] * dx + q1[j] * dy + q2[j] * dz;
-        const double qy = q1[j] * dx + q3[j] * dy + q4[j] * dz;
-        const double qz = q2[j] * dx + q4[j] * dy + q5[j] * dz;
-        const double dqd = dx * qx + dy * qy + dz * qz;
-        const double fac = m[j] * rinv3 + 2.5 * dqd * rinv5 * rinv2;
-        sx += fac * dx - rinv5 * qx;
-        sy += fac * dy - rinv5 * qy;
-        sz += fac * dz - rinv5 * qz;
-        sp -= m[j] * rinv + 0.5 * dqd * rinv5;
-      } else {
-        const double fac = m[j] * rinv3;
-        sx += fac * dx;
-        sy += fac * dy;
-        sz += fac * dz;
-        sp -= m[j] * rinv;
-      }
+  for (std::size_t j = 0; j < n; ++j) {
+    const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double rinv = 1.0 / std::sqrt(r2);
+    const double rinv2 = rinv * rinv;
+    const double rinv3 = rinv * rinv2;
+    if constexpr (Quadrupole) {
+      const double rinv5 = rinv3 * rinv2;
+      const double qx = q0[j] * dx + q1[j] * dy + q2[j] * dz;
+      const double qy = q1[j] * dx + q3[j] * dy + q4[j] * dz;
+      const double qz = q2[j] * dx + q4[j] * dy + q5[j] * dz;
+      const double dqd = dx * qx + dy * qy + dz * qz;
+      const double fac = m[j] * rinv3 + 2.5 * dqd * rinv5 * rinv2;
+      sx += fac * dx - rinv5 * qx;
+      sy += fac * dy - rinv5 * qy;
+      sz += fac * dz - rinv5 * qz;
+      sp -= m[j] * rinv + 0.5 * dqd * rinv5;
+    } else {
+      const double fac = m[j] * rinv3;
+      sx += fac * dx;
+      sy += fac * dy;
+      sz += fac * dz;
+      sp -= m[j] * rinv;
     }
   }
   ax += sx;
@@ -238,6 +230,20 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
   const double centre[3] = {lo[0] + 0.5 * size, lo[1] + 0.5 * size, lo[2] + 0.5 * size};
   node_build(0, static_cast<std::int32_t>(n), 0, centre, size);
 
+  walk_nodes_.resize(nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Node& nd = nodes_[i];
+    const double reach = nd.bmax + opt.softening;
+    walk_nodes_[i] = {{nd.com[0], nd.com[1], nd.com[2]},
+                      nd.open_radius * nd.open_radius,
+                      reach * reach,
+                      nd.skip,
+                      nd.begin,
+                      nd.end,
+                      !(nd.leaf && nd.end - nd.begin <= kLeafAsParticles) ? 1 : 0};
+    if (nd.leaf) walk_nodes_[i].cell |= 2; // bit 1: leaf
+  }
+
   // Walk groups: the largest cells holding at most group_size particles (or leaves).
   for (std::size_t i = 0; i < nodes_.size();) {
     const Node& nd = nodes_[i];
@@ -268,6 +274,7 @@ double Tree::walk(Vec3Array& acc) {
   {
     InteractionList list;
     list.px.reserve(1024);
+    list.nx.reserve(1024);
     list.cx.reserve(1024);
 #pragma omp for schedule(dynamic, 4)
     for (std::int64_t g = 0; g < ngroups; ++g) {
@@ -287,14 +294,15 @@ double Tree::walk(Vec3Array& acc) {
       list.clear();
       std::size_t self_offset = 0;
       for (std::int32_t i = 0; i < nnodes;) {
-        const Node& nd = nodes_[i];
-        double d2 = 0.0;
-        for (int a = 0; a < 3; ++a) {
-          const double d = std::max({lo[a] - nd.com[a], 0.0, nd.com[a] - hi[a]});
-          d2 += d * d;
-        }
-        const bool far = d2 > nd.open_radius * nd.open_radius;
-        if (far && !(nd.leaf && nd.end - nd.begin <= kLeafAsParticles)) {
+        const WalkNode& wn = walk_nodes_[i];
+        const double dx = std::max(std::max(lo[0] - wn.com[0], wn.com[0] - hi[0]), 0.0);
+        const double dy = std::max(std::max(lo[1] - wn.com[1], wn.com[1] - hi[1]), 0.0);
+        const double dz = std::max(std::max(lo[2] - wn.com[2], wn.com[2] - hi[2]), 0.0);
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const bool far = d2 > wn.open2;
+        const bool leaf = (wn.flags & kWalkLeaf) != 0;
+        if (far && (wn.flags & kWalkMultipole)) {
+          const Node& nd = nodes_[i];
           list.cx.push_back(nd.com[0]);
           list.cy.push_back(nd.com[1]);
           list.cz.push_back(nd.com[2]);
@@ -305,23 +313,27 @@ double Tree::walk(Vec3Array& acc) {
           list.q3.push_back(nd.quad[3]);
           list.q4.push_back(nd.quad[4]);
           list.q5.push_back(nd.quad[5]);
-          i = nd.skip;
-        } else if (nd.leaf) {
-          // (Also far leaves of one or two particles: their exact Newtonian pairs cost no more than a
-          // quadrupole cell.)
+          i = wn.skip;
+        } else if (leaf) {
+          // Far leaves of one or two particles come here too: their exact pairs cost no more than a cell.
+          // Leaves whose every particle is beyond h of the group skip the spline (the common case).
+          const bool newton = softened && d2 > wn.reach2;
+          auto& lx = newton ? list.nx : list.px;
+          auto& ly = newton ? list.ny : list.py;
+          auto& lz = newton ? list.nz : list.pz;
+          auto& lm = newton ? list.nm : list.pm;
           // The group's leaves are entered in tree order, so its own particles sit contiguously from here.
-          if (nd.begin == grp.begin) self_offset = list.px.size();
-          (void)far;
-          list.px.insert(list.px.end(), x_.begin() + nd.begin, x_.begin() + nd.end);
-          list.py.insert(list.py.end(), y_.begin() + nd.begin, y_.begin() + nd.end);
-          list.pz.insert(list.pz.end(), z_.begin() + nd.begin, z_.begin() + nd.end);
-          list.pm.insert(list.pm.end(), m_.begin() + nd.begin, m_.begin() + nd.end);
-          i = nd.skip;
+          if (wn.begin == grp.begin) self_offset = list.px.size();
+          lx.insert(lx.end(), x_.begin() + wn.begin, x_.begin() + wn.end);
+          ly.insert(ly.end(), y_.begin() + wn.begin, y_.begin() + wn.end);
+          lz.insert(lz.end(), z_.begin() + wn.begin, z_.begin() + wn.end);
+          lm.insert(lm.end(), m_.begin() + wn.begin, m_.begin() + wn.end);
+          i = wn.skip;
         } else {
           ++i;
         }
       }
-      near += static_cast<std::int64_t>(list.px.size() - 1) * (grp.end - grp.begin);
+      near += static_cast<std::int64_t>(list.px.size() + list.nx.size() - 1) * (grp.end - grp.begin);
       far += static_cast<std::int64_t>(list.cx.size()) * (grp.end - grp.begin);
       for (std::int32_t k = grp.begin; k < grp.end; ++k) {
         double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
@@ -333,6 +345,8 @@ double Tree::walk(Vec3Array& acc) {
           near_field_accumulate<true>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
           near_field_accumulate<true>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
                                       phi);
+          near_field_accumulate<false>(list.nx.data(), list.ny.data(), list.nz.data(), list.nm.data(), 0,
+                                       list.nx.size(), x_[k], y_[k], z_[k], s, ax, ay, az, phi);
         } else {
           near_field_accumulate<false>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
           near_field_accumulate<false>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
