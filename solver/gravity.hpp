@@ -77,8 +77,8 @@ private:
     double com[3];
     double open2;  // open_radius^2
     double reach2; // (bmax + h)^2: inside it a particle of this cell may be within h
-    std::int32_t skip, begin, end,
-        cell; // cell: 1 if accepted as a multipole when far, 0 if taken as particles
+    std::int32_t skip, begin, end;
+    std::int32_t flags; // kWalkMultipole | kWalkLeaf
   };
   static constexpr std::int32_t kWalkMultipole = 1; // when far, taken as a multipole (else as particles)
   static constexpr std::int32_t kWalkLeaf = 2;

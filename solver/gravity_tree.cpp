@@ -240,8 +240,8 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
                       nd.skip,
                       nd.begin,
                       nd.end,
-                      !(nd.leaf && nd.end - nd.begin <= kLeafAsParticles) ? 1 : 0};
-    if (nd.leaf) walk_nodes_[i].cell |= 2; // bit 1: leaf
+                      (nd.leaf ? kWalkLeaf : 0) |
+                          (nd.leaf && nd.end - nd.begin <= kLeafAsParticles ? 0 : kWalkMultipole)};
   }
 
   // Walk groups: the largest cells holding at most group_size particles (or leaves).
