@@ -239,6 +239,7 @@ TEST(GravityTree, MatchesDirectOnRandomBall) {
   for (std::size_t i = 0; i < err.size(); ++i)
     err[i] = (acc.get(i) - acc_direct.get(i)).norm() / acc_direct.get(i).norm();
   std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+  std::printf("theta 0.5 monopole only: median %.3e\n", err[err.size() / 2]);
   EXPECT_GT(err[err.size() / 2], e5.median);
 }
 
