@@ -62,6 +62,9 @@ void BM_GravityTreeWalk(benchmark::State& state) {
   tree.build(b.pos, b.mass, b.opt);
   Vec3Array acc;
   for (auto _ : state) benchmark::DoNotOptimize(tree.walk(acc));
+  const double n = static_cast<double>(b.pos.size());
+  state.counters["pairs/p"] = static_cast<double>(tree.walk_stats().particle_interactions) / n;
+  state.counters["cells/p"] = static_cast<double>(tree.walk_stats().cell_interactions) / n;
 }
 
 void BM_GravityDirect(benchmark::State& state) {

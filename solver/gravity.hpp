@@ -58,6 +58,7 @@ public:
   // Interactions evaluated by the last walk (summed over particles): near-field pairs and far-field cells.
   struct WalkStats {
     std::int64_t particle_interactions = 0, cell_interactions = 0;
+    std::int64_t spline_candidates = 0; // particle pairs in the list that may be closer than h
   };
   WalkStats walk_stats() const { return stats_; }
   std::span<const Node> nodes() const { return nodes_; }

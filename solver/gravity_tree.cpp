@@ -269,8 +269,8 @@ double Tree::walk(Vec3Array& acc) {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
 
-  std::int64_t near = 0, far = 0;
-#pragma omp parallel if (n > 256) reduction(+ : near, far)
+  std::int64_t near = 0, far = 0, spline = 0;
+#pragma omp parallel if (n > 256) reduction(+ : near, far, spline)
   {
     InteractionList list;
     list.px.reserve(1024);
@@ -335,6 +335,7 @@ double Tree::walk(Vec3Array& acc) {
       }
       near += static_cast<std::int64_t>(list.px.size() + list.nx.size() - 1) * (grp.end - grp.begin);
       far += static_cast<std::int64_t>(list.cx.size()) * (grp.end - grp.begin);
+      spline += static_cast<std::int64_t>(list.px.size() - 1) * (grp.end - grp.begin);
       for (std::int32_t k = grp.begin; k < grp.end; ++k) {
         double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
         // Split the near-field list around the particle itself.
@@ -365,7 +366,7 @@ double Tree::walk(Vec3Array& acc) {
     }
   }
 
-  stats_ = {near, far};
+  stats_ = {near, far, spline};
   double energy = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(order_[k]);
