@@ -67,6 +67,21 @@ void BM_GravityTreeWalk(benchmark::State& state) {
   state.counters["cells/p"] = static_cast<double>(tree.walk_stats().cell_interactions) / n;
 }
 
+// Cost against accuracy: N = 11000, one thread, theta = range(0) / 10.
+void BM_GravityTreeWalkTheta(benchmark::State& state) {
+  BenchBall b = bench_ball(11000);
+  b.opt.theta = static_cast<double>(state.range(0)) / 10.0;
+  const ThreadScope threads(1);
+  gravity::Tree tree;
+  tree.build(b.pos, b.mass, b.opt);
+  Vec3Array acc;
+  for (auto _ : state) benchmark::DoNotOptimize(tree.walk(acc));
+  const double n = static_cast<double>(b.pos.size());
+  state.counters["pairs/p"] = static_cast<double>(tree.walk_stats().particle_interactions) / n;
+  state.counters["cells/p"] = static_cast<double>(tree.walk_stats().cell_interactions) / n;
+  state.counters["spline/p"] = static_cast<double>(tree.walk_stats().spline_candidates) / n;
+}
+
 void BM_GravityDirect(benchmark::State& state) {
   const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
   const ThreadScope threads(static_cast<int>(state.range(1)));
@@ -85,6 +100,7 @@ BENCHMARK(BM_GravityTreeWalk)
     ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_GravityTreeWalkTheta)->DenseRange(3, 9, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GravityDirect)
     ->ArgsProduct({{1100, 11000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)

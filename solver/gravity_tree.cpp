@@ -333,9 +333,15 @@ double Tree::walk(Vec3Array& acc) {
           ++i;
         }
       }
-      near += static_cast<std::int64_t>(list.px.size() + list.nx.size() - 1) * (grp.end - grp.begin);
-      far += static_cast<std::int64_t>(list.cx.size()) * (grp.end - grp.begin);
       spline += static_cast<std::int64_t>(list.px.size() - 1) * (grp.end - grp.begin);
+      // Surely-Newtonian particles go after the spline candidates: one loop per particle covers both, and
+      // the spline pass (limited to the index range of pairs closer than h) stays within the first part.
+      list.px.insert(list.px.end(), list.nx.begin(), list.nx.end());
+      list.py.insert(list.py.end(), list.ny.begin(), list.ny.end());
+      list.pz.insert(list.pz.end(), list.nz.begin(), list.nz.end());
+      list.pm.insert(list.pm.end(), list.nm.begin(), list.nm.end());
+      near += static_cast<std::int64_t>(list.px.size() - 1) * (grp.end - grp.begin);
+      far += static_cast<std::int64_t>(list.cx.size()) * (grp.end - grp.begin);
       for (std::int32_t k = grp.begin; k < grp.end; ++k) {
         double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
         // Split the near-field list around the particle itself.
@@ -346,8 +352,6 @@ double Tree::walk(Vec3Array& acc) {
           near_field_accumulate<true>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
           near_field_accumulate<true>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
                                       phi);
-          near_field_accumulate<false>(list.nx.data(), list.ny.data(), list.nz.data(), list.nm.data(), 0,
-                                       list.nx.size(), x_[k], y_[k], z_[k], s, ax, ay, az, phi);
         } else {
           near_field_accumulate<false>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
           near_field_accumulate<false>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
