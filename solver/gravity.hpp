@@ -84,6 +84,7 @@ private:
   static constexpr std::int32_t kWalkMultipole = 1; // when far, taken as a multipole (else as particles)
   static constexpr std::int32_t kWalkLeaf = 2;
   std::vector<WalkNode> walk_nodes_;
+  std::vector<std::vector<double>> scratch_; // per-thread interaction-list storage, reused between walks
   std::int32_t node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],
                           double size);
 };

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <limits>
 #include <numeric>
+#include <omp.h>
 #include <stdexcept>
 
 namespace rubble::gravity {
@@ -28,14 +29,60 @@ std::uint64_t morton_spread(std::uint64_t v) {
   return v;
 }
 
-// Interaction list of one group, structure-of-arrays so the per-particle loops vectorise.
+// Interaction list of one group, structure-of-arrays so the per-particle loops vectorise. A view on scratch
+// storage of fixed capacity (all particles, all nodes) kept by the Tree per thread, so that appending is a
+// plain store and repeated walks neither allocate nor page-fault.
 struct InteractionList {
-  std::vector<double> px, py, pz, pm; // particles that may lie within h of the group (spline kernel)
-  std::vector<double> nx, ny, nz, nm; // particles farther than h from every group member (Newtonian)
-  std::vector<double> cx, cy, cz, cm, q0, q1, q2, q3, q4, q5; // cells (far field)
-  void clear() {
-    for (auto* v : {&px, &py, &pz, &pm, &nx, &ny, &nz, &nm, &cx, &cy, &cz, &cm, &q0, &q1, &q2, &q3, &q4, &q5})
-      v->clear();
+  static std::size_t storage_size(std::size_t particles, std::size_t cells) {
+    return 8 * particles + 10 * cells;
+  }
+  // Particles: spline candidates (may be within h of the group) from the front; surely-Newtonian ones
+  // collected separately and appended after them before use.
+  double *px, *py, *pz, *pm, *nx, *ny, *nz, *nm;
+  double *cx, *cy, *cz, *cm, *q0, *q1, *q2, *q3, *q4, *q5; // cells (far field)
+  std::size_t np = 0, nn = 0, nc = 0;
+  InteractionList(double* storage, std::size_t particles, std::size_t cells) {
+    for (auto* a : {&px, &py, &pz, &pm, &nx, &ny, &nz, &nm}) {
+      *a = storage;
+      storage += particles;
+    }
+    for (auto* a : {&cx, &cy, &cz, &cm, &q0, &q1, &q2, &q3, &q4, &q5}) {
+      *a = storage;
+      storage += cells;
+    }
+  }
+  void clear() { np = nn = nc = 0; }
+  void cell_add(const Tree::Node& nd) {
+    cx[nc] = nd.com[0];
+    cy[nc] = nd.com[1];
+    cz[nc] = nd.com[2];
+    cm[nc] = nd.mass;
+    q0[nc] = nd.quad[0];
+    q1[nc] = nd.quad[1];
+    q2[nc] = nd.quad[2];
+    q3[nc] = nd.quad[3];
+    q4[nc] = nd.quad[4];
+    q5[nc] = nd.quad[5];
+    ++nc;
+  }
+  // Particles [b, e) of the tree-ordered arrays, to the spline or to the Newtonian part.
+  void particles_add(const double* x, const double* y, const double* z, const double* m, std::int32_t b,
+                     std::int32_t e, bool newton) {
+    double *lx = newton ? nx : px, *ly = newton ? ny : py, *lz = newton ? nz : pz, *lm = newton ? nm : pm;
+    std::size_t& count = newton ? nn : np;
+    for (std::int32_t k = b; k < e; ++k, ++count) {
+      lx[count] = x[k];
+      ly[count] = y[k];
+      lz[count] = z[k];
+      lm[count] = m[k];
+    }
+  }
+  // One near-field list: the spline candidates, then the Newtonian particles.
+  void particles_merge() {
+    std::copy_n(nx, nn, px + np);
+    std::copy_n(ny, nn, py + np);
+    std::copy_n(nz, nn, pz + np);
+    std::copy_n(nm, nn, pm + np);
   }
 };
 
@@ -44,10 +91,9 @@ struct InteractionList {
 template <bool Quadrupole>
 void list_cells_apply(const InteractionList& l, double xi, double yi, double zi, double& ax, double& ay,
                       double& az, double& phi) {
-  const std::size_t n = l.cx.size();
-  const double *x = l.cx.data(), *y = l.cy.data(), *z = l.cz.data(), *m = l.cm.data();
-  const double *q0 = l.q0.data(), *q1 = l.q1.data(), *q2 = l.q2.data(), *q3 = l.q3.data(), *q4 = l.q4.data(),
-               *q5 = l.q5.data();
+  const std::size_t n = l.nc;
+  const double *x = l.cx, *y = l.cy, *z = l.cz, *m = l.cm;
+  const double *q0 = l.q0, *q1 = l.q1, *q2 = l.q2, *q3 = l.q3, *q4 = l.q4, *q5 = l.q5;
   double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
 #pragma omp simd reduction(+ : sx, sy, sz, sp)
   for (std::size_t j = 0; j < n; ++j) {
@@ -269,13 +315,15 @@ double Tree::walk(Vec3Array& acc) {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
 
+  const bool parallel = n > 256;
+  const std::size_t threads = parallel ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
+  if (scratch_.size() < threads) scratch_.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t)
+    scratch_[t].resize(InteractionList::storage_size(n, nodes_.size()));
   std::int64_t near = 0, far = 0, spline = 0;
-#pragma omp parallel if (n > 256) reduction(+ : near, far, spline)
+#pragma omp parallel if (parallel) reduction(+ : near, far, spline)
   {
-    InteractionList list;
-    list.px.reserve(1024);
-    list.nx.reserve(1024);
-    list.cx.reserve(1024);
+    InteractionList list(scratch_[static_cast<std::size_t>(omp_get_thread_num())].data(), n, nodes_.size());
 #pragma omp for schedule(dynamic, 4)
     for (std::int64_t g = 0; g < ngroups; ++g) {
       const Node& grp = nodes_[groups_[g]];
@@ -302,52 +350,32 @@ double Tree::walk(Vec3Array& acc) {
         const bool far = d2 > wn.open2;
         const bool leaf = (wn.flags & kWalkLeaf) != 0;
         if (far && (wn.flags & kWalkMultipole)) {
-          const Node& nd = nodes_[i];
-          list.cx.push_back(nd.com[0]);
-          list.cy.push_back(nd.com[1]);
-          list.cz.push_back(nd.com[2]);
-          list.cm.push_back(nd.mass);
-          list.q0.push_back(nd.quad[0]);
-          list.q1.push_back(nd.quad[1]);
-          list.q2.push_back(nd.quad[2]);
-          list.q3.push_back(nd.quad[3]);
-          list.q4.push_back(nd.quad[4]);
-          list.q5.push_back(nd.quad[5]);
+          list.cell_add(nodes_[i]);
           i = wn.skip;
         } else if (leaf) {
           // Far leaves of one or two particles come here too: their exact pairs cost no more than a cell.
           // Leaves whose every particle is beyond h of the group skip the spline (the common case).
-          const bool newton = softened && d2 > wn.reach2;
-          auto& lx = newton ? list.nx : list.px;
-          auto& ly = newton ? list.ny : list.py;
-          auto& lz = newton ? list.nz : list.pz;
-          auto& lm = newton ? list.nm : list.pm;
           // The group's leaves are entered in tree order, so its own particles sit contiguously from here.
-          if (wn.begin == grp.begin) self_offset = list.px.size();
-          lx.insert(lx.end(), x_.begin() + wn.begin, x_.begin() + wn.end);
-          ly.insert(ly.end(), y_.begin() + wn.begin, y_.begin() + wn.end);
-          lz.insert(lz.end(), z_.begin() + wn.begin, z_.begin() + wn.end);
-          lm.insert(lm.end(), m_.begin() + wn.begin, m_.begin() + wn.end);
+          if (wn.begin == grp.begin) self_offset = list.np;
+          list.particles_add(x_.data(), y_.data(), z_.data(), m_.data(), wn.begin, wn.end,
+                             softened && d2 > wn.reach2);
           i = wn.skip;
         } else {
           ++i;
         }
       }
-      spline += static_cast<std::int64_t>(list.px.size() - 1) * (grp.end - grp.begin);
+      spline += static_cast<std::int64_t>(list.np - 1) * (grp.end - grp.begin);
       // Surely-Newtonian particles go after the spline candidates: one loop per particle covers both, and
       // the spline pass (limited to the index range of pairs closer than h) stays within the first part.
-      list.px.insert(list.px.end(), list.nx.begin(), list.nx.end());
-      list.py.insert(list.py.end(), list.ny.begin(), list.ny.end());
-      list.pz.insert(list.pz.end(), list.nz.begin(), list.nz.end());
-      list.pm.insert(list.pm.end(), list.nm.begin(), list.nm.end());
-      near += static_cast<std::int64_t>(list.px.size() - 1) * (grp.end - grp.begin);
-      far += static_cast<std::int64_t>(list.cx.size()) * (grp.end - grp.begin);
+      list.particles_merge();
+      const std::size_t nlist = list.np + list.nn;
+      near += static_cast<std::int64_t>(nlist - 1) * (grp.end - grp.begin);
+      far += static_cast<std::int64_t>(list.nc) * (grp.end - grp.begin);
       for (std::int32_t k = grp.begin; k < grp.end; ++k) {
         double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
         // Split the near-field list around the particle itself.
         const std::size_t self = self_offset + static_cast<std::size_t>(k - grp.begin);
-        const std::size_t nlist = list.px.size();
-        const double *px = list.px.data(), *py = list.py.data(), *pz = list.pz.data(), *pm = list.pm.data();
+        const double *px = list.px, *py = list.py, *pz = list.pz, *pm = list.pm;
         if (softened) {
           near_field_accumulate<true>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
           near_field_accumulate<true>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
