@@ -38,10 +38,11 @@ double direct_compute(const Vec3Array& pos, std::span<const double> mass, double
 // bit-identical for the same input whatever the thread count.
 class Tree {
 public:
-  // Sort particles by Morton key, build the octree and its multipoles. Copies pos and mass.
+  // Sort particles by Morton key, build the octree and its multipoles. Copies pos and mass. theta and
+  // softening are baked into the opening radii here: walk() uses the options given to the last build().
   void build(const Vec3Array& pos, std::span<const double> mass, const Options& opt);
   // Accelerations at the particles the tree was built from (original order) and the potential energy
-  // 0.5 sum m_i phi_i (J).
+  // 0.5 sum m_i phi_i (J). Keeps (8 N + 10 nodes) doubles of scratch per OpenMP thread between calls.
   double walk(Vec3Array& acc);
 
   struct Node {
