@@ -21,7 +21,7 @@ struct Options {
   double softening = 0.0; // spline softening length h, m (force Newtonian beyond h)
   int leaf_size = 8;      // max particles per tree leaf
   bool quadrupole = true; // monopole + quadrupole (false: monopole only)
-  int group_size = 32;    // tree walk: particles sharing one interaction list (largest cells up to this size)
+  int group_size = 64;    // tree walk: particles sharing one interaction list (largest cells up to this size)
 };
 
 constexpr double G = 6.674e-11; // m^3 kg^-1 s^-2
@@ -38,10 +38,11 @@ double direct_compute(const Vec3Array& pos, std::span<const double> mass, double
 // bit-identical for the same input whatever the thread count.
 class Tree {
 public:
-  // Sort particles by Morton key, build the octree and its multipoles. Copies pos and mass.
+  // Sort particles by Morton key, build the octree and its multipoles. Copies pos and mass. theta and
+  // softening are baked into the opening radii here: walk() uses the options given to the last build().
   void build(const Vec3Array& pos, std::span<const double> mass, const Options& opt);
   // Accelerations at the particles the tree was built from (original order) and the potential energy
-  // 0.5 sum m_i phi_i (J).
+  // 0.5 sum m_i phi_i (J). Keeps (8 N + 10 nodes) doubles of scratch per OpenMP thread between calls.
   double walk(Vec3Array& acc);
 
   struct Node {
@@ -55,17 +56,36 @@ public:
     std::int32_t skip;       // next node in depth-first order when the subtree is not entered
     bool leaf;
   };
+  // Interactions evaluated by the last walk (summed over particles): near-field pairs and far-field cells.
+  struct WalkStats {
+    std::int64_t particle_interactions = 0, cell_interactions = 0;
+    std::int64_t spline_candidates = 0; // particle pairs in the list that may be closer than h
+  };
+  WalkStats walk_stats() const { return stats_; }
   std::span<const Node> nodes() const { return nodes_; }
   std::span<const std::int32_t> order() const { return order_; } // tree position -> original index
 
 private:
   Options opt_{};
+  WalkStats stats_{};
   std::vector<Node> nodes_;
   std::vector<std::int32_t> order_;
   std::vector<double> x_, y_, z_, m_;      // particles in tree order
   std::vector<double> ax_, ay_, az_, phi_; // results in tree order
   std::vector<std::uint64_t> keys_;        // Morton keys in tree order
   std::vector<std::int32_t> groups_;       // nodes walked as one group
+  // What the walk reads per node, packed (56 bytes instead of the full Node) for cache use.
+  struct WalkNode {
+    double com[3];
+    double open2;  // open_radius^2
+    double reach2; // (bmax + h)^2: inside it a particle of this cell may be within h
+    std::int32_t skip, begin, end;
+    std::int32_t flags; // kWalkMultipole | kWalkLeaf
+  };
+  static constexpr std::int32_t kWalkMultipole = 1; // when far, taken as a multipole (else as particles)
+  static constexpr std::int32_t kWalkLeaf = 2;
+  std::vector<WalkNode> walk_nodes_;
+  std::vector<std::vector<double>> scratch_; // per-thread interaction-list storage, reused between walks
   std::int32_t node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],
                           double size);
 };

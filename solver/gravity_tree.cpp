@@ -9,12 +9,14 @@
 #include <cstddef>
 #include <limits>
 #include <numeric>
+#include <omp.h>
 #include <stdexcept>
 
 namespace rubble::gravity {
 namespace {
 
 constexpr int kMaxLevel = 21; // 21 bits per axis in a 63-bit Morton key
+constexpr std::int32_t kLeafAsParticles = 2;
 
 // Spread the low 21 bits of v so that bit k lands at bit 3k.
 std::uint64_t morton_spread(std::uint64_t v) {
@@ -27,53 +29,71 @@ std::uint64_t morton_spread(std::uint64_t v) {
   return v;
 }
 
-// Interaction list of one group, structure-of-arrays so the per-particle loops vectorise.
+// Interaction list of one group, structure-of-arrays so the per-particle loops vectorise. A view on scratch
+// storage of fixed capacity (all particles, all nodes) kept by the Tree per thread, so that appending is a
+// plain store and repeated walks neither allocate nor page-fault.
 struct InteractionList {
-  std::vector<double> px, py, pz, pm;                         // particles (near field)
-  std::vector<double> cx, cy, cz, cm, q0, q1, q2, q3, q4, q5; // cells (far field)
-  void clear() {
-    for (auto* v : {&px, &py, &pz, &pm, &cx, &cy, &cz, &cm, &q0, &q1, &q2, &q3, &q4, &q5}) v->clear();
+  static std::size_t storage_size(std::size_t particles, std::size_t cells) {
+    return 8 * particles + 10 * cells;
+  }
+  // Particles: spline candidates (may be within h of the group) from the front; surely-Newtonian ones
+  // collected separately and appended after them before use.
+  double *px, *py, *pz, *pm, *nx, *ny, *nz, *nm;
+  double *cx, *cy, *cz, *cm, *q0, *q1, *q2, *q3, *q4, *q5; // cells (far field)
+  std::size_t np = 0, nn = 0, nc = 0;
+  InteractionList(double* storage, std::size_t particles, std::size_t cells) {
+    for (auto* a : {&px, &py, &pz, &pm, &nx, &ny, &nz, &nm}) {
+      *a = storage;
+      storage += particles;
+    }
+    for (auto* a : {&cx, &cy, &cz, &cm, &q0, &q1, &q2, &q3, &q4, &q5}) {
+      *a = storage;
+      storage += cells;
+    }
+  }
+  void clear() { np = nn = nc = 0; }
+  void cell_add(const Tree::Node& nd) {
+    cx[nc] = nd.com[0];
+    cy[nc] = nd.com[1];
+    cz[nc] = nd.com[2];
+    cm[nc] = nd.mass;
+    q0[nc] = nd.quad[0];
+    q1[nc] = nd.quad[1];
+    q2[nc] = nd.quad[2];
+    q3[nc] = nd.quad[3];
+    q4[nc] = nd.quad[4];
+    q5[nc] = nd.quad[5];
+    ++nc;
+  }
+  // Particles [b, e) of the tree-ordered arrays, to the spline or to the Newtonian part.
+  void particles_add(const double* x, const double* y, const double* z, const double* m, std::int32_t b,
+                     std::int32_t e, bool newton) {
+    double *lx = newton ? nx : px, *ly = newton ? ny : py, *lz = newton ? nz : pz, *lm = newton ? nm : pm;
+    std::size_t& count = newton ? nn : np;
+    for (std::int32_t k = b; k < e; ++k, ++count) {
+      lx[count] = x[k];
+      ly[count] = y[k];
+      lz[count] = z[k];
+      lm[count] = m[k];
+    }
+  }
+  // One near-field list: the spline candidates, then the Newtonian particles.
+  void particles_merge() {
+    std::copy_n(nx, nn, px + np);
+    std::copy_n(ny, nn, py + np);
+    std::copy_n(nz, nn, pz + np);
+    std::copy_n(nm, nn, pm + np);
   }
 };
-
-// Near field: particle-particle, softened, over list entries [j0, j1) (the caller leaves out the particle
-// itself, so coincident particles are treated exactly as in the direct sum).
-template <bool Softened>
-void list_particles_apply(const InteractionList& l, std::size_t j0, std::size_t j1, double xi, double yi,
-                          double zi, const Softening& s, double& ax, double& ay, double& az, double& phi) {
-  const double *x = l.px.data(), *y = l.py.data(), *z = l.pz.data(), *m = l.pm.data();
-  double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
-#pragma omp simd reduction(+ : sx, sy, sz, sp)
-  for (std::size_t j = j0; j < j1; ++j) {
-    const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    double fac, pot;
-    if constexpr (Softened) {
-      pair_softened(r2, s, fac, pot);
-    } else {
-      pair_newton(r2, fac, pot);
-    }
-    fac *= m[j];
-    sx += fac * dx;
-    sy += fac * dy;
-    sz += fac * dz;
-    sp += m[j] * pot;
-  }
-  ax += sx;
-  ay += sy;
-  az += sz;
-  phi += sp;
-}
 
 // Far field: Newtonian monopole + quadrupole. With d from the field point to the cell's centre of mass,
 // phi = -(M/r + dQd/(2 r^5)) and a = M d/r^3 - Q d/r^5 + 5/2 (dQd) d/r^7 (G applied by the caller).
 template <bool Quadrupole>
 void list_cells_apply(const InteractionList& l, double xi, double yi, double zi, double& ax, double& ay,
                       double& az, double& phi) {
-  const std::size_t n = l.cx.size();
-  const double *x = l.cx.data(), *y = l.cy.data(), *z = l.cz.data(), *m = l.cm.data();
-  const double *q0 = l.q0.data(), *q1 = l.q1.data(), *q2 = l.q2.data(), *q3 = l.q3.data(), *q4 = l.q4.data(),
-               *q5 = l.q5.data();
+  const std::size_t n = l.nc;
+  const double *x = l.cx, *y = l.cy, *z = l.cz, *m = l.cm;
+  const double *q0 = l.q0, *q1 = l.q1, *q2 = l.q2, *q3 = l.q3, *q4 = l.q4, *q5 = l.q5;
   double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
 #pragma omp simd reduction(+ : sx, sy, sz, sp)
   for (std::size_t j = 0; j < n; ++j) {
@@ -256,6 +276,20 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
   const double centre[3] = {lo[0] + 0.5 * size, lo[1] + 0.5 * size, lo[2] + 0.5 * size};
   node_build(0, static_cast<std::int32_t>(n), 0, centre, size);
 
+  walk_nodes_.resize(nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Node& nd = nodes_[i];
+    const double reach = nd.bmax + opt.softening;
+    walk_nodes_[i] = {{nd.com[0], nd.com[1], nd.com[2]},
+                      nd.open_radius * nd.open_radius,
+                      reach * reach,
+                      nd.skip,
+                      nd.begin,
+                      nd.end,
+                      (nd.leaf ? kWalkLeaf : 0) |
+                          (nd.leaf && nd.end - nd.begin <= kLeafAsParticles ? 0 : kWalkMultipole)};
+  }
+
   // Walk groups: the largest cells holding at most group_size particles (or leaves).
   for (std::size_t i = 0; i < nodes_.size();) {
     const Node& nd = nodes_[i];
@@ -281,11 +315,15 @@ double Tree::walk(Vec3Array& acc) {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
 
-#pragma omp parallel if (n > 256)
+  const bool parallel = n > 256;
+  const std::size_t threads = parallel ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
+  if (scratch_.size() < threads) scratch_.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t)
+    scratch_[t].resize(InteractionList::storage_size(n, nodes_.size()));
+  std::int64_t near = 0, far = 0, spline = 0;
+#pragma omp parallel if (parallel) reduction(+ : near, far, spline)
   {
-    InteractionList list;
-    list.px.reserve(1024);
-    list.cx.reserve(1024);
+    InteractionList list(scratch_[static_cast<std::size_t>(omp_get_thread_num())].data(), n, nodes_.size());
 #pragma omp for schedule(dynamic, 4)
     for (std::int64_t g = 0; g < ngroups; ++g) {
       const Node& grp = nodes_[groups_[g]];
@@ -304,47 +342,48 @@ double Tree::walk(Vec3Array& acc) {
       list.clear();
       std::size_t self_offset = 0;
       for (std::int32_t i = 0; i < nnodes;) {
-        const Node& nd = nodes_[i];
-        double d2 = 0.0;
-        for (int a = 0; a < 3; ++a) {
-          const double d = std::max({lo[a] - nd.com[a], 0.0, nd.com[a] - hi[a]});
-          d2 += d * d;
-        }
-        if (d2 > nd.open_radius * nd.open_radius) {
-          list.cx.push_back(nd.com[0]);
-          list.cy.push_back(nd.com[1]);
-          list.cz.push_back(nd.com[2]);
-          list.cm.push_back(nd.mass);
-          list.q0.push_back(nd.quad[0]);
-          list.q1.push_back(nd.quad[1]);
-          list.q2.push_back(nd.quad[2]);
-          list.q3.push_back(nd.quad[3]);
-          list.q4.push_back(nd.quad[4]);
-          list.q5.push_back(nd.quad[5]);
-          i = nd.skip;
-        } else if (nd.leaf) {
+        const WalkNode& wn = walk_nodes_[i];
+        const double dx = std::max(std::max(lo[0] - wn.com[0], wn.com[0] - hi[0]), 0.0);
+        const double dy = std::max(std::max(lo[1] - wn.com[1], wn.com[1] - hi[1]), 0.0);
+        const double dz = std::max(std::max(lo[2] - wn.com[2], wn.com[2] - hi[2]), 0.0);
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const bool far = d2 > wn.open2;
+        const bool leaf = (wn.flags & kWalkLeaf) != 0;
+        if (far && (wn.flags & kWalkMultipole)) {
+          list.cell_add(nodes_[i]);
+          i = wn.skip;
+        } else if (leaf) {
+          // Far leaves of one or two particles come here too: their exact pairs cost no more than a cell.
+          // Leaves whose every particle is beyond h of the group skip the spline (the common case).
           // The group's leaves are entered in tree order, so its own particles sit contiguously from here.
-          if (nd.begin == grp.begin) self_offset = list.px.size();
-          list.px.insert(list.px.end(), x_.begin() + nd.begin, x_.begin() + nd.end);
-          list.py.insert(list.py.end(), y_.begin() + nd.begin, y_.begin() + nd.end);
-          list.pz.insert(list.pz.end(), z_.begin() + nd.begin, z_.begin() + nd.end);
-          list.pm.insert(list.pm.end(), m_.begin() + nd.begin, m_.begin() + nd.end);
-          i = nd.skip;
+          if (wn.begin == grp.begin) self_offset = list.np;
+          list.particles_add(x_.data(), y_.data(), z_.data(), m_.data(), wn.begin, wn.end,
+                             softened && d2 > wn.reach2);
+          i = wn.skip;
         } else {
           ++i;
         }
       }
+      spline += static_cast<std::int64_t>(list.np - 1) * (grp.end - grp.begin);
+      // Surely-Newtonian particles go after the spline candidates: one loop per particle covers both, and
+      // the spline pass (limited to the index range of pairs closer than h) stays within the first part.
+      list.particles_merge();
+      const std::size_t nlist = list.np + list.nn;
+      near += static_cast<std::int64_t>(nlist - 1) * (grp.end - grp.begin);
+      far += static_cast<std::int64_t>(list.nc) * (grp.end - grp.begin);
       for (std::int32_t k = grp.begin; k < grp.end; ++k) {
         double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
         // Split the near-field list around the particle itself.
         const std::size_t self = self_offset + static_cast<std::size_t>(k - grp.begin);
-        const std::size_t nlist = list.px.size();
+        const double *px = list.px, *py = list.py, *pz = list.pz, *pm = list.pm;
         if (softened) {
-          list_particles_apply<true>(list, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
-          list_particles_apply<true>(list, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<true>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<true>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
+                                      phi);
         } else {
-          list_particles_apply<false>(list, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
-          list_particles_apply<false>(list, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<false>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
+          near_field_accumulate<false>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
+                                       phi);
         }
         if (opt_.quadrupole) {
           list_cells_apply<true>(list, x_[k], y_[k], z_[k], ax, ay, az, phi);
@@ -359,6 +398,7 @@ double Tree::walk(Vec3Array& acc) {
     }
   }
 
+  stats_ = {near, far, spline};
   double energy = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(order_[k]);
