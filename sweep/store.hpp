@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 namespace rubble::sweep {
+
+struct Case; // sweep/campaign.hpp
 
 // The bodies of a collision, as analysed (METHOD 1, 8).
 struct Bodies {
@@ -47,6 +50,67 @@ public:
 
   // Every done case of a campaign (all campaigns when empty), ordered by b, delta, P, v.
   std::vector<OutcomeRow> outcomes(const std::string& campaign = "") const;
+
+
+  // ---- Additions for the runner and the CLI (sweep/runner.cpp, cli/sweep_commands.cpp) ----
+
+  // The schema version this code writes (PRAGMA user_version after migration).
+  static constexpr int kSchemaVersion = 1;
+  int schema_version() const;
+
+  // Stores the campaign's file text, registers its cases (kept if already known) and links them to it.
+  void campaign_cases_add(std::int64_t campaign_id, const std::string& yaml_text, const std::vector<Case>& cases);
+
+  // What the runner needs to know of a case.
+  struct CaseStatus {
+    std::string case_id, state; // pending | running | done | failed
+    int attempts = 0;           // attempts that counted (not interrupted ones)
+    std::string runner_host;
+    std::int64_t runner_pid = 0;
+    double heartbeat_unix = 0;
+    double cost = 0;
+  };
+  // Every case of a campaign (all when empty), by case id.
+  std::map<std::string, CaseStatus> case_statuses(const std::string& campaign = "") const;
+
+  // State changes, each in its own transaction.
+  void case_claim(const std::string& case_id, const std::string& host, std::int64_t pid);
+  void case_requeue(const std::string& case_id); // back to pending (dead runner, interrupt)
+  void cases_heartbeat(const std::vector<std::string>& case_ids);
+
+  // Provenance of one attempt to run a case (METHOD: every attempt is kept, successful or not).
+  struct Attempt {
+    std::string case_id;
+    std::string status; // ok | failed | timeout | interrupted | recovered
+    std::string code_version, host, backend;
+    int rank = 0;
+    double start_unix = 0, end_unix = 0, wall_s = 0, cpu_user_s = 0, cpu_sys_s = 0;
+    std::int64_t peak_rss_kb = 0;
+    int threads = 0;
+    std::uint64_t seed = 0;
+    int exit_code = -1, signal = 0; // signal != 0: killed by it
+    std::string error, log_tail;
+  };
+  // Records an attempt and the case's new state in ONE transaction; with result_json (the text of
+  // DIR/result.json) also the results and provenance rows. A kill leaves either all of it or none.
+  void attempt_record(const Attempt& attempt, const std::string& new_state, const std::string* result_json);
+
+  // A runner's session (for `rubble status`: who runs, how fast, ETA).
+  std::int64_t run_begin(const std::string& campaign, const std::string& host, std::int64_t pid, int jobs,
+                         int threads_per_job, const std::string& backend);
+  void run_update(std::int64_t run_id, double eta_s, double s_per_cost);
+  void run_end(std::int64_t run_id, const std::string& how);
+
+  // Seconds of wall time per unit of cost over finished attempts (0 when none).
+  double seconds_per_cost() const;
+
+  // Arbitrary SQL, for `rubble query` and the report commands: column names and rows as text
+  // (NULL as std::nullopt). On a read-only store any write is refused by SQLite.
+  struct Table {
+    std::vector<std::string> columns;
+    std::vector<std::vector<std::optional<std::string>>> rows;
+  };
+  Table query(const std::string& sql) const;
 
   struct Impl;
 

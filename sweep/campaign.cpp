@@ -1,0 +1,226 @@
+#include "sweep/campaign.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <xxhash.h>
+#include <yaml-cpp/yaml.h>
+
+namespace rubble::sweep {
+namespace {
+
+const std::set<std::string> kNonPhysicsKeys{"pile_cache", "snapshot_every", "preset"};
+const std::set<std::string> kTopKeys{"name", "description", "defaults", "grid"};
+
+std::string where(const std::string& source, const YAML::Node& node) {
+  return fmt::format("{}:{}", source, node.Mark().line + 1);
+}
+
+std::string number_canonical(double x) {
+  if (std::isinf(x)) return x > 0 ? "\"inf\"" : "\"-inf\"";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x == 0 ? 0.0 : x); // -0 and 0 are the same scene
+  return buf;
+}
+
+void canonical_write(const nlohmann::json& j, std::string& out) {
+  switch (j.type()) {
+  case nlohmann::json::value_t::object: {
+    out += '{';
+    bool first = true;
+    for (const auto& [k, v] : j.items()) { // nlohmann's object is a std::map: keys come sorted
+      if (!first) out += ',';
+      first = false;
+      out += nlohmann::json(k).dump();
+      out += ':';
+      canonical_write(v, out);
+    }
+    out += '}';
+    break;
+  }
+  case nlohmann::json::value_t::array: {
+    out += '[';
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (i) out += ',';
+      canonical_write(j[i], out);
+    }
+    out += ']';
+    break;
+  }
+  case nlohmann::json::value_t::number_integer:
+  case nlohmann::json::value_t::number_unsigned:
+  case nlohmann::json::value_t::number_float: out += number_canonical(j.get<double>()); break;
+  case nlohmann::json::value_t::string: {
+    const auto& s = j.get_ref<const std::string&>();
+    if (s == "inf" || s == ".inf" || s == "+inf") out += "\"inf\"";
+    else out += j.dump();
+    break;
+  }
+  default: out += j.dump(); // null, boolean
+  }
+}
+
+YAML::Node yaml_parse(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(fmt::format("{}:{}: YAML syntax error: {}", source, e.mark.line + 1, e.msg));
+  }
+}
+
+// The values of one grid key: a scalar or a non-empty list of scalars, each checked by scene_set.
+std::vector<YAML::Node> grid_values(const std::string& key, const YAML::Node& node, const std::string& source) {
+  std::vector<YAML::Node> values;
+  if (node.IsScalar()) values.push_back(node);
+  else if (node.IsSequence()) {
+    if (node.size() == 0) throw ConfigError(fmt::format("{}: key '{}': empty list", where(source, node), key));
+    for (const auto& v : node) values.push_back(v);
+  } else {
+    throw ConfigError(fmt::format("{}: key '{}': expected a value or a list of values", where(source, node), key));
+  }
+  for (const auto& v : values) {
+    if (!v.IsScalar())
+      throw ConfigError(fmt::format("{}: key '{}': list items must be plain values", where(source, v), key));
+    SceneParams probe;
+    scene_set(probe, key, v, where(source, v)); // type and range check, message names file:line:key
+  }
+  return values;
+}
+
+void key_check(const std::string& key, const YAML::Node& key_node, const std::string& source) {
+  const auto& keys = scene_keys();
+  if (std::find(keys.begin(), keys.end(), key) == keys.end())
+    throw ConfigError(fmt::format("{}: unknown scene key '{}' in grid (see docs/scene.md)", where(source, key_node), key));
+}
+
+} // namespace
+
+std::string scene_canonical(const nlohmann::json& scene) {
+  nlohmann::json physics = scene;
+  if (physics.is_object())
+    for (const auto& k : kNonPhysicsKeys) physics.erase(k);
+  std::string out;
+  canonical_write(physics, out);
+  return out;
+}
+
+std::string case_id_compute(const nlohmann::json& scene) {
+  const std::string text = fmt::format("rubble-case physics_version={}\n{}", kPhysicsVersion, scene_canonical(scene));
+  return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
+}
+
+double case_cost(const SceneParams& p) {
+  constexpr double G = 6.674e-11; // m^3 kg^-1 s^-2
+  const double N_t = p.N_t;
+  const double N_p = p.N_p < 0 ? std::floor(N_t / 10) : p.N_p;
+  const double M_t = 4.0 / 3.0 * M_PI * std::pow(p.R_t_m, 3) * p.density_kgm3;
+  const double m = M_t / N_t;
+  const double r = p.R_t_m * std::cbrt(p.packing_fraction / N_t);
+  const double k_n = p.k_n ? *p.k_n : m * std::pow(p.v_max_mps / (p.x_max_frac * r), 2);
+  const double tau = M_PI * std::sqrt(0.5 * m / k_n);
+  const double dt = p.dt_s ? *p.dt_s : tau / p.steps_per_contact;
+  const double t_end = p.t_end_tdyn / std::sqrt(G * p.density_kgm3);
+  return (N_t + N_p) * std::ceil(t_end / dt);
+}
+
+std::string case_yaml(const nlohmann::json& scene) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  std::vector<std::string> order = scene_keys();
+  for (const auto& [k, v] : scene.items())
+    if (std::find(order.begin(), order.end(), k) == order.end()) order.push_back(k);
+  for (const auto& k : order) {
+    if (!scene.contains(k) || k == "preset") continue; // the preset is already resolved into the keys
+    const auto& v = scene.at(k);
+    if (v.is_null()) continue;
+    out << YAML::Key << k << YAML::Value;
+    if (v.is_number_float()) out << number_canonical(v.get<double>());
+    else if (v.is_number()) out << v.dump();
+    else if (v.is_boolean()) out << v.get<bool>();
+    else if (v.is_string()) out << v.get<std::string>();
+    else out << YAML::Flow << YAML::Load(v.dump()); // JSON is YAML
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+Campaign campaign_parse(const std::string& text, const std::string& source) {
+  Campaign c;
+  c.source = source;
+  c.text = text;
+  const YAML::Node root = yaml_parse(text, source);
+  if (!root.IsMap()) throw ConfigError(fmt::format("{}:1: a campaign file is a mapping (name, grid, ...)", source));
+  for (const auto& kv : root) {
+    const auto key = kv.first.as<std::string>();
+    if (!kTopKeys.count(key))
+      throw ConfigError(fmt::format("{}: unknown key '{}' (allowed: name, description, defaults, grid)",
+                                    where(source, kv.first), key));
+  }
+  if (!root["name"] || !root["name"].IsScalar() || root["name"].Scalar().empty())
+    throw ConfigError(fmt::format("{}:1: key 'name': required (a non-empty string)", source));
+  c.name = root["name"].Scalar();
+  if (root["description"]) c.description = root["description"].as<std::string>("");
+
+  SceneParams base;
+  if (const auto defaults = root["defaults"]) {
+    if (!defaults.IsMap()) throw ConfigError(fmt::format("{}: key 'defaults': expected a mapping", where(source, defaults)));
+    scene_apply(base, defaults, source);
+  }
+
+  const auto grid = root["grid"];
+  if (!grid) throw ConfigError(fmt::format("{}:1: key 'grid': required (a list of blocks)", source));
+  if (!grid.IsSequence()) throw ConfigError(fmt::format("{}: key 'grid': expected a list of blocks", where(source, grid)));
+  if (grid.size() == 0) throw ConfigError(fmt::format("{}: key 'grid': empty grid (no cases)", where(source, grid)));
+
+  std::set<std::string> seen;
+  for (const auto& block : grid) {
+    const std::string origin = where(source, block);
+    if (!block.IsMap() || block.size() == 0)
+      throw ConfigError(fmt::format("{}: key 'grid': each block is a non-empty mapping of scene keys", origin));
+    std::vector<std::string> keys;
+    std::vector<std::vector<YAML::Node>> values;
+    for (const auto& kv : block) {
+      const auto key = kv.first.as<std::string>();
+      key_check(key, kv.first, source);
+      keys.push_back(key);
+      values.push_back(grid_values(key, kv.second, source));
+    }
+    // Cartesian product, odometer order: the last key varies fastest.
+    std::vector<std::size_t> index(keys.size(), 0);
+    while (true) {
+      Case k;
+      k.params = base;
+      for (std::size_t i = 0; i < keys.size(); ++i)
+        scene_set(k.params, keys[i], values[i][index[i]], where(source, values[i][index[i]]));
+      try {
+        scene_validate(k.params);
+      } catch (const ConfigError& e) {
+        throw ConfigError(fmt::format("{}: grid block gives an invalid scene: {}", origin, e.what()));
+      }
+      k.scene = scene_to_json(k.params);
+      k.id = case_id_compute(k.scene);
+      k.cost = case_cost(k.params);
+      k.origin = origin;
+      if (seen.insert(k.id).second) c.cases.push_back(std::move(k));
+      std::size_t i = keys.size();
+      while (i > 0 && ++index[i - 1] == values[i - 1].size()) index[--i] = 0;
+      if (i == 0) break;
+    }
+  }
+  return c;
+}
+
+Campaign campaign_load(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot read the campaign file", path.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return campaign_parse(ss.str(), path.string());
+}
+
+} // namespace rubble::sweep

@@ -1,0 +1,54 @@
+// Campaign files: a YAML grid of collision scenes, expanded into hashed, de-duplicated cases.
+// Schema: docs/sweep.md. Every error names the file, the line and the key.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "solver/scene_config.hpp"
+#include "solver/scene_params.hpp"
+
+namespace rubble::sweep {
+
+// Bumped when a solver change alters results; part of every case id, so old results are never mistaken
+// for new ones. (The solver writes its own physics_version into result.json; they must agree.)
+constexpr int kPhysicsVersion = 1;
+
+// One fully resolved collision of a campaign.
+struct Case {
+  std::string id;        // case_id_compute(scene): 16 hex digits
+  SceneParams params;    // defaults + block values
+  nlohmann::json scene;  // scene_to_json(params)
+  double cost = 0;       // case_cost(params): particles x steps
+  std::string origin;    // "file:line" of the grid block that first produced it
+};
+
+struct Campaign {
+  std::string name, description;
+  std::string source; // the file it came from
+  std::string text;   // the file's text (stored with the campaign)
+  std::vector<Case> cases; // union of the blocks' products, first appearance order, no duplicates
+};
+
+// Parse and expand a campaign; throws ConfigError naming file:line and key.
+Campaign campaign_load(const std::filesystem::path& path);
+Campaign campaign_parse(const std::string& text, const std::string& source);
+
+// Canonical text of a resolved scene: sorted keys, numbers printed %.17g, inf as "inf", non-physics keys
+// (pile_cache, snapshot_every, preset) dropped. Reordered or reformatted input gives the same text.
+std::string scene_canonical(const nlohmann::json& scene);
+
+// Case identity: XXH3-64 of the canonical scene plus kPhysicsVersion, as 16 hex digits.
+std::string case_id_compute(const nlohmann::json& scene);
+
+// Expected cost in particle-steps: (N_t + N_p) x t_end / dt, dt estimated as the solver does (METHOD 2):
+// k_n = m (v_max / x_max)^2, tau = pi sqrt(mu / k_n), mu = m / 2, dt = tau / steps_per_contact.
+double case_cost(const SceneParams& p);
+
+// The scene as YAML for `rubble solve` (every resolved key; unset optionals left out).
+std::string case_yaml(const nlohmann::json& scene);
+
+} // namespace rubble::sweep

@@ -1,0 +1,412 @@
+#include "sweep/runner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <iostream>
+#include <thread>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "sweep/run_control.hpp"
+
+#ifndef RUBBLE_GIT_VERSION
+#define RUBBLE_GIT_VERSION "unknown"
+#endif
+
+namespace rubble::sweep {
+namespace {
+
+// Before any case has finished: thread-seconds per particle-step. Replaced by the measured value (over
+// every successful attempt in the database) as soon as one exists.
+constexpr double kPriorSecondsPerCost = 1e-7;
+
+std::string param_text(double x) { return std::isinf(x) ? "inf" : fmt::format("{:g}", x); }
+
+std::string case_label(const Case& c) {
+  return fmt::format("b={} delta_deg={} P_spin_h={} v_imp_mps={} N_t={}", param_text(c.params.b),
+                     param_text(c.params.delta_deg), param_text(c.params.P_spin_h), param_text(c.params.v_imp_mps),
+                     c.params.N_t);
+}
+
+std::string duration_text(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t % 3600) / 60);
+  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+std::string signal_text(int sig) {
+  const char* name = strsignal(sig);
+  return fmt::format("killed by signal {} ({})", sig, name ? name : "?");
+}
+
+std::string exit_text(int code) {
+  switch (code) {
+  case 1: return "exit 1 (internal or I/O error)";
+  case 2: return "exit 2 (bad input)";
+  case 3: return "exit 3 (numerically unstable)";
+  case 127: return "exit 127 (solver could not be executed)";
+  default: return fmt::format("exit {}", code);
+  }
+}
+
+bool process_alive(std::int64_t pid) { return pid > 0 && (kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+
+} // namespace
+
+std::filesystem::path case_dir(const std::filesystem::path& db, const std::string& case_id) {
+  const auto abs = std::filesystem::absolute(db);
+  return abs.parent_path() / (abs.stem().string() + ".cases") / case_id;
+}
+
+std::vector<std::string> solve_argv(const RunOptions& opt, const std::filesystem::path& dir) {
+  const std::string program =
+      opt.solver_cmd.empty() ? std::filesystem::read_symlink("/proc/self/exe").string() : opt.solver_cmd;
+  return {program, "solve", (dir / "case.yaml").string(), "--threads", std::to_string(opt.threads_per_job),
+          "--out", dir.string()};
+}
+
+void case_prepare(const std::filesystem::path& dir, const std::string& yaml_text) {
+  std::filesystem::create_directories(dir);
+  const auto tmp = dir / "case.yaml.tmp";
+  {
+    std::ofstream out(tmp);
+    out << yaml_text;
+    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp.string()));
+  }
+  std::filesystem::rename(tmp, dir / "case.yaml");
+}
+
+void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& out) {
+  std::map<std::string, Store::CaseStatus> states;
+  if (std::filesystem::exists(opt.db)) states = Store::open(opt.db, true).case_statuses();
+  std::vector<const Case*> order;
+  for (const auto& k : c.cases) order.push_back(&k);
+  std::stable_sort(order.begin(), order.end(), [](const Case* a, const Case* b) { return a->cost > b->cost; });
+  double spc = 0;
+  if (std::filesystem::exists(opt.db)) spc = Store::open(opt.db, true).seconds_per_cost();
+  if (spc <= 0) spc = kPriorSecondsPerCost;
+  int done = 0;
+  for (const auto* k : order) {
+    const auto it = states.find(k->id);
+    const std::string state = it == states.end() ? "pending" : it->second.state == "done" ? "done" : "pending";
+    done += state == "done";
+    out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s))\n", k->id, state,
+                       case_label(*k), k->cost, duration_text(k->cost * spc / opt.threads_per_job),
+                       opt.threads_per_job);
+  }
+  const int n = static_cast<int>(c.cases.size());
+  out << fmt::format("{} cases ({} done, {} pending)\n", n, done, n - done);
+}
+
+Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, const std::string& backend)
+    : campaign_(c), opt_(opt), store_(Store::open(opt.db)), workers_(std::max(1, workers)), backend_(backend) {
+  // One runner per database: a second one would hand out the same cases.
+  const auto lock_path = std::filesystem::absolute(opt.db).string() + ".lock";
+  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd_ < 0 || flock(lock_fd_, LOCK_EX | LOCK_NB) != 0)
+    throw std::runtime_error(fmt::format("{}: another `rubble run` is using this database", opt.db.string()));
+  tty_ = isatty(STDERR_FILENO);
+  const auto campaign_id = store_.campaign_ensure(c.name, c.description);
+  store_.campaign_cases_add(campaign_id, c.text, c.cases);
+  run_id_ = store_.run_begin(c.name, host_name(), getpid(), workers_, opt.threads_per_job, backend);
+  recover_stale();
+  for (const auto& k : c.cases) by_id_[k.id] = &k;
+  const auto states = store_.case_statuses(c.name);
+  total_ = static_cast<int>(c.cases.size());
+  for (const auto& k : c.cases) {
+    const auto& s = states.at(k.id);
+    if (s.state == "done") ++done_;
+    else if (s.state != "running") queue_.push_back({k.id, 0, 1}); // running: alive on another host
+  }
+  std::stable_sort(queue_.begin(), queue_.end(),
+                   [&](const Queued& a, const Queued& b) { return by_id_[a.id]->cost > by_id_[b.id]->cost; });
+  spc_ = store_.seconds_per_cost();
+  if (spc_ <= 0) spc_ = kPriorSecondsPerCost;
+  progress_line(fmt::format("campaign '{}': {} cases, {} done, {} to run; {} x {} thread(s), backend {}; db {}",
+                            c.name, total_, done_, queue_.size(), workers_, opt.threads_per_job, backend,
+                            opt.db.string()));
+}
+
+Scheduler::~Scheduler() {
+  if (tty_) std::cerr << "\n";
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+}
+
+void Scheduler::recover_stale() {
+  const std::string me = host_name();
+  const double now = unix_time();
+  for (const auto& [id, s] : store_.case_statuses()) {
+    if (s.state != "running") continue;
+    // We hold the database lock, so no live runner on this host owns it; elsewhere trust the heartbeat.
+    const bool dead = s.runner_host == me || now - s.heartbeat_unix > opt_.stale_s;
+    if (!dead) continue;
+    Store::Attempt a;
+    a.case_id = id;
+    a.status = "lost";
+    a.host = s.runner_host;
+    a.end_unix = now;
+    a.error = fmt::format("runner {}:{} died (pid {}); re-queued", s.runner_host, s.runner_pid,
+                          process_alive(s.runner_pid) && s.runner_host == me ? "reused" : "gone");
+    store_.attempt_record(a, "pending", nullptr);
+  }
+}
+
+std::unique_ptr<Scheduler::Job> Scheduler::next() {
+  const double now = monotonic_time();
+  for (auto it = queue_.begin(); it != queue_.end(); ++it) {
+    if (it->not_before > now) continue;
+    const Queued q = *it;
+    queue_.erase(it);
+    const Case& k = *by_id_.at(q.id);
+    auto job = std::make_unique<Job>(Job{q.id, case_yaml(k.scene), case_dir(opt_.db, q.id), q.attempt});
+    // A solve that finished after the runner last recorded anything: its result is already there.
+    const auto result = job->dir / "result.json";
+    if (std::filesystem::exists(result)) {
+      std::ifstream in(result);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      if (nlohmann::json::accept(ss.str())) {
+        Store::Attempt a;
+        a.case_id = q.id;
+        a.status = "recovered";
+        a.code_version = RUBBLE_GIT_VERSION;
+        a.host = host_name();
+        a.backend = backend_;
+        a.end_unix = unix_time();
+        a.exit_code = 0;
+        a.error = "result.json found in the case directory; recorded without re-running";
+        const std::string text = ss.str();
+        store_.attempt_record(a, "done", &text);
+        ++done_;
+        ++recovered_;
+        progress_line(fmt::format("recovered {} ({}) from {}", q.id, case_label(k), result.string()));
+        return next();
+      }
+      std::filesystem::remove(result); // not ours to trust: run again
+    }
+    return job;
+  }
+  return nullptr;
+}
+
+void Scheduler::started(const Job& job) {
+  store_.case_claim(job.case_id, host_name(), getpid());
+  running_[job.case_id] = monotonic_time();
+  if (!tty_) progress_line(fmt::format("start   {} ({}) attempt {}", job.case_id, case_label(*by_id_[job.case_id]), job.attempt));
+}
+
+void Scheduler::finished(const Job& job, const ChildOutcome& o) {
+  running_.erase(job.case_id);
+  const Case& k = *by_id_.at(job.case_id);
+  Store::Attempt a;
+  a.case_id = job.case_id;
+  a.code_version = RUBBLE_GIT_VERSION;
+  a.host = o.host;
+  a.backend = backend_;
+  a.rank = o.rank;
+  a.start_unix = o.start_unix;
+  a.end_unix = o.end_unix;
+  a.wall_s = o.wall_s;
+  a.cpu_user_s = o.cpu_user_s;
+  a.cpu_sys_s = o.cpu_sys_s;
+  a.peak_rss_kb = o.peak_rss_kb;
+  a.threads = opt_.threads_per_job;
+  a.seed = k.params.seed;
+  a.exit_code = o.exit_code;
+  a.signal = o.signal;
+  a.log_tail = o.log_tail;
+  if (o.result_json) {
+    try {
+      const auto r = nlohmann::json::parse(*o.result_json);
+      if (r.contains("rubble_version") && r["rubble_version"].is_string()) a.code_version = r["rubble_version"];
+    } catch (...) {}
+    a.status = "ok";
+    store_.attempt_record(a, "done", &*o.result_json);
+    ++done_;
+    // Measured speed replaces the prior as soon as there is one.
+    spc_ = store_.seconds_per_cost();
+    if (spc_ <= 0) spc_ = kPriorSecondsPerCost;
+    progress_line(fmt::format("done    {} ({}) in {}", job.case_id, case_label(k), duration_text(o.wall_s)));
+    return;
+  }
+  std::string why;
+  if (o.timed_out) why = fmt::format("timeout after {} s", opt_.timeout_s);
+  else if (o.signal) why = signal_text(o.signal);
+  else if (o.exit_code == 0) why = "exit 0 but no valid result.json";
+  else why = exit_text(o.exit_code);
+  if (!o.error.empty()) why += ": " + o.error;
+  a.status = o.timed_out ? "timeout" : "failed";
+  a.error = why;
+  // Bad input and timeouts would fail again the same way; anything else may be transient.
+  const bool retry = !o.timed_out && o.exit_code != 2 && job.attempt <= opt_.retries;
+  if (retry) {
+    const double wait = opt_.backoff_s * std::pow(2.0, job.attempt - 1);
+    store_.attempt_record(a, "pending", nullptr);
+    queue_.insert(queue_.begin(), {job.case_id, monotonic_time() + wait, job.attempt + 1});
+    progress_line(fmt::format("retry   {} ({}) in {}: {}", job.case_id, case_label(k), duration_text(wait), why));
+  } else {
+    store_.attempt_record(a, "failed", nullptr);
+    ++failed_;
+    progress_line(fmt::format("FAILED  {} ({}): {}", job.case_id, case_label(k), why));
+  }
+}
+
+void Scheduler::interrupted(const Job& job, const ChildOutcome& o) {
+  running_.erase(job.case_id);
+  Store::Attempt a;
+  a.case_id = job.case_id;
+  a.status = "interrupted";
+  a.code_version = RUBBLE_GIT_VERSION;
+  a.host = o.host;
+  a.backend = backend_;
+  a.rank = o.rank;
+  a.start_unix = o.start_unix;
+  a.end_unix = o.end_unix;
+  a.wall_s = o.wall_s;
+  a.threads = opt_.threads_per_job;
+  a.exit_code = o.exit_code;
+  a.signal = o.signal;
+  a.error = "interrupted by the runner (SIGINT/SIGTERM); case back to pending";
+  a.log_tail = o.log_tail;
+  store_.attempt_record(a, "pending", nullptr);
+}
+
+void Scheduler::lost(const Job& job, const std::string& why) {
+  running_.erase(job.case_id);
+  Store::Attempt a;
+  a.case_id = job.case_id;
+  a.status = "lost";
+  a.code_version = RUBBLE_GIT_VERSION;
+  a.backend = backend_;
+  a.end_unix = unix_time();
+  a.threads = opt_.threads_per_job;
+  a.error = why;
+  store_.attempt_record(a, "pending", nullptr);
+  queue_.insert(queue_.begin(), {job.case_id, 0, job.attempt});
+  progress_line(fmt::format("requeue {}: {}", job.case_id, why));
+}
+
+bool Scheduler::all_done() const { return queue_.empty() && running_.empty(); }
+
+double Scheduler::eta_s() const {
+  const double per_thread = spc_ / opt_.threads_per_job;
+  double remaining = 0;
+  for (const auto& q : queue_) remaining += by_id_.at(q.id)->cost * per_thread;
+  const double now = monotonic_time();
+  for (const auto& [id, t0] : running_) remaining += std::max(0.0, by_id_.at(id)->cost * per_thread - (now - t0));
+  const auto lanes = std::max<std::size_t>(1, std::min<std::size_t>(workers_, queue_.size() + running_.size()));
+  return remaining / static_cast<double>(lanes);
+}
+
+void Scheduler::progress_line(const std::string& text) {
+  if (tty_) std::cerr << "\r\033[K";
+  std::cerr << text << "\n";
+  if (tty_) progress_draw(true);
+}
+
+void Scheduler::progress_draw(bool force) {
+  const double now = monotonic_time();
+  if (!tty_ || (!force && now - last_draw_ < 0.5)) return;
+  last_draw_ = now;
+  constexpr int width = 30;
+  const int filled = total_ ? width * (done_ + failed_) / total_ : width;
+  std::cerr << fmt::format("\r\033[K[{}{}] {}/{} done, {} running, {} failed, ETA {}", std::string(filled, '#'),
+                           std::string(width - filled, '.'), done_, total_, running_.size(), failed_,
+                           duration_text(eta_s()))
+            << std::flush;
+}
+
+void Scheduler::tick() {
+  const double now = monotonic_time();
+  if (now - last_heartbeat_ >= opt_.heartbeat_s) {
+    last_heartbeat_ = now;
+    std::vector<std::string> ids;
+    for (const auto& [id, t0] : running_) ids.push_back(id);
+    store_.cases_heartbeat(ids);
+    store_.run_update(run_id_, eta_s(), spc_);
+    if (!tty_ && !running_.empty())
+      progress_line(fmt::format("progress {}/{} done, {} running, {} failed, ETA {}", done_, total_,
+                                running_.size(), failed_, duration_text(eta_s())));
+  }
+  progress_draw(false);
+}
+
+int Scheduler::exit_code() const {
+  if (run_control_interrupted()) return kRunInterrupted;
+  return failed_ ? kRunSomeFailed : kRunOk;
+}
+
+void Scheduler::end(const std::string& how) {
+  store_.run_update(run_id_, 0, spc_);
+  store_.run_end(run_id_, how);
+  progress_line(fmt::format("{}: {}/{} done ({} recovered), {} failed", how, done_, total_, recovered_, failed_));
+}
+
+namespace {
+
+int local_run(const Campaign& c, const RunOptions& opt) {
+  Scheduler s(c, opt, opt.jobs, "local");
+  struct Running {
+    std::unique_ptr<Scheduler::Job> job;
+    Child child;
+  };
+  std::vector<Running> running;
+  bool stopping = false;
+  while (!(s.all_done() && running.empty())) {
+    if (run_control_interrupted() && !stopping) {
+      stopping = true;
+      for (auto& r : running) r.child.stop(true);
+    }
+    while (!stopping && static_cast<int>(running.size()) < opt.jobs) {
+      auto job = s.next();
+      if (!job) break;
+      case_prepare(job->dir, job->yaml);
+      ChildSpec spec{solve_argv(opt, job->dir),
+                     {fmt::format("OMP_NUM_THREADS={}", opt.threads_per_job),
+                      fmt::format("RUBBLE_SWEEP_ATTEMPT={}", job->attempt)},
+                     job->dir / "solve.log",
+                     opt.timeout_s};
+      Child child = Child::spawn(spec);
+      s.started(*job);
+      running.push_back({std::move(job), std::move(child)});
+    }
+    for (auto it = running.begin(); it != running.end();) {
+      if (!it->child.poll()) {
+        ++it;
+        continue;
+      }
+      auto o = it->child.outcome(it->job->dir);
+      o.case_id = it->job->case_id;
+      if (o.interrupted && !o.result_json) s.interrupted(*it->job, o);
+      else s.finished(*it->job, o);
+      it = running.erase(it);
+    }
+    if (stopping && running.empty()) break;
+    s.tick();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  s.end(stopping ? "interrupted" : "finished");
+  return s.exit_code();
+}
+
+} // namespace
+
+int campaign_run(const Campaign& c, const RunOptions& opt) {
+  run_control_install();
+  if (opt.backend == "mpi") return campaign_run_mpi(c, opt);
+  return local_run(c, opt);
+}
+
+} // namespace rubble::sweep

@@ -1,0 +1,106 @@
+// Running a campaign: resumable scheduling of cases (longest first), retries, timeouts, progress, ETA.
+// Backends: a local pool of child processes, or MPI ranks (sweep/mpi_backend.hpp). How to run: docs/sweep.md.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sweep/campaign.hpp"
+#include "sweep/child.hpp"
+#include "sweep/store.hpp"
+
+namespace rubble::sweep {
+
+struct RunOptions {
+  std::filesystem::path db = "results.sqlite";
+  int jobs = 1;
+  int threads_per_job = 1;
+  std::string backend = "local"; // local | mpi
+  bool dry_run = false;
+  int retries = 2;       // extra attempts after a failure (not after bad input, exit 2, nor a timeout)
+  double timeout_s = 0;  // per case; 0: none
+  double backoff_s = 2;  // wait before retry k: backoff_s * 2^(k-1)
+  double heartbeat_s = 10;
+  double stale_s = 120;  // a running case whose heartbeat is older (other hosts) is re-queued
+  // Test-only: run this program instead of `<this rubble> solve` (same arguments). docs/sweep.md.
+  std::string solver_cmd;
+};
+
+// Process exit codes of `rubble run`.
+constexpr int kRunOk = 0, kRunSomeFailed = 1, kRunBadInput = 2, kRunInterrupted = 130;
+
+// Where a case's files live: <db dir>/<db stem>.cases/<case_id>/.
+std::filesystem::path case_dir(const std::filesystem::path& db, const std::string& case_id);
+
+// The program and arguments that solve a case (argv[0] is /proc/self/exe unless solver_cmd is set).
+std::vector<std::string> solve_argv(const RunOptions& opt, const std::filesystem::path& dir);
+
+// Writes DIR/case.yaml for a case.
+void case_prepare(const std::filesystem::path& dir, const std::string& yaml_text);
+
+// `--dry-run`: one line per case (id, state, parameters, estimated cost), then `N cases (D done, P pending)`.
+void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& out);
+
+// Runs every case of the campaign not yet done; returns a kRun* exit code.
+int campaign_run(const Campaign& c, const RunOptions& opt);
+
+// The backend-independent part of a run: owns the store, the queue, retry policy, progress and ETA.
+// Backends ask for the next case, report where it started and hand back its outcome.
+class Scheduler {
+public:
+  Scheduler(const Campaign& c, const RunOptions& opt, int workers, const std::string& backend);
+  ~Scheduler();
+
+  struct Job {
+    std::string case_id, yaml;
+    std::filesystem::path dir;
+    int attempt = 0; // 1-based within this run
+  };
+  // The next case ready to start (longest expected first), or nullptr when none is ready now.
+  // A case whose DIR/result.json already exists is recorded as recovered instead of being returned.
+  std::unique_ptr<Job> next();
+  void started(const Job& job);
+  void finished(const Job& job, const ChildOutcome& o);
+  void interrupted(const Job& job, const ChildOutcome& o); // back to pending, not counted
+  void lost(const Job& job, const std::string& why);       // its worker died: re-queued now, not counted
+  bool all_done() const;      // nothing queued and nothing running
+  bool anything_queued() const { return !queue_.empty(); }
+  void tick();                // heartbeat and progress; call often
+  int exit_code() const;
+  void end(const std::string& how);
+  const RunOptions& options() const { return opt_; }
+  Store& store() { return store_; }
+
+private:
+  void progress_line(const std::string& text);
+  void progress_draw(bool force);
+  double eta_s() const;
+  void recover_stale();
+
+  const Campaign& campaign_;
+  RunOptions opt_;
+  Store store_;
+  int workers_;
+  std::string backend_;
+  std::int64_t run_id_ = 0;
+  std::map<std::string, const Case*> by_id_;
+  struct Queued {
+    std::string id;
+    double not_before = 0;
+    int attempt = 1;
+  };
+  std::vector<Queued> queue_; // sorted by cost, largest first
+  std::map<std::string, double> running_; // case id -> monotonic start
+  int total_ = 0, done_ = 0, failed_ = 0, recovered_ = 0;
+  double spc_ = 0; // thread-seconds per particle-step, measured (or the prior)
+  double last_heartbeat_ = 0, last_draw_ = 0;
+  bool tty_ = false;
+  int lock_fd_ = -1;
+};
+
+} // namespace rubble::sweep
