@@ -1,1 +1,177 @@
-// (being written)
+// Campaign files: expansion, de-duplication, case identity, cost model, error messages.
+#include <cmath>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "sweep/campaign.hpp"
+
+using namespace rubble;
+using namespace rubble::sweep;
+
+namespace {
+
+const std::string kSource = std::string(RUBBLE_SOURCE_DIR) + "/campaigns/";
+
+std::string error_of(const std::string& text) {
+  try {
+    campaign_parse(text, "bad.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+TEST(Campaign, Ballouz2014ExpandsToTheStudyGrid) {
+  const auto c = campaign_load(kSource + "ballouz2014.yaml");
+  EXPECT_EQ(c.name, "ballouz2014");
+  ASSERT_EQ(c.cases.size(), 120u);
+  // Count per (b, delta, P) group and check the speeds against METHOD 7.
+  std::map<std::tuple<double, double, double>, std::set<double>> groups;
+  for (const auto& k : c.cases) {
+    EXPECT_EQ(k.params.N_t, 10000);
+    EXPECT_EQ(k.params.N_p, 1000);
+    groups[{k.params.b, k.params.delta_deg, k.params.P_spin_h}].insert(k.params.v_imp_mps);
+  }
+  const double inf = INFINITY;
+  const std::set<double> v6_11{6, 7, 8, 9, 10, 11}, v5_10{5, 6, 7, 8, 9, 10}, v5_20{5, 10, 15, 20},
+      v5_30{5, 10, 15, 20, 25, 30};
+  std::map<std::tuple<double, double, double>, std::set<double>> expected;
+  for (double P : {inf, 6.0, 4.5, 3.0}) expected[{0, 90, P}] = v6_11;
+  for (double P : {inf, 6.0, 3.0}) {
+    expected[{0, 45, P}] = v5_10;
+    expected[{0, 0, P}] = v5_10;
+    for (double b : {0.5, -0.5}) expected[{b, 90, P}] = v5_20;
+    for (double b : {0.7, -0.7}) expected[{b, 90, P}] = v5_30;
+  }
+  EXPECT_EQ(groups, expected);
+  std::set<std::string> ids;
+  for (const auto& k : c.cases) ids.insert(k.id);
+  EXPECT_EQ(ids.size(), 120u);
+}
+
+TEST(Campaign, LowresIsTheSameGridAtLowerResolution) {
+  const auto hi = campaign_load(kSource + "ballouz2014.yaml");
+  const auto lo = campaign_load(kSource + "ballouz2014-lowres.yaml");
+  ASSERT_EQ(lo.cases.size(), 120u);
+  for (std::size_t i = 0; i < lo.cases.size(); ++i) {
+    EXPECT_EQ(lo.cases[i].params.N_t, 1000);
+    EXPECT_EQ(lo.cases[i].params.v_imp_mps, hi.cases[i].params.v_imp_mps);
+    EXPECT_EQ(lo.cases[i].params.b, hi.cases[i].params.b);
+  }
+}
+
+TEST(Campaign, QuickHasTwoSpinsOfHeadOnCases) {
+  const auto c = campaign_load(kSource + "quick.yaml");
+  std::set<double> spins;
+  for (const auto& k : c.cases) {
+    EXPECT_EQ(k.params.b, 0);
+    EXPECT_EQ(k.params.delta_deg, 90);
+    spins.insert(k.params.P_spin_h);
+  }
+  EXPECT_GE(spins.size(), 2u);
+  EXPECT_GE(c.cases.size(), 8u);
+}
+
+TEST(Campaign, DuplicatesAcrossBlocksAreRemoved) {
+  const auto c = campaign_parse(R"(
+name: dup
+defaults: {N_t: 100}
+grid:
+  - {b: 0, v_imp_mps: [5, 6, 7]}
+  - {b: [0, 0.0, 0e0], v_imp_mps: [6.0, 7, 8]}
+)",
+                                "dup.yaml");
+  // Block 1 gives v 5, 6, 7; block 2 adds only v 8 (b = 0 three ways, v 6 and 7 repeated).
+  ASSERT_EQ(c.cases.size(), 4u);
+  std::vector<double> v;
+  for (const auto& k : c.cases) v.push_back(k.params.v_imp_mps);
+  EXPECT_EQ(v, (std::vector<double>{5, 6, 7, 8}));
+}
+
+TEST(Campaign, HashIgnoresKeyOrderAndNumberFormat) {
+  const auto a = campaign_parse("name: a\ndefaults: {N_t: 100, R_t_m: 1000}\ngrid: [{v_imp_mps: 6, P_spin_h: inf}]\n", "a");
+  const auto b = campaign_parse("name: b\ndefaults: {R_t_m: 1.0e3, N_t: 100}\ngrid: [{P_spin_h: .inf, v_imp_mps: 6.00}]\n", "b");
+  ASSERT_EQ(a.cases.size(), 1u);
+  ASSERT_EQ(b.cases.size(), 1u);
+  EXPECT_EQ(a.cases[0].id, b.cases[0].id);
+  EXPECT_EQ(a.cases[0].id.size(), 16u);
+  // Canonical JSON: reordered and reformatted JSON text gives the same id.
+  const auto j1 = nlohmann::json::parse(R"({"v_imp_mps": 6, "b": 0.5, "P_spin_h": "inf"})");
+  const auto j2 = nlohmann::json::parse(R"({"P_spin_h": "inf", "b": 5e-1, "v_imp_mps": 6.0})");
+  EXPECT_EQ(case_id_compute(j1), case_id_compute(j2));
+  // Non-physics keys do not change the identity.
+  auto j3 = j1;
+  j3["pile_cache"] = "/tmp/elsewhere";
+  j3["snapshot_every"] = 100;
+  EXPECT_EQ(case_id_compute(j1), case_id_compute(j3));
+}
+
+TEST(Campaign, HashChangesWithAnyValue) {
+  const auto base = campaign_parse("name: a\ngrid: [{v_imp_mps: 6}]\n", "a").cases[0];
+  for (const char* block : {"{v_imp_mps: 6.000001}", "{v_imp_mps: 6, seed: 2}", "{v_imp_mps: 6, eps_n: 0.7}",
+                            "{v_imp_mps: 6, P_spin_h: 3}", "{v_imp_mps: 6, N_t: 999}"}) {
+    const auto other = campaign_parse(std::string("name: a\ngrid: [") + block + "]\n", "a").cases[0];
+    EXPECT_NE(base.id, other.id) << block;
+  }
+}
+
+TEST(Campaign, CostModelMatchesTheStudyTimeStep) {
+  SceneParams p; // study material; METHOD 2: dt ~ 3 ms at N_t = 10000, k_n ~ 4e11 kg/s^2 for v_max 10 m/s
+  p.N_t = 10000;
+  p.N_p = 1000;
+  const double G = 6.674e-11;
+  const double t_end = p.t_end_tdyn / std::sqrt(G * p.density_kgm3);
+  const double steps = case_cost(p) / 11000;
+  const double dt = t_end / steps;
+  // "dt ~ 3 ms": our estimate must land within 20% (the study quotes one significant figure).
+  EXPECT_NEAR(dt, 3e-3, 0.6e-3);
+  // Cost is proportional to particles at fixed dt: doubling N_p adds exactly N_p x steps.
+  SceneParams q = p;
+  q.N_p = 2000;
+  EXPECT_NEAR(case_cost(q) - case_cost(p), 1000 * steps, 1e-6 * case_cost(p));
+}
+
+TEST(Campaign, CaseYamlRoundTripsToTheSameCase) {
+  const auto c = campaign_parse("name: a\ndefaults: {N_t: 123, eps_n: 0.75}\ngrid: [{P_spin_h: [inf, 4.5]}]\n", "a");
+  for (const auto& k : c.cases) {
+    SceneParams p;
+    scene_apply(p, YAML::Load(case_yaml(k.scene)), "case.yaml");
+    EXPECT_EQ(case_id_compute(scene_to_json(p)), k.id) << case_yaml(k.scene);
+  }
+}
+
+TEST(Campaign, ErrorsNameFileLineAndKey) {
+  // Syntax error: the line of the bad token.
+  auto e = error_of("name: x\ngrid:\n  - {b: [0, 1}\n");
+  EXPECT_NE(e.find("bad.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("syntax"), std::string::npos) << e;
+  // Unknown scene key in a block.
+  e = error_of("name: x\ngrid:\n  - b: 0\n    v_imp: [5]\n");
+  EXPECT_NE(e.find("bad.yaml:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("'v_imp'"), std::string::npos) << e;
+  // Wrong type: the value's line and the key.
+  e = error_of("name: x\ngrid:\n  - b: 0\n    v_imp_mps: [5, fast]\n");
+  EXPECT_NE(e.find("bad.yaml:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("v_imp_mps"), std::string::npos) << e;
+  // Empty grid, and an empty list.
+  e = error_of("name: x\ngrid: []\n");
+  EXPECT_NE(e.find("bad.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("grid"), std::string::npos) << e;
+  e = error_of("name: x\ngrid:\n  - v_imp_mps: []\n");
+  EXPECT_NE(e.find("bad.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("v_imp_mps"), std::string::npos) << e;
+  // Unknown top-level key; missing name; wrong type in defaults.
+  e = error_of("name: x\ngird: []\n");
+  EXPECT_NE(e.find("bad.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("'gird'"), std::string::npos) << e;
+  e = error_of("grid: [{b: 0}]\n");
+  EXPECT_NE(e.find("'name'"), std::string::npos) << e;
+  e = error_of("name: x\ndefaults:\n  N_t: many\ngrid: [{b: 0}]\n");
+  EXPECT_NE(e.find("bad.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("N_t"), std::string::npos) << e;
+}

@@ -1,0 +1,37 @@
+#!/bin/sh
+# TEST ONLY stand-in for `rubble solve`, run by the sweep tests through `rubble run --solver-cmd`.
+# Usage (as the runner calls it): fake_solve.sh solve CASE.yaml --threads N --out DIR
+# Behaviour is chosen by the case's v_imp_mps so one campaign can mix outcomes:
+#   13: always fails like an unstable run (exit 3, "error: ..." line)
+#   14: transient: fails on the first attempt (RUBBLE_SWEEP_ATTEMPT=1), succeeds on a retry
+#   15: hangs (for the timeout test)
+#   otherwise: sleeps FAKE_SLEEP seconds (default 1) and writes result.json atomically.
+# Every completed solve appends a line to DIR/completions (the tests count re-runs with it).
+yaml=$2
+out=$6
+v=$(sed -n 's/^v_imp_mps: *//p' "$yaml")
+b=$(sed -n 's/^b: *//p' "$yaml")
+echo "fake solve of $yaml (v_imp_mps=$v, attempt ${RUBBLE_SWEEP_ATTEMPT:-?})"
+case "$v" in
+  13) echo "error: numerically unstable: overlap 0.6 r between particles 3 and 7 at step 42 (t = 0.1 s)" >&2; exit 3 ;;
+  14) if [ "${RUBBLE_SWEEP_ATTEMPT:-1}" = 1 ]; then echo "error: transient I/O failure" >&2; exit 1; fi ;;
+  15) sleep 1000 ;;
+esac
+sleep "${FAKE_SLEEP:-1}"
+m=$(awk -v v="$v" 'BEGIN { printf "%.6f", 1 - v / 100 }')
+cat > "$out/result.json.tmp" <<JSON
+{"rubble_version": "fake", "physics_version": 1, "seed": 1,
+ "scene": {"b": $b, "v_imp_mps": $v},
+ "bodies": {"N_t": 50, "N_p": 5, "M_t_kg": 8.4e12, "M_p_kg": 8.4e11, "R_t_m": 1000, "R_p_m": 464},
+ "numerics": {"steps": 100, "dt_s": 0.01, "stop_reason": "t_end"},
+ "outcome": {"M_tot_kg": 9.24e12, "M_LR_kg": 9e12, "M_LR_over_M_tot": $m, "n_fragments": 3, "LR_spin_period_h": null,
+   "provenance": {"lon_bin_edges_deg": [-180,-150,-120,-90,-60,-30,0,30,60,90,120,150,180],
+                  "lon_mass_kg": [1,1,1,1,1,1,1,1,1,1,1,1], "lon_mass_in_LR_kg": [1,1,1,1,1,1,0.5,1,1,1,1,1],
+                  "lat_bin_edges_deg": [0,10,20,30,45,60,90], "lat_mass_kg": [2,2,2,2,2,2],
+                  "lat_mass_in_LR_kg": [2,2,2,2,1,2]}},
+ "diagnostics": {"energy_drift_rel": 0.001, "warnings": []},
+ "timing": {"wall_s": 1.0, "threads": 1}}
+JSON
+mv "$out/result.json.tmp" "$out/result.json"
+echo done >> "$out/completions"
+exit 0
