@@ -5,13 +5,20 @@ add_library(rubble_solver
   hdf5_io.cpp
   gravity_direct.cpp
   gravity_tree.cpp
+  material.cpp
   neighbours.cpp
   contacts.cpp
   simulation.cpp
   pile_builder.cpp
   scene_setup.cpp
   outcome.cpp
+  outcome_clumps.cpp
+  outcome_bound.cpp
+  outcome_shape.cpp
+  outcome_provenance.cpp
   result_io.cpp
+  solve.cpp
+  version.cpp
   progress.cpp
 )
 target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
