@@ -8,7 +8,6 @@ add_library(rubble_sweep
   runner.cpp
 )
 target_include_directories(rubble_sweep PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_definitions(rubble_sweep PRIVATE RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
 target_link_libraries(rubble_sweep PUBLIC rubble_solver SQLite::SQLite3 fmt::fmt nlohmann_json::nlohmann_json
   PkgConfig::XXHASH)
 # MPI is optional: without it `--backend mpi` reports that it is unavailable.

@@ -117,7 +117,7 @@ std::string case_id_compute(const nlohmann::json& scene) {
 double case_cost(const SceneParams& p) {
   constexpr double G = 6.674e-11; // m^3 kg^-1 s^-2
   const double N_t = p.N_t;
-  const double N_p = p.N_p < 0 ? std::floor(N_t / 10) : p.N_p;
+  const double N_p = scene_projectile_count(p);
   const double M_t = 4.0 / 3.0 * M_PI * std::pow(p.R_t_m, 3) * p.density_kgm3;
   const double m = M_t / N_t;
   const double r = p.R_t_m * std::cbrt(p.packing_fraction / N_t);
@@ -128,26 +128,7 @@ double case_cost(const SceneParams& p) {
   return (N_t + N_p) * std::ceil(t_end / dt);
 }
 
-std::string case_yaml(const nlohmann::json& scene) {
-  YAML::Emitter out;
-  out << YAML::BeginMap;
-  std::vector<std::string> order = scene_keys();
-  for (const auto& [k, v] : scene.items())
-    if (std::find(order.begin(), order.end(), k) == order.end()) order.push_back(k);
-  for (const auto& k : order) {
-    if (!scene.contains(k) || k == "preset") continue; // the preset is already resolved into the keys
-    const auto& v = scene.at(k);
-    if (v.is_null()) continue;
-    out << YAML::Key << k << YAML::Value;
-    if (v.is_number_float()) out << number_canonical(v.get<double>());
-    else if (v.is_number()) out << v.dump();
-    else if (v.is_boolean()) out << v.get<bool>();
-    else if (v.is_string()) out << v.get<std::string>();
-    else out << YAML::Flow << YAML::Load(v.dump()); // JSON is YAML
-  }
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
-}
+std::string case_yaml(const nlohmann::json& scene) { return scene_to_yaml(scene_from_json(scene, "case")); }
 
 Campaign campaign_parse(const std::string& text, const std::string& source) {
   Campaign c;

@@ -10,12 +10,13 @@
 
 #include "solver/scene_config.hpp"
 #include "solver/scene_params.hpp"
+#include "solver/version.hpp"
 
 namespace rubble::sweep {
 
-// Bumped when a solver change alters results; part of every case id, so old results are never mistaken
-// for new ones. (The solver writes its own physics_version into result.json; they must agree.)
-constexpr int kPhysicsVersion = 1;
+// The solver's physics version (solver/version.hpp) is part of every case id, so results of an older
+// physics are never mistaken for new ones.
+using rubble::kPhysicsVersion;
 
 // One fully resolved collision of a campaign.
 struct Case {
@@ -48,7 +49,7 @@ std::string case_id_compute(const nlohmann::json& scene);
 // k_n = m (v_max / x_max)^2, tau = pi sqrt(mu / k_n), mu = m / 2, dt = tau / steps_per_contact.
 double case_cost(const SceneParams& p);
 
-// The scene as YAML for `rubble solve` (every resolved key; unset optionals left out).
+// The scene as YAML for `rubble solve` (scene_to_yaml of the resolved scene: every key).
 std::string case_yaml(const nlohmann::json& scene);
 
 } // namespace rubble::sweep

@@ -17,18 +17,16 @@
 
 #include <fmt/format.h>
 
+#include "solver/version.hpp"
 #include "sweep/run_control.hpp"
 
-#ifndef RUBBLE_GIT_VERSION
-#define RUBBLE_GIT_VERSION "unknown"
-#endif
 
 namespace rubble::sweep {
 namespace {
 
 // Before any case has finished: thread-seconds per particle-step. Replaced by the measured value (over
 // every successful attempt in the database) as soon as one exists.
-constexpr double kPriorSecondsPerCost = 1e-7;
+constexpr double kPriorSecondsPerCost = 1e-6; // measured: tiny scene, direct gravity, 1 thread
 
 std::string param_text(double x) { return std::isinf(x) ? "inf" : fmt::format("{:g}", x); }
 
@@ -181,7 +179,7 @@ std::unique_ptr<Scheduler::Job> Scheduler::next() {
         Store::Attempt a;
         a.case_id = q.id;
         a.status = "recovered";
-        a.code_version = RUBBLE_GIT_VERSION;
+        a.code_version = rubble::code_version();
         a.host = host_name();
         a.backend = backend_;
         a.end_unix = unix_time();
@@ -212,7 +210,7 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
   const Case& k = *by_id_.at(job.case_id);
   Store::Attempt a;
   a.case_id = job.case_id;
-  a.code_version = RUBBLE_GIT_VERSION;
+  a.code_version = rubble::code_version();
   a.host = o.host;
   a.backend = backend_;
   a.rank = o.rank;
@@ -268,7 +266,7 @@ void Scheduler::interrupted(const Job& job, const ChildOutcome& o) {
   Store::Attempt a;
   a.case_id = job.case_id;
   a.status = "interrupted";
-  a.code_version = RUBBLE_GIT_VERSION;
+  a.code_version = rubble::code_version();
   a.host = o.host;
   a.backend = backend_;
   a.rank = o.rank;
@@ -288,7 +286,7 @@ void Scheduler::lost(const Job& job, const std::string& why) {
   Store::Attempt a;
   a.case_id = job.case_id;
   a.status = "lost";
-  a.code_version = RUBBLE_GIT_VERSION;
+  a.code_version = rubble::code_version();
   a.backend = backend_;
   a.end_unix = unix_time();
   a.threads = opt_.threads_per_job;

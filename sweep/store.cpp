@@ -310,7 +310,7 @@ void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml
   for (const auto& c : cases) {
     const auto& p = c.params;
     ins.bind(1, c.id).bind(2, kPhysicsVersion).bind(3, p.b).bind(4, p.delta_deg).bind(5, inf_as_null(p.P_spin_h));
-    ins.bind(6, p.v_imp_mps).bind(7, p.N_t).bind(8, p.N_p < 0 ? p.N_t / 10 : p.N_p).bind(9, p.t_end_tdyn);
+    ins.bind(6, p.v_imp_mps).bind(7, p.N_t).bind(8, scene_projectile_count(p)).bind(9, p.t_end_tdyn);
     ins.bind(10, static_cast<std::int64_t>(p.seed)).bind(11, c.scene.dump()).bind(12, c.cost).bind(13, now);
     ins.bind(14, now).run();
     link.bind(1, campaign_id).bind(2, c.id).run();
