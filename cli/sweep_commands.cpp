@@ -1,18 +1,17 @@
 // `rubble run | status | results | query`: campaigns into the results database, and questions to it.
 // Reference: docs/sweep.md (running) and docs/database.md (schema).
-#include <chrono>
-#include <cmath>
-#include <iostream>
-#include <memory>
-
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.hpp"
 #include "sweep/campaign.hpp"
 #include "sweep/child.hpp"
 #include "sweep/runner.hpp"
 #include "sweep/store.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
 
 namespace rubble::cli {
 namespace {
@@ -23,7 +22,8 @@ using sweep::Store;
 const char* const kResultsSql =
     "SELECT r.b, r.delta_deg, COALESCE(CAST(r.P_spin_h AS TEXT), 'inf') AS P_spin_h, r.v_imp_mps, "
     "r.M_LR_over_M_tot, r.M_SLR_over_M_tot, r.n_fragments, r.M_proj_in_LR_kg, r.LR_spin_period_h, "
-    "r.LR_axis_ratio_b_over_a, r.M_t_kg, r.M_p_kg, r.N_t, r.N_p, r.energy_drift_rel, r.solve_wall_s, r.case_id "
+    "r.LR_axis_ratio_b_over_a, r.M_t_kg, r.M_p_kg, r.N_t, r.N_p, r.energy_drift_rel, r.solve_wall_s, "
+    "r.case_id "
     "FROM results r JOIN cases c ON c.case_id = r.case_id WHERE c.state = 'done' {} "
     "ORDER BY r.b, r.delta_deg, r.P_spin_h IS NULL, r.P_spin_h, r.v_imp_mps";
 
@@ -50,7 +50,8 @@ void table_print(const Store::Table& t, bool csv, std::ostream& out) {
   for (const auto& row : t.rows)
     for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c] ? row[c]->size() : 4);
   auto line = [&](const std::vector<std::string>& cells) {
-    for (std::size_t c = 0; c < cells.size(); ++c) out << (c ? "  " : "") << fmt::format("{:<{}}", cells[c], width[c]);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      out << (c ? "  " : "") << fmt::format("{:<{}}", cells[c], width[c]);
     out << "\n";
   };
   line(t.columns);
@@ -74,8 +75,10 @@ void json_print(const Store::Table& t, std::ostream& out) {
       const auto& s = *row[c];
       char* end = nullptr;
       const double x = std::strtod(s.c_str(), &end);
-      if (!s.empty() && end && *end == '\0' && std::isfinite(x)) r[t.columns[c]] = x;
-      else r[t.columns[c]] = s; // text, and "inf"
+      if (!s.empty() && end && *end == '\0' && std::isfinite(x))
+        r[t.columns[c]] = x;
+      else
+        r[t.columns[c]] = s; // text, and "inf"
     }
     rows.push_back(r);
   }
@@ -83,8 +86,9 @@ void json_print(const Store::Table& t, std::ostream& out) {
 }
 
 std::string campaign_filter(const std::string& campaign) {
-  return campaign.empty() ? "" : "AND r.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN campaigns g ON "
-                                 "g.campaign_id = cc.campaign_id WHERE g.name = ?1)";
+  return campaign.empty() ? ""
+                          : "AND r.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN campaigns g ON "
+                            "g.campaign_id = cc.campaign_id WHERE g.name = ?1)";
 }
 
 // Runs SQL with the optional campaign bound as ?1 (Store::query takes plain SQL, so the name is quoted here).
@@ -115,10 +119,12 @@ void guarded(F&& f) {
 void status_print(const std::string& db, const std::string& campaign) {
   auto store = Store::open(db, true);
   const std::string filter =
-      campaign.empty() ? "" : with_campaign(" WHERE c.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN "
-                                            "campaigns g ON g.campaign_id = cc.campaign_id WHERE g.name = ?1)",
-                                            campaign);
-  const auto counts = store.query("SELECT state, COUNT(*) FROM cases c" + filter + " GROUP BY state ORDER BY state");
+      campaign.empty() ? ""
+                       : with_campaign(" WHERE c.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN "
+                                       "campaigns g ON g.campaign_id = cc.campaign_id WHERE g.name = ?1)",
+                                       campaign);
+  const auto counts =
+      store.query("SELECT state, COUNT(*) FROM cases c" + filter + " GROUP BY state ORDER BY state");
   std::cout << fmt::format("database {} (schema {})\n", db, store.schema_version());
   std::cout << "campaigns: ";
   for (const auto& n : store.campaign_names()) std::cout << n << " ";
@@ -128,32 +134,39 @@ void status_print(const std::string& db, const std::string& campaign) {
   std::cout << fmt::format("{} cases:", total);
   for (const auto& r : counts.rows) std::cout << fmt::format(" {} {}", *r[1], *r[0]);
   std::cout << "\n";
-  const auto runs = store.query(
-      "SELECT run_id, campaign, host, pid, backend, jobs, threads_per_job, heartbeat_unix, end_unix, ended_how, eta_s "
-      "FROM runs" + (campaign.empty() ? std::string() : with_campaign(" WHERE campaign = ?1", campaign)) +
-      " ORDER BY run_id DESC LIMIT 1");
+  const auto runs =
+      store.query("SELECT run_id, campaign, host, pid, backend, jobs, threads_per_job, heartbeat_unix, "
+                  "end_unix, ended_how, eta_s "
+                  "FROM runs" +
+                  (campaign.empty() ? std::string() : with_campaign(" WHERE campaign = ?1", campaign)) +
+                  " ORDER BY run_id DESC LIMIT 1");
   if (!runs.rows.empty()) {
     const auto& r = runs.rows[0];
     const double now = sweep::unix_time();
     if (r[8]) {
-      std::cout << fmt::format("last run: campaign {} on {} ({}), {}\n", *r[1], *r[2], *r[4], r[9].value_or("?"));
+      std::cout << fmt::format("last run: campaign {} on {} ({}), {}\n", *r[1], *r[2], *r[4],
+                               r[9].value_or("?"));
     } else {
       const double age = now - std::stod(r[7].value_or("0"));
       const double eta = std::stod(r[10].value_or("0"));
-      std::cout << fmt::format("run {}: campaign {} on {} pid {} ({}, {} x {} threads), heartbeat {:.0f} s ago{}, "
-                               "ETA {:.0f} s\n",
-                               *r[0], *r[1], *r[2], *r[3], *r[4], *r[5], *r[6], age,
-                               age > 120 ? " (stale: runner probably dead; `rubble run` again resumes)" : "", eta);
+      std::cout << fmt::format(
+          "run {}: campaign {} on {} pid {} ({}, {} x {} threads), heartbeat {:.0f} s ago{}, "
+          "ETA {:.0f} s\n",
+          *r[0], *r[1], *r[2], *r[3], *r[4], *r[5], *r[6], age,
+          age > 120 ? " (stale: runner probably dead; `rubble run` again resumes)" : "", eta);
     }
   }
-  const auto failures = store.query(
-      "SELECT c.case_id, c.b, c.delta_deg, COALESCE(CAST(c.P_spin_h AS TEXT), 'inf'), c.v_imp_mps, c.attempts, "
-      "(SELECT a.error FROM attempts a WHERE a.case_id = c.case_id AND a.status IN ('failed', 'timeout') ORDER BY "
-      "a.attempt_id DESC LIMIT 1) FROM cases c" +
-      (filter.empty() ? std::string(" WHERE") : filter + " AND") + " c.state = 'failed' ORDER BY c.case_id");
+  const auto failures = store.query("SELECT c.case_id, c.b, c.delta_deg, COALESCE(CAST(c.P_spin_h AS TEXT), "
+                                    "'inf'), c.v_imp_mps, c.attempts, "
+                                    "(SELECT a.error FROM attempts a WHERE a.case_id = c.case_id AND "
+                                    "a.status IN ('failed', 'timeout') ORDER BY "
+                                    "a.attempt_id DESC LIMIT 1) FROM cases c" +
+                                    (filter.empty() ? std::string(" WHERE") : filter + " AND") +
+                                    " c.state = 'failed' ORDER BY c.case_id");
   for (const auto& f : failures.rows)
-    std::cout << fmt::format("failed {} (b={} delta_deg={} P_spin_h={} v_imp_mps={}) after {} attempt(s): {}\n", *f[0],
-                             *f[1], *f[2], *f[3], *f[4], *f[5], f[6].value_or("?"));
+    std::cout << fmt::format(
+        "failed {} (b={} delta_deg={} P_spin_h={} v_imp_mps={}) after {} attempt(s): {}\n", *f[0], *f[1],
+        *f[2], *f[3], *f[4], *f[5], f[6].value_or("?"));
 }
 
 } // namespace
@@ -168,24 +181,32 @@ void register_sweep_commands(CLI::App& app) {
   auto csv = std::make_shared<bool>(false);
 
   auto* run = app.add_subcommand("run", "Run (or resume) every case of a campaign into the results database");
-  run->add_option("campaign", *campaign_path, "Campaign YAML (docs/sweep.md)")->required()->check(CLI::ExistingFile);
+  run->add_option("campaign", *campaign_path, "Campaign YAML (docs/sweep.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
   run->add_option("--db", *db, "Results database (created if absent)")->capture_default_str();
-  run->add_option("--jobs,-j", run_opt->jobs, "Cases run at once (local backend)")->capture_default_str()->check(CLI::PositiveNumber);
+  run->add_option("--jobs,-j", run_opt->jobs, "Cases run at once (local backend)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   run->add_option("--threads-per-job,-t", run_opt->threads_per_job, "Solver threads per case")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  run->add_option("--backend", run_opt->backend, "local: child processes here; mpi: under mpirun, rank 0 coordinates")
+  run->add_option("--backend", run_opt->backend,
+                  "local: child processes here; mpi: under mpirun, rank 0 coordinates")
       ->capture_default_str()
       ->check(CLI::IsMember({"local", "mpi"}));
-  run->add_flag("--dry-run", run_opt->dry_run, "List the cases, which are done, and the estimated cost; run nothing");
-  run->add_option("--retries", run_opt->retries, "Extra attempts for a failed case (not for bad input or timeouts)")
+  run->add_flag("--dry-run", run_opt->dry_run,
+                "List the cases, which are done, and the estimated cost; run nothing");
+  run->add_option("--retries", run_opt->retries,
+                  "Extra attempts for a failed case (not for bad input or timeouts)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   run->add_option("--timeout", run_opt->timeout_s, "Seconds per case before it is killed (0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   // Test-only knobs (docs/sweep.md, "Testing the runner"): hidden from --help.
-  run->add_option("--solver-cmd", run_opt->solver_cmd, "TEST ONLY: program run instead of `rubble solve`")->group("");
+  run->add_option("--solver-cmd", run_opt->solver_cmd, "TEST ONLY: program run instead of `rubble solve`")
+      ->group("");
   run->add_option("--backoff", run_opt->backoff_s, "TEST ONLY: base retry backoff, s")->group("");
   run->add_option("--heartbeat", run_opt->heartbeat_s, "TEST ONLY: heartbeat interval, s")->group("");
   run->callback([=] {
@@ -200,7 +221,8 @@ void register_sweep_commands(CLI::App& app) {
     });
   });
 
-  auto* status = app.add_subcommand("status", "Cases by state, the running campaign's ETA, failures and reasons");
+  auto* status =
+      app.add_subcommand("status", "Cases by state, the running campaign's ETA, failures and reasons");
   status->add_option("--db", *db, "Results database")->capture_default_str();
   status->add_option("--campaign", *campaign, "Only this campaign");
   status->callback([=] { guarded([&] { status_print(*db, *campaign); }); });
@@ -208,19 +230,28 @@ void register_sweep_commands(CLI::App& app) {
   auto* results = app.add_subcommand("results", "One row per finished case (P_spin_h inf = no spin)");
   results->add_option("--db", *db, "Results database")->capture_default_str();
   results->add_option("--campaign", *campaign, "Only this campaign");
-  results->add_option("--format", *format, "table | csv | json")->capture_default_str()->check(CLI::IsMember({"table", "csv", "json"}));
+  results->add_option("--format", *format, "table | csv | json")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"table", "csv", "json"}));
   results->callback([=] {
     guarded([&] {
       auto store = Store::open(*db, true);
-      const auto t = store.query(with_campaign(fmt::format(fmt::runtime(kResultsSql), campaign_filter(*campaign)), *campaign));
-      if (*format == "json") json_print(t, std::cout);
-      else table_print(t, *format == "csv", std::cout);
+      const auto t = store.query(
+          with_campaign(fmt::format(fmt::runtime(kResultsSql), campaign_filter(*campaign)), *campaign));
+      if (*format == "json")
+        json_print(t, std::cout);
+      else
+        table_print(t, *format == "csv", std::cout);
     });
   });
 
-  auto* query = app.add_subcommand("query", "Read-only SQL on the results database (schema: docs/database.md)");
+  auto* query =
+      app.add_subcommand("query", "Read-only SQL on the results database (schema: docs/database.md)");
   query->add_option("--db", *db, "Results database")->capture_default_str();
-  query->add_option("sql", *sql, "One SQL statement, e.g. \"SELECT state, COUNT(*) FROM cases GROUP BY state\"")->required();
+  query
+      ->add_option("sql", *sql,
+                   "One SQL statement, e.g. \"SELECT state, COUNT(*) FROM cases GROUP BY state\"")
+      ->required();
   query->add_flag("--csv", *csv, "CSV instead of an aligned table");
   query->callback([=] {
     guarded([&] {

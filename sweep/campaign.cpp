@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fmt/format.h>
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#include <fmt/format.h>
 #include <xxhash.h>
 #include <yaml-cpp/yaml.h>
 
@@ -54,14 +53,19 @@ void canonical_write(const nlohmann::json& j, std::string& out) {
   }
   case nlohmann::json::value_t::number_integer:
   case nlohmann::json::value_t::number_unsigned:
-  case nlohmann::json::value_t::number_float: out += number_canonical(j.get<double>()); break;
+  case nlohmann::json::value_t::number_float:
+    out += number_canonical(j.get<double>());
+    break;
   case nlohmann::json::value_t::string: {
     const auto& s = j.get_ref<const std::string&>();
-    if (s == "inf" || s == ".inf" || s == "+inf") out += "\"inf\"";
-    else out += j.dump();
+    if (s == "inf" || s == ".inf" || s == "+inf")
+      out += "\"inf\"";
+    else
+      out += j.dump();
     break;
   }
-  default: out += j.dump(); // null, boolean
+  default:
+    out += j.dump(); // null, boolean
   }
 }
 
@@ -74,14 +78,18 @@ YAML::Node yaml_parse(const std::string& text, const std::string& source) {
 }
 
 // The values of one grid key: a scalar or a non-empty list of scalars, each checked by scene_set.
-std::vector<YAML::Node> grid_values(const std::string& key, const YAML::Node& node, const std::string& source) {
+std::vector<YAML::Node> grid_values(const std::string& key, const YAML::Node& node,
+                                    const std::string& source) {
   std::vector<YAML::Node> values;
-  if (node.IsScalar()) values.push_back(node);
+  if (node.IsScalar())
+    values.push_back(node);
   else if (node.IsSequence()) {
-    if (node.size() == 0) throw ConfigError(fmt::format("{}: key '{}': empty list", where(source, node), key));
+    if (node.size() == 0)
+      throw ConfigError(fmt::format("{}: key '{}': empty list", where(source, node), key));
     for (const auto& v : node) values.push_back(v);
   } else {
-    throw ConfigError(fmt::format("{}: key '{}': expected a value or a list of values", where(source, node), key));
+    throw ConfigError(
+        fmt::format("{}: key '{}': expected a value or a list of values", where(source, node), key));
   }
   for (const auto& v : values) {
     if (!v.IsScalar())
@@ -95,7 +103,8 @@ std::vector<YAML::Node> grid_values(const std::string& key, const YAML::Node& no
 void key_check(const std::string& key, const YAML::Node& key_node, const std::string& source) {
   const auto& keys = scene_keys();
   if (std::find(keys.begin(), keys.end(), key) == keys.end())
-    throw ConfigError(fmt::format("{}: unknown scene key '{}' in grid (see docs/scene.md)", where(source, key_node), key));
+    throw ConfigError(
+        fmt::format("{}: unknown scene key '{}' in grid (see docs/scene.md)", where(source, key_node), key));
 }
 
 } // namespace
@@ -110,7 +119,8 @@ std::string scene_canonical(const nlohmann::json& scene) {
 }
 
 std::string case_id_compute(const nlohmann::json& scene) {
-  const std::string text = fmt::format("rubble-case physics_version={}\n{}", kPhysicsVersion, scene_canonical(scene));
+  const std::string text =
+      fmt::format("rubble-case physics_version={}\n{}", kPhysicsVersion, scene_canonical(scene));
   return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
 }
 
@@ -128,14 +138,17 @@ double case_cost(const SceneParams& p) {
   return (N_t + N_p) * std::ceil(t_end / dt);
 }
 
-std::string case_yaml(const nlohmann::json& scene) { return scene_to_yaml(scene_from_json(scene, "case")); }
+std::string case_yaml(const nlohmann::json& scene) {
+  return scene_to_yaml(scene_from_json(scene, "case"));
+}
 
 Campaign campaign_parse(const std::string& text, const std::string& source) {
   Campaign c;
   c.source = source;
   c.text = text;
   const YAML::Node root = yaml_parse(text, source);
-  if (!root.IsMap()) throw ConfigError(fmt::format("{}:1: a campaign file is a mapping (name, grid, ...)", source));
+  if (!root.IsMap())
+    throw ConfigError(fmt::format("{}:1: a campaign file is a mapping (name, grid, ...)", source));
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();
     if (!kTopKeys.count(key))
@@ -149,20 +162,24 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
 
   SceneParams base;
   if (const auto defaults = root["defaults"]) {
-    if (!defaults.IsMap()) throw ConfigError(fmt::format("{}: key 'defaults': expected a mapping", where(source, defaults)));
+    if (!defaults.IsMap())
+      throw ConfigError(fmt::format("{}: key 'defaults': expected a mapping", where(source, defaults)));
     scene_apply(base, defaults, source);
   }
 
   const auto grid = root["grid"];
   if (!grid) throw ConfigError(fmt::format("{}:1: key 'grid': required (a list of blocks)", source));
-  if (!grid.IsSequence()) throw ConfigError(fmt::format("{}: key 'grid': expected a list of blocks", where(source, grid)));
-  if (grid.size() == 0) throw ConfigError(fmt::format("{}: key 'grid': empty grid (no cases)", where(source, grid)));
+  if (!grid.IsSequence())
+    throw ConfigError(fmt::format("{}: key 'grid': expected a list of blocks", where(source, grid)));
+  if (grid.size() == 0)
+    throw ConfigError(fmt::format("{}: key 'grid': empty grid (no cases)", where(source, grid)));
 
   std::set<std::string> seen;
   for (const auto& block : grid) {
     const std::string origin = where(source, block);
     if (!block.IsMap() || block.size() == 0)
-      throw ConfigError(fmt::format("{}: key 'grid': each block is a non-empty mapping of scene keys", origin));
+      throw ConfigError(
+          fmt::format("{}: key 'grid': each block is a non-empty mapping of scene keys", origin));
     std::vector<std::string> keys;
     std::vector<std::vector<YAML::Node>> values;
     for (const auto& kv : block) {

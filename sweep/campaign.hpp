@@ -2,15 +2,14 @@
 // Schema: docs/sweep.md. Every error names the file, the line and the key.
 #pragma once
 
-#include <filesystem>
-#include <string>
-#include <vector>
-
-#include <nlohmann/json.hpp>
-
 #include "solver/scene_config.hpp"
 #include "solver/scene_params.hpp"
 #include "solver/version.hpp"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 namespace rubble::sweep {
 
@@ -20,17 +19,17 @@ using rubble::kPhysicsVersion;
 
 // One fully resolved collision of a campaign.
 struct Case {
-  std::string id;        // case_id_compute(scene): 16 hex digits
-  SceneParams params;    // defaults + block values
-  nlohmann::json scene;  // scene_to_json(params)
-  double cost = 0;       // case_cost(params): particles x steps
-  std::string origin;    // "file:line" of the grid block that first produced it
+  std::string id;       // case_id_compute(scene): 16 hex digits
+  SceneParams params;   // defaults + block values
+  nlohmann::json scene; // scene_to_json(params)
+  double cost = 0;      // case_cost(params): particles x steps
+  std::string origin;   // "file:line" of the grid block that first produced it
 };
 
 struct Campaign {
   std::string name, description;
-  std::string source; // the file it came from
-  std::string text;   // the file's text (stored with the campaign)
+  std::string source;      // the file it came from
+  std::string text;        // the file's text (stored with the campaign)
   std::vector<Case> cases; // union of the blocks' products, first appearance order, no duplicates
 };
 

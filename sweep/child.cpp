@@ -5,17 +5,15 @@
 #include <csignal>
 #include <cstring>
 #include <deque>
+#include <fcntl.h>
+#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-
-#include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <fmt/format.h>
 
 extern char** environ;
 
@@ -48,7 +46,8 @@ Child Child::spawn(const ChildSpec& spec) {
   for (auto& e : env_store) envp.push_back(e.data());
   envp.push_back(nullptr);
   const int log_fd = ::open(spec.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (log_fd < 0) throw std::runtime_error(fmt::format("{}: cannot open log: {}", spec.log.string(), strerror(errno)));
+  if (log_fd < 0)
+    throw std::runtime_error(fmt::format("{}: cannot open log: {}", spec.log.string(), strerror(errno)));
   const pid_t parent = getpid();
 
   Child c;
@@ -82,7 +81,9 @@ Child Child::spawn(const ChildSpec& spec) {
   return c;
 }
 
-double Child::elapsed_s() const { return monotonic_time() - start_mono_; }
+double Child::elapsed_s() const {
+  return monotonic_time() - start_mono_;
+}
 
 void Child::stop(bool interrupted) {
   if (reaped_ || stop_mono_ >= 0) return;
@@ -136,18 +137,30 @@ ChildOutcome Child::outcome(const std::filesystem::path& dir) const {
     std::ifstream in(result);
     std::stringstream ss;
     ss << in.rdbuf();
-    if (nlohmann::json::accept(ss.str())) o.result_json = ss.str();
-    else o.error = "result.json is not valid JSON";
+    if (nlohmann::json::accept(ss.str()))
+      o.result_json = ss.str();
+    else
+      o.error = "result.json is not valid JSON";
   }
   return o;
 }
 
 nlohmann::json ChildOutcome::to_json() const {
-  return {{"case_id", case_id},       {"exit_code", exit_code},   {"signal", signal},
-          {"timed_out", timed_out},   {"interrupted", interrupted}, {"start_unix", start_unix},
-          {"end_unix", end_unix},     {"wall_s", wall_s},         {"cpu_user_s", cpu_user_s},
-          {"cpu_sys_s", cpu_sys_s},   {"peak_rss_kb", peak_rss_kb}, {"host", host},
-          {"rank", rank},             {"error", error},           {"log_tail", log_tail},
+  return {{"case_id", case_id},
+          {"exit_code", exit_code},
+          {"signal", signal},
+          {"timed_out", timed_out},
+          {"interrupted", interrupted},
+          {"start_unix", start_unix},
+          {"end_unix", end_unix},
+          {"wall_s", wall_s},
+          {"cpu_user_s", cpu_user_s},
+          {"cpu_sys_s", cpu_sys_s},
+          {"peak_rss_kb", peak_rss_kb},
+          {"host", host},
+          {"rank", rank},
+          {"error", error},
+          {"log_tail", log_tail},
           {"result_json", result_json ? nlohmann::json(*result_json) : nlohmann::json(nullptr)}};
 }
 

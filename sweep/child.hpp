@@ -3,20 +3,19 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <vector>
-
-#include <nlohmann/json.hpp>
 #include <sys/types.h>
+#include <vector>
 
 namespace rubble::sweep {
 
 struct ChildSpec {
-  std::vector<std::string> argv;               // argv[0] is the program path
-  std::vector<std::string> env;                // extra "KEY=value" entries
-  std::filesystem::path log;                   // stdout and stderr go here (truncated)
-  double timeout_s = 0;                        // 0: none
+  std::vector<std::string> argv; // argv[0] is the program path
+  std::vector<std::string> env;  // extra "KEY=value" entries
+  std::filesystem::path log;     // stdout and stderr go here (truncated)
+  double timeout_s = 0;          // 0: none
 };
 
 // What became of one finished child: everything an attempt row records.

@@ -1,17 +1,16 @@
 // `--backend mpi`: rank 0 owns the database and the queue, ranks 1..n-1 each run one case at a time as a
 // child process and send back its outcome (with the text of result.json). A rank that stops sending
 // heartbeats has its case re-queued and gets no more work.
-#include <chrono>
-#include <iostream>
-#include <map>
-#include <set>
-#include <thread>
-
-#include <fmt/format.h>
-#include <mpi.h>
-
 #include "sweep/run_control.hpp"
 #include "sweep/runner.hpp"
+
+#include <chrono>
+#include <fmt/format.h>
+#include <iostream>
+#include <map>
+#include <mpi.h>
+#include <set>
+#include <thread>
 
 namespace rubble::sweep {
 namespace {
@@ -37,7 +36,9 @@ bool message_poll(int from, int& source, int& tag, std::string& text) {
   return true;
 }
 
-void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+void sleep_ms(int ms) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
 
 int coordinator(const Campaign& c, const RunOptions& opt, int size) {
   Scheduler s(c, opt, size - 1, "mpi");
@@ -54,14 +55,17 @@ int coordinator(const Campaign& c, const RunOptions& opt, int size) {
     while (message_poll(-1, source, tag, text)) {
       last_seen[source] = monotonic_time();
       if (dead.count(source)) continue;
-      if (tag == kReady) idle.insert(source);
+      if (tag == kReady)
+        idle.insert(source);
       else if (tag == kOutcome) {
         auto o = ChildOutcome::from_json(nlohmann::json::parse(text));
         o.rank = source;
         auto it = busy.find(source);
         if (it != busy.end()) {
-          if (o.interrupted && !o.result_json) s.interrupted(*it->second, o);
-          else s.finished(*it->second, o);
+          if (o.interrupted && !o.result_json)
+            s.interrupted(*it->second, o);
+          else
+            s.finished(*it->second, o);
           busy.erase(it);
         }
         idle.insert(source);
@@ -70,7 +74,8 @@ int coordinator(const Campaign& c, const RunOptions& opt, int size) {
     const double now = monotonic_time();
     for (auto it = busy.begin(); it != busy.end();) {
       if (now - last_seen[it->first] > dead_after) {
-        s.lost(*it->second, fmt::format("rank {} silent for {:.0f} s: presumed dead", it->first, now - last_seen[it->first]));
+        s.lost(*it->second, fmt::format("rank {} silent for {:.0f} s: presumed dead", it->first,
+                                        now - last_seen[it->first]));
         dead.insert(it->first);
         it = busy.erase(it);
       } else {
@@ -86,7 +91,9 @@ int coordinator(const Campaign& c, const RunOptions& opt, int size) {
       if (!job) break;
       const int rank = *idle.begin();
       idle.erase(idle.begin());
-      nlohmann::json msg = {{"case_id", job->case_id}, {"dir", job->dir.string()}, {"yaml", job->yaml},
+      nlohmann::json msg = {{"case_id", job->case_id},
+                            {"dir", job->dir.string()},
+                            {"yaml", job->yaml},
                             {"attempt", job->attempt}};
       message_send(rank, kJob, msg.dump());
       s.started(*job);
@@ -95,7 +102,9 @@ int coordinator(const Campaign& c, const RunOptions& opt, int size) {
     }
     if (busy.empty() && (stopping || s.all_done())) break;
     if (stopping && now - stop_since > 30) break; // workers that do not answer are not waited for forever
-    if (busy.empty() && !s.anything_queued() && idle.size() + dead.size() == static_cast<std::size_t>(size - 1)) break;
+    if (busy.empty() && !s.anything_queued() &&
+        idle.size() + dead.size() == static_cast<std::size_t>(size - 1))
+      break;
     if (dead.size() == static_cast<std::size_t>(size - 1)) {
       std::cerr << "error: every MPI worker rank is dead\n";
       break;
@@ -160,7 +169,9 @@ void worker(const RunOptions& opt, int rank) {
 
 } // namespace
 
-bool mpi_available() { return true; }
+bool mpi_available() {
+  return true;
+}
 
 int campaign_run_mpi(const Campaign& c, const RunOptions& opt) {
   int provided = 0;
@@ -171,7 +182,8 @@ int campaign_run_mpi(const Campaign& c, const RunOptions& opt) {
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN); // a dead peer is an event, not an abort
   int code = kRunOk;
   if (size < 2) {
-    if (rank == 0) std::cerr << "error: --backend mpi needs at least 2 ranks (rank 0 coordinates), e.g. mpirun -np 3\n";
+    if (rank == 0)
+      std::cerr << "error: --backend mpi needs at least 2 ranks (rank 0 coordinates), e.g. mpirun -np 3\n";
     code = kRunBadInput;
   } else if (rank == 0) {
     try {

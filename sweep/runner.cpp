@@ -1,25 +1,22 @@
 #include "sweep/runner.hpp"
 
+#include "solver/version.hpp"
+#include "sweep/run_control.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstring>
-#include <fstream>
-#include <sstream>
-#include <iostream>
-#include <thread>
-
 #include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <fmt/format.h>
-
-#include "solver/version.hpp"
-#include "sweep/run_control.hpp"
-
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <sys/file.h>
+#include <thread>
+#include <unistd.h>
 
 namespace rubble::sweep {
 namespace {
@@ -28,12 +25,14 @@ namespace {
 // every successful attempt in the database) as soon as one exists.
 constexpr double kPriorSecondsPerCost = 1e-6; // measured: tiny scene, direct gravity, 1 thread
 
-std::string param_text(double x) { return std::isinf(x) ? "inf" : fmt::format("{:g}", x); }
+std::string param_text(double x) {
+  return std::isinf(x) ? "inf" : fmt::format("{:g}", x);
+}
 
 std::string case_label(const Case& c) {
   return fmt::format("b={} delta_deg={} P_spin_h={} v_imp_mps={} N_t={}", param_text(c.params.b),
-                     param_text(c.params.delta_deg), param_text(c.params.P_spin_h), param_text(c.params.v_imp_mps),
-                     c.params.N_t);
+                     param_text(c.params.delta_deg), param_text(c.params.P_spin_h),
+                     param_text(c.params.v_imp_mps), c.params.N_t);
 }
 
 std::string duration_text(double s) {
@@ -51,15 +50,22 @@ std::string signal_text(int sig) {
 
 std::string exit_text(int code) {
   switch (code) {
-  case 1: return "exit 1 (internal or I/O error)";
-  case 2: return "exit 2 (bad input)";
-  case 3: return "exit 3 (numerically unstable)";
-  case 127: return "exit 127 (solver could not be executed)";
-  default: return fmt::format("exit {}", code);
+  case 1:
+    return "exit 1 (internal or I/O error)";
+  case 2:
+    return "exit 2 (bad input)";
+  case 3:
+    return "exit 3 (numerically unstable)";
+  case 127:
+    return "exit 127 (solver could not be executed)";
+  default:
+    return fmt::format("exit {}", code);
   }
 }
 
-bool process_alive(std::int64_t pid) { return pid > 0 && (kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM); }
+bool process_alive(std::int64_t pid) {
+  return pid > 0 && (kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+}
 
 } // namespace
 
@@ -71,8 +77,9 @@ std::filesystem::path case_dir(const std::filesystem::path& db, const std::strin
 std::vector<std::string> solve_argv(const RunOptions& opt, const std::filesystem::path& dir) {
   const std::string program =
       opt.solver_cmd.empty() ? std::filesystem::read_symlink("/proc/self/exe").string() : opt.solver_cmd;
-  return {program, "solve", (dir / "case.yaml").string(), "--threads", std::to_string(opt.threads_per_job),
-          "--out", dir.string()};
+  return {
+      program, "solve",     (dir / "case.yaml").string(), "--threads", std::to_string(opt.threads_per_job),
+      "--out", dir.string()};
 }
 
 void case_prepare(const std::filesystem::path& dir, const std::string& yaml_text) {
@@ -91,14 +98,17 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
   if (std::filesystem::exists(opt.db)) states = Store::open(opt.db, true).case_statuses();
   std::vector<const Case*> order;
   for (const auto& k : c.cases) order.push_back(&k);
-  std::stable_sort(order.begin(), order.end(), [](const Case* a, const Case* b) { return a->cost > b->cost; });
+  std::stable_sort(order.begin(), order.end(),
+                   [](const Case* a, const Case* b) { return a->cost > b->cost; });
   double spc = 0;
   if (std::filesystem::exists(opt.db)) spc = Store::open(opt.db, true).seconds_per_cost();
   if (spc <= 0) spc = kPriorSecondsPerCost;
   int done = 0;
   for (const auto* k : order) {
     const auto it = states.find(k->id);
-    const std::string state = it == states.end() ? "pending" : it->second.state == "done" ? "done" : "pending";
+    const std::string state = it == states.end()           ? "pending"
+                              : it->second.state == "done" ? "done"
+                                                           : "pending";
     done += state == "done";
     out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s))\n", k->id, state,
                        case_label(*k), k->cost, duration_text(k->cost * spc / opt.threads_per_job),
@@ -109,7 +119,8 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
 }
 
 Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, const std::string& backend)
-    : campaign_(c), opt_(opt), store_(Store::open(opt.db)), workers_(std::max(1, workers)), backend_(backend) {
+    : campaign_(c), opt_(opt), store_(Store::open(opt.db)), workers_(std::max(1, workers)),
+      backend_(backend) {
   // One runner per database: a second one would hand out the same cases.
   const auto lock_path = std::filesystem::absolute(opt.db).string() + ".lock";
   lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -125,16 +136,18 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
   total_ = static_cast<int>(c.cases.size());
   for (const auto& k : c.cases) {
     const auto& s = states.at(k.id);
-    if (s.state == "done") ++done_;
-    else if (s.state != "running") queue_.push_back({k.id, 0, 1}); // running: alive on another host
+    if (s.state == "done")
+      ++done_;
+    else if (s.state != "running")
+      queue_.push_back({k.id, 0, 1}); // running: alive on another host
   }
   std::stable_sort(queue_.begin(), queue_.end(),
                    [&](const Queued& a, const Queued& b) { return by_id_[a.id]->cost > by_id_[b.id]->cost; });
   spc_ = store_.seconds_per_cost();
   if (spc_ <= 0) spc_ = kPriorSecondsPerCost;
-  progress_line(fmt::format("campaign '{}': {} cases, {} done, {} to run; {} x {} thread(s), backend {}; db {}",
-                            c.name, total_, done_, queue_.size(), workers_, opt.threads_per_job, backend,
-                            opt.db.string()));
+  progress_line(
+      fmt::format("campaign '{}': {} cases, {} done, {} to run; {} x {} thread(s), backend {}; db {}", c.name,
+                  total_, done_, queue_.size(), workers_, opt.threads_per_job, backend, opt.db.string()));
 }
 
 Scheduler::~Scheduler() {
@@ -202,7 +215,9 @@ std::unique_ptr<Scheduler::Job> Scheduler::next() {
 void Scheduler::started(const Job& job) {
   store_.case_claim(job.case_id, host_name(), getpid());
   running_[job.case_id] = monotonic_time();
-  if (!tty_) progress_line(fmt::format("start   {} ({}) attempt {}", job.case_id, case_label(*by_id_[job.case_id]), job.attempt));
+  if (!tty_)
+    progress_line(fmt::format("start   {} ({}) attempt {}", job.case_id, case_label(*by_id_[job.case_id]),
+                              job.attempt));
 }
 
 void Scheduler::finished(const Job& job, const ChildOutcome& o) {
@@ -228,8 +243,10 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
   if (o.result_json) {
     try {
       const auto r = nlohmann::json::parse(*o.result_json);
-      if (r.contains("rubble_version") && r["rubble_version"].is_string()) a.code_version = r["rubble_version"];
-    } catch (...) {}
+      if (r.contains("rubble_version") && r["rubble_version"].is_string())
+        a.code_version = r["rubble_version"];
+    } catch (...) {
+    }
     a.status = "ok";
     store_.attempt_record(a, "done", &*o.result_json);
     ++done_;
@@ -240,10 +257,14 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
     return;
   }
   std::string why;
-  if (o.timed_out) why = fmt::format("timeout after {} s", opt_.timeout_s);
-  else if (o.signal) why = signal_text(o.signal);
-  else if (o.exit_code == 0) why = "exit 0 but no valid result.json";
-  else why = exit_text(o.exit_code);
+  if (o.timed_out)
+    why = fmt::format("timeout after {} s", opt_.timeout_s);
+  else if (o.signal)
+    why = signal_text(o.signal);
+  else if (o.exit_code == 0)
+    why = "exit 0 but no valid result.json";
+  else
+    why = exit_text(o.exit_code);
   if (!o.error.empty()) why += ": " + o.error;
   a.status = o.timed_out ? "timeout" : "failed";
   a.error = why;
@@ -253,7 +274,8 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
     const double wait = opt_.backoff_s * std::pow(2.0, job.attempt - 1);
     store_.attempt_record(a, "pending", nullptr);
     queue_.insert(queue_.begin(), {job.case_id, monotonic_time() + wait, job.attempt + 1});
-    progress_line(fmt::format("retry   {} ({}) in {}: {}", job.case_id, case_label(k), duration_text(wait), why));
+    progress_line(
+        fmt::format("retry   {} ({}) in {}: {}", job.case_id, case_label(k), duration_text(wait), why));
   } else {
     store_.attempt_record(a, "failed", nullptr);
     ++failed_;
@@ -296,15 +318,19 @@ void Scheduler::lost(const Job& job, const std::string& why) {
   progress_line(fmt::format("requeue {}: {}", job.case_id, why));
 }
 
-bool Scheduler::all_done() const { return queue_.empty() && running_.empty(); }
+bool Scheduler::all_done() const {
+  return queue_.empty() && running_.empty();
+}
 
 double Scheduler::eta_s() const {
   const double per_thread = spc_ / opt_.threads_per_job;
   double remaining = 0;
   for (const auto& q : queue_) remaining += by_id_.at(q.id)->cost * per_thread;
   const double now = monotonic_time();
-  for (const auto& [id, t0] : running_) remaining += std::max(0.0, by_id_.at(id)->cost * per_thread - (now - t0));
-  const auto lanes = std::max<std::size_t>(1, std::min<std::size_t>(workers_, queue_.size() + running_.size()));
+  for (const auto& [id, t0] : running_)
+    remaining += std::max(0.0, by_id_.at(id)->cost * per_thread - (now - t0));
+  const auto lanes =
+      std::max<std::size_t>(1, std::min<std::size_t>(workers_, queue_.size() + running_.size()));
   return remaining / static_cast<double>(lanes);
 }
 
@@ -320,9 +346,9 @@ void Scheduler::progress_draw(bool force) {
   last_draw_ = now;
   constexpr int width = 30;
   const int filled = total_ ? width * (done_ + failed_) / total_ : width;
-  std::cerr << fmt::format("\r\033[K[{}{}] {}/{} done, {} running, {} failed, ETA {}", std::string(filled, '#'),
-                           std::string(width - filled, '.'), done_, total_, running_.size(), failed_,
-                           duration_text(eta_s()))
+  std::cerr << fmt::format("\r\033[K[{}{}] {}/{} done, {} running, {} failed, ETA {}",
+                           std::string(filled, '#'), std::string(width - filled, '.'), done_, total_,
+                           running_.size(), failed_, duration_text(eta_s()))
             << std::flush;
 }
 
@@ -349,7 +375,8 @@ int Scheduler::exit_code() const {
 void Scheduler::end(const std::string& how) {
   store_.run_update(run_id_, 0, spc_);
   store_.run_end(run_id_, how);
-  progress_line(fmt::format("{}: {}/{} done ({} recovered), {} failed", how, done_, total_, recovered_, failed_));
+  progress_line(
+      fmt::format("{}: {}/{} done ({} recovered), {} failed", how, done_, total_, recovered_, failed_));
 }
 
 namespace {
@@ -387,8 +414,10 @@ int local_run(const Campaign& c, const RunOptions& opt) {
       }
       auto o = it->child.outcome(it->job->dir);
       o.case_id = it->job->case_id;
-      if (o.interrupted && !o.result_json) s.interrupted(*it->job, o);
-      else s.finished(*it->job, o);
+      if (o.interrupted && !o.result_json)
+        s.interrupted(*it->job, o);
+      else
+        s.finished(*it->job, o);
       it = running.erase(it);
     }
     if (stopping && running.empty()) break;

@@ -2,6 +2,10 @@
 // Backends: a local pool of child processes, or MPI ranks (sweep/mpi_backend.hpp). How to run: docs/sweep.md.
 #pragma once
 
+#include "sweep/campaign.hpp"
+#include "sweep/child.hpp"
+#include "sweep/store.hpp"
+
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
@@ -9,10 +13,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include "sweep/campaign.hpp"
-#include "sweep/child.hpp"
-#include "sweep/store.hpp"
 
 namespace rubble::sweep {
 
@@ -22,11 +22,11 @@ struct RunOptions {
   int threads_per_job = 1;
   std::string backend = "local"; // local | mpi
   bool dry_run = false;
-  int retries = 2;       // extra attempts after a failure (not after bad input, exit 2, nor a timeout)
-  double timeout_s = 0;  // per case; 0: none
-  double backoff_s = 2;  // wait before retry k: backoff_s * 2^(k-1)
+  int retries = 2;      // extra attempts after a failure (not after bad input, exit 2, nor a timeout)
+  double timeout_s = 0; // per case; 0: none
+  double backoff_s = 2; // wait before retry k: backoff_s * 2^(k-1)
   double heartbeat_s = 10;
-  double stale_s = 120;  // a running case whose heartbeat is older (other hosts) is re-queued
+  double stale_s = 120; // a running case whose heartbeat is older (other hosts) is re-queued
   // Test-only: run this program instead of `<this rubble> solve` (same arguments). docs/sweep.md.
   std::string solver_cmd;
 };
@@ -68,9 +68,9 @@ public:
   void finished(const Job& job, const ChildOutcome& o);
   void interrupted(const Job& job, const ChildOutcome& o); // back to pending, not counted
   void lost(const Job& job, const std::string& why);       // its worker died: re-queued now, not counted
-  bool all_done() const;      // nothing queued and nothing running
+  bool all_done() const;                                   // nothing queued and nothing running
   bool anything_queued() const { return !queue_.empty(); }
-  void tick();                // heartbeat and progress; call often
+  void tick(); // heartbeat and progress; call often
   int exit_code() const;
   void end(const std::string& how);
   const RunOptions& options() const { return opt_; }
@@ -94,7 +94,7 @@ private:
     double not_before = 0;
     int attempt = 1;
   };
-  std::vector<Queued> queue_; // sorted by cost, largest first
+  std::vector<Queued> queue_;             // sorted by cost, largest first
   std::map<std::string, double> running_; // case id -> monotonic start
   int total_ = 0, done_ = 0, failed_ = 0, recovered_ = 0;
   double spc_ = 0; // thread-seconds per particle-step, measured (or the prior)

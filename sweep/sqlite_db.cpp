@@ -8,7 +8,9 @@ Stmt::Stmt(sqlite3* db, const std::string& sql) : db_(db) {
   if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK)
     throw DbError(fmt::format("SQL error: {} (in: {})", sqlite3_errmsg(db), sql));
 }
-Stmt::~Stmt() { sqlite3_finalize(stmt_); }
+Stmt::~Stmt() {
+  sqlite3_finalize(stmt_);
+}
 
 Stmt& Stmt::bind(int i, double v) {
   sqlite3_bind_double(stmt_, i, v);
@@ -53,7 +55,9 @@ void db_exec(sqlite3* db, const std::string& sql) {
   }
 }
 
-Transaction::Transaction(sqlite3* db) : db_(db) { db_exec(db, "BEGIN IMMEDIATE"); }
+Transaction::Transaction(sqlite3* db) : db_(db) {
+  db_exec(db, "BEGIN IMMEDIATE");
+}
 Transaction::~Transaction() {
   if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
 }

@@ -3,10 +3,9 @@
 
 #include <cstdint>
 #include <optional>
+#include <sqlite3.h>
 #include <stdexcept>
 #include <string>
-
-#include <sqlite3.h>
 
 namespace rubble::sweep {
 
@@ -30,7 +29,10 @@ public:
   Stmt& bind(int i, const std::optional<double>& v) { return v ? bind(i, *v) : bind_null(i); }
 
   bool step(); // true while a row is available
-  void run() { while (step()) {} }
+  void run() {
+    while (step()) {
+    }
+  }
 
   int columns() const { return sqlite3_column_count(stmt_); }
   std::string name(int c) const { return sqlite3_column_name(stmt_, c); }

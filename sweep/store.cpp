@@ -1,13 +1,12 @@
 #include "sweep/store.hpp"
 
-#include <chrono>
-#include <cmath>
-#include <limits>
-
-#include <fmt/format.h>
-
 #include "sweep/campaign.hpp"
 #include "sweep/sqlite_db.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
 
 namespace rubble::sweep {
 namespace {
@@ -175,13 +174,21 @@ void json_bind(Stmt& s, int i, const nlohmann::json& v, Kind kind) {
     return;
   }
   switch (kind) {
-  case Kind::Real: s.bind(i, json_real(v)); break;
-  case Kind::Integer:
-    if (v.is_number()) s.bind(i, static_cast<std::int64_t>(v.get<double>()));
-    else s.bind_null(i);
+  case Kind::Real:
+    s.bind(i, json_real(v));
     break;
-  case Kind::Text: v.is_string() ? s.bind(i, v.get<std::string>()) : s.bind(i, v.dump()); break;
-  case Kind::JsonText: s.bind(i, v.dump()); break;
+  case Kind::Integer:
+    if (v.is_number())
+      s.bind(i, static_cast<std::int64_t>(v.get<double>()));
+    else
+      s.bind_null(i);
+    break;
+  case Kind::Text:
+    v.is_string() ? s.bind(i, v.get<std::string>()) : s.bind(i, v.dump());
+    break;
+  case Kind::JsonText:
+    s.bind(i, v.dump());
+    break;
   }
 }
 
@@ -191,10 +198,13 @@ const nlohmann::json& json_at(const nlohmann::json& j, const char* pointer) {
   return j.contains(p) ? j.at(p) : null;
 }
 
-std::optional<double> inf_as_null(double x) { return std::isinf(x) ? std::nullopt : std::optional<double>(x); }
+std::optional<double> inf_as_null(double x) {
+  return std::isinf(x) ? std::nullopt : std::optional<double>(x);
+}
 
-void provenance_insert(sqlite3* db, const std::string& case_id, const char* kind, const std::vector<double>& edges,
-                       const std::vector<double>& mass, const std::vector<double>& mass_in_LR) {
+void provenance_insert(sqlite3* db, const std::string& case_id, const char* kind,
+                       const std::vector<double>& edges, const std::vector<double>& mass,
+                       const std::vector<double>& mass_in_LR) {
   Stmt s(db, "INSERT OR REPLACE INTO provenance (case_id, kind, bin, lo_deg, hi_deg, mass_kg, mass_in_LR_kg) "
              "VALUES (?, ?, ?, ?, ?, ?, ?)");
   for (std::size_t k = 0; k < mass.size(); ++k) {
@@ -223,8 +233,12 @@ struct Store::Impl {
 };
 
 Store::Store(Impl* impl) : impl_(impl) {}
-Store::~Store() { delete impl_; }
-Store::Store(Store&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
+Store::~Store() {
+  delete impl_;
+}
+Store::Store(Store&& o) noexcept : impl_(o.impl_) {
+  o.impl_ = nullptr;
+}
 Store& Store::operator=(Store&& o) noexcept {
   std::swap(impl_, o.impl_);
   return *this;
@@ -247,8 +261,8 @@ Store Store::open(const std::filesystem::path& path, bool read_only) {
       if (s.step()) version = static_cast<int>(s.integer(0));
     }
     if (version > kSchemaVersion)
-      throw std::runtime_error(fmt::format("schema version {} is newer than this rubble's ({}); upgrade rubble",
-                                           version, kSchemaVersion));
+      throw std::runtime_error(fmt::format(
+          "schema version {} is newer than this rubble's ({}); upgrade rubble", version, kSchemaVersion));
     if (!read_only) {
       db_exec(impl->db, "PRAGMA journal_mode=WAL");
       db_exec(impl->db, "PRAGMA foreign_keys=ON");
@@ -259,9 +273,10 @@ Store Store::open(const std::filesystem::path& path, bool read_only) {
         t.commit();
       }
     } else if (version < kSchemaVersion) {
-      throw std::runtime_error(fmt::format("schema version {} is older than {}: open it once for writing (e.g. "
-                                           "`rubble run`) to migrate",
-                                           version, kSchemaVersion));
+      throw std::runtime_error(
+          fmt::format("schema version {} is older than {}: open it once for writing (e.g. "
+                      "`rubble run`) to migrate",
+                      version, kSchemaVersion));
     }
   } catch (const std::exception& e) {
     throw std::runtime_error(fmt::format("{}: {}", path.string(), e.what()));
@@ -286,7 +301,8 @@ std::int64_t Store::campaign_ensure(const std::string& name, const std::string& 
   q.bind(1, name);
   q.step();
   const auto id = q.integer(0);
-  while (q.step()) {}
+  while (q.step()) {
+  }
   t.commit();
   return id;
 }
@@ -301,15 +317,23 @@ std::vector<std::string> Store::campaign_names() const {
 void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml_text,
                                const std::vector<Case>& cases) {
   Transaction t(impl_->db);
-  Stmt(impl_->db, "UPDATE campaigns SET yaml_text = ? WHERE campaign_id = ?").bind(1, yaml_text).bind(2, campaign_id).run();
-  Stmt ins(impl_->db, "INSERT OR IGNORE INTO cases (case_id, physics_version, b, delta_deg, P_spin_h, v_imp_mps, N_t, "
-                      "N_p, t_end_tdyn, seed, scene_json, cost_particle_steps, created_unix, updated_unix) "
-                      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  Stmt(impl_->db, "UPDATE campaigns SET yaml_text = ? WHERE campaign_id = ?")
+      .bind(1, yaml_text)
+      .bind(2, campaign_id)
+      .run();
+  Stmt ins(impl_->db,
+           "INSERT OR IGNORE INTO cases (case_id, physics_version, b, delta_deg, P_spin_h, v_imp_mps, N_t, "
+           "N_p, t_end_tdyn, seed, scene_json, cost_particle_steps, created_unix, updated_unix) "
+           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   Stmt link(impl_->db, "INSERT OR IGNORE INTO campaign_cases (campaign_id, case_id) VALUES (?, ?)");
   const double now = unix_now();
   for (const auto& c : cases) {
     const auto& p = c.params;
-    ins.bind(1, c.id).bind(2, kPhysicsVersion).bind(3, p.b).bind(4, p.delta_deg).bind(5, inf_as_null(p.P_spin_h));
+    ins.bind(1, c.id)
+        .bind(2, kPhysicsVersion)
+        .bind(3, p.b)
+        .bind(4, p.delta_deg)
+        .bind(5, inf_as_null(p.P_spin_h));
     ins.bind(6, p.v_imp_mps).bind(7, p.N_t).bind(8, scene_projectile_count(p)).bind(9, p.t_end_tdyn);
     ins.bind(10, static_cast<std::int64_t>(p.seed)).bind(11, c.scene.dump()).bind(12, c.cost).bind(13, now);
     ins.bind(14, now).run();
@@ -321,7 +345,8 @@ void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml
 std::map<std::string, Store::CaseStatus> Store::case_statuses(const std::string& campaign) const {
   std::map<std::string, CaseStatus> out;
   const std::string sql =
-      "SELECT c.case_id, c.state, c.attempts, c.runner_host, c.runner_pid, c.heartbeat_unix, c.cost_particle_steps "
+      "SELECT c.case_id, c.state, c.attempts, c.runner_host, c.runner_pid, c.heartbeat_unix, "
+      "c.cost_particle_steps "
       "FROM cases c" +
       std::string(campaign.empty() ? ""
                                    : " JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
@@ -358,8 +383,9 @@ void Store::case_claim(const std::string& case_id, const std::string& host, std:
 
 void Store::case_requeue(const std::string& case_id) {
   Transaction t(impl_->db);
-  Stmt(impl_->db, "UPDATE cases SET state = 'pending', runner_host = NULL, runner_pid = NULL, updated_unix = ? "
-                  "WHERE case_id = ? AND state = 'running'")
+  Stmt(impl_->db,
+       "UPDATE cases SET state = 'pending', runner_host = NULL, runner_pid = NULL, updated_unix = ? "
+       "WHERE case_id = ? AND state = 'running'")
       .bind(1, unix_now())
       .bind(2, case_id)
       .run();
@@ -377,10 +403,12 @@ void Store::cases_heartbeat(const std::vector<std::string>& case_ids) {
 
 void Store::attempt_record(const Attempt& a, const std::string& new_state, const std::string* result_json) {
   nlohmann::json result;
-  if (result_json) result = nlohmann::json::parse(*result_json); // before the transaction: a bad file changes nothing
+  if (result_json)
+    result = nlohmann::json::parse(*result_json); // before the transaction: a bad file changes nothing
   Transaction t(impl_->db);
   auto* db = impl_->db;
-  Stmt(db, "INSERT INTO attempts (case_id, status, code_version, host, backend, rank, start_unix, end_unix, wall_s, "
+  Stmt(db, "INSERT INTO attempts (case_id, status, code_version, host, backend, rank, start_unix, end_unix, "
+           "wall_s, "
            "cpu_user_s, cpu_sys_s, peak_rss_kb, threads, seed, exit_code, signal, error, log_tail) "
            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
       .bind(1, a.case_id)
@@ -423,7 +451,8 @@ void Store::attempt_record(const Attempt& a, const std::string& new_state, const
     if (!p.step()) throw DbError(fmt::format("unknown case {}", a.case_id));
     s.bind(1, a.case_id);
     for (int k = 0; k < 4; ++k) p.is_null(k) ? s.bind_null(2 + k) : s.bind(2 + k, p.real(k));
-    while (p.step()) {}
+    while (p.step()) {
+    }
     s.bind(6, *result_json);
     int i = 7;
     for (const auto& c : kResultColumns) json_bind(s, i++, json_at(result, c.pointer), c.kind);
@@ -444,23 +473,33 @@ void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
   const auto P = inf_as_null(row.P_spin_h);
   std::string id = row.case_id;
   if (id.empty()) {
-    nlohmann::json key = {{"import", true}, {"b", row.b}, {"delta_deg", row.delta_deg},
-                          {"P_spin_h", P ? nlohmann::json(*P) : nlohmann::json("inf")}, {"v_imp_mps", row.v_imp_mps},
-                          {"M_t_kg", row.bodies.M_t_kg}, {"M_p_kg", row.bodies.M_p_kg}};
+    nlohmann::json key = {{"import", true},
+                          {"b", row.b},
+                          {"delta_deg", row.delta_deg},
+                          {"P_spin_h", P ? nlohmann::json(*P) : nlohmann::json("inf")},
+                          {"v_imp_mps", row.v_imp_mps},
+                          {"M_t_kg", row.bodies.M_t_kg},
+                          {"M_p_kg", row.bodies.M_p_kg}};
     id = "import-" + case_id_compute(key);
   }
-  nlohmann::json result = {
-      {"imported", true},
-      {"scene", {{"b", row.b}, {"delta_deg", row.delta_deg}, {"P_spin_h", P ? nlohmann::json(*P) : nlohmann::json("inf")},
-                 {"v_imp_mps", row.v_imp_mps}}},
-      {"bodies", {{"M_t_kg", row.bodies.M_t_kg}, {"R_t_m", row.bodies.R_t_m}, {"M_p_kg", row.bodies.M_p_kg},
-                  {"R_p_m", row.bodies.R_p_m}}},
-      {"outcome", {{"M_LR_over_M_tot", row.M_LR_over_M_tot}}}};
+  nlohmann::json result = {{"imported", true},
+                           {"scene",
+                            {{"b", row.b},
+                             {"delta_deg", row.delta_deg},
+                             {"P_spin_h", P ? nlohmann::json(*P) : nlohmann::json("inf")},
+                             {"v_imp_mps", row.v_imp_mps}}},
+                           {"bodies",
+                            {{"M_t_kg", row.bodies.M_t_kg},
+                             {"R_t_m", row.bodies.R_t_m},
+                             {"M_p_kg", row.bodies.M_p_kg},
+                             {"R_p_m", row.bodies.R_p_m}}},
+                           {"outcome", {{"M_LR_over_M_tot", row.M_LR_over_M_tot}}}};
   Transaction t(impl_->db);
   auto* db = impl_->db;
   const double now = unix_now();
   Stmt(db, "INSERT INTO cases (case_id, b, delta_deg, P_spin_h, v_imp_mps, scene_json, state, created_unix, "
-           "updated_unix) VALUES (?, ?, ?, ?, ?, ?, 'done', ?, ?) ON CONFLICT(case_id) DO UPDATE SET state = 'done', "
+           "updated_unix) VALUES (?, ?, ?, ?, ?, ?, 'done', ?, ?) ON CONFLICT(case_id) DO UPDATE SET state = "
+           "'done', "
            "updated_unix = excluded.updated_unix")
       .bind(1, id)
       .bind(2, row.b)
@@ -471,9 +510,13 @@ void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
       .bind(7, now)
       .bind(8, now)
       .run();
-  Stmt(db, "INSERT OR IGNORE INTO campaign_cases (campaign_id, case_id) VALUES (?, ?)").bind(1, campaign_id).bind(2, id).run();
-  Stmt(db, "INSERT OR REPLACE INTO results (case_id, b, delta_deg, P_spin_h, v_imp_mps, M_LR_over_M_tot, M_t_kg, "
-           "R_t_m, M_p_kg, R_p_m, result_json) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+  Stmt(db, "INSERT OR IGNORE INTO campaign_cases (campaign_id, case_id) VALUES (?, ?)")
+      .bind(1, campaign_id)
+      .bind(2, id)
+      .run();
+  Stmt(db,
+       "INSERT OR REPLACE INTO results (case_id, b, delta_deg, P_spin_h, v_imp_mps, M_LR_over_M_tot, M_t_kg, "
+       "R_t_m, M_p_kg, R_p_m, result_json) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
       .bind(1, id)
       .bind(2, row.b)
       .bind(3, row.delta_deg)
@@ -495,7 +538,8 @@ void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
 std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
   auto* db = impl_->db;
   const std::string sql =
-      "SELECT r.case_id, r.b, r.delta_deg, r.P_spin_h, r.v_imp_mps, r.M_LR_over_M_tot, r.M_t_kg, r.R_t_m, r.M_p_kg, "
+      "SELECT r.case_id, r.b, r.delta_deg, r.P_spin_h, r.v_imp_mps, r.M_LR_over_M_tot, r.M_t_kg, r.R_t_m, "
+      "r.M_p_kg, "
       "r.R_p_m FROM results r JOIN cases c ON c.case_id = r.case_id" +
       std::string(campaign.empty() ? " WHERE c.state = 'done'"
                                    : " JOIN campaign_cases cc ON cc.case_id = r.case_id JOIN campaigns g ON "
@@ -515,7 +559,8 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
     r.bodies = {s.real(6), s.real(7), s.real(8), s.real(9)};
     out.push_back(std::move(r));
   }
-  Stmt pv(db, "SELECT kind, lo_deg, hi_deg, mass_kg, mass_in_LR_kg FROM provenance WHERE case_id = ? ORDER BY kind, bin");
+  Stmt pv(db, "SELECT kind, lo_deg, hi_deg, mass_kg, mass_in_LR_kg FROM provenance WHERE case_id = ? ORDER "
+              "BY kind, bin");
   for (auto& r : out) {
     pv.bind(1, r.case_id);
     while (pv.step()) {
@@ -530,12 +575,13 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
   return out;
 }
 
-std::int64_t Store::run_begin(const std::string& campaign, const std::string& host, std::int64_t pid, int jobs,
-                              int threads_per_job, const std::string& backend) {
+std::int64_t Store::run_begin(const std::string& campaign, const std::string& host, std::int64_t pid,
+                              int jobs, int threads_per_job, const std::string& backend) {
   Transaction t(impl_->db);
   const double now = unix_now();
-  Stmt(impl_->db, "INSERT INTO runs (campaign, host, pid, backend, jobs, threads_per_job, start_unix, heartbeat_unix) "
-                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?)")
+  Stmt(impl_->db,
+       "INSERT INTO runs (campaign, host, pid, backend, jobs, threads_per_job, start_unix, heartbeat_unix) "
+       "VALUES (?, ?, ?, ?, ?, ?, ?, ?)")
       .bind(1, campaign)
       .bind(2, host)
       .bind(3, pid)
@@ -563,16 +609,22 @@ void Store::run_update(std::int64_t run_id, double eta_s, double s_per_cost) {
 
 void Store::run_end(std::int64_t run_id, const std::string& how) {
   Transaction t(impl_->db);
-  Stmt(impl_->db, "UPDATE runs SET end_unix = ?, ended_how = ? WHERE run_id = ?").bind(1, unix_now()).bind(2, how).bind(3, run_id).run();
+  Stmt(impl_->db, "UPDATE runs SET end_unix = ?, ended_how = ? WHERE run_id = ?")
+      .bind(1, unix_now())
+      .bind(2, how)
+      .bind(3, run_id)
+      .run();
   t.commit();
 }
 
 double Store::seconds_per_cost() const {
-  Stmt s(impl_->db, "SELECT SUM(a.wall_s * a.threads), SUM(c.cost_particle_steps) FROM attempts a JOIN cases c ON "
-                    "c.case_id = a.case_id WHERE a.status = 'ok' AND c.cost_particle_steps > 0 AND a.threads > 0");
+  Stmt s(impl_->db,
+         "SELECT SUM(a.wall_s * a.threads), SUM(c.cost_particle_steps) FROM attempts a JOIN cases c ON "
+         "c.case_id = a.case_id WHERE a.status = 'ok' AND c.cost_particle_steps > 0 AND a.threads > 0");
   if (!s.step() || s.is_null(0) || s.real(1) <= 0) return 0;
   const double r = s.real(0) / s.real(1);
-  while (s.step()) {}
+  while (s.step()) {
+  }
   return r;
 }
 
@@ -582,7 +634,8 @@ Store::Table Store::query(const std::string& sql) const {
   for (int c = 0; c < s.columns(); ++c) t.columns.push_back(s.name(c));
   while (s.step()) {
     std::vector<std::optional<std::string>> row;
-    for (int c = 0; c < s.columns(); ++c) row.push_back(s.is_null(c) ? std::nullopt : std::optional(s.text(c)));
+    for (int c = 0; c < s.columns(); ++c)
+      row.push_back(s.is_null(c) ? std::nullopt : std::optional(s.text(c)));
     t.rows.push_back(std::move(row));
   }
   return t;

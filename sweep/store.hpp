@@ -6,11 +6,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace rubble::sweep {
 
@@ -51,7 +50,6 @@ public:
   // Every done case of a campaign (all campaigns when empty), ordered by b, delta, P, v.
   std::vector<OutcomeRow> outcomes(const std::string& campaign = "") const;
 
-
   // ---- Additions for the runner and the CLI (sweep/runner.cpp, cli/sweep_commands.cpp) ----
 
   // The schema version this code writes (PRAGMA user_version after migration).
@@ -59,7 +57,8 @@ public:
   int schema_version() const;
 
   // Stores the campaign's file text, registers its cases (kept if already known) and links them to it.
-  void campaign_cases_add(std::int64_t campaign_id, const std::string& yaml_text, const std::vector<Case>& cases);
+  void campaign_cases_add(std::int64_t campaign_id, const std::string& yaml_text,
+                          const std::vector<Case>& cases);
 
   // What the runner needs to know of a case.
   struct CaseStatus {

@@ -1,12 +1,11 @@
 // Campaign files: expansion, de-duplication, case identity, cost model, error messages.
+#include "sweep/campaign.hpp"
+
 #include <cmath>
+#include <gtest/gtest.h>
 #include <map>
 #include <set>
 #include <tuple>
-
-#include <gtest/gtest.h>
-
-#include "sweep/campaign.hpp"
 
 using namespace rubble;
 using namespace rubble::sweep;
@@ -94,8 +93,10 @@ grid:
 }
 
 TEST(Campaign, HashIgnoresKeyOrderAndNumberFormat) {
-  const auto a = campaign_parse("name: a\ndefaults: {N_t: 100, R_t_m: 1000}\ngrid: [{v_imp_mps: 6, P_spin_h: inf}]\n", "a");
-  const auto b = campaign_parse("name: b\ndefaults: {R_t_m: 1.0e3, N_t: 100}\ngrid: [{P_spin_h: .inf, v_imp_mps: 6.00}]\n", "b");
+  const auto a = campaign_parse(
+      "name: a\ndefaults: {N_t: 100, R_t_m: 1000}\ngrid: [{v_imp_mps: 6, P_spin_h: inf}]\n", "a");
+  const auto b = campaign_parse(
+      "name: b\ndefaults: {R_t_m: 1.0e3, N_t: 100}\ngrid: [{P_spin_h: .inf, v_imp_mps: 6.00}]\n", "b");
   ASSERT_EQ(a.cases.size(), 1u);
   ASSERT_EQ(b.cases.size(), 1u);
   EXPECT_EQ(a.cases[0].id, b.cases[0].id);
@@ -137,7 +138,8 @@ TEST(Campaign, CostModelMatchesTheStudyTimeStep) {
 }
 
 TEST(Campaign, CaseYamlRoundTripsToTheSameCase) {
-  const auto c = campaign_parse("name: a\ndefaults: {N_t: 123, eps_n: 0.75}\ngrid: [{P_spin_h: [inf, 4.5]}]\n", "a");
+  const auto c =
+      campaign_parse("name: a\ndefaults: {N_t: 123, eps_n: 0.75}\ngrid: [{P_spin_h: [inf, 4.5]}]\n", "a");
   for (const auto& k : c.cases) {
     SceneParams p;
     scene_apply(p, YAML::Load(case_yaml(k.scene)), "case.yaml");

@@ -1,14 +1,13 @@
 // `--backend mpi` under mpirun -np 3 (rank 0 coordinates, two workers) gives the same results as the local
 // backend on the same tiny campaign, with the real solver.
+#include "sweep/store.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include "sweep/store.hpp"
 
 namespace fs = std::filesystem;
 using rubble::sweep::Store;
@@ -36,9 +35,10 @@ TEST(Mpi, ThreeRanksGiveTheLocalResults) {
   std::ofstream(yaml) << "name: tiny-mpi\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3}\n"
                          "grid:\n  - {b: 0, P_spin_h: [inf, 6], v_imp_mps: [8, 10]}\n";
   const std::string bin = RUBBLE_BINARY;
-  ASSERT_EQ(shell("'" + bin + "' run '" + yaml.string() + "' --db '" + (dir / "local.sqlite").string() + "' -j 2",
-                  dir / "local.log"),
-            0)
+  ASSERT_EQ(
+      shell("'" + bin + "' run '" + yaml.string() + "' --db '" + (dir / "local.sqlite").string() + "' -j 2",
+            dir / "local.log"),
+      0)
       << slurp(dir / "local.log");
   ASSERT_EQ(shell("mpirun --allow-run-as-root --oversubscribe -np 3 '" + bin + "' run '" + yaml.string() +
                       "' --backend mpi --heartbeat 2 --db '" + (dir / "mpi.sqlite").string() + "'",
@@ -57,6 +57,7 @@ TEST(Mpi, ThreeRanksGiveTheLocalResults) {
     EXPECT_EQ(mpi[i].lon_mass_in_LR_kg, local[i].lon_mass_in_LR_kg);
   }
   // Both workers took part (ranks 1 and 2 recorded in the attempts).
-  const auto ranks = Store::open(dir / "mpi.sqlite", true).query("SELECT COUNT(DISTINCT rank) FROM attempts WHERE status = 'ok'");
+  const auto ranks = Store::open(dir / "mpi.sqlite", true)
+                         .query("SELECT COUNT(DISTINCT rank) FROM attempts WHERE status = 'ok'");
   EXPECT_EQ(*ranks.rows[0][0], "2");
 }

@@ -1,19 +1,18 @@
 // The runner end to end, through the `rubble` binary: kill -9 and resume, failures, retries, timeouts,
 // queries during a run, SIGINT, the real solver on a tiny campaign, and MPI vs local.
+#include "sweep/store.hpp"
+
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
-#include <map>
-#include <thread>
-
 #include <gtest/gtest.h>
-#include <fcntl.h>
+#include <map>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
-
-#include "sweep/store.hpp"
 
 namespace fs = std::filesystem;
 using rubble::sweep::Store;
@@ -34,12 +33,15 @@ struct Sandbox {
   }
 };
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
+std::string quote(const std::string& s) {
+  return "'" + s + "'";
+}
 
 // Runs `rubble ARGS` through the shell; returns the exit code, output captured in `out`.
 int rubble_cli(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
   const auto log = fs::temp_directory_path() / ("rubble_test_out_" + std::to_string(getpid()));
-  const std::string cmd = env + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log.string()) + " 2>&1";
+  const std::string cmd =
+      env + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log.string()) + " 2>&1";
   const int rc = std::system(cmd.c_str());
   if (out) {
     std::ifstream in(log);
@@ -49,7 +51,8 @@ int rubble_cli(const std::string& args, std::string* out = nullptr, const std::s
 }
 
 // Starts `rubble ARGS` in the background (own process), output to a file; returns its pid.
-pid_t rubble_spawn(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& env = {}) {
+pid_t rubble_spawn(const std::vector<std::string>& args, const fs::path& log,
+                   const std::vector<std::string>& env = {}) {
   const pid_t pid = fork();
   if (pid == 0) {
     for (const auto& e : env) putenv(const_cast<char*>(e.c_str()));
@@ -65,12 +68,17 @@ pid_t rubble_spawn(const std::vector<std::string>& args, const fs::path& log, co
   return pid;
 }
 
-std::string fake() { return std::string("--solver-cmd ") + quote(FAKE_SOLVE); }
+std::string fake() {
+  return std::string("--solver-cmd ") + quote(FAKE_SOLVE);
+}
 
-int count(const Store& s, const std::string& sql) { return std::stoi(s.query(sql).rows.at(0).at(0).value_or("0")); }
+int count(const Store& s, const std::string& sql) {
+  return std::stoi(s.query(sql).rows.at(0).at(0).value_or("0"));
+}
 
 std::string campaign_yaml(const std::string& name, const std::string& speeds) {
-  return "name: " + name + "\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n  - {b: 0, P_spin_h: inf, v_imp_mps: [" + speeds + "]}\n";
+  return "name: " + name + "\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n  - {b: 0, P_spin_h: inf, v_imp_mps: [" +
+         speeds + "]}\n";
 }
 
 } // namespace
@@ -79,12 +87,19 @@ TEST(Runner, DryRunListsCasesAndEndsWithTheCount) {
   Sandbox box("dry");
   const auto yaml = box.write("c.yaml", campaign_yaml("dry", "5, 6, 7"));
   std::string out;
-  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0) << out;
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0)
+      << out;
   EXPECT_NE(out.find("3 cases (0 done, 3 pending)\n"), std::string::npos) << out;
-  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 " + fake(), &out), 0)
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 " + fake(),
+                 &out),
+      0)
       << out;
   box.write("c.yaml", campaign_yaml("dry", "5, 6, 7, 8"));
-  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0) << out;
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0)
+      << out;
   // Editing the YAML adds the new case and keeps the old results; the last line is exactly the count.
   EXPECT_EQ(out.substr(out.rfind('\n', out.size() - 2) + 1), "4 cases (3 done, 1 pending)\n") << out;
 }
@@ -92,27 +107,31 @@ TEST(Runner, DryRunListsCasesAndEndsWithTheCount) {
 TEST(Runner, KillNineAndResumeLosesAndRepeatsNothing) {
   Sandbox box("kill");
   const auto yaml = box.write("c.yaml", campaign_yaml("kill", "5, 6, 7, 8, 9, 10, 11, 12"));
-  const pid_t pid = rubble_spawn({"run", yaml.string(), "--db", box.db().string(), "-j", "2", "--solver-cmd", FAKE_SOLVE},
-                                 box.dir / "run1.log", {"FAKE_SLEEP=1"});
+  const pid_t pid =
+      rubble_spawn({"run", yaml.string(), "--db", box.db().string(), "-j", "2", "--solver-cmd", FAKE_SOLVE},
+                   box.dir / "run1.log", {"FAKE_SLEEP=1"});
   // Kill once some, but not all, cases are recorded (8 cases x 1 s on 2 jobs take >= 4 s).
   int done = 0;
   for (int i = 0; i < 200 && done < 3; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     if (fs::exists(box.db())) try {
         done = count(Store::open(box.db(), true), "SELECT COUNT(*) FROM cases WHERE state = 'done'");
-      } catch (...) {}
+      } catch (...) {
+      }
   }
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   ASSERT_GE(done, 3);
   {
     auto s = Store::open(box.db(), true);
-    ASSERT_LT(count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"), 8) << "killed too late to test resume";
+    ASSERT_LT(count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"), 8)
+        << "killed too late to test resume";
   }
   std::string out;
-  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 " + fake(), &out,
-                   "FAKE_SLEEP=1"),
-            0)
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 " + fake(),
+                 &out, "FAKE_SLEEP=1"),
+      0)
       << out;
   auto s = Store::open(box.db(), true);
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"), 8);
@@ -136,13 +155,14 @@ TEST(Runner, FailureIsRecordedWithReasonAndOthersFinish) {
   std::string out;
   // 13 always fails (unstable, exit 3), 14 fails once then succeeds on retry.
   const int rc = rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) +
-                            " -j 2 --retries 1 --backoff 0.1 " + fake(),
-                        &out, "FAKE_SLEEP=0.2");
+                                " -j 2 --retries 1 --backoff 0.1 " + fake(),
+                            &out, "FAKE_SLEEP=0.2");
   EXPECT_EQ(rc, 1) << out; // some failed
   auto s = Store::open(box.db(), true);
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"), 3);
-  const auto failed = s.query("SELECT c.v_imp_mps, c.attempts, a.exit_code, a.error, a.log_tail FROM cases c JOIN "
-                              "attempts a ON a.case_id = c.case_id WHERE c.state = 'failed' ORDER BY a.attempt_id");
+  const auto failed =
+      s.query("SELECT c.v_imp_mps, c.attempts, a.exit_code, a.error, a.log_tail FROM cases c JOIN "
+              "attempts a ON a.case_id = c.case_id WHERE c.state = 'failed' ORDER BY a.attempt_id");
   ASSERT_EQ(failed.rows.size(), 2u); // first try + one retry
   EXPECT_EQ(std::stod(*failed.rows[0][0]), 13);
   EXPECT_EQ(*failed.rows[1][1], "2");
@@ -151,8 +171,9 @@ TEST(Runner, FailureIsRecordedWithReasonAndOthersFinish) {
   EXPECT_NE(failed.rows[1][3]->find("step 42"), std::string::npos) << *failed.rows[1][3];
   EXPECT_NE(failed.rows[1][4]->find("fake solve"), std::string::npos);
   // The transient one: a failed attempt, then an ok one.
-  const auto transient = s.query("SELECT a.status FROM attempts a JOIN cases c ON c.case_id = a.case_id WHERE "
-                                 "c.v_imp_mps = 14 ORDER BY a.attempt_id");
+  const auto transient =
+      s.query("SELECT a.status FROM attempts a JOIN cases c ON c.case_id = a.case_id WHERE "
+              "c.v_imp_mps = 14 ORDER BY a.attempt_id");
   ASSERT_EQ(transient.rows.size(), 2u);
   EXPECT_EQ(*transient.rows[0][0], "failed");
   EXPECT_EQ(*transient.rows[1][0], "ok");
@@ -166,14 +187,16 @@ TEST(Runner, TimeoutKillsTheCaseAndIsRecorded) {
   const auto yaml = box.write("c.yaml", campaign_yaml("timeout", "15, 5"));
   std::string out;
   const auto t0 = std::chrono::steady_clock::now();
-  const int rc = rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 --timeout 1 " + fake(),
-                        &out, "FAKE_SLEEP=0.2");
+  const int rc = rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) +
+                                " -j 2 --timeout 1 " + fake(),
+                            &out, "FAKE_SLEEP=0.2");
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(rc, 1) << out;
   EXPECT_LT(elapsed, 20.0); // 1 s timeout + 3 s TERM grace; the hung case would sleep 1000 s
   auto s = Store::open(box.db(), true);
-  const auto t = s.query("SELECT a.status, a.error FROM attempts a JOIN cases c ON c.case_id = a.case_id WHERE "
-                         "c.v_imp_mps = 15");
+  const auto t =
+      s.query("SELECT a.status, a.error FROM attempts a JOIN cases c ON c.case_id = a.case_id WHERE "
+              "c.v_imp_mps = 15");
   ASSERT_EQ(t.rows.size(), 1u); // timeouts are not retried
   EXPECT_EQ(*t.rows[0][0], "timeout");
   EXPECT_NE(t.rows[0][1]->find("timeout after 1"), std::string::npos);
@@ -183,15 +206,17 @@ TEST(Runner, TimeoutKillsTheCaseAndIsRecorded) {
 TEST(Runner, QueryWorksDuringARunAndRefusesWrites) {
   Sandbox box("query");
   const auto yaml = box.write("c.yaml", campaign_yaml("query", "5, 6, 7, 8"));
-  const pid_t pid = rubble_spawn({"run", yaml.string(), "--db", box.db().string(), "-j", "1", "--solver-cmd", FAKE_SOLVE},
-                                 box.dir / "run.log", {"FAKE_SLEEP=0.5"});
+  const pid_t pid =
+      rubble_spawn({"run", yaml.string(), "--db", box.db().string(), "-j", "1", "--solver-cmd", FAKE_SOLVE},
+                   box.dir / "run.log", {"FAKE_SLEEP=0.5"});
   std::string out;
   bool seen_running = false;
   for (int i = 0; i < 100 && !seen_running; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (rubble_cli("query --db " + quote(box.db().string()) + " --csv \"SELECT COUNT(*) AS n FROM cases WHERE state = "
-               "'running'\"",
-               &out) == 0)
+    if (rubble_cli("query --db " + quote(box.db().string()) +
+                       " --csv \"SELECT COUNT(*) AS n FROM cases WHERE state = "
+                       "'running'\"",
+                   &out) == 0)
       seen_running = out == "n\n1\n";
   }
   EXPECT_TRUE(seen_running) << out;
@@ -208,14 +233,16 @@ TEST(Runner, QueryWorksDuringARunAndRefusesWrites) {
 TEST(Runner, SigintStopsCleanlyAndResumes) {
   Sandbox box("sigint");
   const auto yaml = box.write("c.yaml", campaign_yaml("sigint", "5, 6, 7, 8"));
-  const pid_t pid = rubble_spawn({"run", yaml.string(), "--db", box.db().string(), "-j", "2", "--solver-cmd", FAKE_SOLVE},
-                                 box.dir / "run.log", {"FAKE_SLEEP=30"});
+  const pid_t pid =
+      rubble_spawn({"run", yaml.string(), "--db", box.db().string(), "-j", "2", "--solver-cmd", FAKE_SOLVE},
+                   box.dir / "run.log", {"FAKE_SLEEP=30"});
   int running = 0;
   for (int i = 0; i < 100 && running < 2; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     if (fs::exists(box.db())) try {
         running = count(Store::open(box.db(), true), "SELECT COUNT(*) FROM cases WHERE state = 'running'");
-      } catch (...) {}
+      } catch (...) {
+      }
   }
   ASSERT_EQ(running, 2);
   kill(pid, SIGINT);
@@ -233,7 +260,9 @@ TEST(Runner, RealSolverTinyCampaign) {
   const auto yaml = box.write("c.yaml", "name: tiny\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3}\n"
                                         "grid:\n  - {b: 0, P_spin_h: [inf, 6], v_imp_mps: 9}\n");
   std::string out;
-  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2", &out), 0) << out;
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2", &out),
+            0)
+      << out;
   auto s = Store::open(box.db(), true);
   const auto rows = s.outcomes("tiny");
   ASSERT_EQ(rows.size(), 2u);
@@ -244,8 +273,12 @@ TEST(Runner, RealSolverTinyCampaign) {
     // M_t = 4/3 pi R^3 rho for R_t 1000 m, 2000 kg/m^3 = 8.38e12 kg; the built pile's mass is that (N m).
     EXPECT_NEAR(r.bodies.M_t_kg, 8.3776e12, 1e-3 * 8.3776e12);
   }
-  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM attempts WHERE status = 'ok' AND peak_rss_kb > 0 AND cpu_user_s > 0"), 2);
+  EXPECT_EQ(
+      count(s, "SELECT COUNT(*) FROM attempts WHERE status = 'ok' AND peak_rss_kb > 0 AND cpu_user_s > 0"),
+      2);
   // A re-run does nothing.
-  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0);
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out),
+      0);
   EXPECT_NE(out.find("2 cases (2 done, 0 pending)"), std::string::npos) << out;
 }

@@ -1,12 +1,11 @@
 // The results store: schema version, recording a result in one transaction, outcomes for the analysis,
 // imports, read-only connections.
-#include <cmath>
-#include <filesystem>
-
-#include <gtest/gtest.h>
-
 #include "sweep/campaign.hpp"
 #include "sweep/store.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <gtest/gtest.h>
 
 using namespace rubble;
 using namespace rubble::sweep;
@@ -15,7 +14,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp_db(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("rubble_test_store_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+      fs::temp_directory_path() / ("rubble_test_store_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir / "r.sqlite";
@@ -26,7 +26,8 @@ std::string result_text(double m_lr) {
       {"rubble_version", "test"},
       {"physics_version", 1},
       {"seed", 1},
-      {"bodies", {{"N_t", 50}, {"N_p", 5}, {"M_t_kg", 8.0e12}, {"M_p_kg", 8.0e11}, {"R_t_m", 990.0}, {"R_p_m", 460.0}}},
+      {"bodies",
+       {{"N_t", 50}, {"N_p", 5}, {"M_t_kg", 8.0e12}, {"M_p_kg", 8.0e11}, {"R_t_m", 990.0}, {"R_p_m", 460.0}}},
       {"numerics", {{"steps", 1234}, {"stop_reason", "t_end"}}},
       {"outcome",
        {{"M_LR_over_M_tot", m_lr},
@@ -63,7 +64,8 @@ TEST(Store, CreatesTheSchemaAtTheCurrentVersion) {
 TEST(Store, RecordsAResultWithEveryColumnAndProvenance) {
   const auto db = temp_db("record");
   auto s = Store::open(db);
-  const auto c = campaign_parse("name: t\ndefaults: {N_t: 50}\ngrid: [{b: 0.5, P_spin_h: [inf, 3], v_imp_mps: 7}]\n", "t");
+  const auto c = campaign_parse(
+      "name: t\ndefaults: {N_t: 50}\ngrid: [{b: 0.5, P_spin_h: [inf, 3], v_imp_mps: 7}]\n", "t");
   const auto id = s.campaign_ensure(c.name, c.description);
   s.campaign_cases_add(id, c.text, c.cases);
   ASSERT_EQ(c.cases.size(), 2u);
