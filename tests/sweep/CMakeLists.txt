@@ -5,6 +5,6 @@ rubble_add_test(test_runner SOURCES test_runner.cpp LIBS rubble_sweep LABELS swe
 add_dependencies(test_runner rubble)
 target_compile_definitions(test_runner PRIVATE FAKE_SOLVE="${CMAKE_CURRENT_SOURCE_DIR}/fake_solve.sh")
 if(MPI_FOUND)
-  rubble_add_test(test_mpi SOURCES test_mpi.cpp LIBS rubble_sweep LABELS "sweep;mpi")
+  rubble_add_test(test_mpi SOURCES test_mpi.cpp LIBS rubble_sweep LABELS mpi) # one label: rubble_add_test passes a single one through
   add_dependencies(test_mpi rubble)
 endif()
