@@ -1,0 +1,134 @@
+#include "analysis/qstar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <fmt/format.h>
+
+namespace rubble::analysis {
+namespace {
+
+// Adds a sentence to a fit's warning.
+void warning_add(QstarFit& fit, const std::string& text) {
+  if (!fit.warning.empty()) fit.warning += "; ";
+  fit.warning += text;
+}
+
+// The points never cross M_LR/M_tot = 0.5: the threshold lies outside the sampled range.
+void crossing_check(const std::vector<double>& f, QstarFit& fit) {
+  const auto [lo, hi] = std::minmax_element(f.begin(), f.end());
+  if (*lo > 0.5 || *hi < 0.5) {
+    fit.extrapolated = true;
+    warning_add(fit, fmt::format("points never cross M_LR/M_tot = 0.5 (range {:.3f}-{:.3f}): Q* extrapolated",
+                                 *lo, *hi));
+  }
+}
+
+} // namespace
+
+QstarFit qstar_vline_fit(const std::vector<double>& v, const std::vector<double>& f, const BodiesDerived& bodies) {
+  QstarFit fit;
+  const std::size_t n = std::min(v.size(), f.size());
+  if (n < 2) {
+    fit.extrapolated = true;
+    warning_add(fit, fmt::format("{} point(s): a line needs at least 2", n));
+    return fit;
+  }
+  crossing_check(f, fit);
+  const double v_mean = std::accumulate(v.begin(), v.begin() + n, 0.0) / n;
+  const double f_mean = std::accumulate(f.begin(), f.begin() + n, 0.0) / n;
+  double Sxx = 0, Sxy = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Sxx += (v[i] - v_mean) * (v[i] - v_mean);
+    Sxy += (v[i] - v_mean) * (f[i] - f_mean);
+  }
+  if (!(Sxx > 0)) {
+    warning_add(fit, "all points at the same v_imp: no regression");
+    return fit;
+  }
+  fit.slope_per_mps = Sxy / Sxx;
+  fit.intercept = f_mean - fit.slope_per_mps * v_mean;
+  double rss = 0, max_res = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = f[i] - (fit.intercept + fit.slope_per_mps * v[i]);
+    rss += r * r;
+    max_res = std::max(max_res, std::abs(r));
+  }
+  fit.max_residual = max_res;
+  if (!(fit.slope_per_mps < 0)) {
+    warning_add(fit, "M_LR/M_tot does not fall with v_imp: the line never crosses 0.5 going down, no Q*");
+    return fit;
+  }
+  fit.v_star_mps = v_mean + (0.5 - f_mean) / fit.slope_per_mps;
+  if (!(fit.v_star_mps > 0)) {
+    warning_add(fit, fmt::format("the line crosses 0.5 at v* = {:.3g} m/s <= 0: no Q*", fit.v_star_mps));
+    fit.v_star_mps = not_a_number;
+    return fit;
+  }
+  fit.value_J_kg = bodies_Q_R(bodies, fit.v_star_mps);
+  if (n > 2) {
+    const double s2 = rss / static_cast<double>(n - 2);
+    const double dv = fit.v_star_mps - v_mean;
+    const double var_v = s2 / (fit.slope_per_mps * fit.slope_per_mps) * (1.0 / n + dv * dv / Sxx);
+    // dQ*/dv* = mu v* / M_tot.
+    fit.std_error_J_kg = bodies.mu_kg * fit.v_star_mps / bodies.M_tot_kg * std::sqrt(var_v);
+  } else {
+    warning_add(fit, "2 points: no residual variance, no uncertainty");
+  }
+  return fit;
+}
+
+QstarFit qstar_law_fit(const std::vector<double>& v, const std::vector<double>& f, const BodiesDerived& bodies) {
+  QstarFit fit;
+  const std::size_t n = std::min(v.size(), f.size());
+  if (n == 0) {
+    fit.extrapolated = true;
+    warning_add(fit, "no points");
+    return fit;
+  }
+  crossing_check(f, fit);
+  if (n < 2) {
+    fit.extrapolated = true;
+    warning_add(fit, "1 point: the law is pinned through it, no uncertainty");
+  }
+  double Syz = 0, Szz = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = 0.5 * bodies_Q_R(bodies, v[i]);
+    Syz += (1.0 - f[i]) * z;
+    Szz += z * z;
+  }
+  const double x = Syz / Szz; // 1/Q*
+  double rss = 0, max_res = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = f[i] - (1.0 - 0.5 * bodies_Q_R(bodies, v[i]) * x);
+    rss += r * r;
+    max_res = std::max(max_res, std::abs(r));
+  }
+  fit.max_residual = max_res;
+  if (!(x > 0)) {
+    warning_add(fit, "the remnants do not lose mass with energy (fitted 1/Q* <= 0): no Q*");
+    return fit;
+  }
+  fit.value_J_kg = 1.0 / x;
+  if (n >= 2) {
+    const double s2 = rss / static_cast<double>(n - 1);
+    fit.std_error_J_kg = std::sqrt(s2 / Szz) / (x * x);
+  }
+  return fit;
+}
+
+} // namespace rubble::analysis
+
+namespace rubble::analysis {
+
+GroupFit group_fit(const Group& group, const BodiesDerived& bodies) {
+  GroupFit fit;
+  fit.key = group.key;
+  fit.n = group.v_imp_mps.size();
+  fit.vline = qstar_vline_fit(group.v_imp_mps, group.M_LR_over_M_tot, bodies);
+  fit.law = qstar_law_fit(group.v_imp_mps, group.M_LR_over_M_tot, bodies);
+  return fit;
+}
+
+} // namespace rubble::analysis

@@ -1,0 +1,44 @@
+// The whole analysis of one set of outcomes, and its reports: summary.json, summary.md, the terminal table.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/groups.hpp"
+#include "analysis/oblique.hpp"
+#include "analysis/qstar.hpp"
+#include "analysis/spin.hpp"
+
+namespace rubble::analysis {
+
+struct FigureRecord {
+  std::string kind, png, csv; // paths relative to the output directory
+  bool written = false;
+  std::string note; // why it was skipped or failed
+};
+
+struct Summary {
+  std::string campaign;
+  BodiesDerived bodies;
+  std::vector<Group> groups;
+  std::vector<GroupFit> fits; // one per group, same order
+  SpinFit spin;
+  std::vector<ObliqueFit> oblique;
+  std::vector<std::string> warnings; // every flagged estimate and inconsistency, with its group
+  std::vector<FigureRecord> figures; // filled by figures_write
+};
+
+// Bodies come from the rows (they must agree; a warning names the first disagreement); rows without bodies
+// (all zero) get the study's defaults with a warning. Throws std::invalid_argument when there are no rows.
+Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign = "");
+
+nlohmann::json summary_to_json(const Summary& summary);
+std::string summary_to_markdown(const Summary& summary);
+std::string summary_to_terminal(const Summary& summary);
+
+// NaN and inf are not JSON: both become null.
+nlohmann::json json_number(double x);
+
+} // namespace rubble::analysis
