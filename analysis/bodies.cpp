@@ -1,10 +1,9 @@
 #include "analysis/bodies.hpp"
 
 #include <cmath>
+#include <fmt/format.h>
 #include <numbers>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace rubble::analysis {
 
@@ -33,9 +32,13 @@ BodiesDerived bodies_derive(const sweep::Bodies& b) {
   return d;
 }
 
-double bodies_Q_R(const BodiesDerived& d, double v) { return 0.5 * d.mu_kg * v * v / d.M_tot_kg; }
+double bodies_Q_R(const BodiesDerived& d, double v) {
+  return 0.5 * d.mu_kg * v * v / d.M_tot_kg;
+}
 
-double bodies_v_for_Q_R(const BodiesDerived& d, double q) { return std::sqrt(2.0 * q * d.M_tot_kg / d.mu_kg); }
+double bodies_v_for_Q_R(const BodiesDerived& d, double q) {
+  return std::sqrt(2.0 * q * d.M_tot_kg / d.mu_kg);
+}
 
 double spin_omega_rad_s(double P_spin_h) {
   if (std::isinf(P_spin_h)) return 0.0;

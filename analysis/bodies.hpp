@@ -5,15 +5,15 @@
 
 namespace rubble::analysis {
 
-inline constexpr double G_SI = 6.674e-11;           // m^3 kg^-1 s^-2 (METHOD preamble)
-inline constexpr double rho_C1_kgm3 = 1000.0;       // density of the R_C1 sphere (METHOD 8)
+inline constexpr double G_SI = 6.674e-11;     // m^3 kg^-1 s^-2 (METHOD preamble)
+inline constexpr double rho_C1_kgm3 = 1000.0; // density of the R_C1 sphere (METHOD 8)
 
 struct BodiesDerived {
   sweep::Bodies bodies;
-  double M_tot_kg = 0;           // M_t + M_p
-  double mu_kg = 0;              // M_p M_t / M_tot
-  double R_C1_m = 0;             // radius of M_tot at 1000 kg/m^3
-  double omega_crit_rad_s = 0;   // sqrt(G M_t / R_t^3)
+  double M_tot_kg = 0;         // M_t + M_p
+  double mu_kg = 0;            // M_p M_t / M_tot
+  double R_C1_m = 0;           // radius of M_tot at 1000 kg/m^3
+  double omega_crit_rad_s = 0; // sqrt(G M_t / R_t^3)
 };
 
 // The study's bodies (METHOD 1): R_t = 1000 m at 2000 kg/m^3, M_p = 0.1 M_t at equal density.

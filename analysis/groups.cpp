@@ -2,18 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <map>
 #include <numeric>
 #include <tuple>
-
-#include <fmt/format.h>
 
 namespace rubble::analysis {
 namespace {
 
 constexpr double key_resolution = 1e-6;
 
-long long key_round(double x) { return std::llround(x / key_resolution); }
+long long key_round(double x) {
+  return std::llround(x / key_resolution);
+}
 
 // P is kept as double so that inf (no spin) sorts after every finite period.
 using KeyTuple = std::tuple<long long, long long, double>;
@@ -25,14 +26,18 @@ KeyTuple key_tuple(const GroupKey& k) {
 
 } // namespace
 
-bool group_key_equal(const GroupKey& a, const GroupKey& b) { return key_tuple(a) == key_tuple(b); }
+bool group_key_equal(const GroupKey& a, const GroupKey& b) {
+  return key_tuple(a) == key_tuple(b);
+}
 
 std::string group_key_label(const GroupKey& k) {
   const std::string P = std::isinf(k.P_spin_h) ? "inf" : fmt::format("{:g}h", k.P_spin_h);
   return fmt::format("b={:g} delta={:g} P={}", k.b, k.delta_deg, P);
 }
 
-std::string geometry_slug(double b, double delta_deg) { return fmt::format("b{:+.2f}_d{:g}", b, delta_deg); }
+std::string geometry_slug(double b, double delta_deg) {
+  return fmt::format("b{:+.2f}_d{:g}", b, delta_deg);
+}
 
 bool group_is_head_on_equatorial(const GroupKey& k) {
   return std::abs(k.b) < key_resolution && std::abs(k.delta_deg - 90.0) < key_resolution;

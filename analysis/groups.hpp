@@ -1,10 +1,10 @@
 // Outcomes grouped by collision geometry and spin: one group per (b, delta_deg, P_spin_h) (METHOD 7).
 #pragma once
 
+#include "sweep/store.hpp"
+
 #include <string>
 #include <vector>
-
-#include "sweep/store.hpp"
 
 namespace rubble::analysis {
 
@@ -23,7 +23,7 @@ bool group_is_head_on_equatorial(const GroupKey& key);
 struct Group {
   GroupKey key;
   std::vector<double> v_imp_mps, M_LR_over_M_tot; // sorted by v_imp
-  std::vector<sweep::OutcomeRow> rows;             // the same order, for provenance
+  std::vector<sweep::OutcomeRow> rows;            // the same order, for provenance
 };
 
 // Groups sorted by b, then delta, then P (no spin last).

@@ -1,12 +1,11 @@
 #include "analysis/oblique.hpp"
 
+#include "analysis/bodies.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <map>
-
 #include <fmt/format.h>
-
-#include "analysis/bodies.hpp"
+#include <map>
 
 namespace rubble::analysis {
 
@@ -35,8 +34,8 @@ double oblique_chi2(const std::vector<ObliquePoint>& points, const BodiesDerived
   return chi2;
 }
 
-ObliqueBest oblique_minimise(const std::vector<ObliquePoint>& points, const BodiesDerived& d, double alpha_min,
-                             int grid_n) {
+ObliqueBest oblique_minimise(const std::vector<ObliquePoint>& points, const BodiesDerived& d,
+                             double alpha_min, int grid_n) {
   ObliqueBest best;
   if (points.empty()) return best;
   const auto consider = [&](double a, double A) {
@@ -93,7 +92,8 @@ std::vector<ObliqueFit> oblique_fit_all(const std::vector<Group>& groups, const 
     fit.abs_b = abs_b;
     fit.delta_deg = g.key.delta_deg;
     double qref = not_a_number;
-    if (const auto* ref = find_fit({0.0, g.key.delta_deg, g.key.P_spin_h}); ref && std::isfinite(ref->law.value_J_kg)) {
+    if (const auto* ref = find_fit({0.0, g.key.delta_deg, g.key.P_spin_h});
+        ref && std::isfinite(ref->law.value_J_kg)) {
       qref = ref->law.value_J_kg;
     } else if (const auto* ref0 = find_fit({0.0, g.key.delta_deg, std::numeric_limits<double>::infinity()});
                std::abs(g.key.delta_deg - 90.0) < 1e-6 && ref0 && std::isfinite(ref0->law.value_J_kg) &&
@@ -117,8 +117,9 @@ std::vector<ObliqueFit> oblique_fit_all(const std::vector<Group>& groups, const 
     fit.alpha_geom = alpha_geom(fit.abs_b, d.bodies.R_t_m, d.bodies.R_p_m);
     fit.n_points = fit.points.size();
     if (fit.points.size() < 2) {
-      fit.warnings.push_back(fmt::format("|b|={:g}: {} point(s) with a reference; (alpha, A) needs at least 2",
-                                         fit.abs_b, fit.points.size()));
+      fit.warnings.push_back(
+          fmt::format("|b|={:g}: {} point(s) with a reference; (alpha, A) needs at least 2", fit.abs_b,
+                      fit.points.size()));
     } else {
       fit.free = oblique_minimise(fit.points, d, 0.0);
       fit.constrained = oblique_minimise(fit.points, d, fit.alpha_geom);

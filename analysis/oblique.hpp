@@ -2,14 +2,15 @@
 // alpha and target fraction A, found by chi^2 minimisation.
 #pragma once
 
+#include "analysis/qstar.hpp"
+
 #include <string>
 #include <vector>
 
-#include "analysis/qstar.hpp"
-
 namespace rubble::analysis {
 
-// Leinhardt & Stewart (2012): l = (1 - |b|)(R_t + R_p); alpha_geom = l^2 (3 R_p - l) / (4 R_p^3), 1 if l >= 2 R_p.
+// Leinhardt & Stewart (2012): l = (1 - |b|)(R_t + R_p); alpha_geom = l^2 (3 R_p - l) / (4 R_p^3), 1 if l >= 2
+// R_p.
 double alpha_geom(double abs_b, double R_t_m, double R_p_m);
 
 // One oblique outcome with the head-on threshold of the same spin that it is compared against.
@@ -25,10 +26,11 @@ struct Rescaled {
 Rescaled oblique_rescale(const ObliquePoint& p, const BodiesDerived& bodies, double alpha, double A);
 
 // chi^2(alpha, A) = sum_i [ y_i - (1 - 0.5 x_i) ]^2 with unit weights (see docs/analysis.md), with
-// x_i = Q^A_R,i / Q*_ref(P_i), y_i = M_LR,i / M^A_tot, Q^A_R = 0.5 mu_A v^2 / M_tot, M^A_tot = alpha M_p + A M_t,
-// mu_A = (alpha M_p)(A M_t) / (alpha M_p + A M_t). Q*_ref is fixed (the head-on fit), which is what keeps alpha
-// from being degenerate with A.
-double oblique_chi2(const std::vector<ObliquePoint>& points, const BodiesDerived& bodies, double alpha, double A);
+// x_i = Q^A_R,i / Q*_ref(P_i), y_i = M_LR,i / M^A_tot, Q^A_R = 0.5 mu_A v^2 / M_tot, M^A_tot = alpha M_p + A
+// M_t, mu_A = (alpha M_p)(A M_t) / (alpha M_p + A M_t). Q*_ref is fixed (the head-on fit), which is what
+// keeps alpha from being degenerate with A.
+double oblique_chi2(const std::vector<ObliquePoint>& points, const BodiesDerived& bodies, double alpha,
+                    double A);
 
 struct ObliqueBest {
   double alpha = not_a_number, A = not_a_number, chi2 = not_a_number;
@@ -44,7 +46,8 @@ struct Chi2Map {
   std::vector<double> axis; // alpha and A grid values: k / n, k = 1..n
   std::vector<double> chi2; // chi2[i_alpha * n + i_A]
 };
-Chi2Map oblique_chi2_map(const std::vector<ObliquePoint>& points, const BodiesDerived& bodies, int grid_n = 100);
+Chi2Map oblique_chi2_map(const std::vector<ObliquePoint>& points, const BodiesDerived& bodies,
+                         int grid_n = 100);
 
 struct ObliqueFit {
   double abs_b = 0, delta_deg = 90, alpha_geom = not_a_number;
@@ -55,9 +58,9 @@ struct ObliqueFit {
   std::vector<std::string> warnings;
 };
 
-// One fit per (|b| > 0, delta): the +b and -b groups of every spin together, each point referred to the head-on
-// (b = 0, same delta, same P) group's law-estimator Q*; when that group is missing and delta = 90, to the
-// spin law Q*_norot (1 - K_law s). Points without any reference are left out with a warning.
+// One fit per (|b| > 0, delta): the +b and -b groups of every spin together, each point referred to the
+// head-on (b = 0, same delta, same P) group's law-estimator Q*; when that group is missing and delta = 90, to
+// the spin law Q*_norot (1 - K_law s). Points without any reference are left out with a warning.
 std::vector<ObliqueFit> oblique_fit_all(const std::vector<Group>& groups, const std::vector<GroupFit>& fits,
                                         double K_law, const BodiesDerived& bodies);
 

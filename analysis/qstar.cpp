@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
-
 #include <fmt/format.h>
+#include <numeric>
 
 namespace rubble::analysis {
 namespace {
@@ -27,7 +26,8 @@ void crossing_check(const std::vector<double>& f, QstarFit& fit) {
 
 } // namespace
 
-QstarFit qstar_vline_fit(const std::vector<double>& v, const std::vector<double>& f, const BodiesDerived& bodies) {
+QstarFit qstar_vline_fit(const std::vector<double>& v, const std::vector<double>& f,
+                         const BodiesDerived& bodies) {
   QstarFit fit;
   const std::size_t n = std::min(v.size(), f.size());
   if (n < 2) {
@@ -79,7 +79,8 @@ QstarFit qstar_vline_fit(const std::vector<double>& v, const std::vector<double>
   return fit;
 }
 
-QstarFit qstar_law_fit(const std::vector<double>& v, const std::vector<double>& f, const BodiesDerived& bodies) {
+QstarFit qstar_law_fit(const std::vector<double>& v, const std::vector<double>& f,
+                       const BodiesDerived& bodies) {
   QstarFit fit;
   const std::size_t n = std::min(v.size(), f.size());
   if (n == 0) {

@@ -1,11 +1,11 @@
 // Q*_RD (more precisely Q'*_RD, reduced-mass) of one group by the two estimators of METHOD 8.
 #pragma once
 
+#include "analysis/bodies.hpp"
+
 #include <limits>
 #include <string>
 #include <vector>
-
-#include "analysis/bodies.hpp"
 
 namespace rubble::analysis {
 
@@ -35,7 +35,9 @@ QstarFit qstar_law_fit(const std::vector<double>& v_imp_mps, const std::vector<d
                        const BodiesDerived& bodies);
 
 // The universal law's prediction M_LR/M_tot at Q_R for threshold Q*.
-inline double universal_law(double Q_R, double qstar) { return 1.0 - 0.5 * Q_R / qstar; }
+inline double universal_law(double Q_R, double qstar) {
+  return 1.0 - 0.5 * Q_R / qstar;
+}
 
 } // namespace rubble::analysis
 

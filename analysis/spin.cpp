@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <fmt/format.h>
 
 namespace rubble::analysis {
@@ -33,7 +32,8 @@ KFit K_fit_propagated(const std::vector<RatioInput>& in, double q0, double q0_er
     var += d * d * in[i].q_rot_err * in[i].q_rot_err;
   }
   fit.std_error_propagated = std::sqrt(var); // NaN if any input uncertainty is unknown
-  const bool have_res = std::isfinite(fit.std_error_residual), have_prop = std::isfinite(fit.std_error_propagated);
+  const bool have_res = std::isfinite(fit.std_error_residual),
+             have_prop = std::isfinite(fit.std_error_propagated);
   if (have_res && have_prop)
     fit.std_error = std::max(fit.std_error_residual, fit.std_error_propagated);
   else if (have_res || have_prop)
@@ -104,9 +104,10 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
     const auto& q0l = ref->law;
     if (std::isfinite(g.vline.value_J_kg) && std::isfinite(q0v.value_J_kg)) {
       p.ratio_vline = g.vline.value_J_kg / q0v.value_J_kg;
-      p.ratio_vline_err =
-          ratio_err(p.ratio_vline, g.vline.value_J_kg, g.vline.std_error_J_kg, q0v.value_J_kg, q0v.std_error_J_kg);
-      if (p.head_on_equatorial) in_vline.push_back({p.omega_ratio_sq, g.vline.value_J_kg, g.vline.std_error_J_kg});
+      p.ratio_vline_err = ratio_err(p.ratio_vline, g.vline.value_J_kg, g.vline.std_error_J_kg, q0v.value_J_kg,
+                                    q0v.std_error_J_kg);
+      if (p.head_on_equatorial)
+        in_vline.push_back({p.omega_ratio_sq, g.vline.value_J_kg, g.vline.std_error_J_kg});
     }
     if (std::isfinite(g.law.value_J_kg) && std::isfinite(q0l.value_J_kg)) {
       p.ratio_law = g.law.value_J_kg / q0l.value_J_kg;
@@ -118,7 +119,8 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
     out.points.push_back(p);
   }
   if (reference_eq) {
-    out.K_vline = K_fit_propagated(in_vline, reference_eq->vline.value_J_kg, reference_eq->vline.std_error_J_kg);
+    out.K_vline =
+        K_fit_propagated(in_vline, reference_eq->vline.value_J_kg, reference_eq->vline.std_error_J_kg);
     out.K_law = K_fit_propagated(in_law, reference_eq->law.value_J_kg, reference_eq->law.std_error_J_kg);
   } else {
     out.K_vline = out.K_law = spin_K_fit({}, {});

@@ -1,10 +1,10 @@
 // Spin dependence of the threshold (METHOD 8): Q*_rot / Q*_norot = 1 - K (omega / omega_crit)^2, and c*.
 #pragma once
 
+#include "analysis/qstar.hpp"
+
 #include <string>
 #include <vector>
-
-#include "analysis/qstar.hpp"
 
 namespace rubble::analysis {
 
@@ -37,9 +37,9 @@ struct SpinFit {
   Estimate cstar_vline, cstar_law;
 };
 
-// K by unweighted least squares through 1 at omega = 0: K = sum((1 - r) s) / sum(s^2), s = (omega/omega_crit)^2,
-// r = Q*_rot / Q*_norot of the head-on equatorial (b = 0, delta = 90) groups, once per estimator.
-// c* = (5/3) (R_C1 / R_t) (M_t / M_tot) / K, stderr(c*) = c* stderr(K) / K.
+// K by unweighted least squares through 1 at omega = 0: K = sum((1 - r) s) / sum(s^2), s =
+// (omega/omega_crit)^2, r = Q*_rot / Q*_norot of the head-on equatorial (b = 0, delta = 90) groups, once per
+// estimator. c* = (5/3) (R_C1 / R_t) (M_t / M_tot) / K, stderr(c*) = c* stderr(K) / K.
 SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodies);
 
 // K fitted to given (s, r) pairs, unweighted, with the residual standard error only.

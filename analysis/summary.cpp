@@ -1,20 +1,23 @@
 #include "analysis/summary.hpp"
 
 #include <cmath>
-#include <stdexcept>
-
 #include <fmt/format.h>
+#include <stdexcept>
 
 namespace rubble::analysis {
 namespace {
 
 bool bodies_equal(const sweep::Bodies& a, const sweep::Bodies& b) {
-  const auto close = [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(std::abs(x), std::abs(y)); };
+  const auto close = [](double x, double y) {
+    return std::abs(x - y) <= 1e-9 * std::max(std::abs(x), std::abs(y));
+  };
   return close(a.M_t_kg, b.M_t_kg) && close(a.R_t_m, b.R_t_m) && close(a.M_p_kg, b.M_p_kg) &&
          close(a.R_p_m, b.R_p_m);
 }
 
-bool bodies_missing(const sweep::Bodies& b) { return !(b.M_t_kg > 0 && b.M_p_kg > 0 && b.R_t_m > 0 && b.R_p_m > 0); }
+bool bodies_missing(const sweep::Bodies& b) {
+  return !(b.M_t_kg > 0 && b.M_p_kg > 0 && b.R_t_m > 0 && b.R_p_m > 0);
+}
 
 sweep::Bodies bodies_resolve(const std::vector<sweep::OutcomeRow>& rows, std::vector<std::string>& warnings) {
   const sweep::OutcomeRow* first = nullptr;
@@ -23,8 +26,8 @@ sweep::Bodies bodies_resolve(const std::vector<sweep::OutcomeRow>& rows, std::ve
     if (!first) {
       first = &r;
     } else if (!bodies_equal(first->bodies, r.bodies)) {
-      warnings.push_back(fmt::format("case {} has other bodies than case {}: all fits use the latter's", r.case_id,
-                                     first->case_id));
+      warnings.push_back(fmt::format("case {} has other bodies than case {}: all fits use the latter's",
+                                     r.case_id, first->case_id));
       break;
     }
   }
@@ -34,8 +37,10 @@ sweep::Bodies bodies_resolve(const std::vector<sweep::OutcomeRow>& rows, std::ve
 }
 
 nlohmann::json qstar_json(const QstarFit& f) {
-  nlohmann::json j{{"value", json_number(f.value_J_kg)},   {"stderr", json_number(f.std_error_J_kg)},
-                   {"max_residual", json_number(f.max_residual)}, {"extrapolated", f.extrapolated},
+  nlohmann::json j{{"value", json_number(f.value_J_kg)},
+                   {"stderr", json_number(f.std_error_J_kg)},
+                   {"max_residual", json_number(f.max_residual)},
+                   {"extrapolated", f.extrapolated},
                    {"warning", f.warning.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.warning)}};
   if (std::isfinite(f.intercept)) {
     j["intercept"] = json_number(f.intercept);
@@ -66,7 +71,9 @@ std::string value_pm(double v, double e, bool flagged = false) {
   return flagged ? s + " *" : s;
 }
 
-std::string P_label(double P) { return std::isinf(P) ? "inf" : fmt::format("{:g}", P); }
+std::string P_label(double P) {
+  return std::isinf(P) ? "inf" : fmt::format("{:g}", P);
+}
 
 std::string or_dash(double x, const char* format = "{:.4g}") {
   return std::isfinite(x) ? fmt::format(fmt::runtime(format), x) : "-";
@@ -74,11 +81,14 @@ std::string or_dash(double x, const char* format = "{:.4g}") {
 
 } // namespace
 
-nlohmann::json json_number(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json json_number(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
 
 Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign) {
-  if (rows.empty()) throw std::invalid_argument("no outcomes to analyse" + (campaign.empty() ? std::string() :
-                                                                            " in campaign '" + campaign + "'"));
+  if (rows.empty())
+    throw std::invalid_argument("no outcomes to analyse" +
+                                (campaign.empty() ? std::string() : " in campaign '" + campaign + "'"));
   Summary s;
   s.campaign = campaign;
   s.bodies = bodies_derive(bodies_resolve(rows, s.warnings));
@@ -102,9 +112,10 @@ nlohmann::json summary_to_json(const Summary& s) {
   const auto& d = s.bodies;
   nlohmann::json j;
   j["campaign"] = s.campaign;
-  j["bodies"] = {{"M_t_kg", d.bodies.M_t_kg},     {"R_t_m", d.bodies.R_t_m},   {"M_p_kg", d.bodies.M_p_kg},
-                 {"R_p_m", d.bodies.R_p_m},       {"M_tot_kg", d.M_tot_kg},    {"mu_kg", d.mu_kg},
-                 {"R_C1_m", d.R_C1_m},            {"omega_crit_rad_s", d.omega_crit_rad_s}};
+  j["bodies"] = {{"M_t_kg", d.bodies.M_t_kg}, {"R_t_m", d.bodies.R_t_m},
+                 {"M_p_kg", d.bodies.M_p_kg}, {"R_p_m", d.bodies.R_p_m},
+                 {"M_tot_kg", d.M_tot_kg},    {"mu_kg", d.mu_kg},
+                 {"R_C1_m", d.R_C1_m},        {"omega_crit_rad_s", d.omega_crit_rad_s}};
   j["groups"] = nlohmann::json::array();
   for (const auto& f : s.fits) {
     j["groups"].push_back({{"b", f.key.b},
@@ -127,14 +138,16 @@ nlohmann::json summary_to_json(const Summary& s) {
                       {"ratio_law", json_number(p.ratio_law)},
                       {"ratio_law_err", json_number(p.ratio_law_err)},
                       {"in_K_fit", p.head_on_equatorial}});
-  j["spin"] = {{"K_vline", K_json(s.spin.K_vline)},
-               {"K_law", K_json(s.spin.K_law)},
-               {"cstar_vline", {{"value", json_number(s.spin.cstar_vline.value)},
-                                {"stderr", json_number(s.spin.cstar_vline.std_error)}}},
-               {"cstar_law", {{"value", json_number(s.spin.cstar_law.value)},
-                              {"stderr", json_number(s.spin.cstar_law.std_error)}}},
-               {"weighting", "unweighted least squares through 1 at omega = 0"},
-               {"points", points}};
+  j["spin"] = {
+      {"K_vline", K_json(s.spin.K_vline)},
+      {"K_law", K_json(s.spin.K_law)},
+      {"cstar_vline",
+       {{"value", json_number(s.spin.cstar_vline.value)},
+        {"stderr", json_number(s.spin.cstar_vline.std_error)}}},
+      {"cstar_law",
+       {{"value", json_number(s.spin.cstar_law.value)}, {"stderr", json_number(s.spin.cstar_law.std_error)}}},
+      {"weighting", "unweighted least squares through 1 at omega = 0"},
+      {"points", points}};
   j["oblique"] = nlohmann::json::array();
   for (const auto& o : s.oblique)
     j["oblique"].push_back({{"abs_b", o.abs_b},
@@ -144,59 +157,76 @@ nlohmann::json summary_to_json(const Summary& s) {
                             {"free", best_json(o.free)},
                             {"constrained", best_json(o.constrained)},
                             {"warnings", o.warnings}});
-  j["chi2_definition"] = "sum over the oblique points of (M_LR/M^A_tot - (1 - 0.5 Q^A_R/Q*_ref))^2, unit weights, "
-                         "Q*_ref = law-estimator Q* of the head-on (b = 0) group of the same delta and spin";
+  j["chi2_definition"] =
+      "sum over the oblique points of (M_LR/M^A_tot - (1 - 0.5 Q^A_R/Q*_ref))^2, unit weights, "
+      "Q*_ref = law-estimator Q* of the head-on (b = 0) group of the same delta and spin";
   j["warnings"] = s.warnings;
   j["figures"] = nlohmann::json::array();
   for (const auto& f : s.figures)
-    j["figures"].push_back({{"kind", f.kind}, {"png", f.png}, {"csv", f.csv}, {"written", f.written},
+    j["figures"].push_back({{"kind", f.kind},
+                            {"png", f.png},
+                            {"csv", f.csv},
+                            {"written", f.written},
                             {"note", f.note.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.note)}});
   return j;
 }
 
 std::string summary_to_markdown(const Summary& s) {
   const auto& d = s.bodies;
-  std::string md = fmt::format("# Analysis{}\n\n", s.campaign.empty() ? "" : " of campaign `" + s.campaign + "`");
-  md += "## Bodies\n\n| M_t (kg) | R_t (m) | M_p (kg) | R_p (m) | M_tot (kg) | R_C1 (m) | omega_crit (rad/s) |\n"
+  std::string md =
+      fmt::format("# Analysis{}\n\n", s.campaign.empty() ? "" : " of campaign `" + s.campaign + "`");
+  md += "## Bodies\n\n| M_t (kg) | R_t (m) | M_p (kg) | R_p (m) | M_tot (kg) | R_C1 (m) | omega_crit (rad/s) "
+        "|\n"
         "|---|---|---|---|---|---|---|\n";
-  md += fmt::format("| {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} |\n\n", d.bodies.M_t_kg,
-                    d.bodies.R_t_m, d.bodies.M_p_kg, d.bodies.R_p_m, d.M_tot_kg, d.R_C1_m, d.omega_crit_rad_s);
-  md += "## Q*_RD per group (J/kg)\n\n"
-        "`*`: extrapolated (fewer than 2 points, or the points never cross M_LR/M_tot = 0.5); see Warnings.\n\n"
-        "| b | delta (deg) | P_spin (h) | n | Q* line (study) | v* (m/s) | Q* universal law | max residual (law) |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  md +=
+      fmt::format("| {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} | {:.4g} |\n\n", d.bodies.M_t_kg,
+                  d.bodies.R_t_m, d.bodies.M_p_kg, d.bodies.R_p_m, d.M_tot_kg, d.R_C1_m, d.omega_crit_rad_s);
+  md +=
+      "## Q*_RD per group (J/kg)\n\n"
+      "`*`: extrapolated (fewer than 2 points, or the points never cross M_LR/M_tot = 0.5); see Warnings.\n\n"
+      "| b | delta (deg) | P_spin (h) | n | Q* line (study) | v* (m/s) | Q* universal law | max residual "
+      "(law) |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (const auto& f : s.fits)
     md += fmt::format("| {:g} | {:g} | {} | {} | {} | {} | {} | {} |\n", f.key.b, f.key.delta_deg,
-                      P_label(f.key.P_spin_h), f.n, value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg,
-                      f.vline.extrapolated), or_dash(f.vline.v_star_mps, "{:.3f}"),
+                      P_label(f.key.P_spin_h), f.n,
+                      value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, f.vline.extrapolated),
+                      or_dash(f.vline.v_star_mps, "{:.3f}"),
                       value_pm(f.law.value_J_kg, f.law.std_error_J_kg, f.law.extrapolated),
                       or_dash(f.law.max_residual, "{:.3f}"));
   md += "\n## Spin (head-on equatorial groups)\n\n"
-        "Q*_rot/Q*_norot = 1 - K (omega/omega_crit)^2, unweighted least squares through 1; stderr = the larger of "
+        "Q*_rot/Q*_norot = 1 - K (omega/omega_crit)^2, unweighted least squares through 1; stderr = the "
+        "larger of "
         "the residual and the propagated standard error.\n\n"
         "| estimator | K | groups | max deviation | c* |\n|---|---|---|---|---|\n";
-  md += fmt::format("| line (study) | {} | {} | {} | {} |\n", value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error),
-                    s.spin.K_vline.n_groups, or_dash(s.spin.K_vline.max_deviation, "{:.3f}"),
+  md += fmt::format("| line (study) | {} | {} | {} | {} |\n",
+                    value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error), s.spin.K_vline.n_groups,
+                    or_dash(s.spin.K_vline.max_deviation, "{:.3f}"),
                     value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error));
-  md += fmt::format("| universal law | {} | {} | {} | {} |\n", value_pm(s.spin.K_law.value, s.spin.K_law.std_error),
-                    s.spin.K_law.n_groups, or_dash(s.spin.K_law.max_deviation, "{:.3f}"),
+  md += fmt::format("| universal law | {} | {} | {} | {} |\n",
+                    value_pm(s.spin.K_law.value, s.spin.K_law.std_error), s.spin.K_law.n_groups,
+                    or_dash(s.spin.K_law.max_deviation, "{:.3f}"),
                     value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error));
   if (!s.spin.points.empty()) {
-    md += "\n| b | delta (deg) | P_spin (h) | (omega/omega_crit)^2 | ratio (line) | ratio (law) | in K fit |\n"
-          "|---|---|---|---|---|---|---|\n";
+    md +=
+        "\n| b | delta (deg) | P_spin (h) | (omega/omega_crit)^2 | ratio (line) | ratio (law) | in K fit |\n"
+        "|---|---|---|---|---|---|---|\n";
     for (const auto& p : s.spin.points)
       md += fmt::format("| {:g} | {:g} | {} | {:.4f} | {} | {} | {} |\n", p.key.b, p.key.delta_deg,
                         P_label(p.key.P_spin_h), p.omega_ratio_sq, value_pm(p.ratio_vline, p.ratio_vline_err),
                         value_pm(p.ratio_law, p.ratio_law_err), p.head_on_equatorial ? "yes" : "no");
   }
-  md += "\n## Oblique impacts\n\nchi^2 = sum_i (M_LR,i/M^A_tot - (1 - 0.5 Q^A_R,i/Q*_ref(P_i)))^2, unit weights.\n\n"
-        "| abs b | delta (deg) | points | alpha_geom | free alpha | free A | free chi^2 | constrained alpha | "
-        "constrained A | constrained chi^2 |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "\n## Oblique impacts\n\nchi^2 = sum_i (M_LR,i/M^A_tot - (1 - 0.5 Q^A_R,i/Q*_ref(P_i)))^2, unit "
+      "weights.\n\n"
+      "| abs b | delta (deg) | points | alpha_geom | free alpha | free A | free chi^2 | constrained alpha | "
+      "constrained A | constrained chi^2 |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& o : s.oblique)
-    md += fmt::format("| {:g} | {:g} | {} | {} | {} | {} | {} | {} | {} | {} |\n", o.abs_b, o.delta_deg, o.n_points,
-                      or_dash(o.alpha_geom, "{:.4f}"), or_dash(o.free.alpha, "{:.4f}"), or_dash(o.free.A, "{:.4f}"),
-                      or_dash(o.free.chi2, "{:.3g}"), or_dash(o.constrained.alpha, "{:.4f}"),
-                      or_dash(o.constrained.A, "{:.4f}"), or_dash(o.constrained.chi2, "{:.3g}"));
+    md += fmt::format("| {:g} | {:g} | {} | {} | {} | {} | {} | {} | {} | {} |\n", o.abs_b, o.delta_deg,
+                      o.n_points, or_dash(o.alpha_geom, "{:.4f}"), or_dash(o.free.alpha, "{:.4f}"),
+                      or_dash(o.free.A, "{:.4f}"), or_dash(o.free.chi2, "{:.3g}"),
+                      or_dash(o.constrained.alpha, "{:.4f}"), or_dash(o.constrained.A, "{:.4f}"),
+                      or_dash(o.constrained.chi2, "{:.3g}"));
   if (!s.figures.empty()) {
     md += "\n## Figures\n\n";
     for (const auto& f : s.figures)
@@ -218,17 +248,20 @@ std::string summary_to_terminal(const Summary& s) {
                      value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, f.vline.extrapolated),
                      value_pm(f.law.value_J_kg, f.law.std_error_J_kg, f.law.extrapolated),
                      or_dash(f.law.max_residual, "{:.3f}"));
-  t += fmt::format("K (line) = {}   c* (line) = {}\n", value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error),
+  t += fmt::format("K (line) = {}   c* (line) = {}\n",
+                   value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error),
                    value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error));
   t += fmt::format("K (law)  = {}   c* (law)  = {}\n", value_pm(s.spin.K_law.value, s.spin.K_law.std_error),
                    value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error));
   for (const auto& o : s.oblique)
-    t += fmt::format("|b|={:g} delta={:g}: alpha_geom {}  free (alpha, A) = ({}, {}) chi2 {}  constrained ({}, {}) "
-                     "chi2 {}\n",
-                     o.abs_b, o.delta_deg, or_dash(o.alpha_geom, "{:.3f}"), or_dash(o.free.alpha, "{:.3f}"),
-                     or_dash(o.free.A, "{:.3f}"), or_dash(o.free.chi2, "{:.3g}"), or_dash(o.constrained.alpha, "{:.3f}"),
-                     or_dash(o.constrained.A, "{:.3f}"), or_dash(o.constrained.chi2, "{:.3g}"));
-  if (!s.warnings.empty()) t += fmt::format("{} warning(s) (* = extrapolated), see summary.md\n", s.warnings.size());
+    t += fmt::format(
+        "|b|={:g} delta={:g}: alpha_geom {}  free (alpha, A) = ({}, {}) chi2 {}  constrained ({}, {}) "
+        "chi2 {}\n",
+        o.abs_b, o.delta_deg, or_dash(o.alpha_geom, "{:.3f}"), or_dash(o.free.alpha, "{:.3f}"),
+        or_dash(o.free.A, "{:.3f}"), or_dash(o.free.chi2, "{:.3g}"), or_dash(o.constrained.alpha, "{:.3f}"),
+        or_dash(o.constrained.A, "{:.3f}"), or_dash(o.constrained.chi2, "{:.3g}"));
+  if (!s.warnings.empty())
+    t += fmt::format("{} warning(s) (* = extrapolated), see summary.md\n", s.warnings.size());
   return t;
 }
 

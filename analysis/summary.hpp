@@ -1,15 +1,14 @@
 // The whole analysis of one set of outcomes, and its reports: summary.json, summary.md, the terminal table.
 #pragma once
 
-#include <string>
-#include <vector>
-
-#include <nlohmann/json.hpp>
-
 #include "analysis/groups.hpp"
 #include "analysis/oblique.hpp"
 #include "analysis/qstar.hpp"
 #include "analysis/spin.hpp"
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 namespace rubble::analysis {
 
