@@ -1,0 +1,25 @@
+// The figures of METHOD 8: for each, a CSV data file written here and a PNG drawn from it by a matplotlib
+// script in analysis/plots/ (run with /usr/bin/python3). The PNG's data file sits next to it, same stem.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include "analysis/summary.hpp"
+
+namespace rubble::analysis {
+
+struct PlotEnvironment {
+  std::filesystem::path python = "/usr/bin/python3";
+  std::filesystem::path scripts_dir; // empty: no scripts found, CSVs only (noted per figure)
+};
+
+// Where the plotting scripts are: $RUBBLE_PLOTS_DIR, then <exe>/../share/rubble/plots, then the configured
+// install prefix, then the source tree. nullopt when none holds them.
+std::optional<std::filesystem::path> plots_dir_find();
+
+// Writes every figure's CSV into out_dir and draws its PNG; records each in summary.figures (written or the
+// reason not). Returns the number of figures that failed to draw (skips for lack of data do not count).
+int figures_write(Summary& summary, const std::filesystem::path& out_dir, const PlotEnvironment& env);
+
+} // namespace rubble::analysis

@@ -1,0 +1,51 @@
+"""Shared look of the rubble figures: one marker per spin period, Agg backend (no display needed)."""
+import csv
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+_MARKERS = {math.inf: "o", 6.0: "s", 4.5: "^", 3.0: "D"}
+_EXTRA = ["v", "P", "X", "*", "<", ">", "h"]
+
+
+def marker(period_h):
+    """The marker of a spin period (h); inf = no spin."""
+    if period_h not in _MARKERS:
+        _MARKERS[period_h] = _EXTRA[(len(_MARKERS) - 4) % len(_EXTRA)]
+    return _MARKERS[period_h]
+
+
+def period_label(period_h):
+    return "no spin" if math.isinf(period_h) else f"P = {period_h:g} h"
+
+
+def rows_read(path):
+    """The CSV as a list of dicts with floats where the field is numeric."""
+    out = []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            conv = {}
+            for k, v in row.items():
+                try:
+                    conv[k] = float(v)
+                except ValueError:
+                    conv[k] = v
+            out.append(conv)
+    return out
+
+
+def by_period(rows):
+    """Rows grouped by P_spin_h, finite periods longest first, no spin first of all."""
+    groups = {}
+    for r in rows:
+        groups.setdefault(r["P_spin_h"], []).append(r)
+    return sorted(groups.items(), key=lambda kv: -kv[0])
+
+
+def save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,26 @@
+"""M_LR/M_tot against v_imp, one marker per spin period, with each group's regression line (the study's
+estimator) and universal-law fit. Usage: plot_outcomes.py DATA.csv OUT.png [--title T]"""
+import argparse
+
+import plot_common as pc
+
+ap = argparse.ArgumentParser()
+ap.add_argument("csv")
+ap.add_argument("png")
+ap.add_argument("--title", default="")
+args = ap.parse_args()
+
+fig, ax = pc.plt.subplots(figsize=(6, 4.5))
+for i, (period, rows) in enumerate(pc.by_period(pc.rows_read(args.csv))):
+    colour = f"C{i}"
+    v = [r["v_imp_mps"] for r in rows]
+    ax.plot(v, [r["M_LR_over_M_tot"] for r in rows], pc.marker(period), color=colour, linestyle="none",
+            label=pc.period_label(period))
+    ax.plot(v, [r["line_fit"] for r in rows], "-", color=colour, linewidth=1)
+    ax.plot(v, [r["law_fit"] for r in rows], ":", color=colour, linewidth=1)
+ax.axhline(0.5, color="grey", linewidth=0.5)
+ax.set_xlabel("impact speed v_imp (m/s)")
+ax.set_ylabel("M_LR / M_tot")
+ax.set_title(args.title + "\n(solid: linear regression, dotted: universal-law fit)", fontsize=10)
+ax.legend()
+pc.save(fig, args.png)
