@@ -1,16 +1,14 @@
 #include "analysis/figures.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdlib>
+#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <set>
+#include <spawn.h>
 #include <stdexcept>
-
-#include <fmt/format.h>
+#include <sys/wait.h>
 
 extern char** environ;
 
@@ -52,8 +50,8 @@ struct Drawer {
   int failures = 0;
 
   // Writes the CSV, runs the script on it, records the figure.
-  void draw(const std::string& kind, const std::string& stem, const std::string& csv, const std::string& script,
-            std::vector<std::string> extra = {}) {
+  void draw(const std::string& kind, const std::string& stem, const std::string& csv,
+            const std::string& script, std::vector<std::string> extra = {}) {
     FigureRecord rec{kind, stem + ".png", stem + ".csv", false, ""};
     file_write(out / rec.csv, csv);
     if (env.scripts_dir.empty()) {
@@ -75,13 +73,16 @@ struct Drawer {
     s.figures.push_back(rec);
   }
 
-  void skip(const std::string& kind, const std::string& note) { s.figures.push_back({kind, "", "", false, note}); }
+  void skip(const std::string& kind, const std::string& note) {
+    s.figures.push_back({kind, "", "", false, note});
+  }
 };
 
 // The points of each geometry (b, delta), every spin.
 std::map<std::pair<double, double>, std::vector<std::size_t>> geometries(const Summary& s) {
   std::map<std::pair<double, double>, std::vector<std::size_t>> out;
-  for (std::size_t i = 0; i < s.groups.size(); ++i) out[{s.groups[i].key.b, s.groups[i].key.delta_deg}].push_back(i);
+  for (std::size_t i = 0; i < s.groups.size(); ++i)
+    out[{s.groups[i].key.b, s.groups[i].key.delta_deg}].push_back(i);
   return out;
 }
 
@@ -158,13 +159,15 @@ void universal_figures(Drawer& d) {
     if (!std::isfinite(o.constrained.alpha)) continue;
     for (const auto& p : o.points) {
       const auto r = oblique_rescale(p, d.s.bodies, o.constrained.alpha, o.constrained.A);
-      rescaled += fmt::format("{},{},{},{},{},{},{},{}\n", num(p.b), num(o.delta_deg), num(p.P_spin_h),
-                              num(p.v_imp_mps), num(r.x), num(r.y), num(o.constrained.alpha), num(o.constrained.A));
+      rescaled +=
+          fmt::format("{},{},{},{},{},{},{},{}\n", num(p.b), num(o.delta_deg), num(p.P_spin_h),
+                      num(p.v_imp_mps), num(r.x), num(r.y), num(o.constrained.alpha), num(o.constrained.A));
     }
   }
   d.draw("universal_law", "universal_law", plain, "plot_universal.py", {"--ylabel", "M_LR / M_tot"});
-  d.draw("universal_law_rescaled", "universal_law_rescaled", rescaled, "plot_universal.py",
-         {"--ylabel", "M_LR / M^A_tot (oblique: constrained alpha, A)", "--xlabel", "Q^A_R / Q*_RD (head-on)"});
+  d.draw(
+      "universal_law_rescaled", "universal_law_rescaled", rescaled, "plot_universal.py",
+      {"--ylabel", "M_LR / M^A_tot (oblique: constrained alpha, A)", "--xlabel", "Q^A_R / Q*_RD (head-on)"});
 }
 
 void chi2_figures(Drawer& d) {
@@ -193,9 +196,9 @@ void spin_figure(Drawer& d) {
   std::string csv = "b,delta_deg,P_spin_h,omega_ratio_sq,ratio_vline,ratio_vline_err,ratio_law,ratio_law_err,"
                     "in_K_fit\n";
   for (const auto& p : d.s.spin.points)
-    csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", num(p.key.b), num(p.key.delta_deg), num(p.key.P_spin_h),
-                       num(p.omega_ratio_sq), num(p.ratio_vline), num(p.ratio_vline_err), num(p.ratio_law),
-                       num(p.ratio_law_err), p.head_on_equatorial ? 1 : 0);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", num(p.key.b), num(p.key.delta_deg),
+                       num(p.key.P_spin_h), num(p.omega_ratio_sq), num(p.ratio_vline), num(p.ratio_vline_err),
+                       num(p.ratio_law), num(p.ratio_law_err), p.head_on_equatorial ? 1 : 0);
   d.draw("spin", "spin_ratio", csv, "plot_spin.py",
          {"--K-vline", num(d.s.spin.K_vline.value), "--K-law", num(d.s.spin.K_law.value)});
 }

@@ -2,10 +2,10 @@
 // script in analysis/plots/ (run with /usr/bin/python3). The PNG's data file sits next to it, same stem.
 #pragma once
 
+#include "analysis/summary.hpp"
+
 #include <filesystem>
 #include <optional>
-
-#include "analysis/summary.hpp"
 
 namespace rubble::analysis {
 

@@ -4,12 +4,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
 #include <optional>
 #include <stdexcept>
-
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 
 namespace rubble::analysis {
 namespace {
@@ -46,11 +45,16 @@ std::optional<double> number_parse(const std::string& s) {
 // The reason a value is out of range, empty when fine.
 std::string range_check(std::size_t column, double x) {
   switch (column) {
-  case 0: return std::abs(x) <= 1 ? "" : "|b| must be <= 1";
-  case 1: return x >= 0 && x <= 180 ? "" : "delta_deg must be in [0, 180]";
-  case 2: return x > 0 ? "" : "P_spin_h must be > 0 (inf for no spin)";
-  case 3: return x > 0 && std::isfinite(x) ? "" : "v_imp_mps must be > 0 and finite";
-  default: return x >= 0 && x <= 1 ? "" : "M_LR_over_M_tot must be in [0, 1]";
+  case 0:
+    return std::abs(x) <= 1 ? "" : "|b| must be <= 1";
+  case 1:
+    return x >= 0 && x <= 180 ? "" : "delta_deg must be in [0, 180]";
+  case 2:
+    return x > 0 ? "" : "P_spin_h must be > 0 (inf for no spin)";
+  case 3:
+    return x > 0 && std::isfinite(x) ? "" : "v_imp_mps must be > 0 and finite";
+  default:
+    return x >= 0 && x <= 1 ? "" : "M_LR_over_M_tot must be in [0, 1]";
   }
 }
 
@@ -131,8 +135,9 @@ OutcomeTable outcome_table_read(const std::filesystem::path& path, const sweep::
 void outcome_table_write(std::ostream& out, const std::vector<sweep::OutcomeRow>& rows) {
   out << fmt::format("{}\n", fmt::join(columns, ","));
   for (const auto& r : rows)
-    out << fmt::format("{},{},{},{},{}\n", r.b, r.delta_deg, std::isinf(r.P_spin_h) ? "inf" : fmt::format("{}", r.P_spin_h),
-                       r.v_imp_mps, r.M_LR_over_M_tot);
+    out << fmt::format("{},{},{},{},{}\n", r.b, r.delta_deg,
+                       std::isinf(r.P_spin_h) ? "inf" : fmt::format("{}", r.P_spin_h), r.v_imp_mps,
+                       r.M_LR_over_M_tot);
 }
 
 } // namespace rubble::analysis

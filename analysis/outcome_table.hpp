@@ -1,6 +1,8 @@
-// Published-style outcome tables (CSV): b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot, read for `rubble import`
-// and written for round trips. P_spin_h may be inf (no spin).
+// Published-style outcome tables (CSV): b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot, read for `rubble
+// import` and written for round trips. P_spin_h may be inf (no spin).
 #pragma once
+
+#include "sweep/store.hpp"
 
 #include <filesystem>
 #include <istream>
@@ -8,13 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "sweep/store.hpp"
-
 namespace rubble::analysis {
 
 struct OutcomeTable {
-  std::vector<sweep::OutcomeRow> rows; // the well-formed rows, each with `bodies` and case_id "import:FILE:LINE"
-  std::vector<std::string> errors;     // "FILE:LINE: reason", one per malformed row (or header)
+  std::vector<sweep::OutcomeRow>
+      rows;                        // the well-formed rows, each with `bodies` and case_id "import:FILE:LINE"
+  std::vector<std::string> errors; // "FILE:LINE: reason", one per malformed row (or header)
 };
 
 // Header required (the five columns in any order; extra columns are an error, so a typo is not ignored).

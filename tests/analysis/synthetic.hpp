@@ -2,6 +2,7 @@
 #pragma once
 
 #include "analysis/bodies.hpp"
+#include "analysis/oblique.hpp"
 #include "analysis/qstar.hpp"
 #include "sweep/store.hpp"
 
@@ -40,6 +41,38 @@ inline std::vector<sweep::OutcomeRow> law_group(const BodiesDerived& d, double b
 inline double omega_ratio_sq(const BodiesDerived& d, double P) {
   const double w = spin_omega_rad_s(P) / d.omega_crit_rad_s;
   return w * w;
+}
+
+// Head-on groups for every spin plus +b and -b groups whose outcomes obey the head-on law after rescaling
+// with (alpha, A): M_LR/M_tot = (M^A_tot / M_tot) (1 - 0.5 Q^A_R / Q*_ref).
+inline std::vector<sweep::OutcomeRow> oblique_campaign(const BodiesDerived& bodies, double qstar0, double K,
+                                                       double abs_b, double alpha, double A) {
+  std::vector<sweep::OutcomeRow> rows;
+  for (double P : {no_spin, 6.0, 3.0}) {
+    const double q = qstar0 * (1.0 - K * omega_ratio_sq(bodies, P));
+    const auto head_on = law_group(bodies, 0, 90, P, q, {0.8, 0.9, 1.0, 1.1, 1.2});
+    rows.insert(rows.end(), head_on.begin(), head_on.end());
+    for (double sign : {+1.0, -1.0}) {
+      // +b and -b at different rescaled energies x = Q^A_R / Q*.
+      const std::vector<double> xs =
+          sign > 0 ? std::vector<double>{0.2, 0.6, 1.0, 1.4} : std::vector<double>{0.4, 0.8, 1.2, 1.6};
+      for (double x : xs) {
+        ObliquePoint p{sign * abs_b, P, 1.0, 0.0, q};
+        // Q^A_R is proportional to v^2: find v for this x from the value at v = 1.
+        p.v_imp_mps = std::sqrt(x / oblique_rescale(p, bodies, alpha, A).x);
+        const double M_A_tot = alpha * bodies.bodies.M_p_kg + A * bodies.bodies.M_t_kg;
+        sweep::OutcomeRow r;
+        r.b = p.b;
+        r.delta_deg = 90;
+        r.P_spin_h = P;
+        r.v_imp_mps = p.v_imp_mps;
+        r.M_LR_over_M_tot = M_A_tot / bodies.M_tot_kg * (1.0 - 0.5 * x);
+        r.bodies = bodies.bodies;
+        rows.push_back(r);
+      }
+    }
+  }
+  return rows;
 }
 
 } // namespace rubble::analysis::test

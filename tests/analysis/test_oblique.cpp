@@ -9,8 +9,6 @@
 namespace rubble::analysis {
 namespace {
 
-using test::no_spin;
-
 const BodiesDerived bodies = bodies_derive(bodies_default());
 const double qstar0 = bodies_Q_R(bodies, 8.5);
 const double K = 0.3814;
@@ -31,37 +29,6 @@ TEST(Oblique, AlphaGeomAgainstHandValues) {
   EXPECT_EQ(alpha_geom(0.1, 1000, 464), 1.0);
 }
 
-// Head-on groups for every spin plus +b and -b groups whose outcomes obey the head-on law after rescaling
-// with (alpha, A): M_LR/M_tot = (M^A_tot / M_tot) (1 - 0.5 Q^A_R / Q*_ref).
-std::vector<sweep::OutcomeRow> oblique_campaign(double abs_b, double alpha, double A) {
-  std::vector<sweep::OutcomeRow> rows;
-  for (double P : {no_spin, 6.0, 3.0}) {
-    const double q = qstar0 * (1.0 - K * test::omega_ratio_sq(bodies, P));
-    const auto head_on = test::law_group(bodies, 0, 90, P, q, {0.8, 0.9, 1.0, 1.1, 1.2});
-    rows.insert(rows.end(), head_on.begin(), head_on.end());
-    for (double sign : {+1.0, -1.0}) {
-      // +b and -b at different rescaled energies x = Q^A_R / Q*.
-      const std::vector<double> xs =
-          sign > 0 ? std::vector<double>{0.2, 0.6, 1.0, 1.4} : std::vector<double>{0.4, 0.8, 1.2, 1.6};
-      for (double x : xs) {
-        ObliquePoint p{sign * abs_b, P, 1.0, 0.0, q};
-        // Q^A_R is proportional to v^2: find v for this x from the value at v = 1.
-        p.v_imp_mps = std::sqrt(x / oblique_rescale(p, bodies, alpha, A).x);
-        const double M_A_tot = alpha * bodies.bodies.M_p_kg + A * bodies.bodies.M_t_kg;
-        sweep::OutcomeRow r;
-        r.b = p.b;
-        r.delta_deg = 90;
-        r.P_spin_h = P;
-        r.v_imp_mps = p.v_imp_mps;
-        r.M_LR_over_M_tot = M_A_tot / bodies.M_tot_kg * (1.0 - 0.5 * x);
-        r.bodies = bodies.bodies;
-        rows.push_back(r);
-      }
-    }
-  }
-  return rows;
-}
-
 TEST(Oblique, KnownAlphaAndAFittedBack) {
   struct Case {
     double abs_b, alpha, A;
@@ -69,7 +36,7 @@ TEST(Oblique, KnownAlphaAndAFittedBack) {
   // The study's constrained values. For |b| = 0.5 the truth (0.85) lies below alpha_geom = 0.885: the free
   // fit must find it and the constrained one must sit on the bound.
   for (const auto& c : {Case{0.5, 0.85, 0.94}, Case{0.7, 0.745, 0.845}}) {
-    const auto s = summary_compute(oblique_campaign(c.abs_b, c.alpha, c.A));
+    const auto s = summary_compute(test::oblique_campaign(bodies, qstar0, K, c.abs_b, c.alpha, c.A));
     ASSERT_EQ(s.oblique.size(), 1u);
     const auto& o = s.oblique[0];
     EXPECT_EQ(o.n_points, 24u);
@@ -91,7 +58,7 @@ TEST(Oblique, KnownAlphaAndAFittedBack) {
 
 TEST(Oblique, Chi2SurfaceHasOneMinimumAtTheTruth) {
   const double alpha = 0.745, A = 0.845;
-  const auto s = summary_compute(oblique_campaign(0.7, alpha, A));
+  const auto s = summary_compute(test::oblique_campaign(bodies, qstar0, K, 0.7, alpha, A));
   const auto& map = s.oblique.at(0).map;
   const int n = static_cast<int>(map.axis.size());
   ASSERT_EQ(n, 100);
@@ -125,7 +92,7 @@ TEST(Oblique, Chi2SurfaceHasOneMinimumAtTheTruth) {
 
 TEST(Oblique, MissingReferenceIsReportedNotSilent) {
   // Oblique groups only: nothing to compare against, every point left out with a warning, no numbers.
-  auto rows = oblique_campaign(0.7, 0.745, 0.845);
+  auto rows = test::oblique_campaign(bodies, qstar0, K, 0.7, 0.745, 0.845);
   std::erase_if(rows, [](const auto& r) { return r.b == 0.0; });
   const auto s = summary_compute(rows);
   ASSERT_EQ(s.oblique.size(), 1u);
