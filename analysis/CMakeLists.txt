@@ -9,6 +9,7 @@ add_library(rubble_analysis
   summary.cpp
   outcome_table.cpp
   figures.cpp
+  commands.cpp
 )
 target_include_directories(rubble_analysis PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rubble_analysis PUBLIC rubble_sweep Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)

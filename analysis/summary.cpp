@@ -91,8 +91,20 @@ Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::s
                                 (campaign.empty() ? std::string() : " in campaign '" + campaign + "'"));
   Summary s;
   s.campaign = campaign;
-  s.bodies = bodies_derive(bodies_resolve(rows, s.warnings));
-  s.groups = groups_from_outcomes(rows);
+  // A done case without an outcome value cannot be fitted: said, then left out.
+  std::vector<sweep::OutcomeRow> usable;
+  for (const auto& r : rows) {
+    if (std::isfinite(r.M_LR_over_M_tot) && std::isfinite(r.v_imp_mps) && r.v_imp_mps > 0)
+      usable.push_back(r);
+    else
+      s.warnings.push_back(
+          fmt::format("case {} (b={:g} delta={:g} v={:g}) has no usable M_LR/M_tot or v_imp: left "
+                      "out",
+                      r.case_id, r.b, r.delta_deg, r.v_imp_mps));
+  }
+  if (usable.empty()) throw std::invalid_argument("no outcome with a value to analyse");
+  s.bodies = bodies_derive(bodies_resolve(usable, s.warnings));
+  s.groups = groups_from_outcomes(usable);
   for (const auto& g : s.groups) {
     s.fits.push_back(group_fit(g, s.bodies));
     const auto& f = s.fits.back();

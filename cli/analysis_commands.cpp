@@ -1,6 +1,56 @@
-// (being written)
+// `rubble analyze` and `rubble import`: option parsing only; the work is in analysis/commands.cpp.
+#include "analysis/commands.hpp"
 #include "cli/commands.hpp"
 
+#include <functional>
+#include <iostream>
+#include <memory>
+
 namespace rubble::cli {
-void register_analysis_commands(CLI::App&) {}
+namespace {
+
+// Runs a command body; an exception becomes "error: ..." and exit code 1.
+void guarded_run(const std::function<int()>& body) {
+  try {
+    set_exit_code(body());
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    set_exit_code(analysis::exit_error);
+  }
+}
+
+} // namespace
+
+void register_analysis_commands(CLI::App& app) {
+  auto a = std::make_shared<analysis::AnalyzeOptions>();
+  auto* analyze =
+      app.add_subcommand("analyze", "Fit Q*_RD per group, K and c*, oblique (alpha, A); write the "
+                                    "summary (json, md) and the figures");
+  analyze->add_option("--db", a->db, "Results database")->capture_default_str();
+  analyze->add_option("--campaign", a->campaign, "Only this campaign (default: every finished case)");
+  analyze->add_option("--out", a->out, "Output directory (created)")->required();
+  analyze->callback(
+      [a] { guarded_run([a] { return analysis::analyze_command_run(*a, std::cout, std::cerr); }); });
+
+  auto i = std::make_shared<analysis::ImportOptions>();
+  auto* import = app.add_subcommand("import", "Load an outcome table (b,delta_deg,P_spin_h,v_imp_mps,"
+                                              "M_LR_over_M_tot) into the results database as done cases");
+  import->add_option("csv", i->csv, "The table (CSV with header; P_spin_h inf = no spin)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  import->add_option("--db", i->db, "Results database (created if absent)")->required();
+  import->add_option("--campaign", i->campaign, "Campaign the rows join (created if absent)")->required();
+  import->add_option("--M-t", i->M_t, "Target mass, kg (default: 4/3 pi R_t^3 2000 kg/m^3 for R_t = 1000 m)");
+  import->add_option("--R-t", i->R_t, "Target radius, m (default 1000)");
+  import->add_option("--M-p", i->M_p, "Projectile mass, kg (default 0.1 M_t)");
+  import->add_option("--R-p", i->R_p, "Projectile radius, m (default: the target's density)");
+  import->add_flag("--skip-malformed", i->skip_malformed,
+                   "Import the well-formed rows even if some are malformed "
+                   "(exit code 2 all the same)");
+  import->callback([i] { guarded_run([i] { return analysis::import_command_run(*i, std::cout, std::cerr);
+});
+} // namespace rubble::cli
+);
+}
+
 } // namespace rubble::cli

@@ -1,0 +1,90 @@
+#include "analysis/commands.hpp"
+
+#include "analysis/figures.hpp"
+#include "analysis/outcome_table.hpp"
+#include "analysis/summary.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <fstream>
+
+namespace rubble::analysis {
+namespace {
+namespace fs = std::filesystem;
+
+void text_write(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+}
+
+} // namespace
+
+int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostream& err) {
+  auto store = sweep::Store::open(opt.db, true);
+  const auto rows = store.outcomes(opt.campaign);
+  if (rows.empty()) {
+    err << fmt::format("error: no finished outcomes in {}{} (campaigns: {})\n", opt.db,
+                       opt.campaign.empty() ? "" : " for campaign '" + opt.campaign + "'",
+                       fmt::join(store.campaign_names(), ", "));
+    return exit_error;
+  }
+  auto summary = summary_compute(rows, opt.campaign);
+  const fs::path dir = opt.out;
+  fs::create_directories(dir);
+  PlotEnvironment env;
+  if (const auto scripts = plots_dir_find()) env.scripts_dir = *scripts;
+  const int failed = figures_write(summary, dir, env);
+  text_write(dir / "summary.json", summary_to_json(summary).dump(2) + "\n");
+  text_write(dir / "summary.md", summary_to_markdown(summary));
+  out << summary_to_terminal(summary);
+  out << fmt::format("wrote {}, {}\n", (dir / "summary.json").string(), (dir / "summary.md").string());
+  for (const auto& f : summary.figures) {
+    if (f.written)
+      out << fmt::format("figure {}: {} (data {})\n", f.kind, (dir / f.png).string(), (dir / f.csv).string());
+    else
+      out << fmt::format("figure {}: not drawn: {}\n", f.kind, f.note);
+  }
+  if (failed > 0) {
+    err << fmt::format("error: {} figure(s) could not be drawn (see above); data files are written\n",
+                       failed);
+    return exit_figures_missing;
+  }
+  return 0;
+}
+
+sweep::Bodies import_bodies(const ImportOptions& opt) {
+  const auto study = bodies_default();
+  sweep::Bodies b;
+  b.M_t_kg = std::isnan(opt.M_t) ? study.M_t_kg : opt.M_t;
+  b.R_t_m = std::isnan(opt.R_t) ? study.R_t_m : opt.R_t;
+  b.M_p_kg = std::isnan(opt.M_p) ? 0.1 * b.M_t_kg : opt.M_p;
+  b.R_p_m = std::isnan(opt.R_p) ? b.R_t_m * std::cbrt(b.M_p_kg / b.M_t_kg) : opt.R_p;
+  bodies_derive(b); // validates
+  return b;
+}
+
+int import_command_run(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
+  const auto bodies = import_bodies(opt);
+  auto table = outcome_table_read(opt.csv, bodies);
+  for (const auto& e : table.errors) err << "error: " << e << "\n";
+  if (!table.errors.empty() && !opt.skip_malformed) {
+    err << fmt::format("error: {} malformed row(s): nothing imported (--skip-malformed imports the rest)\n",
+                       table.errors.size());
+    return exit_bad_input;
+  }
+  auto store = sweep::Store::open(opt.db);
+  store.campaign_ensure(opt.campaign, "imported from " + fs::path(opt.csv).filename().string());
+  for (auto& row : table.rows) {
+    row.case_id = "import:" + opt.campaign + ":" + row.case_id.substr(std::string("import:").size());
+    store.outcome_import(opt.campaign, row);
+  }
+  out << fmt::format("imported {} row(s) from {} into campaign '{}' of {} (M_t {:.6g} kg, R_t {:.6g} m, "
+                     "M_p {:.6g} kg, R_p {:.6g} m)\n",
+                     table.rows.size(), opt.csv, opt.campaign, opt.db, bodies.M_t_kg, bodies.R_t_m,
+                     bodies.M_p_kg, bodies.R_p_m);
+  return table.errors.empty() ? 0 : exit_bad_input;
+}
+
+} // namespace rubble::analysis

@@ -1,0 +1,37 @@
+// The `rubble analyze` and `rubble import` commands as functions (the CLI only parses options), so that
+// tests run them without the program. Exit codes: docs/analysis.md.
+#pragma once
+
+#include "sweep/store.hpp"
+
+#include <cmath>
+#include <ostream>
+#include <string>
+
+namespace rubble::analysis {
+
+inline constexpr int exit_error = 1, exit_bad_input = 2, exit_figures_missing = 3;
+
+struct AnalyzeOptions {
+  std::string db = "results.sqlite", campaign, out;
+};
+
+// Reads the campaign's outcomes, writes OUT/summary.json, OUT/summary.md and the figures, prints the table.
+// Returns 0, or exit_error (no outcomes), or exit_figures_missing (some PNG not drawn; data written).
+// Throws on database or I/O errors.
+int analyze_command_run(const AnalyzeOptions& options, std::ostream& out, std::ostream& err);
+
+struct ImportOptions {
+  std::string csv, db, campaign;
+  double M_t = NAN, R_t = NAN, M_p = NAN, R_p = NAN; // NaN: the study's (METHOD 1)
+  bool skip_malformed = false;
+};
+
+// Unset body options take the study's values, M_p = 0.1 M_t, R_p at the target's density.
+sweep::Bodies import_bodies(const ImportOptions& options);
+
+// Loads the table into the database; case ids "import:CAMPAIGN:FILE:LINE". Any malformed row: every one is
+// reported as FILE:LINE: reason, nothing is imported (unless skip_malformed) and exit_bad_input is returned.
+int import_command_run(const ImportOptions& options, std::ostream& out, std::ostream& err);
+
+} // namespace rubble::analysis
