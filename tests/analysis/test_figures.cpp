@@ -55,7 +55,7 @@ std::vector<sweep::OutcomeRow> full_campaign() {
 }
 
 class Figures : public ::testing::Test {
-protected:
+public:
   static void SetUpTestSuite() {
     out_ = fs::temp_directory_path() / "rubble_test_figures";
     fs::remove_all(out_);
@@ -73,12 +73,17 @@ protected:
       if (f.kind == kind) return f;
     throw std::runtime_error("no figure " + kind);
   }
+  static void check_EveryPngWrittenAndNonEmpty();
+  static void check_OutcomesDataMatchTheFits();
+  static void check_UniversalLawDataUseTheGroupThresholds();
+  static void check_Chi2MapDataMatchTheMinimum();
+  static void check_SpinDataRefitToTheSummaryK();
   static inline fs::path out_;
   static inline Summary* summary_ = nullptr;
   static inline int failures_ = 0;
 };
 
-TEST_F(Figures, EveryPngWrittenAndNonEmpty) {
+void Figures::check_EveryPngWrittenAndNonEmpty() {
   EXPECT_EQ(failures_, 0);
   // outcomes: 2 geometries (b = 0, +-0.7: 3), provenance 1, universal 2, chi2 1, spin 1.
   EXPECT_EQ(summary_->figures.size(), 3u + 1u + 2u + 1u + 1u);
@@ -91,7 +96,7 @@ TEST_F(Figures, EveryPngWrittenAndNonEmpty) {
   }
 }
 
-TEST_F(Figures, OutcomesDataMatchTheFits) {
+void Figures::check_OutcomesDataMatchTheFits() {
   const auto cols = csv_read(out_ / figure("outcomes").csv); // the first geometry: b = -0.7
   const auto v = numbers(cols.at("v_imp_mps")), line = numbers(cols.at("line_fit"));
   const auto P = numbers(cols.at("P_spin_h"));
@@ -107,7 +112,7 @@ TEST_F(Figures, OutcomesDataMatchTheFits) {
   EXPECT_EQ(v.size(), n_expected);
 }
 
-TEST_F(Figures, UniversalLawDataUseTheGroupThresholds) {
+void Figures::check_UniversalLawDataUseTheGroupThresholds() {
   const auto cols = csv_read(out_ / figure("universal_law").csv);
   const auto x = numbers(cols.at("x")), v = numbers(cols.at("v_imp_mps")), b = numbers(cols.at("b"));
   const auto P = numbers(cols.at("P_spin_h")), delta = numbers(cols.at("delta_deg"));
@@ -128,7 +133,7 @@ TEST_F(Figures, UniversalLawDataUseTheGroupThresholds) {
   for (std::size_t k = 0; k < rx.size(); ++k) EXPECT_NEAR(ry[k], 1.0 - 0.5 * rx[k], 1e-6);
 }
 
-TEST_F(Figures, Chi2MapDataMatchTheMinimum) {
+void Figures::check_Chi2MapDataMatchTheMinimum() {
   const auto cols = csv_read(out_ / figure("chi2_map").csv);
   const auto chi2 = numbers(cols.at("chi2"));
   EXPECT_EQ(chi2.size(), 100u * 100u);
@@ -140,7 +145,7 @@ TEST_F(Figures, Chi2MapDataMatchTheMinimum) {
   EXPECT_LT(grid_min, 2e-3);
 }
 
-TEST_F(Figures, SpinDataRefitToTheSummaryK) {
+void Figures::check_SpinDataRefitToTheSummaryK() {
   const auto cols = csv_read(out_ / figure("spin").csv);
   const auto s = numbers(cols.at("omega_ratio_sq")), r = numbers(cols.at("ratio_law"));
   const auto used = numbers(cols.at("in_K_fit"));
@@ -149,6 +154,30 @@ TEST_F(Figures, SpinDataRefitToTheSummaryK) {
     if (used[k] == 1) S2 += s[k] * s[k], Sys += (1 - r[k]) * s[k];
   // The same closed form on the written ratios (round-trip precision): equal to rounding.
   EXPECT_NEAR(Sys / S2, summary_->spin.K_law.value, 1e-12);
+}
+
+// One test: drawing takes ~1.5 s of python per figure, and ctest runs every test in its own process.
+TEST_F(Figures, DrawnFiguresMatchTheSummary) {
+  {
+    SCOPED_TRACE("EveryPngWrittenAndNonEmpty");
+    check_EveryPngWrittenAndNonEmpty();
+  }
+  {
+    SCOPED_TRACE("OutcomesDataMatchTheFits");
+    check_OutcomesDataMatchTheFits();
+  }
+  {
+    SCOPED_TRACE("UniversalLawDataUseTheGroupThresholds");
+    check_UniversalLawDataUseTheGroupThresholds();
+  }
+  {
+    SCOPED_TRACE("Chi2MapDataMatchTheMinimum");
+    check_Chi2MapDataMatchTheMinimum();
+  }
+  {
+    SCOPED_TRACE("SpinDataRefitToTheSummaryK");
+    check_SpinDataRefitToTheSummaryK();
+  }
 }
 
 TEST(FiguresSkip, NoProvenanceIsNotedAndMissingScriptsAreFailures) {
