@@ -1,6 +1,7 @@
-# The analysis: outcomes -> groups -> fits (Q*_RD, K, c*, alpha/A) -> summary + figures. Works on
-# std::vector<sweep::OutcomeRow>; only the CLI touches the database.
-add_library(rubble_analysis
+# The analysis: outcomes -> groups -> fits (Q*_RD, K, c*, alpha/A) -> summary + figures.
+# rubble_analysis_core works on std::vector<sweep::OutcomeRow> (the store's header only, no database);
+# rubble_analysis adds the analyze/import commands, which open the results database.
+add_library(rubble_analysis_core
   bodies.cpp
   groups.cpp
   qstar.cpp
@@ -9,15 +10,17 @@ add_library(rubble_analysis
   summary.cpp
   outcome_table.cpp
   figures.cpp
-  commands.cpp
 )
-target_include_directories(rubble_analysis PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(rubble_analysis PUBLIC rubble_sweep Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+target_include_directories(rubble_analysis_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+
+add_library(rubble_analysis commands.cpp)
+target_link_libraries(rubble_analysis PUBLIC rubble_analysis_core rubble_sweep)
 
 # The matplotlib scripts: found at run time next to the source, or under the install prefix.
 set(RUBBLE_PLOT_SCRIPTS plots/plot_outcomes.py plots/plot_provenance.py plots/plot_universal.py
   plots/plot_chi2.py plots/plot_spin.py plots/plot_common.py)
-target_compile_definitions(rubble_analysis PRIVATE
+target_compile_definitions(rubble_analysis_core PRIVATE
   RUBBLE_PLOTS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots"
   RUBBLE_PLOTS_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/share/rubble/plots")
 install(FILES ${RUBBLE_PLOT_SCRIPTS} DESTINATION share/rubble/plots)
