@@ -226,6 +226,7 @@ TEST_F(SceneConfigTest, MissingFile) {
   } catch (const ConfigError& e) {
     EXPECT_CONTAINS(e.what(), "nope.yaml: cannot read scene file: No such file or directory");
   }
+  EXPECT_THROW(scene_load(dir_.string()), ConfigError); // a directory is not an empty scene
 }
 
 TEST_F(SceneConfigTest, OverridesParseAsYamlAndWin) {
