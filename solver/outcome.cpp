@@ -5,17 +5,20 @@
 #include "solver/outcome_provenance.hpp"
 #include "solver/outcome_shape.hpp"
 
+#include <optional>
+
 namespace rubble {
 namespace {
 
-// Seed mask of the heaviest clump among the particles in `mask`; empty optional-like result if none.
-std::vector<std::uint8_t> seed_heaviest_clump(const std::vector<ParticlePair>& pairs, const Particles& p,
-                                              const std::vector<std::uint8_t>& mask, bool& found) {
+// Mask of the heaviest clump among the particles in `mask`; nullopt if the mask is empty.
+std::optional<std::vector<std::uint8_t>> clump_heaviest_mask(const std::vector<ParticlePair>& pairs,
+                                                             const Particles& p,
+                                                             const std::vector<std::uint8_t>& mask) {
   const Clumps clumps = clumps_label(pairs, p.mass, mask);
   const int best = clumps.heaviest();
-  found = best >= 0;
+  if (best < 0) return std::nullopt;
   std::vector<std::uint8_t> seed(p.size(), 0);
-  for (std::size_t i = 0; i < p.size(); ++i) seed[i] = clumps.label[i] == best && best >= 0;
+  for (std::size_t i = 0; i < p.size(); ++i) seed[i] = clumps.label[i] == best;
   return seed;
 }
 
@@ -36,9 +39,8 @@ Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const 
   std::vector<std::uint8_t> left(n, 1);
 
   // Largest remnant: heaviest clump plus everything bound to it.
-  bool found = false;
-  const std::vector<std::uint8_t> lr_seed = seed_heaviest_clump(pairs, p, left, found);
-  const RemnantGrowth lr = remnant_grow(p, lr_seed, left, opt.max_bound_iterations);
+  const RemnantGrowth lr =
+      remnant_grow(p, *clump_heaviest_mask(pairs, p, left), left, opt.max_bound_iterations);
   out.in_LR = lr.member;
   out.bound_iterations = lr.iterations;
   out.bound_converged = lr.converged;
@@ -52,9 +54,8 @@ Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const 
   out.n_fragments = 1;
 
   // Second-largest remnant: the same procedure on what the LR left.
-  const std::vector<std::uint8_t> slr_seed = seed_heaviest_clump(pairs, p, left, found);
-  if (found) {
-    const RemnantGrowth slr = remnant_grow(p, slr_seed, left, opt.max_bound_iterations);
+  if (const auto slr_seed = clump_heaviest_mask(pairs, p, left)) {
+    const RemnantGrowth slr = remnant_grow(p, *slr_seed, left, opt.max_bound_iterations);
     out.bound_converged = out.bound_converged && slr.converged;
     for (std::size_t i = 0; i < n; ++i) {
       if (!slr.member[i]) continue;

@@ -1,6 +1,7 @@
 #include "solver/outcome_clumps.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -87,32 +88,50 @@ std::vector<ParticlePair> touching_pairs_find(const Vec3Array& pos, const std::v
   }
   start.push_back(n);
 
-  auto pair_check = [&](std::int32_t i, std::int32_t j) {
-    const double dx = pos.x[j] - pos.x[i], dy = pos.y[j] - pos.y[i], dz = pos.z[j] - pos.z[i];
-    const double reach = (1.0 + touch_tolerance) * (radius[i] + radius[j]);
-    if (dx * dx + dy * dy + dz * dz < reach * reach) pairs.emplace_back(std::min(i, j), std::max(i, j));
+  // Positions and radii in cell order, so the inner loops read memory in sequence.
+  std::vector<double> sx(n), sy(n), sz(n), sr(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t i = order[k].second;
+    sx[k] = pos.x[i];
+    sy[k] = pos.y[i];
+    sz[k] = pos.z[i];
+    sr[k] = radius[i];
+  }
+  const double reach_factor = 1.0 + touch_tolerance;
+  auto range_check = [&](std::size_t a0, std::size_t a1, std::size_t b0, std::size_t b1, bool same) {
+    for (std::size_t a = a0; a < a1; ++a)
+      for (std::size_t b = same ? a + 1 : b0; b < b1; ++b) {
+        const double dx = sx[b] - sx[a], dy = sy[b] - sy[a], dz = sz[b] - sz[a];
+        const double reach = reach_factor * (sr[a] + sr[b]);
+        if (dx * dx + dy * dy + dz * dz < reach * reach) {
+          const std::int32_t i = order[a].second, j = order[b].second;
+          pairs.emplace_back(std::min(i, j), std::max(i, j));
+        }
+      }
   };
 
-  // Each cell against itself and the 13 neighbours that follow it in lexicographic order: every adjacent
-  // cell pair is visited exactly once.
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    for (std::size_t a = start[c]; a < start[c + 1]; ++a)
-      for (std::size_t b = a + 1; b < start[c + 1]; ++b) pair_check(order[a].second, order[b].second);
-    for (int ox = -1; ox <= 1; ++ox)
-      for (int oy = -1; oy <= 1; ++oy)
-        for (int oz = -1; oz <= 1; ++oz) {
-          const Cell nb{cells[c].x + ox, cells[c].y + oy, cells[c].z + oz};
-          if (!(cells[c] < nb)) continue;
-          const auto it =
-              std::lower_bound(cells.begin() + static_cast<std::ptrdiff_t>(c) + 1, cells.end(), nb);
-          if (it == cells.end() || *it != nb) continue;
-          const std::size_t d = static_cast<std::size_t>(it - cells.begin());
-          for (std::size_t a = start[c]; a < start[c + 1]; ++a)
-            for (std::size_t b = start[d]; b < start[d + 1]; ++b)
-              pair_check(order[a].second, order[b].second);
-        }
+  // Each cell against itself and the 13 adjacent cells that follow it in (x, y, z) order: the next cell of
+  // its own row and three cells (z - 1 .. z + 1) in each of the rows (x, y + 1), (x + 1, y - 1 .. y + 1).
+  // A row's cells are contiguous in the sorted list, and the start of the wanted range only moves forward
+  // as the cell advances, so one cursor per row offset replaces binary searches: O(cells) in total.
+  constexpr std::array<std::array<int, 2>, 4> kRowOffsets{{{0, 1}, {1, -1}, {1, 0}, {1, 1}}};
+  std::array<std::size_t, 4> cursor{};
+  const std::size_t n_cells = cells.size();
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    const Cell& cc = cells[c];
+    range_check(start[c], start[c + 1], start[c], start[c + 1], true);
+    if (c + 1 < n_cells && cells[c + 1] == Cell{cc.x, cc.y, cc.z + 1})
+      range_check(start[c], start[c + 1], start[c + 1], start[c + 2], false);
+    for (std::size_t r = 0; r < kRowOffsets.size(); ++r) {
+      const std::int64_t rx = cc.x + kRowOffsets[r][0], ry = cc.y + kRowOffsets[r][1];
+      const Cell first{rx, ry, cc.z - 1};
+      std::size_t& k = cursor[r];
+      while (k < n_cells && cells[k] < first) ++k;
+      for (std::size_t d = k; d < n_cells && cells[d].x == rx && cells[d].y == ry && cells[d].z <= cc.z + 1;
+           ++d)
+        range_check(start[c], start[c + 1], start[d], start[d + 1], false);
+    }
   }
-  std::sort(pairs.begin(), pairs.end()); // deterministic order, independent of the grid
   return pairs;
 }
 

@@ -14,7 +14,8 @@ using ParticlePair = std::pair<std::int32_t, std::int32_t>;
 
 // Every pair (i < j) whose surface gap is below touch_tolerance * (r_i + r_j), i.e. whose centre distance
 // is below (1 + touch_tolerance) * (r_i + r_j). O(N) expected: cells of side 2 (1 + tol) r_max, stored
-// sparsely (sorted), so particles spread over a huge volume cost nothing extra. Throws std::invalid_argument
+// sparsely (sorted), so particles spread over a huge volume cost nothing extra. Pairs come in grid order
+// (deterministic for a given input). Throws std::invalid_argument
 // on non-finite positions or radii.
 std::vector<ParticlePair> touching_pairs_find(const Vec3Array& pos, const std::vector<double>& radius,
                                               double touch_tolerance);

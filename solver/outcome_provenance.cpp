@@ -62,7 +62,10 @@ void outcome_provenance_fill(const Particles& p, const TargetOrigins& origins, O
   int prev_bin = 0;
   for (std::size_t k = 0; k < target.size(); ++k) {
     const std::size_t i = target[k].index;
-    const int bin = std::min(kLatitudeBins - 1, static_cast<int>(std::floor(kLatitudeBins * before / M_t)));
+    // M_t > 0 whenever there are target particles of positive mass; massless ones all go to bin 0.
+    const int bin =
+        M_t > 0.0 ? std::min(kLatitudeBins - 1, static_cast<int>(std::floor(kLatitudeBins * before / M_t)))
+                  : 0;
     // Every edge between the previous particle's bin and this one sits between the two particles.
     for (int e = prev_bin + 1; e <= bin; ++e)
       out.lat_bin_edges_deg[e] = k > 0 ? 0.5 * (target[k - 1].abs_lat + target[k].abs_lat) : 0.0;

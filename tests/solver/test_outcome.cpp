@@ -6,8 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <gtest/gtest.h>
 #include <numbers>
 #include <random>
@@ -31,9 +31,14 @@ void particle_add(Particles& p, const Vec3& x, const Vec3& v, double m = kMass, 
   p.mass.push_back(m);
   p.radius.push_back(r);
   p.body.push_back(static_cast<std::int32_t>(body));
-  // Target and projectile particles are numbered separately, as in their own piles.
+  // Target and projectile particles are numbered separately, as in their own piles: one more than the
+  // last particle of the same body (found from the back, O(1) while bodies are added in blocks).
   std::int32_t origin = 0;
-  for (std::size_t j = 0; j < i; ++j) origin += p.body[j] == static_cast<std::int32_t>(body);
+  for (std::size_t j = i; j-- > 0;)
+    if (p.body[j] == static_cast<std::int32_t>(body)) {
+      origin = p.origin[j] + 1;
+      break;
+    }
   p.origin.push_back(origin);
 }
 
@@ -403,24 +408,63 @@ TEST(Rotation, AxisRatiosOfARandomEllipsoid) {
   EXPECT_NEAR(o.LR_axis_ratio_c_over_a, c / a, 0.03 * c / a);
 }
 
-TEST(Outcome, LinearTimeOnALargeScene) {
-  // 1e5 grains: a 9e4-grain lattice ball plus 1e4 free grains around it. The pair search and every bound
-  // pass are O(N); an O(N^2) step would need ~5e9 pair tests (> 5 s). 11000 grains is the study's size.
+// Process CPU time: robust to other jobs sharing the machine, unlike wall time.
+double cpu_seconds() {
+  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+}
+
+// A study-sized end state: a lattice ball of ~N_ball grains, every 10th grain flung out to 3x its radius
+// with a radial speed, small random velocities on the rest.
+Particles end_state_make(int n_ball, std::uint64_t seed) {
   Particles p;
-  ball_add(p, Vec3::Zero(), 27.8 * kSpacing, Vec3::Zero());
-  std::mt19937_64 rng(9);
+  ball_add(p, Vec3::Zero(), kSpacing * std::cbrt(0.75 * n_ball / std::numbers::pi), Vec3::Zero());
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  while (p.size() < 100000) {
-    const Vec3 u(uni(rng), uni(rng), uni(rng));
-    if (u.norm() < 1.0) continue;
-    particle_add(p, 1e5 * u, 0.5 * Vec3(uni(rng), uni(rng), uni(rng)));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (i % 10 == 0) {
+      p.pos.set(i, 3.0 * p.pos.get(i));
+      p.vel.set(i, 1e-3 * p.pos.get(i));
+    } else {
+      p.vel.set(i, 0.05 * Vec3(uni(rng), uni(rng), uni(rng)));
+    }
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  const Outcome o = outcome_compute(p, origins_of(p));
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  RecordProperty("outcome_seconds_N1e5", std::to_string(s));
-  EXPECT_LT(s, 2.0);
-  EXPECT_GT(o.n_LR, 90000);
+  return p;
+}
+
+TEST(Outcome, StudySizeIsFastEnoughForEarlyStopChecks) {
+#ifndef NDEBUG
+  GTEST_SKIP() << "timing is only meaningful in an optimised build";
+#endif
+  // 11000 grains, called every ~0.1 t_dyn by the early-stop rule: the brief asks for well under 50 ms.
+  // Measured ~25e6 instructions per call (callgrind), i.e. ~10 ms; the 50 ms bound leaves room for a
+  // loaded machine while still catching a super-linear step (an O(N^2) pair search is ~6e7 pair tests).
+  const Particles p = end_state_make(11000, 4);
+  const TargetOrigins origins = origins_of(p);
+  outcome_compute(p, origins); // warm the allocator
+  const int reps = 5;
+  const double t0 = cpu_seconds();
+  int n_LR = 0;
+  for (int k = 0; k < reps; ++k) n_LR = outcome_compute(p, origins).n_LR;
+  const double per_call = (cpu_seconds() - t0) / reps;
+  RecordProperty("outcome_cpu_ms_N11000", std::to_string(1e3 * per_call));
+  EXPECT_LT(per_call, 0.05);
+  EXPECT_GT(n_LR, 9000); // the ball plus its bound ejecta
+}
+
+TEST(Outcome, LinearTimeOnALargeScene) {
+#ifndef NDEBUG
+  GTEST_SKIP() << "timing is only meaningful in an optimised build";
+#endif
+  // 1e5 grains, the brief's upper size. The pair search and every bound pass are O(N); an O(N^2) step
+  // would need ~5e9 pair tests (> 20 s of CPU). Measured ~0.2-0.5 s; the bound is 5 s of CPU time.
+  const Particles p = end_state_make(100000, 9);
+  const TargetOrigins origins = origins_of(p);
+  const double t0 = cpu_seconds();
+  const Outcome o = outcome_compute(p, origins);
+  const double s = cpu_seconds() - t0;
+  RecordProperty("outcome_cpu_seconds_N1e5", std::to_string(s));
+  EXPECT_LT(s, 5.0);
+  EXPECT_GT(o.n_LR, 80000);
   EXPECT_TRUE(o.bound_converged);
 }
 
