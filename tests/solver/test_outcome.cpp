@@ -292,6 +292,27 @@ TEST(Outcome, ProvenanceConservesMass) {
   EXPECT_EQ(o.lon_bin_edges_deg.back(), 180.0);
 }
 
+TEST(Outcome, LongitudeBinsFollowTheirEdges) {
+  // Grains of distinct masses at given original longitudes; the first (heaviest) one is the LR alone.
+  const std::vector<double> lon{0.0, -180.0, -150.0, -150.000001, 29.999, 30.0, 179.9, 180.0};
+  const std::vector<int> bin{6, 0, 1, 0, 6, 7, 11, 11};
+  Particles p;
+  TargetOrigins origins;
+  for (std::size_t k = 0; k < lon.size(); ++k) {
+    particle_add(p, Vec3(1e5 * static_cast<double>(k), 0, 0), Vec3(static_cast<double>(k), 0, 0),
+                 kMass * (10.0 - static_cast<double>(k)));
+    origins.longitude_deg.push_back(lon[k]);
+    origins.latitude_deg.push_back(0.0);
+  }
+  const Outcome o = outcome_compute(p, origins);
+  std::array<double, kLongitudeBins> expected{};
+  for (std::size_t k = 0; k < lon.size(); ++k) expected[bin[k]] += p.mass[k];
+  for (int k = 0; k < kLongitudeBins; ++k) {
+    EXPECT_DOUBLE_EQ(o.lon_mass[k], expected[k]) << k;
+    EXPECT_DOUBLE_EQ(o.lon_mass_in_LR[k], k == 6 ? p.mass[0] : 0.0) << k;
+  }
+}
+
 TEST(Outcome, LatitudeBinsHoldEqualMassWithinOneParticle) {
   // A random ball of grains with unequal masses (0.5..1.5 m): every bin must hold M_t / 6 within the
   // largest grain mass, and the edges must be consistent with the binning.
