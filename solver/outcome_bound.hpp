@@ -2,6 +2,7 @@
 // relative to the remnant as a point mass, iterated until no particle joins or leaves.
 #pragma once
 
+#include "solver/gravity.hpp"
 #include "solver/particles.hpp"
 
 #include <cstdint>
@@ -9,7 +10,7 @@
 
 namespace rubble {
 
-constexpr double kGravitationalConstant = 6.674e-11; // m^3 kg^-1 s^-2 (METHOD, SI)
+constexpr double kGravitationalConstant = gravity::G; // one value for the whole solver
 
 struct RemnantGrowth {
   std::vector<std::uint8_t> member; // per particle: 1 if in the remnant
