@@ -82,7 +82,7 @@ void register_solver_commands(CLI::App& app) {
   pile->callback([pile_args] {
     run_guarded([&] {
       const SceneParams s = scene_load(pile_args->scene, pile_args->overrides);
-      const int n_p = s.N_p > 0 ? s.N_p : std::max(1, s.N_t / 10);
+      const int n_p = scene_projectile_count(s);
       const double M_t = s.density_kgm3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.R_t_m, 3);
       const double m = M_t / s.N_t;
       const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);

@@ -1,6 +1,7 @@
 // Direct O(N^2) summation: the reference for the tree and the method for small N.
 #include "solver/gravity.hpp"
 #include "solver/gravity_kernel.hpp"
+#include "solver/parallel.hpp"
 
 #include <cstddef>
 #include <stdexcept>
@@ -17,7 +18,7 @@ double direct_sum(const Vec3Array& pos, std::span<const double> mass, double h, 
   // Full rows (each pair evaluated twice) keep each particle's sum on one thread: no write conflicts and a
   // result independent of the thread count. The self term is excluded by splitting the row at i.
 // Small N (e.g. two bodies) stays serial: a parallel region would cost more than the sum.
-#pragma omp parallel for schedule(static) if (n > 256)
+#pragma omp parallel for schedule(static) num_threads(threads_for(n))
   for (std::size_t i = 0; i < n; ++i) {
     double ax = 0.0, ay = 0.0, az = 0.0, p = 0.0;
     near_field_accumulate<Softened>(x, y, z, m, 0, i, x[i], y[i], z[i], s, ax, ay, az, p);

@@ -10,6 +10,8 @@
 #include <limits>
 #include <numeric>
 #include <omp.h>
+
+#include "solver/parallel.hpp"
 #include <stdexcept>
 
 namespace rubble::gravity {
@@ -315,7 +317,7 @@ double Tree::walk(Vec3Array& acc) {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
 
-  const bool parallel = n > 256;
+  const bool parallel = n >= kParallelMinParticles;
   const std::size_t threads = parallel ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
   if (scratch_.size() < threads) scratch_.resize(threads);
   for (std::size_t t = 0; t < threads; ++t)

@@ -164,7 +164,7 @@ Pile pile_build(const PileRequest& q) {
         m_tot / (4.0 / 3.0 * std::numbers::pi * std::pow(q.particle_radius, 3) * q.n / kCloudPacking);
     const double t_ff = std::sqrt(3.0 * std::numbers::pi / (32.0 * gravity::G * rho_cloud));
     {
-      Simulation sim(p, build_config(p, 1.5 * v_infall, 0.02, 20.0, 5));
+      Simulation sim(p, build_config(p, 1.5 * v_infall, 0.02, 20.0, 20));
       while (sim.time() < 8.0 * t_ff) {
         for (int k = 0; k < 40; ++k) sim.block_advance();
         if (sim.time() > t_ff && rms_speed(sim.particles()) < kRestSpeed * v_infall) break;

@@ -12,7 +12,7 @@
 namespace rubble {
 
 // Bump when a change to the builder changes the piles it makes (part of the cache key).
-constexpr int kBuilderVersion = 1;
+constexpr int kBuilderVersion = 2;
 
 struct PileRequest {
   int n = 0;

@@ -31,9 +31,9 @@ struct Preset {
 const std::vector<Preset>& preset_table() {
   static const std::vector<Preset> table = {
       {"fast",
-       {{"steps_per_contact", "15"}, {"theta", "0.7"}, {"gravity_every", "10"}, {"early_stop", "true"}}},
+       {{"steps_per_contact", "15"}, {"theta", "0.7"}, {"gravity_every", "20"}, {"early_stop", "true"}}},
       {"standard",
-       {{"steps_per_contact", "30"}, {"theta", "0.5"}, {"gravity_every", "5"}, {"early_stop", "false"}}},
+       {{"steps_per_contact", "30"}, {"theta", "0.5"}, {"gravity_every", "10"}, {"early_stop", "false"}}},
       {"paper",
        {{"steps_per_contact", "40"}, {"theta", "0.3"}, {"gravity_every", "1"}, {"early_stop", "false"}}},
   };

@@ -45,7 +45,7 @@ struct SceneParams {
   GravityMethod gravity = GravityMethod::Auto; // auto: direct below gravity_direct_below particles
   int gravity_direct_below = 2000;
   double theta = 0.5;
-  int gravity_every = 1; // gravity recomputed every n contact steps (r-RESPA kicks)
+  int gravity_every = 10; // gravity recomputed every n contact steps (r-RESPA kicks)
 
   // Neighbour search
   double skin_frac = 0.2; // Verlet skin / r

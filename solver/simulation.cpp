@@ -122,7 +122,7 @@ void Simulation::drift_and_predict(double h) {
   }
 }
 
-void Simulation::health_check() {
+void Simulation::overlap_check() {
   if (last_totals_.max_overlap > cfg_.overlap_fail) {
     throw SolverError(fmt::format(
         "overlap of {:.1f}% of the particle radius between particles {} and {} at step {} (t = {:.6g} s) "
@@ -138,7 +138,11 @@ void Simulation::health_check() {
                                     100.0 * last_totals_.max_overlap, last_totals_.max_i, last_totals_.max_j,
                                     step_, time_, 100.0 * cfg_.overlap_warn));
   }
-  // Any non-finite state shows in the sum of everything (NaN and inf propagate); only then look for where.
+}
+
+// Called after the drift, before contacts spread a bad value to neighbours: the particle named is the one
+// that went bad first. Any non-finite state shows in the sum of everything; only then look for where.
+void Simulation::finite_check() {
   const std::size_t n = p_.size();
   double sum = 0.0;
 #pragma omp parallel for reduction(+ : sum) schedule(static) num_threads(threads_for(n))
@@ -170,6 +174,7 @@ void Simulation::block_advance() {
     kick_contacts(0.5 * dt);
     drift_and_predict(dt);
     times_.integrate += seconds_since(t0);
+    finite_check();
     t0 = Clock::now();
     if (neighbours_stale(nl_, p_)) neighbours_build(nl_, p_);
     times_.neighbours += seconds_since(t0);
@@ -179,7 +184,7 @@ void Simulation::block_advance() {
     t0 = Clock::now();
     kick_contacts(0.5 * dt);
     times_.integrate += seconds_since(t0);
-    health_check();
+    overlap_check();
   }
   gravity_evaluate();
   t0 = Clock::now();

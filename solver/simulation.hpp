@@ -74,7 +74,8 @@ private:
   void kick_contacts(double h);
   void kick_gravity(double h);
   void drift_and_predict(double h);
-  void health_check();
+  void overlap_check();
+  void finite_check();
 
   Particles p_;
   SimulationConfig cfg_;

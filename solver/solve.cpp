@@ -85,7 +85,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   };
 
   // Bodies (METHOD 1): equal particles; the projectile has N_t/10 of them unless told.
-  const int n_t = s.N_t, n_p = s.N_p > 0 ? s.N_p : std::max(1, s.N_t / 10);
+  const int n_t = s.N_t, n_p = scene_projectile_count(s);
   const double M_t = s.density_kgm3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.R_t_m, 3);
   const double m = M_t / n_t;
   const double r_guess = s.R_t_m * std::cbrt(s.packing_fraction / n_t);

@@ -1,1 +1,161 @@
-// (being written)
+// Scene set-up (METHOD 5): first contact at v_imp and sin(theta) = b, spin period, sign conventions.
+#include "solver/gravity.hpp"
+#include "solver/material.hpp"
+#include "solver/outcome.hpp"
+#include "solver/pile_builder.hpp"
+#include "solver/scene_setup.hpp"
+#include "solver/simulation.hpp"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <numbers>
+
+namespace rubble {
+namespace {
+
+struct Bodies {
+  Pile target, projectile;
+};
+
+const Bodies& bodies() {
+  static const Bodies b = [] {
+    const int n = 200;
+    const double R = 1000.0, M = 2000.0 * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+    Bodies out;
+    out.target = pile_build({n, M / n, R * std::cbrt(0.6 / n), R, 3, 0});
+    out.projectile = pile_build({20, M / n, out.target.particles.radius[0], 0.0, 4, 0});
+    return out;
+  }();
+  return b;
+}
+
+TEST(Approach, PointMassOrbitReachesContactAsRequested) {
+  // Integrate the returned start state forward as a point-mass two-body problem: at contact distance the
+  // speed and angle are those requested (the backward and forward RK4 agree far below 1e-6).
+  const double gm = gravity::G * 9.2e12, rc = 1465.0;
+  for (double b : {0.0, 0.5, -0.7, 0.9}) {
+    const Approach a = approach_compute(gm, rc, 9.0, b, 90.0, 4000.0);
+    EXPECT_NEAR(a.r.norm(), 4000.0, 1e-6);
+    EXPECT_NEAR(a.v.normalized().dot(Vec3(-1, 0, 0)), 1.0, 1e-12); // moving along -u = -x
+    if (b > 0) {
+      EXPECT_GT(a.r.y(), 0.0); // offset on +y for b > 0
+    }
+    if (b < 0) {
+      EXPECT_LT(a.r.y(), 0.0);
+    }
+    EXPECT_GT(a.time_to_contact, 0.0);
+  }
+  const Approach pole = approach_compute(gm, rc, 9.0, 0.0, 0.0, 4000.0);
+  EXPECT_NEAR(pole.r.normalized().z(), 1.0, 1e-12); // delta = 0 comes straight down onto +z
+  EXPECT_THROW(approach_compute(gm, rc, 0.1, 0.0, 90.0, 4000.0), std::invalid_argument);
+}
+
+// Runs the assembled scene with gravity until the bodies' centres are R_t + R_p apart; returns the relative
+// speed and sin(theta) there, and the position (relative to the target centre) of the first target particle
+// touched.
+struct Contact {
+  double speed = 0, sin_theta = 0;
+  Vec3 first_touch = Vec3::Zero();
+};
+
+Contact contact_run(double b, double P_h) {
+  const Bodies& bd = bodies();
+  SceneState s =
+      scene_assemble(bd.target, bd.projectile, b, 90.0, P_h, 9.0, 4.0 * bd.target.measure.bulk_radius);
+  const double m = s.particles.mass[0], r = s.particles.radius[0];
+  SimulationConfig cfg;
+  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
+  cfg.material = material_make(k_n, 2.0 / 7.0, 0.8, 1.0, 0.5, 0.0, 0.0, 0.5, m, r);
+  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
+  cfg.gravity.method = gravity::Method::Direct;
+  cfg.gravity_every = 10;
+  const std::size_t nt = bd.target.particles.size();
+  Simulation sim(std::move(s.particles), cfg);
+  const double rc = bd.target.measure.bulk_radius + bd.projectile.measure.bulk_radius;
+  Contact out;
+  bool touched = false;
+  while (true) {
+    sim.block_advance();
+    const Particles& p = sim.particles();
+    Vec3 xt = Vec3::Zero(), vt = Vec3::Zero(), xp = Vec3::Zero(), vp = Vec3::Zero();
+    double mt = 0, mp = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      (i < nt ? xt : xp) += p.mass[i] * p.pos.get(i);
+      (i < nt ? vt : vp) += p.mass[i] * p.vel.get(i);
+      (i < nt ? mt : mp) += p.mass[i];
+    }
+    xt /= mt, vt /= mt, xp /= mp, vp /= mp;
+    if (!touched) {
+      for (std::size_t i = 0; i < nt && !touched; ++i)
+        for (std::size_t j = nt; j < p.size(); ++j)
+          if ((p.pos.get(i) - p.pos.get(j)).norm() < p.radius[i] + p.radius[j]) {
+            out.first_touch = p.pos.get(i) - xt;
+            touched = true;
+            break;
+          }
+    }
+    const Vec3 dr = xp - xt, dv = vp - vt;
+    if (dr.norm() <= rc) {
+      out.speed = dv.norm();
+      out.sin_theta = dr.normalized().cross(-dv.normalized()).norm();
+      return out;
+    }
+  }
+}
+
+TEST(Scene, FirstContactAtRequestedSpeedAndAngle) {
+  for (double b : {0.0, 0.5}) {
+    const Contact c = contact_run(b, std::numeric_limits<double>::infinity());
+    // 1% (the bound): the bodies are spheres of particles, so they attract as point masses up to
+    // their lumpiness; the block-sampled contact instant adds < 0.1%.
+    EXPECT_NEAR(c.speed, 9.0, 0.09) << "b = " << b;
+    EXPECT_NEAR(c.sin_theta, b, 0.01) << "b = " << b;
+  }
+}
+
+TEST(Scene, PositiveBHitsProgradeSide) {
+  const Contact c = contact_run(0.5, 6.0);
+  EXPECT_GT(c.first_touch.y(), 0.0); // +y: the hemisphere whose surface moves away from the projectile
+  EXPECT_GT(c.first_touch.x(), 0.0); // facing the projectile, which comes from +x
+}
+
+TEST(Scene, TargetSpinsAtRequestedPeriod) {
+  const Bodies& bd = bodies();
+  const SceneState s = scene_assemble(bd.target, bd.projectile, 0.0, 90.0, 4.5, 9.0, 4000.0);
+  // The target alone, at t = 0, as a remnant: its spin period must be P (rigid rotation, 1e-9 = round-off).
+  Particles t;
+  const std::size_t nt = bd.target.particles.size();
+  t.resize(nt);
+  for (std::size_t i = 0; i < nt; ++i) {
+    t.pos.set(i, s.particles.pos.get(i));
+    t.vel.set(i, s.particles.vel.get(i));
+    t.spin.set(i, s.particles.spin.get(i));
+    t.mass[i] = s.particles.mass[i];
+    t.radius[i] = s.particles.radius[i];
+    t.origin[i] = static_cast<std::int32_t>(i);
+  }
+  const Outcome o = outcome_compute(t, s.origins);
+  EXPECT_NEAR(o.LR_spin_period_h, 4.5, 4.5e-9);
+  // A non-spinning target starts with no spin at all.
+  const SceneState still = scene_assemble(bd.target, bd.projectile, 0.0, 90.0,
+                                          std::numeric_limits<double>::infinity(), 9.0, 4000.0);
+  for (std::size_t i = 0; i < nt; ++i) ASSERT_EQ(still.particles.spin.get(i).norm(), 0.0);
+}
+
+TEST(Scene, CentreOfMassFrame) {
+  const Bodies& bd = bodies();
+  const SceneState s = scene_assemble(bd.target, bd.projectile, 0.7, 90.0, 3.0, 20.0, 4000.0);
+  Vec3 x = Vec3::Zero(), q = Vec3::Zero();
+  double m = 0, v_scale = 0;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    x += s.particles.mass[i] * s.particles.pos.get(i);
+    q += s.particles.mass[i] * s.particles.vel.get(i);
+    m += s.particles.mass[i];
+    v_scale += s.particles.mass[i] * s.particles.vel.get(i).norm();
+  }
+  EXPECT_LT((x / m).norm(), 1e-9 * 4000.0); // round-off of the pile's own centring
+  EXPECT_LT(q.norm() / v_scale, 1e-12);
+}
+
+} // namespace
+} // namespace rubble

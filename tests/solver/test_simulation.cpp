@@ -1,1 +1,134 @@
-// (being written)
+// The step loop on whole piles: conservation laws, the energy ledger, r-RESPA gravity kicks, health checks,
+// determinism.
+#include "solver/gravity.hpp"
+#include "solver/material.hpp"
+#include "solver/pile_builder.hpp"
+#include "solver/simulation.hpp"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <numbers>
+
+namespace rubble {
+namespace {
+
+constexpr double kDensity = 2000.0;
+
+const Pile& pile() {
+  static const Pile p = [] {
+    const int n = 200;
+    const double R = 1000.0, M = kDensity * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+    return pile_build({n, M / n, R * std::cbrt(0.6 / n), R, 11, 0});
+  }();
+  return p;
+}
+
+SimulationConfig study_config(const Particles& p, double eps_n, double mu_s, int gravity_every = 1) {
+  const double m = p.mass[0], r = p.radius[0];
+  SimulationConfig cfg;
+  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
+  cfg.material = material_make(k_n, 2.0 / 7.0, eps_n, 1.0, mu_s, 0.0, 0.0, 0.5, m, r);
+  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
+  cfg.gravity.method = gravity::Method::Direct;
+  cfg.gravity_every = gravity_every;
+  return cfg;
+}
+
+// The pile spinning rigidly about +z at a period of 4 h.
+Particles spinning(const Particles& in, double period_h) {
+  Particles p = in;
+  const Vec3 w(0, 0, 2.0 * std::numbers::pi / (period_h * 3600.0));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vel.set(i, w.cross(p.pos.get(i)));
+    p.spin.set(i, w);
+  }
+  return p;
+}
+
+TEST(Simulation, SpinningPileConservesAngularMomentum) {
+  Simulation sim(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5));
+  const Vec3 L0 = sim.angular_momentum();
+  const auto e0 = sim.ledger();
+  while (sim.step() < 10000) sim.block_advance();
+  // Contacts conserve L exactly by construction (lever arms sum to the centre distance) and direct gravity is
+  // pairwise antisymmetric, so only round-off remains: 1e-8 (the bound) leaves a wide margin.
+  EXPECT_LT((sim.angular_momentum() - L0).norm() / L0.norm(), 1e-8);
+  const auto e1 = sim.ledger();
+  // The ledger closes to 1e-3 of the kinetic energy scale (here the rotational kinetic energy of the pile).
+  const double ke_scale = e0.kinetic + e0.rotational;
+  EXPECT_LT(std::abs(e1.total() - e0.total()) / ke_scale, 1e-3);
+}
+
+TEST(Simulation, ElasticFrictionlessPileConservesEnergy) {
+  // eps = 1, no friction: nothing dissipates; energy is conserved to integrator accuracy.
+  Simulation sim(spinning(pile().particles, 4.0), study_config(pile().particles, 1.0, 0.0));
+  const auto e0 = sim.ledger();
+  while (sim.step() < 5000) sim.block_advance();
+  const auto e1 = sim.ledger();
+  EXPECT_EQ(e1.dissipated, 0.0);
+  EXPECT_LT(std::abs(e1.total() - e0.total()) / (e0.kinetic + e0.rotational), 1e-3);
+}
+
+TEST(Simulation, GravityEveryNStaysClose) {
+  // r-RESPA: gravity every 10 steps changes the trajectory of a settled pile only at the level of the slowly
+  // varying gravity field: after 2000 steps, positions agree to 1e-6 of the pile radius.
+  Simulation every1(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5, 1));
+  Simulation every10(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5, 10));
+  while (every1.step() < 2000) every1.block_advance();
+  while (every10.step() < 2000) every10.block_advance();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < pile().particles.size(); ++i)
+    worst = std::max(worst, (every1.particles().pos.get(i) - every10.particles().pos.get(i)).norm());
+  EXPECT_LT(worst, 1e-6 * 1000.0);
+}
+
+TEST(Simulation, SameInputSameOutput) {
+  Simulation a(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5));
+  Simulation b(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5));
+  for (int k = 0; k < 300; ++k) {
+    a.block_advance();
+    b.block_advance();
+  }
+  for (std::size_t i = 0; i < pile().particles.size(); ++i)
+    ASSERT_EQ(a.particles().pos.x[i], b.particles().pos.x[i]);
+}
+
+TEST(Simulation, ExcessiveOverlapStopsWithNamedError) {
+  // Two particles thrown together far faster than the springs were sized for.
+  Particles p;
+  p.resize(2);
+  for (int i = 0; i < 2; ++i) {
+    p.mass[i] = 1e9;
+    p.radius[i] = 50.0;
+  }
+  p.pos.set(0, {-51, 0, 0});
+  p.pos.set(1, {51, 0, 0});
+  p.vel.set(0, {500, 0, 0});
+  p.vel.set(1, {-500, 0, 0});
+  SimulationConfig cfg = study_config(p, 0.8, 0.5);
+  cfg.gravity_on = false;
+  Simulation sim(p, cfg);
+  try {
+    for (int k = 0; k < 10000; ++k) sim.block_advance();
+    FAIL() << "no error";
+  } catch (const SolverError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("particles 0 and 1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("at step"), std::string::npos) << msg;
+  }
+}
+
+TEST(Simulation, NonFiniteStateStopsWithNamedError) {
+  Particles p = pile().particles;
+  p.vel.x[17] = std::nan("");
+  Simulation sim(p, study_config(p, 0.8, 0.5));
+  try {
+    sim.block_advance();
+    FAIL() << "no error";
+  } catch (const SolverError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 17"), std::string::npos) << e.what();
+  }
+}
+
+} // namespace
+} // namespace rubble
