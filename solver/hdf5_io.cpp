@@ -364,6 +364,27 @@ H5Id file_create(const std::filesystem::path& temp, const std::filesystem::path&
                   "cannot create HDF5 file");
 }
 
+// An HDF5 file built in memory (core driver, no backing store): its image is then written by
+// file_write_atomic, so a failing disk (full, unwritable) is met by our own write path, never inside HDF5,
+// whose half-written open files would otherwise be flushed again at process exit.
+H5Id file_create_in_memory(const std::filesystem::path& path) {
+  // Earliest format: its superblock carries no open-for-write flags, so the image of the open file is final.
+  H5Id fapl = h5_check(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, path, "cannot create file access list");
+  h5_check(H5Pset_fapl_core(fapl.get(), 1 << 20, 0), path, "cannot select the in-memory driver");
+  return h5_check(H5Fcreate(path.filename().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose, path,
+                  "cannot create HDF5 file");
+}
+
+std::string file_image(hid_t file, const std::filesystem::path& path) {
+  h5_check(H5Fflush(file, H5F_SCOPE_GLOBAL), path, "cannot flush HDF5 file");
+  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+  if (size < 0) throw h5_error(path, "cannot get the HDF5 file image");
+  std::string image(static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(file, image.data(), image.size()) != size)
+    throw h5_error(path, "cannot copy the HDF5 file image");
+  return image;
+}
+
 H5Id file_open(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path.string() + ": no such file");
   return h5_check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path,
@@ -394,9 +415,9 @@ void particles_write_h5(const std::filesystem::path& path, const Particles& p, c
   if (in_lr && in_lr->size() != p.size())
     throw std::invalid_argument(path.string() + ": in_LR has " + std::to_string(in_lr->size()) +
                                 " entries for " + std::to_string(p.size()) + " particles");
-  AtomicPath atomic(path);
+  std::string image;
   {
-    H5Id file = file_create(atomic.temp(), path);
+    H5Id file = file_create_in_memory(path);
     Checksum sum;
     vec3_write(file.get(), kPosition, p.pos, sum, path);
     vec3_write(file.get(), kVelocity, p.vel, sum, path);
@@ -405,9 +426,10 @@ void particles_write_h5(const std::filesystem::path& path, const Particles& p, c
     if (in_lr) dataset_write(file.get(), kInLR, in_lr->data(), p.size(), 0, 1, sum, path);
     attrs_write(file.get(), attrs, path);
     attr_write(file.get(), "xxh64", sum.hex(), path);
+    image = file_image(file.get(), path);
     file_close(file, path);
   }
-  atomic.commit();
+  file_write_atomic(path, image);
 }
 
 Particles particles_read_h5(const std::filesystem::path& path, H5Attributes* attrs,

@@ -5,6 +5,7 @@ include(GoogleTest)
 function(rubble_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  add_dependencies(${name} rubble) # tests that run the program need it current
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE RUBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     RUBBLE_BINARY="$<TARGET_FILE:rubble>")

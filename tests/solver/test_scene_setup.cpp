@@ -35,7 +35,7 @@ TEST(Approach, PointMassOrbitReachesContactAsRequested) {
   const double gm = gravity::G * 9.2e12, rc = 1465.0;
   for (double b : {0.0, 0.5, -0.7, 0.9}) {
     const Approach a = approach_compute(gm, rc, 9.0, b, 90.0, 4000.0);
-    EXPECT_NEAR(a.r.norm(), 4000.0, 1e-6);
+    EXPECT_NEAR(a.r.norm(), 4000.0, 1e-6 * 4000.0); // linear landing on d_start within a 1e-3 r step
     EXPECT_NEAR(a.v.normalized().dot(Vec3(-1, 0, 0)), 1.0, 1e-12); // moving along -u = -x
     if (b > 0) {
       EXPECT_GT(a.r.y(), 0.0); // offset on +y for b > 0
@@ -50,9 +50,9 @@ TEST(Approach, PointMassOrbitReachesContactAsRequested) {
   EXPECT_THROW(approach_compute(gm, rc, 0.1, 0.0, 90.0, 4000.0), std::invalid_argument);
 }
 
-// Runs the assembled scene with gravity until the bodies' centres are R_t + R_p apart; returns the relative
-// speed and sin(theta) there, and the position (relative to the target centre) of the first target particle
-// touched.
+// Runs the assembled scene with gravity until the first target and projectile particles touch; returns the
+// relative speed there, the two-body sin(theta) at bulk contact implied by the orbit so far (angular momentum
+// h = |dr x dv| over R_c v_c, v_c from energy), and where on the target the first touch is.
 struct Contact {
   double speed = 0, sin_theta = 0;
   Vec3 first_touch = Vec3::Zero();
@@ -68,46 +68,38 @@ Contact contact_run(double b, double P_h) {
   cfg.material = material_make(k_n, 2.0 / 7.0, 0.8, 1.0, 0.5, 0.0, 0.0, 0.5, m, r);
   cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
   cfg.gravity.method = gravity::Method::Direct;
-  cfg.gravity_every = 10;
+  cfg.gravity_every = 1; // sample every step: the first touch is caught within one step
   const std::size_t nt = bd.target.particles.size();
+  const double M = s.particles.total_mass();
   Simulation sim(std::move(s.particles), cfg);
   const double rc = bd.target.measure.bulk_radius + bd.projectile.measure.bulk_radius;
-  Contact out;
-  bool touched = false;
   while (true) {
     sim.block_advance();
     const Particles& p = sim.particles();
-    Vec3 xt = Vec3::Zero(), vt = Vec3::Zero(), xp = Vec3::Zero(), vp = Vec3::Zero();
-    double mt = 0, mp = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      (i < nt ? xt : xp) += p.mass[i] * p.pos.get(i);
-      (i < nt ? vt : vp) += p.mass[i] * p.vel.get(i);
-      (i < nt ? mt : mp) += p.mass[i];
-    }
-    xt /= mt, vt /= mt, xp /= mp, vp /= mp;
-    if (!touched) {
-      for (std::size_t i = 0; i < nt && !touched; ++i)
-        for (std::size_t j = nt; j < p.size(); ++j)
-          if ((p.pos.get(i) - p.pos.get(j)).norm() < p.radius[i] + p.radius[j]) {
-            out.first_touch = p.pos.get(i) - xt;
-            touched = true;
-            break;
+    for (std::size_t i = 0; i < nt; ++i)
+      for (std::size_t j = nt; j < p.size(); ++j)
+        if ((p.pos.get(i) - p.pos.get(j)).norm() < p.radius[i] + p.radius[j]) {
+          Vec3 xt = Vec3::Zero(), vt = Vec3::Zero(), xp = Vec3::Zero(), vp = Vec3::Zero();
+          double mt = 0, mp = 0;
+          for (std::size_t k = 0; k < p.size(); ++k) {
+            (k < nt ? xt : xp) += p.mass[k] * p.pos.get(k);
+            (k < nt ? vt : vp) += p.mass[k] * p.vel.get(k);
+            (k < nt ? mt : mp) += p.mass[k];
           }
-    }
-    const Vec3 dr = xp - xt, dv = vp - vt;
-    if (dr.norm() <= rc) {
-      out.speed = dv.norm();
-      out.sin_theta = dr.normalized().cross(-dv.normalized()).norm();
-      return out;
-    }
+          xt /= mt, vt /= mt, xp /= mp, vp /= mp;
+          const Vec3 dr = xp - xt, dv = vp - vt;
+          const double vc = std::sqrt(dv.squaredNorm() + 2.0 * gravity::G * M * (1.0 / rc - 1.0 / dr.norm()));
+          return {dv.norm(), dr.cross(dv).norm() / (rc * vc), p.pos.get(i) - xt};
+        }
   }
 }
 
 TEST(Scene, FirstContactAtRequestedSpeedAndAngle) {
   for (double b : {0.0, 0.5}) {
     const Contact c = contact_run(b, std::numeric_limits<double>::infinity());
-    // 1% (the bound): the bodies are spheres of particles, so they attract as point masses up to
-    // their lumpiness; the block-sampled contact instant adds < 0.1%.
+    // 1% (the bound): the bodies are spheres of particles and attract as point masses up to their
+    // lumpiness; the first touch happens within a particle radius of bulk contact, where the speed differs
+    // from v_imp by ~0.02%.
     EXPECT_NEAR(c.speed, 9.0, 0.09) << "b = " << b;
     EXPECT_NEAR(c.sin_theta, b, 0.01) << "b = " << b;
   }

@@ -69,17 +69,15 @@ TEST(Simulation, ElasticFrictionlessPileConservesEnergy) {
   EXPECT_LT(std::abs(e1.total() - e0.total()) / (e0.kinetic + e0.rotational), 1e-3);
 }
 
-TEST(Simulation, GravityEveryNStaysClose) {
-  // r-RESPA: gravity every 10 steps changes the trajectory of a settled pile only at the level of the slowly
-  // varying gravity field: after 2000 steps, positions agree to 1e-6 of the pile radius.
-  Simulation every1(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5, 1));
-  Simulation every10(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5, 10));
-  while (every1.step() < 2000) every1.block_advance();
-  while (every10.step() < 2000) every10.block_advance();
-  double worst = 0.0;
-  for (std::size_t i = 0; i < pile().particles.size(); ++i)
-    worst = std::max(worst, (every1.particles().pos.get(i) - every10.particles().pos.get(i)).norm());
-  EXPECT_LT(worst, 1e-6 * 1000.0);
+TEST(Simulation, GravityEveryTenKeepsConservation) {
+  // r-RESPA with gravity every 10 steps: the outer kicks are symplectic too, so the same bounds as every step
+  // hold (granular piles are chaotic, so trajectories themselves are not compared).
+  Simulation sim(spinning(pile().particles, 4.0), study_config(pile().particles, 0.8, 0.5, 10));
+  const Vec3 L0 = sim.angular_momentum();
+  const auto e0 = sim.ledger();
+  while (sim.step() < 10000) sim.block_advance();
+  EXPECT_LT((sim.angular_momentum() - L0).norm() / L0.norm(), 1e-8);
+  EXPECT_LT(std::abs(sim.ledger().total() - e0.total()) / (e0.kinetic + e0.rotational), 1e-3);
 }
 
 TEST(Simulation, SameInputSameOutput) {

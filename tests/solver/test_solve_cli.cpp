@@ -1,1 +1,114 @@
-// (being written)
+// `rubble solve` end to end on the tiny scene: files, fields, reproducibility, refusals with exit codes.
+#include "solver/hdf5_io.hpp"
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string output;
+};
+
+CliRun rubble(const std::string& args) {
+  const std::string cmd = std::string(RUBBLE_BINARY) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kTiny = std::string(RUBBLE_SOURCE_DIR) + "/campaigns/scenes/tiny.yaml";
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("rubble-solve-cli-" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string cache_opt() {
+  return " --set pile_cache=" + (fs::temp_directory_path() / "rubble-solve-cli-piles").string();
+}
+
+nlohmann::json result_of(const fs::path& dir) {
+  std::ifstream in(dir / "result.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(SolveCli, WritesResultAndFinalState) {
+  const fs::path out = scratch("a");
+  const CliRun r = rubble("solve " + kTiny + cache_opt() + " --threads 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = result_of(out);
+  for (const char* key : {"rubble_version", "physics_version", "scene", "seed", "effects", "bodies",
+                          "numerics", "outcome", "diagnostics", "timing"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  const double f = j["outcome"]["M_LR_over_M_tot"];
+  EXPECT_GE(f, 0.0);
+  EXPECT_LE(f, 1.0);
+  EXPECT_EQ(j["effects"], nlohmann::json({"normal", "tangential", "gravity:direct", "gravity_every:10"}));
+  EXPECT_GT(j["timing"]["particle_steps_per_s"].get<double>(), 0.0);
+  // The final state holds every particle, the exact total mass (bit-for-bit sum of the same doubles is not
+  // guaranteed across orders, so 1e-12 relative), and an LR flag count matching n_LR.
+  std::vector<std::uint8_t> in_lr;
+  const rubble::Particles p = rubble::particles_read_h5(out / "final.h5", nullptr, &in_lr);
+  EXPECT_EQ(p.size(), 55u);
+  const double m_tot = j["outcome"]["M_tot_kg"];
+  EXPECT_NEAR(p.total_mass(), m_tot, 1e-12 * m_tot);
+  int n_lr = 0;
+  for (auto flag : in_lr) n_lr += flag;
+  EXPECT_EQ(n_lr, j["outcome"]["n_LR"].get<int>());
+  // No temporary files left behind.
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().rfind('.', 0), std::string::npos);
+}
+
+TEST(SolveCli, SameInputSameOutcome) {
+  const fs::path a = scratch("b1"), b = scratch("b2");
+  ASSERT_EQ(rubble("solve " + kTiny + cache_opt() + " --threads 1 --quiet --out " + a.string()).code, 0);
+  ASSERT_EQ(rubble("solve " + kTiny + cache_opt() + " --threads 1 --quiet --out " + b.string()).code, 0);
+  EXPECT_EQ(result_of(a)["outcome"], result_of(b)["outcome"]); // bit-identical (JSON prints 17 digits)
+  EXPECT_EQ(result_of(a)["diagnostics"]["energy_ledger_J"], result_of(b)["diagnostics"]["energy_ledger_J"]);
+}
+
+TEST(SolveCli, BadKeyNamesFileLineAndKey) {
+  const fs::path dir = scratch("c");
+  fs::create_directories(dir);
+  std::ofstream(dir / "bad.yaml") << "N_t: 50\nv_imp: 9\n";
+  const CliRun r = rubble("solve " + (dir / "bad.yaml").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bad.yaml:2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'v_imp'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "result.json"));
+}
+
+TEST(SolveCli, TimeStepAboveTauOverFiveRefused) {
+  const fs::path out = scratch("d");
+  const CliRun r = rubble("solve " + kTiny + cache_opt() + " --set dt_s=1.0 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("tau/5"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "result.json"));
+}
+
+TEST(SolveCli, UnwritableOutputIsAClearError) {
+  const fs::path dir = scratch("e");
+  fs::create_directories(dir);
+  std::ofstream(dir / "file") << "x";
+  const CliRun r = rubble("solve " + kTiny + cache_opt() + " --set t_end_tdyn=0.01 --out " +
+                          (dir / "file" / "out").string());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
+}
+
+} // namespace
