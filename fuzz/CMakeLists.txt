@@ -15,7 +15,7 @@ add_library(rubble_fuzz_parsers STATIC ${CMAKE_SOURCE_DIR}/solver/scene_config.c
 target_include_directories(rubble_fuzz_parsers PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(rubble_fuzz_parsers PRIVATE RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
 target_compile_options(rubble_fuzz_parsers PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
-target_link_libraries(rubble_fuzz_parsers PUBLIC yaml-cpp::yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
+target_link_libraries(rubble_fuzz_parsers PUBLIC yaml-cpp Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   PkgConfig::XXHASH)
 
 foreach(target fuzz_scene fuzz_campaign)

@@ -56,8 +56,8 @@ struct CliRun {
 
 // Runs `[prefix] rubble ARGS` through the shell (prefix: environment or `ulimit`), output captured.
 inline CliRun rubble_cli(const std::string& args, const fs::path& log_file, const std::string& prefix = "") {
-  const std::string cmd = prefix + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log_file.string()) +
-                          " 2>&1";
+  const std::string cmd =
+      prefix + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log_file.string()) + " 2>&1";
   const int status = std::system(("/bin/sh -c " + quote(cmd)).c_str());
   CliRun r;
   r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -108,7 +108,8 @@ inline void json_nonfinite_collect(const nlohmann::json& j, const std::string& p
   else if (j.is_object())
     for (const auto& [k, v] : j.items()) json_nonfinite_collect(v, path + "." + k, bad);
   else if (j.is_array())
-    for (std::size_t i = 0; i < j.size(); ++i) json_nonfinite_collect(j[i], fmt::format("{}[{}]", path, i), bad);
+    for (std::size_t i = 0; i < j.size(); ++i)
+      json_nonfinite_collect(j[i], fmt::format("{}[{}]", path, i), bad);
   else if (j.is_number_float() && !std::isfinite(j.get<double>()))
     bad.push_back(path);
 }

@@ -3,9 +3,9 @@
 // (tests/solver/test_scene_config.cpp) check every key's range; here the CLI path end to end.
 #include "hard_cli.hpp"
 
-#include <gtest/gtest.h>
 #include <chrono>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/file.h>
 #include <thread>
@@ -104,7 +104,7 @@ TEST(BadInput, UnwritableOutputDirectory) {
   EXPECT_EQ(c.rc, 1) << c.log;
   EXPECT_NE(c.log.find("error: "), std::string::npos) << c.log;
   EXPECT_NE(c.log.find((dir / "afile").string()), std::string::npos) << "the message names the path\n"
-                                                                      << c.log;
+                                                                     << c.log;
   EXPECT_EQ(hard::file_read(dir / "afile"), "x");
 }
 
@@ -119,11 +119,12 @@ TEST(BadInput, UnwritableOutputDirectoryIsReportedBeforeTheRun) {
 TEST(BadInput, UnwritablePileCache) {
   const auto dir = hard::sandbox_make("nocache");
   hard::file_write(dir / "afile", "x");
-  const SolveRun r =
-      hard::solve_cli(dir, {"N_t=37", "N_p=4", "t_end_tdyn=0.02", "pile_cache=" + (dir / "afile" / "c").string()});
+  const SolveRun r = hard::solve_cli(
+      dir, {"N_t=37", "N_p=4", "t_end_tdyn=0.02", "pile_cache=" + (dir / "afile" / "c").string()});
   EXPECT_EQ(r.rc, 1) << r.log;
   EXPECT_NE(r.log.find("cannot write the pile cache"), std::string::npos) << r.log;
-  EXPECT_NE(r.log.find("RUBBLE_PILE_CACHE"), std::string::npos) << "the message says how to fix it\n" << r.log;
+  EXPECT_NE(r.log.find("RUBBLE_PILE_CACHE"), std::string::npos) << "the message says how to fix it\n"
+                                                                << r.log;
   EXPECT_FALSE(fs::exists(r.out / "result.json"));
 }
 

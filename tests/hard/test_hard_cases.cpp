@@ -28,10 +28,10 @@ std::vector<std::string> with_base(std::vector<std::string> sets) {
 //   pairwise equal and opposite, applied at the contact point, so only round-off breaks it.
 // - energy: the ledger (kinetic + rotational + gravitational + spring + dissipated) against the sum of the
 //   magnitudes of the starting terms. Leapfrog with tau/30 steps leaves O((dt/tau)^2) ~ 1e-3 of each
-//   contact's energy unaccounted for, and many contacts at 30 m/s add up: 2e-2 bounds every case measured
-//   (worst below 1e-2) with a factor >2 of room; the no-dissipation case is held tighter below.
+//   contact's energy unaccounted for, and many contacts add up. Measured worst 1.0e-3 (spin P = 2.4 h);
+//   5e-3 leaves a factor 5 for other seeds and machines; the no-dissipation case is held tighter below.
 constexpr double kAngmomTol = 1e-6;
-constexpr double kEnergyTol = 2e-2;
+constexpr double kEnergyTol = 5e-3;
 constexpr double kOverlapLimit = 0.10;
 
 struct Measured {
@@ -188,9 +188,9 @@ TEST(HardCase, MergingSlowLongContacts) {
 
 TEST(HardCase, NoNormalDissipation) {
   // eps_n = 1 with mu_s = 0 and eps_t = 1: no dissipative channel at all, so the ledger is conserved to
-  // integrator accuracy alone; 5e-3 = the measured worst case x ~3 (docs/stability.md).
+  // integrator accuracy alone: measured 4.7e-5, bound 5e-4 (x10, docs/stability.md).
   const SolveRun r = hard_run("eps1", {"eps_n=1.0", "mu_s=0"});
-  hard_case_check("eps_n 1.0 mu_s 0", r, 5e-3);
+  hard_case_check("eps_n 1.0 mu_s 0", r, 5e-4);
   if (r.rc == 0) {
     const double dissipated = r.result["diagnostics"]["energy_ledger_J"]["end"]["dissipated"].get<double>();
     EXPECT_EQ(dissipated, 0.0) << "nothing can dissipate with eps_n = eps_t = 1 and mu_s = 0";
