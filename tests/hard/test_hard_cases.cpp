@@ -148,13 +148,17 @@ TEST(HardCase, Fast30ProgradeStiffnessFor10) {
   // k_n for 10 m/s at 30 m/s: overlaps ~3x the design 1%.
   const SolveRun r = hard_run("v30p_k10", {"v_imp_mps=30", "b=0.7", "v_max_mps=10"});
   const Measured m = hard_case_check("v30 b+0.7 k_n(10)", r);
-  if (r.rc == 0) EXPECT_GT(m.overlap, 0.01) << "the soft spring should overlap past its 1% design";
+  if (r.rc == 0) {
+    EXPECT_GT(m.overlap, 0.01) << "the soft spring should overlap past its 1% design";
+  }
 }
 
 TEST(HardCase, Fast30RetrogradeStiffnessFor10) {
   const SolveRun r = hard_run("v30r_k10", {"v_imp_mps=30", "b=-0.7", "v_max_mps=10"});
   const Measured m = hard_case_check("v30 b-0.7 k_n(10)", r);
-  if (r.rc == 0) EXPECT_GT(m.overlap, 0.01);
+  if (r.rc == 0) {
+    EXPECT_GT(m.overlap, 0.01);
+  }
 }
 
 TEST(HardCase, Fast30ProgradeOwnStiffness) {
@@ -183,7 +187,9 @@ TEST(HardCase, MergingSlowLongContacts) {
   // 1.46 R_t) so the slow approach does not eat the run time.
   const SolveRun r = hard_run("merge", {"v_imp_mps=1", "start_distance_Rt=1.6"});
   const Measured m = hard_case_check("merging v1", r);
-  if (r.rc == 0) EXPECT_GT(m.m_lr, 0.95) << "a 1 m/s impact below escape speed should merge";
+  if (r.rc == 0) {
+    EXPECT_GT(m.m_lr, 0.95) << "a 1 m/s impact below escape speed should merge";
+  }
 }
 
 TEST(HardCase, NoNormalDissipation) {
