@@ -38,7 +38,8 @@ void scene_expect_refused(const std::string& name, const std::string& yaml, cons
 } // namespace
 
 TEST(BadInput, MalformedYaml) {
-  scene_expect_refused("yaml", "b: 0\nN_t: [1, 2\n", "scene.yaml:2: YAML syntax error");
+  scene_expect_refused("yaml", "b: 0\nN_t: [1, 2\n", // the parser notices at the end of the text, line 3
+                       "scene.yaml:3: YAML syntax error: end of sequence flow not found");
 }
 
 TEST(BadInput, UnknownKeyWithSuggestion) {
