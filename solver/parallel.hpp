@@ -1,5 +1,6 @@
-// Thread count for an O(N) kernel: below kParallelMinParticles a parallel region costs more than the work
-// (and on a loaded machine far more), so small systems run on one thread.
+// Thread count for an O(N) kernel. A step has several parallel regions; below kParallelMinParticles their
+// barriers cost more than the work they split (on a loaded 2-core machine, 3-10x more: measured with gdb
+// samples sitting in libgomp), so small systems run on one thread and a campaign runs cases side by side.
 #pragma once
 
 #include <cstddef>
@@ -7,7 +8,7 @@
 
 namespace rubble {
 
-constexpr std::size_t kParallelMinParticles = 1000;
+constexpr std::size_t kParallelMinParticles = 4000;
 
 inline int threads_for(std::size_t n) {
   return n < kParallelMinParticles ? 1 : omp_get_max_threads();

@@ -1,5 +1,6 @@
 #include "solver/solve.hpp"
 
+#include "solver/atomic_file.hpp"
 #include "solver/gravity.hpp"
 #include "solver/hdf5_io.hpp"
 #include "solver/material.hpp"
@@ -80,6 +81,10 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   const auto t_start = Clock::now();
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   std::vector<std::string> warnings = scene_validate(s);
+  // Fail before hours of simulation, not after: the output directory must exist and take a file.
+  std::filesystem::create_directories(opt.out_dir);
+  file_write_atomic(opt.out_dir / ".rubble-write-probe", "");
+  std::filesystem::remove(opt.out_dir / ".rubble-write-probe");
   auto say = [&](const std::string& line) {
     if (opt.log) std::cerr << line << "\n";
   };
@@ -105,12 +110,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   const double M_p = projectile.particles.total_mass();
   const double omega_crit = std::sqrt(gravity::G * M_t / std::pow(R_t, 3));
   const double omega = std::isfinite(s.P_spin_h) ? 2.0 * std::numbers::pi / (s.P_spin_h * 3600.0) : 0.0;
-  if (omega > omega_crit)
-    warnings.push_back(fmt::format(
-        "P_spin_h = {} is below the break-up period {:.3f} h (omega/omega_crit = {:.3f}): the target spins "
-        "faster "
-        "than its gravity can hold surface material; allowed, but it sheds mass before the impact",
-        s.P_spin_h, 2.0 * std::numbers::pi / omega_crit / 3600.0, omega / omega_crit));
+  // A period below break-up is allowed; scene_validate has already warned about it.
 
   const StepChoice step = step_choose(s, m, r);
   const double t_dyn = 1.0 / std::sqrt(gravity::G * s.density_kgm3);
@@ -242,7 +242,6 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         {"warnings", warnings}}}};
 
   t0 = Clock::now();
-  std::filesystem::create_directories(opt.out_dir);
   H5Attributes attrs{{"rubble_version", std::string(code_version())},
                      {"time_s", sim.time()},
                      {"step", sim.step()},

@@ -110,11 +110,17 @@ TEST(BadInput, UnwritableOutputDirectory) {
 }
 
 TEST(BadInput, UnwritableOutputDirectoryIsReportedBeforeTheRun) {
-  // A solve only discovers an unwritable --out when it writes its results, after the whole simulation
-  // (solver/solve.cpp creates out_dir after the step loop). With a 3 t_dyn run that is hours lost.
-  GTEST_SKIP() << "solver bug, reported: solve_run checks --out only after the run "
-                  "(repro: rubble solve s.yaml --set t_end_tdyn=3 --out /tmp/FILE/out runs to the end, then "
-                  "exits 1)";
+  // A 3 t_dyn run with an impossible --out must stop before building piles or simulating: no "piles:" line.
+  const auto dir = hard::sandbox_make("noout-early");
+  hard::file_write(dir / "afile", "x");
+  hard::file_write(dir / "scene.yaml", "");
+  const auto c = hard::rubble_cli("solve " + hard::quote((dir / "scene.yaml").string()) +
+                                      " --set N_t=60 --set N_p=6 --set t_end_tdyn=3 --set pile_cache=" +
+                                      hard::quote(hard::pile_cache_dir().string()) + " --threads 1 --out " +
+                                      hard::quote((dir / "afile" / "out").string()),
+                                  dir / "log");
+  EXPECT_EQ(c.rc, 1) << c.log;
+  EXPECT_EQ(c.log.find("piles:"), std::string::npos) << c.log;
 }
 
 TEST(BadInput, UnwritablePileCache) {

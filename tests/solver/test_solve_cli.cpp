@@ -112,3 +112,20 @@ TEST(SolveCli, UnwritableOutputIsAClearError) {
 }
 
 } // namespace
+
+namespace {
+
+TEST(SolveCli, SnapshotsEveryKSteps) {
+  const fs::path out = scratch("f");
+  const CliRun r =
+      rubble("solve " + kTiny + cache_opt() +
+             " --set t_end_tdyn=0.01 --set snapshot_every=100 --threads 1 --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto steps = result_of(out)["numerics"]["steps"].get<std::int64_t>();
+  // One frame at t = 0, then one per 100 steps (blocks of gravity_every = 10 steps divide 100 evenly).
+  EXPECT_EQ(rubble::snapshots_count_h5(out / "snapshots.h5"), static_cast<std::size_t>(1 + steps / 100));
+  const rubble::Snapshot last = rubble::snapshot_read_h5(out / "snapshots.h5", 1 + steps / 100);
+  EXPECT_EQ(last.step, steps / 100 * 100);
+}
+
+} // namespace
