@@ -7,7 +7,7 @@ build=${1:-$here/build}
 
 packages=(cmake g++ make libeigen3-dev libyaml-cpp-dev libsqlite3-dev libhdf5-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libopenmpi-dev openmpi-bin libxxhash-dev
-  nlohmann-json3-dev python3-matplotlib python3-numpy)
+  nlohmann-json3-dev hdf5-tools python3-matplotlib python3-numpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

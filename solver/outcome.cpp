@@ -38,33 +38,40 @@ Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const 
   const std::vector<ParticlePair> pairs = touching_pairs_find(p.pos, p.radius, opt.touch_tolerance);
   std::vector<std::uint8_t> left(n, 1);
 
-  // Largest remnant: heaviest clump plus everything bound to it.
-  const RemnantGrowth lr =
-      remnant_grow(p, *clump_heaviest_mask(pairs, p, left), left, opt.max_bound_iterations);
-  out.in_LR = lr.member;
-  out.bound_iterations = lr.iterations;
-  out.bound_converged = lr.converged;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!lr.member[i]) continue;
-    left[i] = 0;
-    ++out.n_LR;
-    out.M_LR += p.mass[i];
-    if (p.body[i] == static_cast<std::int32_t>(Body::Projectile)) out.M_proj_in_LR += p.mass[i];
+  // Largest remnant: heaviest clump plus everything bound to it; then the same procedure on what it left.
+  // In a super-catastrophic outcome the second one can end up heavier (a small clump gathering much loose
+  // bound material): the heavier of the two grown remnants is the LR.
+  RemnantGrowth first = remnant_grow(p, *clump_heaviest_mask(pairs, p, left), left, opt.max_bound_iterations);
+  for (std::size_t i = 0; i < n; ++i)
+    if (first.member[i]) left[i] = 0;
+  std::optional<RemnantGrowth> second;
+  if (const auto seed = clump_heaviest_mask(pairs, p, left)) {
+    second = remnant_grow(p, *seed, left, opt.max_bound_iterations);
+    for (std::size_t i = 0; i < n; ++i)
+      if (second->member[i]) left[i] = 0;
   }
-  out.n_fragments = 1;
+  auto mass_of = [&](const RemnantGrowth& g) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (g.member[i]) m += p.mass[i];
+    return m;
+  };
+  if (second && mass_of(*second) > mass_of(first)) std::swap(first, *second);
 
-  // Second-largest remnant: the same procedure on what the LR left.
-  if (const auto slr_seed = clump_heaviest_mask(pairs, p, left)) {
-    const RemnantGrowth slr = remnant_grow(p, *slr_seed, left, opt.max_bound_iterations);
-    out.bound_converged = out.bound_converged && slr.converged;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!slr.member[i]) continue;
-      left[i] = 0;
+  out.in_LR = first.member;
+  out.bound_iterations = first.iterations;
+  out.bound_converged = first.converged && (!second || second->converged);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (first.member[i]) {
+      ++out.n_LR;
+      out.M_LR += p.mass[i];
+      if (p.body[i] == static_cast<std::int32_t>(Body::Projectile)) out.M_proj_in_LR += p.mass[i];
+    } else if (second && second->member[i]) {
       ++out.n_SLR;
       out.M_SLR += p.mass[i];
     }
-    out.n_fragments += 1 + clumps_label(pairs, p.mass, left).count();
   }
+  out.n_fragments = 1 + (second ? 1 + clumps_label(pairs, p.mass, left).count() : 0);
 
   if (out.M_tot > 0.0) {
     out.M_LR_over_M_tot = out.M_LR / out.M_tot;

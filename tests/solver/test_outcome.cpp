@@ -491,3 +491,37 @@ TEST(Outcome, LinearTimeOnALargeScene) {
 
 } // namespace
 } // namespace rubble
+
+namespace rubble {
+namespace {
+
+TEST(OutcomeOrder, HeavierGrownRemnantIsTheLR) {
+  // Clump A: 3 touching particles, alone. Clump B: 2 touching particles with 5 loose particles at rest nearby
+  // (bound to it: at rest, so E = -G m M / d < 0); A flies off at 1 m/s, far above any escape speed here
+  // (~1e-5 m/s). A is the heaviest clump, but B grown is heavier: B is the LR.
+  Particles p;
+  const double r = 1.0, m = 1e6;
+  std::vector<Vec3> xs = {
+      {-1e6, 0, 0}, {-1e6 + 2 * r, 0, 0}, {-1e6 + 4 * r, 0, 0}, {1e6, 0, 0}, {1e6 + 2 * r, 0, 0}};
+  for (int k = 0; k < 5; ++k) xs.push_back({1e6 + 10.0 * r * (k + 1), 20.0 * r, 0});
+  p.resize(xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    p.pos.set(i, xs[i]);
+    if (i < 3) p.vel.set(i, {-1.0, 0, 0});
+    p.mass[i] = m;
+    p.radius[i] = r;
+    p.body[i] = static_cast<std::int32_t>(Body::Projectile); // no provenance needed
+    p.origin[i] = static_cast<std::int32_t>(i);
+  }
+  const Outcome o = outcome_compute(p, TargetOrigins{});
+  EXPECT_EQ(o.n_LR, 7); // exact: membership is discrete
+  EXPECT_EQ(o.n_SLR, 3);
+  EXPECT_DOUBLE_EQ(o.M_LR, 7 * m);
+  EXPECT_DOUBLE_EQ(o.M_SLR, 3 * m);
+  EXPECT_EQ(o.in_LR[0], 0);
+  EXPECT_EQ(o.in_LR[3], 1);
+  EXPECT_EQ(o.n_fragments, 2);
+}
+
+} // namespace
+} // namespace rubble
