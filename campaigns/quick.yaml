@@ -2,9 +2,10 @@
 # coefficient K (METHOD 8), small enough to finish in a few minutes on 2 cores.
 # Resolution is low (300 target particles, the "fast" preset: 15 steps per contact, gravity every 10
 # steps, early stop once M_LR/M_tot has converged): the fit is a demonstration, not the study's numbers.
-# Measured: ~20 s per case on one core (v 4 m/s -> M_LR/M_tot 0.93, v 7 -> 0.69); 10 cases ~2 min on 2 cores.
+# Measured (scripts/run.sh, 2026-12-14): 8-18 s per case on one core, 10 cases (v 5-9) in ~1.5 min with
+# --jobs 2; v 10 was then added so the no-spin group crosses M_LR/M_tot = 0.5 (it reached 0.53 at 9 m/s).
 name: quick
-description: Head-on, equatorial; no spin and P = 3 h; 5 speeds each; N_t 300, fast preset
+description: Head-on, equatorial; no spin and P = 3 h; 6 speeds each; N_t 300, fast preset
 defaults:
   preset: fast
   N_t: 300
@@ -13,4 +14,4 @@ grid:
   - b: 0
     delta_deg: 90
     P_spin_h: [inf, 3]
-    v_imp_mps: [5, 6, 7, 8, 9]
+    v_imp_mps: [5, 6, 7, 8, 9, 10]

@@ -22,6 +22,7 @@ add_library(rubble_solver
   progress.cpp
 )
 target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_definitions(rubble_solver PRIVATE RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
+# Only version.cpp sees the version, so a new commit recompiles one file, not the library.
+set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
 target_link_libraries(rubble_solver PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX PRIVATE hdf5::hdf5 PkgConfig::XXHASH)
