@@ -1,7 +1,7 @@
 // `rubble`: one program, one subcommand per job. Each part of the project registers its own subcommands.
-#include <CLI/CLI.hpp>
-
 #include "cli/commands.hpp"
+
+#include <CLI/CLI.hpp>
 
 int main(int argc, char** argv) {
   CLI::App app{"rubble: rubble-pile collision campaigns (soft-sphere DEM + self-gravity)"};

@@ -3,6 +3,7 @@
 // per group of nearby particles, applied to each of them with vectorised loops).
 #include "solver/gravity.hpp"
 #include "solver/gravity_kernel.hpp"
+#include "solver/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +11,6 @@
 #include <limits>
 #include <numeric>
 #include <omp.h>
-
-#include "solver/parallel.hpp"
 #include <stdexcept>
 
 namespace rubble::gravity {

@@ -13,19 +13,19 @@ enum class GravityMethod { Auto, Direct, Tree };
 
 struct SceneParams {
   // Collision (METHOD 5)
-  double b = 0.0;                                           // sin(theta) at first contact, [-1, 1]
-  double delta_deg = 90.0;                                  // spin axis vs line of approach, [0, 180]
+  double b = 0.0;                                            // sin(theta) at first contact, [-1, 1]
+  double delta_deg = 90.0;                                   // spin axis vs line of approach, [0, 180]
   double P_spin_h = std::numeric_limits<double>::infinity(); // target spin period; inf = no spin
-  double v_imp_mps = 9.0;                                   // relative speed at first contact
-  double start_distance_Rt = 4.0;                           // initial centre distance / R_t
+  double v_imp_mps = 9.0;                                    // relative speed at first contact
+  double start_distance_Rt = 4.0;                            // initial centre distance / R_t
 
   // Bodies (METHOD 1)
   int N_t = 1000;
-  int N_p = -1;              // -1: N_t / 10 (equal particles, M_p = 0.1 M_t)
-  double R_t_m = 1000.0;     // target bulk radius requested
-  double density_kgm3 = 2000.0; // target bulk density
+  int N_p = -1;                  // -1: N_t / 10 (equal particles, M_p = 0.1 M_t)
+  double R_t_m = 1000.0;         // target bulk radius requested
+  double density_kgm3 = 2000.0;  // target bulk density
   double packing_fraction = 0.6; // sets the particle radius r = R (phi / N)^(1/3)
-  std::uint64_t seed = 1;    // target pile seed; the projectile uses seed + 1000003
+  std::uint64_t seed = 1;        // target pile seed; the projectile uses seed + 1000003
 
   // Material (METHOD 2): the study's defaults
   double eps_n = 0.8;
@@ -35,11 +35,11 @@ struct SceneParams {
   double mu_t = 0.0;
   double beta = 0.5;
   double kt_over_kn = 2.0 / 7.0;
-  std::optional<double> k_n;  // kg/s^2; unset: m (v_max / x_max)^2
-  double v_max_mps = 10.0;    // largest expected speed, for k_n
-  double x_max_frac = 0.01;   // largest expected overlap / r, for k_n
+  std::optional<double> k_n;       // kg/s^2; unset: m (v_max / x_max)^2
+  double v_max_mps = 10.0;         // largest expected speed, for k_n
+  double x_max_frac = 0.01;        // largest expected overlap / r, for k_n
   double steps_per_contact = 30.0; // dt = tau / steps_per_contact
-  std::optional<double> dt_s; // unset: from steps_per_contact
+  std::optional<double> dt_s;      // unset: from steps_per_contact
 
   // Gravity (METHOD 3)
   GravityMethod gravity = GravityMethod::Auto; // auto: direct below gravity_direct_below particles
@@ -51,13 +51,13 @@ struct SceneParams {
   double skin_frac = 0.2; // Verlet skin / r
 
   // Stop rule
-  double t_end_tdyn = 3.0;   // t_dyn = 1 / sqrt(G rho_t)
-  bool early_stop = false;   // stop once the outcome has converged (docs/scene.md states the criterion)
+  double t_end_tdyn = 3.0;       // t_dyn = 1 / sqrt(G rho_t)
+  bool early_stop = false;       // stop once the outcome has converged (docs/scene.md states the criterion)
   double early_stop_tol = 0.002; // |Delta M_LR/M_tot| between checks
   double early_stop_check_tdyn = 0.1; // interval between outcome checks, in t_dyn
 
   // Output
-  int snapshot_every = 0; // steps between snapshots into snapshots.h5; 0 = none
+  int snapshot_every = 0;      // steps between snapshots into snapshots.h5; 0 = none
   std::string pile_cache = ""; // directory of cached piles; "" = $RUBBLE_PILE_CACHE or ~/.cache/rubble/piles
   std::string preset = "";     // named knob set applied before the other keys (docs/scene.md)
 };
