@@ -81,16 +81,10 @@ void register_solver_commands(CLI::App& app) {
   pile->add_option("--threads", pile_args->threads, "OpenMP threads")->check(CLI::NonNegativeNumber);
   pile->callback([pile_args] {
     run_guarded([&] {
-      const SceneParams s = scene_load(pile_args->scene, pile_args->overrides);
-      const int n_p = scene_projectile_count(s);
-      const double M_t = s.density_kgm3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.R_t_m, 3);
-      const double m = M_t / s.N_t;
-      const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
-      const Pile t = pile_obtain(
-          {s.N_t, m, s.R_t_m * std::cbrt(s.packing_fraction / s.N_t), s.R_t_m, s.seed, pile_args->threads},
-          cache);
-      const Pile p =
-          pile_obtain({n_p, m, t.particles.radius[0], 0.0, s.seed + 1000003, pile_args->threads}, cache);
+      const ScenePiles piles =
+          scene_piles_obtain(scene_load(pile_args->scene, pile_args->overrides), pile_args->threads);
+      const Pile& t = piles.target;
+      const Pile& p = piles.projectile;
       for (const auto* pl : {&t, &p}) {
         std::cout << fmt::format(
             "{}: N = {}, bulk radius {:.2f} m, bulk density {:.1f} kg/m^3, packing fraction "

@@ -77,6 +77,19 @@ nlohmann::json ledger_to_json(const EnergyLedger& e) {
 
 } // namespace
 
+ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {
+  const int n_t = s.N_t, n_p = scene_projectile_count(s);
+  const double M_t = s.density_kgm3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.R_t_m, 3);
+  const double m = M_t / n_t;
+  const double r_guess = s.R_t_m * std::cbrt(s.packing_fraction / n_t);
+  const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
+  ScenePiles piles;
+  piles.target = pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads}, cache);
+  piles.projectile =
+      pile_obtain({n_p, m, piles.target.particles.radius[0], 0.0, s.seed + 1000003, threads}, cache);
+  return piles;
+}
+
 nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   const auto t_start = Clock::now();
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
@@ -89,17 +102,13 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
     if (opt.log) std::cerr << line << "\n";
   };
 
-  // Bodies (METHOD 1): equal particles; the projectile has N_t/10 of them unless told.
-  const int n_t = s.N_t, n_p = scene_projectile_count(s);
-  const double M_t = s.density_kgm3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.R_t_m, 3);
-  const double m = M_t / n_t;
-  const double r_guess = s.R_t_m * std::cbrt(s.packing_fraction / n_t);
-  const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
-
   auto t0 = Clock::now();
-  const Pile target = pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, opt.threads}, cache);
-  const double r = target.particles.radius[0];
-  const Pile projectile = pile_obtain({n_p, m, r, 0.0, s.seed + 1000003, opt.threads}, cache);
+  const ScenePiles piles = scene_piles_obtain(s, opt.threads);
+  const Pile& target = piles.target;
+  const Pile& projectile = piles.projectile;
+  const int n_t = s.N_t, n_p = scene_projectile_count(s);
+  const double M_t = target.particles.total_mass(), m = target.particles.mass[0],
+               r = target.particles.radius[0];
   const double t_pile = seconds_since(t0);
   say(fmt::format(
       "piles: target N={} R={:.1f} m phi={:.3f} ({}), projectile N={} R={:.1f} m ({}) in {:.1f} s", n_t,

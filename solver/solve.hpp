@@ -1,6 +1,7 @@
 // One scene end to end: bodies -> piles (built or cached) -> set-up -> step loop -> outcome -> files.
 #pragma once
 
+#include "solver/pile_builder.hpp"
 #include "solver/scene_params.hpp"
 
 #include <filesystem>
@@ -16,6 +17,13 @@ struct SolveOptions {
   bool progress = false;         // live progress line on stderr
   bool log = true;               // one-line summaries on stderr
 };
+
+// The scene's target and projectile piles (METHOD 1: equal particles, the projectile's radius and mass those
+// of the target's), from the cache or built.
+struct ScenePiles {
+  Pile target, projectile;
+};
+ScenePiles scene_piles_obtain(const SceneParams& params, int threads);
 
 // Runs the scene and writes DIR/result.json and DIR/final.h5 atomically; returns the result document.
 // Throws ConfigError for an impossible scene (e.g. dt above tau/5), SolverError when the run goes unstable.
