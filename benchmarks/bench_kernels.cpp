@@ -1,1 +1,137 @@
-// (being written)
+// Contact kernel, neighbour-list build and integrator block on packed configurations (bench_pack.hpp: a
+// jittered FCC ball with the reference scene's particles and material). Arguments: {N, threads}.
+// Counters: particle-steps/s (N per step, as a rate) and contacts per particle. Run (docs/performance.md):
+//   build/benchmarks/bench_kernels --benchmark_filter='Contacts|Neighbour|Block' --benchmark_repetitions=3
+#include "benchmarks/bench_pack.hpp"
+#include "solver/contacts.hpp"
+#include "solver/neighbours.hpp"
+#include "solver/simulation.hpp"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using rubble::bench::Pack;
+using rubble::bench::PackOrder;
+using rubble::bench::PackThreads;
+
+void counters_set(benchmark::State& state, double particles_per_iteration, double contacts_per_particle) {
+  state.counters["particle-steps/s"] =
+      benchmark::Counter(particles_per_iteration, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["contacts/p"] = contacts_per_particle;
+}
+
+// One contact evaluation on a fixed configuration (the tangential history still advances every call).
+void contacts_bench(benchmark::State& state, double mu_s, PackOrder order) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  const Pack pack = rubble::bench::pack_make(n, order, 1, mu_s);
+  const PackThreads threads(static_cast<int>(state.range(1)));
+  const rubble::ContactEffects effects = rubble::contact_effects_for(pack.material);
+  const rubble::ContactKernel kernel = rubble::contacts_kernel_select(effects);
+  rubble::NeighbourList nl;
+  nl.skin = 0.2 * pack.particles.radius[0];
+  nl.keep_tangential = effects.tangential;
+  rubble::neighbours_build(nl, pack.particles);
+  rubble::ContactWorkspace ws;
+  rubble::Vec3Array force, torque;
+  rubble::ContactTotals tot;
+  for (auto _ : state) {
+    tot = kernel(pack.particles, pack.particles.vel, pack.particles.spin, nl, pack.material, pack.dt, ws,
+                 force, torque);
+    benchmark::DoNotOptimize(force.x.data());
+  }
+  counters_set(state, static_cast<double>(n),
+               2.0 * static_cast<double>(tot.n_contacts) / static_cast<double>(n));
+  state.counters["pairs/p"] = static_cast<double>(nl.pairs()) / static_cast<double>(n);
+}
+
+void BM_ContactsTangential(benchmark::State& state) {
+  contacts_bench(state, 0.5, PackOrder::Lattice);
+}
+void BM_ContactsNormalOnly(benchmark::State& state) {
+  contacts_bench(state, 0.0, PackOrder::Lattice);
+}
+// Particles in random memory order (as the collapse builder leaves a pile): the cost of poor locality.
+void BM_ContactsTangentialRandomOrder(benchmark::State& state) {
+  contacts_bench(state, 0.5, PackOrder::Random);
+}
+
+// A full rebuild of the Verlet list (cell hashing, pair search, history carried over).
+void BM_NeighbourBuild(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  const Pack pack = rubble::bench::pack_make(n);
+  const PackThreads threads(static_cast<int>(state.range(1)));
+  rubble::NeighbourList nl;
+  nl.skin = 0.2 * pack.particles.radius[0];
+  nl.keep_tangential = true;
+  for (auto _ : state) {
+    rubble::neighbours_build(nl, pack.particles);
+    benchmark::DoNotOptimize(nl.partner.data());
+  }
+  state.counters["builds/s"] = benchmark::Counter(1.0, benchmark::Counter::kIsRate);
+  state.counters["pairs/p"] = static_cast<double>(nl.pairs()) / static_cast<double>(n);
+}
+
+// Simulation::block_advance: 10 contact steps per block (kicks, drift, staleness check and rebuilds,
+// contacts, health checks), gravity off or once per block; time per step = reported time / 10. Gravity as the
+// solver chooses by default: direct below 2000 particles, tree (theta 0.5) above.
+void block_bench(benchmark::State& state, bool gravity_on) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  Pack pack = rubble::bench::pack_make(n);
+  const PackThreads threads(static_cast<int>(state.range(1)));
+  rubble::SimulationConfig cfg;
+  cfg.material = pack.material;
+  cfg.dt = pack.dt;
+  cfg.gravity_on = gravity_on;
+  cfg.gravity_every = 10;
+  cfg.gravity.method = n < 2000 ? rubble::gravity::Method::Direct : rubble::gravity::Method::Tree;
+  rubble::Simulation sim(std::move(pack.particles), cfg);
+  const std::int64_t builds0 = sim.neighbour_builds();
+  for (auto _ : state) sim.block_advance();
+  const double steps = static_cast<double>(sim.step());
+  counters_set(state, 10.0 * static_cast<double>(n), 0.0);
+  state.counters.erase("contacts/p");
+  // Inverted rate of 0.01 per block = 100 s per block = (block seconds / 10 steps) in ms.
+  state.counters["ms/step"] =
+      benchmark::Counter(0.01, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["builds/kstep"] = 1e3 * static_cast<double>(sim.neighbour_builds() - builds0) / steps;
+  const rubble::PhaseTimes& t = sim.times();
+  const double total = t.neighbours + t.contacts + t.gravity + t.integrate;
+  state.counters["frac_contacts"] = t.contacts / total;
+  state.counters["frac_gravity"] = t.gravity / total;
+  state.counters["frac_neighbours"] = t.neighbours / total;
+}
+
+void BM_BlockGravityOff(benchmark::State& state) {
+  block_bench(state, false);
+}
+void BM_BlockGravityEvery10(benchmark::State& state) {
+  block_bench(state, true);
+}
+
+BENCHMARK(BM_ContactsTangential)
+    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ContactsNormalOnly)
+    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ContactsTangentialRandomOrder)
+    ->ArgsProduct({{1100, 11000, 100000}, {1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_NeighbourBuild)
+    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_BlockGravityOff)
+    ->ArgsProduct({{1100, 11000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_BlockGravityEvery10)
+    ->ArgsProduct({{1100, 11000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+} // namespace

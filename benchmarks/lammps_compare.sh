@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# Side-by-side with LAMMPS: the same packed configuration (jittered FCC ball, benchmarks/bench_pack.hpp), contact
+# law (linear spring-dashpot clamped at zero, tangential spring with history and Coulomb cap), coefficients,
+# dt and number of steps, contacts only (no gravity), one thread each (OMP_NUM_THREADS=1, LAMMPS serial).
+# Our side is build/benchmarks/contacts_only_run (it writes the LAMMPS data and coefficient files);
+# LAMMPS runs benchmarks/lammps/in.contacts (pair_style gran/hooke/history ... limit_damping). Both times
+# are the step loop alone (LAMMPS "Loop time"). Each N is repeated REPS times alternating the two codes;
+# the table quotes medians. The last line is `speedup_vs_lammps N=<n> <LAMMPS wall / ours>`.
+#
+# Usage: benchmarks/lammps_compare.sh [--quick] [--reps R] [--style hooke|granular]
+#   --quick: N = 1100 only, 2000 steps, one repetition (well under a minute).
+#   default: N = 1100 (10000 steps) and N = 11000 (2000 steps), 3 repetitions.
+set -euo pipefail
+
+here="$(cd "$(dirname "$0")/.." && pwd)"
+quick=0
+reps=3
+style=hooke
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --quick) quick=1; shift ;;
+    --reps) reps="$2"; shift 2 ;;
+    --style) style="$2"; shift 2 ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    *) echo "unknown argument: $1" >&2; exit 2 ;;
+  esac
+done
+if [[ $quick == 1 ]]; then
+  sizes=(1100); steps=(2000); reps=1
+else
+  sizes=(1100 11000); steps=(10000 2000)
+fi
+
+if ! command -v lmp > /dev/null; then
+  echo "lmp not found: installing the Debian package lammps" >&2
+  sudo_cmd=""
+  [[ $(id -u) == 0 ]] || sudo_cmd="sudo"
+  $sudo_cmd apt-get install -y lammps >&2
+fi
+ours="$here/build/benchmarks/contacts_only_run"
+if [[ ! -x "$ours" ]]; then
+  echo "building contacts_only_run" >&2
+  cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE=Release > /dev/null
+  cmake --build "$here/build" --target contacts_only_run -j2 > /dev/null
+fi
+
+export OMP_NUM_THREADS=1
+work="$(mktemp -d /tmp/lammps-compare.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+
+for idx in "${!sizes[@]}"; do
+  n=${sizes[$idx]}; s=${steps[$idx]}
+  "$ours" --n "$n" --steps 1 --write-lammps "$work/pack$n" > /dev/null
+  for ((k = 1; k <= reps; ++k)); do
+    # Alternate which code runs first, so a slow spell on this shared machine does not favour one side.
+    run_ours() { "$ours" --n "$n" --steps "$s" --threads 1 > "$work/ours_${n}_$k.txt"; }
+    run_lammps() {
+      (cd "$work" && lmp -in "$here/benchmarks/lammps/in.contacts" -var prefix "pack$n" -var style "$style" \
+        -var steps "$s" -log none -screen "lammps_${n}_$k.txt" -nocite > /dev/null)
+    }
+    if ((k % 2)); then run_ours; run_lammps; else run_lammps; run_ours; fi
+  done
+done
+
+/usr/bin/python3 - "$work" "$reps" "${sizes[*]}" "${steps[*]}" "$style" <<'PY'
+import re, statistics, sys
+work, reps = sys.argv[1], int(sys.argv[2])
+sizes, steps, style = [int(x) for x in sys.argv[3].split()], [int(x) for x in sys.argv[4].split()], sys.argv[5]
+
+def ours(path):
+    d = dict(l.split(None, 1) for l in open(path) if l.strip())
+    return float(d["loop_wall_s"]), float(d["kinetic_end_J"]), int(d["neighbour_builds"])
+
+def lammps(path):
+    txt = open(path).read()
+    loop = float(re.search(r"Loop time of ([0-9.eE+-]+) on 1 procs", txt).group(1))
+    builds = int(re.search(r"Neighbor list builds = (\d+)", txt).group(1))
+    thermo = re.findall(r"^\s*(\d+)\s+(\d+)\s+([0-9.eE+-]+)\s*$", txt, re.M)
+    return loop, float(thermo[-1][2]), builds
+
+print(f"LAMMPS ({style}) vs rubble, contacts only, 1 thread each, medians of {reps}")
+print("| N | steps | rubble loop s | LAMMPS loop s | rubble Mpart-steps/s | LAMMPS Mpart-steps/s "
+      "| rubble builds | LAMMPS builds | KE_end rubble / LAMMPS | speedup (LAMMPS/rubble) |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+lines = []
+for n, s in zip(sizes, steps):
+    o = [ours(f"{work}/ours_{n}_{k}.txt") for k in range(1, reps + 1)]
+    l = [lammps(f"{work}/lammps_{n}_{k}.txt") for k in range(1, reps + 1)]
+    to, tl = statistics.median(x[0] for x in o), statistics.median(x[0] for x in l)
+    ratio = tl / to
+    print(f"| {n} | {s} | {to:.3f} | {tl:.3f} | {n * s / to / 1e6:.2f} | {n * s / tl / 1e6:.2f} | {o[0][2]} | "
+          f"{l[0][2]} | {o[0][1] / l[0][1]:.4f} | {ratio:.2f} |")
+    if reps > 1:
+        print(f"|   | runs | {' '.join(f'{x[0]:.3f}' for x in o)} | {' '.join(f'{x[0]:.3f}' for x in l)} "
+              f"| | | | | | |")
+    lines.append(f"speedup_vs_lammps N={n} {ratio:.3f}")
+print("\n".join(lines))
+PY
