@@ -74,7 +74,8 @@ void BM_NeighbourBuild(benchmark::State& state) {
 
 // Simulation::block_advance: 10 contact steps per block (kicks, drift, staleness check and rebuilds,
 // contacts, health checks), gravity off or once per block; time per step = reported time / 10. Gravity as the
-// solver chooses by default: direct below 2000 particles, tree (theta 0.5) above.
+// solver chooses by default: direct below 2000 particles, tree (theta 0.5) above. The pack evolves over the
+// iterations (it relaxes and, without gravity, slowly expands), as a real run does.
 void block_bench(benchmark::State& state, bool gravity_on) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
   Pack pack = rubble::bench::pack_make(n);
@@ -86,20 +87,22 @@ void block_bench(benchmark::State& state, bool gravity_on) {
   cfg.gravity_every = 10;
   cfg.gravity.method = n < 2000 ? rubble::gravity::Method::Direct : rubble::gravity::Method::Tree;
   rubble::Simulation sim(std::move(pack.particles), cfg);
+  // Phase times and builds since the start of the timed loop (the constructor's first build excluded).
+  const rubble::PhaseTimes t0 = sim.times();
   const std::int64_t builds0 = sim.neighbour_builds();
   for (auto _ : state) sim.block_advance();
-  const double steps = static_cast<double>(sim.step());
-  counters_set(state, 10.0 * static_cast<double>(n), 0.0);
-  state.counters.erase("contacts/p");
-  // Inverted rate of 0.01 per block = 100 s per block = (block seconds / 10 steps) in ms.
-  state.counters["ms/step"] =
-      benchmark::Counter(0.01, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["builds/kstep"] = 1e3 * static_cast<double>(sim.neighbour_builds() - builds0) / steps;
+  state.counters["particle-steps/s"] =
+      benchmark::Counter(10.0 * static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["builds/kstep"] =
+      1e3 * static_cast<double>(sim.neighbour_builds() - builds0) / static_cast<double>(sim.step());
   const rubble::PhaseTimes& t = sim.times();
-  const double total = t.neighbours + t.contacts + t.gravity + t.integrate;
-  state.counters["frac_contacts"] = t.contacts / total;
-  state.counters["frac_gravity"] = t.gravity / total;
-  state.counters["frac_neighbours"] = t.neighbours / total;
+  const double contacts = t.contacts - t0.contacts, gravity = t.gravity - t0.gravity,
+               neighbours = t.neighbours - t0.neighbours, integrate = t.integrate - t0.integrate;
+  const double total = contacts + gravity + neighbours + integrate;
+  state.counters["frac_contacts"] = contacts / total;
+  state.counters["frac_gravity"] = gravity / total;
+  state.counters["frac_neighbours"] = neighbours / total;
+  state.counters["frac_integrate"] = integrate / total;
 }
 
 void BM_BlockGravityOff(benchmark::State& state) {

@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <ctime>
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
@@ -24,6 +25,14 @@
 namespace {
 
 using rubble::bench::Pack;
+
+// CPU time of the whole process (all threads): on a loaded machine the wall time also counts the time other
+// jobs held the core, the CPU time does not (LAMMPS reports the same as "% CPU use" of its loop time).
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // A cached pile (HDF5 from pile_obtain) with the study's material for its particles, at rest.
 Pack pack_from_pile(const std::string& path, double mu_s) {
@@ -109,7 +118,9 @@ int main(int argc, char** argv) {
     const std::size_t count = pack.particles.size();
     rubble::Simulation sim(std::move(pack.particles), cfg);
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = cpu_seconds();
     for (int s = 0; s < steps; ++s) sim.block_advance();
+    const double cpu = cpu_seconds() - cpu0;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const rubble::PhaseTimes& t = sim.times();
@@ -121,6 +132,7 @@ int main(int argc, char** argv) {
     // Translational kinetic energy at the end: LAMMPS's thermo "ke" of the same run, a check that both codes
     // integrate the same law (they differ only in O(dt) details of the velocity used by the dashpots).
     std::cout << fmt::format("kinetic_end_J {:.6e}\n", sim.ledger().kinetic);
+    std::cout << fmt::format("loop_cpu_s {:.6f}\n", cpu);
     std::cout << fmt::format("loop_wall_s {:.6f}\n", wall);
     std::cout << fmt::format("particle_steps_per_s {:.4g}\n", static_cast<double>(count) * steps / wall);
   } catch (const std::exception& e) {

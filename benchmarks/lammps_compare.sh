@@ -4,7 +4,9 @@
 # dt and number of steps, contacts only (no gravity), one thread each (OMP_NUM_THREADS=1, LAMMPS serial).
 # Our side is build/benchmarks/contacts_only_run (it writes the LAMMPS data and coefficient files);
 # LAMMPS runs benchmarks/lammps/in.contacts (pair_style gran/hooke/history ... limit_damping). Both times
-# are the step loop alone (LAMMPS "Loop time"). Each N is repeated REPS times alternating the two codes;
+# are the step loop alone (LAMMPS "Loop time"); CPU times (ours: process CPU clock over the loop; LAMMPS:
+# loop time x its "% CPU use") are printed too, since on a loaded machine wall time also counts other jobs.
+# The speedup on the last line is the wall-time ratio, as asked; the CPU ratio is in the table. Each N is repeated REPS times alternating the two codes;
 # the table quotes medians. The last line is `speedup_vs_lammps N=<n> <LAMMPS wall / ours>`.
 #
 # Usage: benchmarks/lammps_compare.sh [--quick] [--reps R] [--style hooke|granular]
@@ -69,30 +71,32 @@ sizes, steps, style = [int(x) for x in sys.argv[3].split()], [int(x) for x in sy
 
 def ours(path):
     d = dict(l.split(None, 1) for l in open(path) if l.strip())
-    return float(d["loop_wall_s"]), float(d["kinetic_end_J"]), int(d["neighbour_builds"])
+    return float(d["loop_wall_s"]), float(d["kinetic_end_J"]), int(d["neighbour_builds"]), float(d["loop_cpu_s"])
 
 def lammps(path):
     txt = open(path).read()
     loop = float(re.search(r"Loop time of ([0-9.eE+-]+) on 1 procs", txt).group(1))
     builds = int(re.search(r"Neighbor list builds = (\d+)", txt).group(1))
     thermo = re.findall(r"^\s*(\d+)\s+(\d+)\s+([0-9.eE+-]+)\s*$", txt, re.M)
-    return loop, float(thermo[-1][2]), builds
+    cpu_use = float(re.search(r"([0-9.]+)% CPU use", txt).group(1)) / 100.0
+    return loop, float(thermo[-1][2]), builds, loop * cpu_use
 
 print(f"LAMMPS ({style}) vs rubble, contacts only, 1 thread each, medians of {reps}")
-print("| N | steps | rubble loop s | LAMMPS loop s | rubble Mpart-steps/s | LAMMPS Mpart-steps/s "
-      "| rubble builds | LAMMPS builds | KE_end rubble / LAMMPS | speedup (LAMMPS/rubble) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| N | steps | rubble wall s | LAMMPS wall s | rubble CPU s | LAMMPS CPU s | rubble Mpart-steps/s (CPU) "
+      "| LAMMPS Mpart-steps/s (CPU) | builds rubble/LAMMPS | KE_end rubble/LAMMPS | speedup wall | speedup CPU |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 lines = []
 for n, s in zip(sizes, steps):
     o = [ours(f"{work}/ours_{n}_{k}.txt") for k in range(1, reps + 1)]
     l = [lammps(f"{work}/lammps_{n}_{k}.txt") for k in range(1, reps + 1)]
     to, tl = statistics.median(x[0] for x in o), statistics.median(x[0] for x in l)
+    co, cl = statistics.median(x[3] for x in o), statistics.median(x[3] for x in l)
     ratio = tl / to
-    print(f"| {n} | {s} | {to:.3f} | {tl:.3f} | {n * s / to / 1e6:.2f} | {n * s / tl / 1e6:.2f} | {o[0][2]} | "
-          f"{l[0][2]} | {o[0][1] / l[0][1]:.4f} | {ratio:.2f} |")
+    print(f"| {n} | {s} | {to:.3f} | {tl:.3f} | {co:.3f} | {cl:.3f} | {n * s / co / 1e6:.2f} | "
+          f"{n * s / cl / 1e6:.2f} | {o[0][2]}/{l[0][2]} | {o[0][1] / l[0][1]:.4f} | {ratio:.2f} | {cl / co:.2f} |")
     if reps > 1:
-        print(f"|   | runs | {' '.join(f'{x[0]:.3f}' for x in o)} | {' '.join(f'{x[0]:.3f}' for x in l)} "
-              f"| | | | | | |")
+        fmt = lambda xs, i: " ".join(f"{x[i]:.3f}" for x in xs)
+        print(f"| | (runs) | {fmt(o, 0)} | {fmt(l, 0)} | {fmt(o, 3)} | {fmt(l, 3)} | | | | | | |")
     lines.append(f"speedup_vs_lammps N={n} {ratio:.3f}")
 print("\n".join(lines))
 PY
