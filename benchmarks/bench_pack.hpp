@@ -1,13 +1,17 @@
 // Packed configurations for the kernel benchmarks and the LAMMPS side-by-side: N equal spheres on a jittered
 // face-centred cubic lattice cut to a ball, nearest neighbours overlapping by ~1e-4 r, so every particle
-// touches several others as in a settled rubble pile, built in milliseconds instead of a gravitational
-// collapse (minutes). Particle mass and radius are the reference scene's: N = 1.1 N_t particles of a
-// 1000 m, 2000 kg/m^3 target with packing fraction 0.6, so N = 1100 and 11000 match N_t = 1000 and 10000.
-// Material: the study's (k_n = m (v_max / x_max)^2, v_max = 10 m/s, x_max = 0.01 r, eps_n = 0.8, eps_t = 1,
-// mu_s = 0.5, k_t = 2/7 k_n), dt = tau / 30.
+// touches several others as in a settled rubble pile (stored spring energy worth ~0.3 m/s, below the
+// 1.3 m/s escape speed, so with gravity on the ball stays bound), built in milliseconds instead of a
+// gravitational collapse (minutes). Particle mass and radius are the reference scene's: N = 1.1 N_t particles
+// of a 1000 m, 2000 kg/m^3 target with packing fraction 0.6, so N = 1100 and 11000 match N_t = 1000 and
+// 10000. Material: the study's (k_n = m (v_max / x_max)^2, v_max = 10 m/s, x_max = 0.01 r, eps_n = 0.8, eps_t
+// = 1, mu_s = 0.5, k_t = 2/7 k_n), dt = tau / 30. Without gravity (the LAMMPS comparison) nothing holds the
+// ball: it relaxes within ~100 steps (the pressure wave crosses it) and then expands slowly, so contacts open
+// while the pairs stay in the Verlet list.
 #pragma once
 
 #include "solver/material.hpp"
+#include "solver/neighbours.hpp"
 #include "solver/particles.hpp"
 
 #include <algorithm>
@@ -44,7 +48,7 @@ inline Pack pack_make(std::size_t n, PackOrder order = PackOrder::Lattice, std::
   const double r = R_t * std::cbrt(0.6 * 1.1 / static_cast<double>(n));
   const double d = 2.0 * r * (1.0 - 1e-4);  // nearest-neighbour distance: a small overlap
   const double a = d * std::numbers::sqrt2; // FCC cube edge
-  const double jitter = 5e-4 * r;           // per component: about half the lattice contacts stay closed
+  const double jitter = 2e-4 * r;           // per component: about 3/4 of the lattice contacts stay closed
 
   // Enough cubes to hold n points in a ball (FCC: 4 points per cube, packing 0.74), with margin.
   const int half = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(n) / 4.0) * 0.75)) + 2;
@@ -84,6 +88,21 @@ inline Pack pack_make(std::size_t n, PackOrder order = PackOrder::Lattice, std::
   pack.material = pack_material(m, r, mu_s);
   pack.dt = contact_duration(pack.material.k_n, 0.5 * m) / 30.0;
   return pack;
+}
+
+// Particles in contact (centre distance below the sum of radii) per particle, counted with a fresh pair
+// list: 2 x contacts / N, the same quantity as LAMMPS's compute contact/atom averaged.
+inline double pack_contacts_per_particle(const Particles& p) {
+  NeighbourList nl;
+  neighbours_build(nl, p);
+  std::size_t contacts = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::int32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+      const std::int32_t j = nl.partner[k];
+      const double rs = p.radius[i] + p.radius[j];
+      if ((p.pos.get(j) - p.pos.get(i)).squaredNorm() < rs * rs) ++contacts;
+    }
+  return 2.0 * static_cast<double>(contacts) / static_cast<double>(p.size());
 }
 
 // Sets the OpenMP thread count for one benchmark and restores it afterwards.

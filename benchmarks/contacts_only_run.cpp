@@ -98,6 +98,10 @@ int main(int argc, char** argv) {
   app.add_option("--pile", pile, "Use this pile HDF5 file (from the pile cache) instead of the lattice")
       ->check(CLI::ExistingFile);
   app.add_option("--write-lammps", lammps_prefix, "Write PREFIX.data and PREFIX.vars for LAMMPS");
+  bool frozen = false;
+  app.add_flag("--static", frozen,
+               "Positions and velocities frozen: contact forces (and history) evaluated every step on the "
+               "packed configuration, no integration (LAMMPS: the same input without fix nve/sphere)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -116,6 +120,35 @@ int main(int argc, char** argv) {
     if (!lammps_prefix.empty()) lammps_write(lammps_prefix, pack, cfg.skin);
 
     const std::size_t count = pack.particles.size();
+    const double contacts_start = rubble::bench::pack_contacts_per_particle(pack.particles);
+    if (frozen) {
+      // The contact kernel alone, as Simulation calls it, on the frozen packed configuration.
+      const rubble::ContactEffects effects = rubble::contact_effects_for(pack.material);
+      const rubble::ContactKernel kernel = rubble::contacts_kernel_select(effects);
+      rubble::NeighbourList nl;
+      nl.skin = cfg.skin;
+      nl.keep_tangential = effects.tangential;
+      rubble::neighbours_build(nl, pack.particles);
+      rubble::ContactWorkspace ws;
+      rubble::Vec3Array force, torque;
+      const auto t0 = std::chrono::steady_clock::now();
+      const double cpu0 = cpu_seconds();
+      for (int s = 0; s < steps; ++s)
+        kernel(pack.particles, pack.particles.vel, pack.particles.spin, nl, pack.material, pack.dt, ws, force,
+               torque);
+      const double cpu = cpu_seconds() - cpu0;
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::cout << fmt::format("N {}\nsteps {}\nthreads {}\ndt_s {:.6g}\nmode static\n", count, steps,
+                               threads, cfg.dt);
+      std::cout << fmt::format("contacts_per_particle_start {:.4f}\ncontacts_per_particle_end {:.4f}\n",
+                               contacts_start, contacts_start);
+      double kinetic = 0.0; // unchanged: velocities are frozen
+      for (std::size_t i = 0; i < count; ++i)
+        kinetic += 0.5 * pack.particles.mass[i] * pack.particles.vel.get(i).squaredNorm();
+      std::cout << fmt::format("neighbour_builds 1\nkinetic_end_J {:.6e}\n", kinetic);
+      std::cout << fmt::format("loop_cpu_s {:.6f}\nloop_wall_s {:.6f}\n", cpu, wall);
+      return 0;
+    }
     rubble::Simulation sim(std::move(pack.particles), cfg);
     const auto t0 = std::chrono::steady_clock::now();
     const double cpu0 = cpu_seconds();
@@ -125,6 +158,8 @@ int main(int argc, char** argv) {
 
     const rubble::PhaseTimes& t = sim.times();
     std::cout << fmt::format("N {}\nsteps {}\nthreads {}\ndt_s {:.6g}\n", count, steps, threads, cfg.dt);
+    std::cout << fmt::format("contacts_per_particle_start {:.4f}\ncontacts_per_particle_end {:.4f}\n",
+                             contacts_start, rubble::bench::pack_contacts_per_particle(sim.particles()));
     std::cout << fmt::format("neighbour_builds {}\nmax_overlap_frac {:.4g}\n", sim.neighbour_builds(),
                              sim.max_overlap());
     std::cout << fmt::format("phase_s neighbours {:.4f} contacts {:.4f} integrate {:.4f}\n", t.neighbours,
