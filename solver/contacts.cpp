@@ -50,8 +50,10 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     const int t = omp_get_thread_num();
     Vec3Array& f = ws.force[t];
     Vec3Array& tq = ws.torque[t];
-    f.resize(n);
-    if constexpr (kTangential || kRolling) tq.resize(n);
+    // The buffers are zeroed by the reduction below as it reads them; only a new size needs a fresh fill.
+    if (f.size() != n) f.resize(n);
+    if constexpr (kTangential || kRolling)
+      if (tq.size() != n) tq.resize(n);
     ContactTotals tot;
 
 #pragma omp for schedule(static)
@@ -184,8 +186,8 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
 
   // Reduce the thread buffers in a fixed order: the result does not depend on scheduling, and the buffers are
   // cleared for the next step in the same pass.
-  force.resize(n);
-  torque.resize(n);
+  if (force.size() != n) force.resize(n); // every entry is overwritten below
+  if (torque.size() != n) torque.resize(n);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
