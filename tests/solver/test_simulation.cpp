@@ -130,3 +130,46 @@ TEST(Simulation, NonFiniteStateStopsWithNamedError) {
 
 } // namespace
 } // namespace rubble
+
+#include "benchmarks/bench_pack.hpp"
+#include "solver/parallel.hpp"
+
+#include <omp.h>
+
+namespace rubble {
+namespace {
+
+// Above kParallelMinParticles the kernels split work between threads; the per-thread force buffers are summed
+// in a fixed order, so a thread count gives bit-identical runs, and a different thread count changes only the
+// order of floating-point sums.
+TEST(Simulation, ThreadCountChangesOnlyRoundOff) {
+  const bench::Pack pack = bench::pack_make(5000);
+  ASSERT_GE(pack.particles.size(), kParallelMinParticles);
+  SimulationConfig cfg;
+  cfg.material = pack.material;
+  cfg.dt = pack.dt;
+  cfg.gravity.method = gravity::Method::Tree;
+  cfg.gravity_every = 10;
+  auto run = [&](int threads) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    Simulation sim(pack.particles, cfg);
+    while (sim.step() < 200) sim.block_advance();
+    omp_set_num_threads(saved);
+    return sim.particles().pos;
+  };
+  const Vec3Array one = run(1), two = run(2), two_again = run(2);
+  const double r = pack.particles.radius[0];
+  double worst = 0.0;
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(two.x[i], two_again.x[i]) << i; // same thread count: bit-identical
+    worst = std::max(worst, (one.get(i) - two.get(i)).norm());
+  }
+  std::cout << "MEASURED threads 1 vs 2 after 200 steps: max position difference " << worst / r << " r\n";
+  // Round-off (1e-16 relative) grows through the contact network over 200 steps but stays far below a
+  // micro-radius: 1e-9 r bounds it with orders of magnitude to spare.
+  EXPECT_LT(worst, 1e-9 * r);
+}
+
+} // namespace
+} // namespace rubble
