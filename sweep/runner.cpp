@@ -220,9 +220,8 @@ void Scheduler::started(const Job& job) {
                               job.attempt));
 }
 
-void Scheduler::finished(const Job& job, const ChildOutcome& o) {
-  running_.erase(job.case_id);
-  const Case& k = *by_id_.at(job.case_id);
+// The provenance every attempt records, finished or interrupted.
+Store::Attempt Scheduler::attempt_base(const Job& job, const ChildOutcome& o) const {
   Store::Attempt a;
   a.case_id = job.case_id;
   a.code_version = rubble::code_version();
@@ -232,14 +231,21 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
   a.start_unix = o.start_unix;
   a.end_unix = o.end_unix;
   a.wall_s = o.wall_s;
-  a.cpu_user_s = o.cpu_user_s;
-  a.cpu_sys_s = o.cpu_sys_s;
-  a.peak_rss_kb = o.peak_rss_kb;
   a.threads = opt_.threads_per_job;
-  a.seed = k.params.seed;
   a.exit_code = o.exit_code;
   a.signal = o.signal;
   a.log_tail = o.log_tail;
+  return a;
+}
+
+void Scheduler::finished(const Job& job, const ChildOutcome& o) {
+  running_.erase(job.case_id);
+  const Case& k = *by_id_.at(job.case_id);
+  Store::Attempt a = attempt_base(job, o);
+  a.cpu_user_s = o.cpu_user_s;
+  a.cpu_sys_s = o.cpu_sys_s;
+  a.peak_rss_kb = o.peak_rss_kb;
+  a.seed = k.params.seed;
   if (o.result_json) {
     try {
       const auto r = nlohmann::json::parse(*o.result_json);
@@ -285,21 +291,9 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
 
 void Scheduler::interrupted(const Job& job, const ChildOutcome& o) {
   running_.erase(job.case_id);
-  Store::Attempt a;
-  a.case_id = job.case_id;
+  Store::Attempt a = attempt_base(job, o);
   a.status = "interrupted";
-  a.code_version = rubble::code_version();
-  a.host = o.host;
-  a.backend = backend_;
-  a.rank = o.rank;
-  a.start_unix = o.start_unix;
-  a.end_unix = o.end_unix;
-  a.wall_s = o.wall_s;
-  a.threads = opt_.threads_per_job;
-  a.exit_code = o.exit_code;
-  a.signal = o.signal;
   a.error = "interrupted by the runner (SIGINT/SIGTERM); case back to pending";
-  a.log_tail = o.log_tail;
   store_.attempt_record(a, "pending", nullptr);
 }
 

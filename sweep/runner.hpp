@@ -66,6 +66,7 @@ public:
   std::unique_ptr<Job> next();
   void started(const Job& job);
   void finished(const Job& job, const ChildOutcome& o);
+  Store::Attempt attempt_base(const Job& job, const ChildOutcome& o) const;
   void interrupted(const Job& job, const ChildOutcome& o); // back to pending, not counted
   void lost(const Job& job, const std::string& why);       // its worker died: re-queued now, not counted
   bool all_done() const;                                   // nothing queued and nothing running
