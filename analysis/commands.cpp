@@ -1,8 +1,11 @@
 #include "analysis/commands.hpp"
 
+#include "analysis/accuracy.hpp"
 #include "analysis/figures.hpp"
 #include "analysis/outcome_table.hpp"
 #include "analysis/summary.hpp"
+#include "solver/scene_config.hpp"
+#include "sweep/campaign.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>
@@ -22,6 +25,7 @@ void text_write(const fs::path& path, const std::string& text) {
 } // namespace
 
 int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostream& err) {
+  if (opt.accuracy) return accuracy_command_run(opt, out, err);
   auto store = sweep::Store::open(opt.db, true);
   const auto rows = store.outcomes(opt.campaign);
   if (rows.empty()) {
@@ -51,6 +55,52 @@ int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostre
                        failed);
     return exit_figures_missing;
   }
+  return 0;
+}
+
+int accuracy_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostream& err) {
+  auto store = sweep::Store::open(opt.db, true);
+  if (opt.campaign.empty()) {
+    err << fmt::format("error: --accuracy needs --campaign (campaigns in {}: {})\n", opt.db,
+                       fmt::join(store.campaign_names(), ", "));
+    return exit_bad_input;
+  }
+  const auto text = store.campaign_text(opt.campaign);
+  if (!text || text->empty()) {
+    err << fmt::format("error: {} holds no campaign file for '{}' (run it with `rubble run` first; "
+                       "campaigns: {})\n",
+                       opt.db, opt.campaign, fmt::join(store.campaign_names(), ", "));
+    return exit_bad_input;
+  }
+  const auto campaign =
+      sweep::campaign_parse(*text, "campaign '" + opt.campaign + "' as stored in " + opt.db);
+  std::vector<AccuracyRun> runs;
+  for (const auto& c : store.finished_cases(opt.campaign)) {
+    AccuracyRun r{c.case_id, nlohmann::json(), nlohmann::json(), c.cpu_s};
+    r.scene = nlohmann::json::parse(c.scene_json, nullptr, false);
+    r.result = nlohmann::json::parse(c.result_json, nullptr, false);
+    runs.push_back(std::move(r));
+  }
+  if (runs.empty()) {
+    err << fmt::format("error: no finished case of campaign '{}' in {}\n", opt.campaign, opt.db);
+    return exit_error;
+  }
+  const auto report = accuracy_compute(runs, scene_to_json(campaign.defaults));
+  const fs::path dir = opt.out;
+  fs::create_directories(dir);
+  text_write(dir / "accuracy.csv", accuracy_to_csv(report));
+  text_write(dir / "accuracy.md", accuracy_to_markdown(report));
+  out << accuracy_to_terminal(report);
+  out << fmt::format("wrote {}, {}\n", (dir / "accuracy.csv").string(), (dir / "accuracy.md").string());
+  PlotEnvironment env;
+  if (const auto scripts = plots_dir_find()) env.scripts_dir = *scripts;
+  std::string why;
+  if (!figure_draw(env, "plot_accuracy.py", dir / "accuracy.csv", dir / "accuracy.png", {}, &why)) {
+    err << fmt::format("error: figure accuracy not drawn: {}; data files are written\n", why);
+    return exit_figures_missing;
+  }
+  out << fmt::format("figure accuracy: {} (data {})\n", (dir / "accuracy.png").string(),
+                     (dir / "accuracy.csv").string());
   return 0;
 }
 

@@ -14,12 +14,19 @@ inline constexpr int exit_error = 1, exit_bad_input = 2, exit_figures_missing = 
 
 struct AnalyzeOptions {
   std::string db = "results.sqlite", campaign, out;
+  bool accuracy = false; // the accuracy study instead of the Q*_RD analysis
 };
 
 // Reads the campaign's outcomes, writes OUT/summary.json, OUT/summary.md and the figures, prints the table.
 // Returns 0, or exit_error (no outcomes), or exit_figures_missing (some PNG not drawn; data written).
 // Throws on database or I/O errors.
 int analyze_command_run(const AnalyzeOptions& options, std::ostream& out, std::ostream& err);
+
+// `rubble analyze --accuracy`: every finished case of the campaign against the reference case of its scene
+// (the campaign's defaults, read from the campaign file stored in the database); writes OUT/accuracy.csv,
+// OUT/accuracy.md and OUT/accuracy.png, prints the preset and knob tables. Returns 0, exit_bad_input (no
+// campaign named, or none stored), exit_error (no finished case) or exit_figures_missing.
+int accuracy_command_run(const AnalyzeOptions& options, std::ostream& out, std::ostream& err);
 
 struct ImportOptions {
   std::string csv, db, campaign;

@@ -54,22 +54,8 @@ struct Drawer {
             const std::string& script, std::vector<std::string> extra = {}) {
     FigureRecord rec{kind, stem + ".png", stem + ".csv", false, ""};
     file_write(out / rec.csv, csv);
-    if (env.scripts_dir.empty()) {
-      rec.note = "plotting scripts not found (set RUBBLE_PLOTS_DIR): data file written only";
-      ++failures;
-    } else if (!fs::exists(env.python)) {
-      rec.note = env.python.string() + " not found: data file written only";
-      ++failures;
-    } else {
-      std::vector<std::string> args{(out / rec.csv).string(), (out / rec.png).string()};
-      args.insert(args.end(), extra.begin(), extra.end());
-      const int status = python_run(env, script, args);
-      rec.written = status == 0 && fs::exists(out / rec.png) && fs::file_size(out / rec.png) > 0;
-      if (!rec.written) {
-        rec.note = fmt::format("{} exited with status {}", script, status);
-        ++failures;
-      }
-    }
+    rec.written = figure_draw(env, script, out / rec.csv, out / rec.png, extra, &rec.note);
+    if (!rec.written) ++failures;
     s.figures.push_back(rec);
   }
 
@@ -204,6 +190,24 @@ void spin_figure(Drawer& d) {
 }
 
 } // namespace
+
+bool figure_draw(const PlotEnvironment& env, const std::string& script, const fs::path& csv,
+                 const fs::path& png, const std::vector<std::string>& extra, std::string* why_not) {
+  std::string note;
+  if (env.scripts_dir.empty()) {
+    note = "plotting scripts not found (set RUBBLE_PLOTS_DIR): data file written only";
+  } else if (!fs::exists(env.python)) {
+    note = env.python.string() + " not found: data file written only";
+  } else {
+    std::vector<std::string> args{csv.string(), png.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const int status = python_run(env, script, args);
+    if (status == 0 && fs::exists(png) && fs::file_size(png) > 0) return true;
+    note = fmt::format("{} exited with status {}", script, status);
+  }
+  if (why_not) *why_not = note;
+  return false;
+}
 
 std::optional<fs::path> plots_dir_find() {
   std::vector<fs::path> candidates;

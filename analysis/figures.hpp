@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
+#include <vector>
 
 namespace rubble::analysis {
 
@@ -17,6 +19,12 @@ struct PlotEnvironment {
 // Where the plotting scripts are: $RUBBLE_PLOTS_DIR, then <exe>/../share/rubble/plots, then the configured
 // install prefix, then the source tree. nullopt when none holds them.
 std::optional<std::filesystem::path> plots_dir_find();
+
+// Draws PNG from its data file with a script of scripts_dir (python SCRIPT CSV PNG EXTRA...). False, and the
+// reason in *why_not, when the scripts or python are missing or the script fails or writes nothing.
+bool figure_draw(const PlotEnvironment& env, const std::string& script, const std::filesystem::path& csv,
+                 const std::filesystem::path& png, const std::vector<std::string>& extra = {},
+                 std::string* why_not = nullptr);
 
 // Writes every figure's CSV into out_dir and draws its PNG; records each in summary.figures (written or the
 // reason not). Returns the number of figures that failed to draw (skips for lack of data do not count).

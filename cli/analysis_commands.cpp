@@ -29,6 +29,9 @@ void register_analysis_commands(CLI::App& app) {
   analyze->add_option("--db", a->db, "Results database")->capture_default_str();
   analyze->add_option("--campaign", a->campaign, "Only this campaign (default: every finished case)");
   analyze->add_option("--out", a->out, "Output directory (created)")->required();
+  analyze->add_flag("--accuracy", a->accuracy,
+                    "The accuracy study instead: each case against the reference (the campaign's defaults) "
+                    "of its scene; writes accuracy.csv, accuracy.md, accuracy.png (docs/accuracy.md)");
   analyze->callback(
       [a] { guarded_run([a] { return analysis::analyze_command_run(*a, std::cout, std::cerr); }); });
 
@@ -47,7 +50,8 @@ void register_analysis_commands(CLI::App& app) {
   import->add_flag("--skip-malformed", i->skip_malformed,
                    "Import the well-formed rows even if some are malformed "
                    "(exit code 2 all the same)");
-  import->callback([i] { guarded_run([i] { return analysis::import_command_run(*i, std::cout, std::cerr);
+  import->callback(
+      [i] { guarded_run([i] { return analysis::import_command_run(*i, std::cout, std::cerr);
 });
 } // namespace rubble::cli
 );

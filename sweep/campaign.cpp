@@ -166,6 +166,7 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
       throw ConfigError(fmt::format("{}: key 'defaults': expected a mapping", where(source, defaults)));
     scene_apply(base, defaults, source);
   }
+  c.defaults = base;
 
   const auto grid = root["grid"];
   if (!grid) throw ConfigError(fmt::format("{}:1: key 'grid': required (a list of blocks)", source));

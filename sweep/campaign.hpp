@@ -28,8 +28,10 @@ struct Case {
 
 struct Campaign {
   std::string name, description;
-  std::string source;      // the file it came from
-  std::string text;        // the file's text (stored with the campaign)
+  std::string source; // the file it came from
+  std::string text;   // the file's text (stored with the campaign)
+  SceneParams
+      defaults; // the scene defaults with the file's `defaults` applied (an accuracy study's reference)
   std::vector<Case> cases; // union of the blocks' products, first appearance order, no duplicates
 };
 

@@ -575,6 +575,28 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
   return out;
 }
 
+std::optional<std::string> Store::campaign_text(const std::string& name) const {
+  Stmt s(impl_->db, "SELECT yaml_text FROM campaigns WHERE name = ?");
+  s.bind(1, name);
+  if (!s.step()) return std::nullopt;
+  return s.is_null(0) ? std::string() : s.text(0);
+}
+
+std::vector<Store::FinishedCase> Store::finished_cases(const std::string& campaign) const {
+  Stmt s(impl_->db,
+         "SELECT c.case_id, c.scene_json, r.result_json, (SELECT a.cpu_user_s + a.cpu_sys_s FROM attempts a "
+         "WHERE a.case_id = c.case_id AND a.status = 'ok' ORDER BY a.attempt_id DESC LIMIT 1) FROM cases c "
+         "JOIN results r ON r.case_id = c.case_id JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN "
+         "campaigns g ON g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ? ORDER BY "
+         "c.case_id");
+  s.bind(1, campaign);
+  std::vector<FinishedCase> out;
+  while (s.step())
+    out.push_back(
+        {s.text(0), s.is_null(1) ? "" : s.text(1), s.text(2), s.is_null(3) ? std::nan("") : s.real(3)});
+  return out;
+}
+
 std::int64_t Store::run_begin(const std::string& campaign, const std::string& host, std::int64_t pid,
                               int jobs, int threads_per_job, const std::string& backend) {
   Transaction t(impl_->db);

@@ -50,6 +50,18 @@ public:
   // Every done case of a campaign (all campaigns when empty), ordered by b, delta, P, v.
   std::vector<OutcomeRow> outcomes(const std::string& campaign = "") const;
 
+  // The campaign file's text as last run (empty for an imported campaign); nullopt when there is no such
+  // campaign.
+  std::optional<std::string> campaign_text(const std::string& name) const;
+
+  // A done case in full: its resolved scene, the solver's result.json and the CPU time (user + sys) of the
+  // attempt that finished it (NaN when not recorded). For the accuracy study.
+  struct FinishedCase {
+    std::string case_id, scene_json, result_json;
+    double cpu_s = 0;
+  };
+  std::vector<FinishedCase> finished_cases(const std::string& campaign) const;
+
   // ---- Additions for the runner and the CLI (sweep/runner.cpp, cli/sweep_commands.cpp) ----
 
   // The schema version this code writes (PRAGMA user_version after migration).

@@ -1,0 +1,67 @@
+"""Error against cost of the accuracy study, one panel per reference scene, log axes, Pareto front marked.
+Usage: plot_accuracy.py accuracy.csv OUT.png
+Error |Delta M_LR/M_tot| against CPU seconds; the reference (error 0) is drawn on the lower edge, the noise
+floor (seed scatter) as a dashed line, the 0.02 goal of the fast preset as a dotted one."""
+import argparse
+import math
+
+import plot_common as pc
+
+ap = argparse.ArgumentParser()
+ap.add_argument("csv")
+ap.add_argument("png")
+args = ap.parse_args()
+
+rows = pc.rows_read(args.csv)
+if not rows:
+    raise SystemExit("plot_accuracy.py: no rows in " + args.csv)
+scenes = []
+for r in rows:
+    if r["scene"] not in scenes:
+        scenes.append(r["scene"])
+
+MARKERS = {"reference": "*", "seed": "o", "N_t": "s", "steps_per_contact": "^", "x_max_frac": "v",
+           "theta": "D", "gravity_every": "P", "early_stop": "X", "preset": "h", "several": "<"}
+COLOURS = {k: f"C{i}" for i, k in enumerate(MARKERS)}
+FLOOR = 1e-4  # errors below this (the reference's 0) are drawn on this line
+
+ncol = 2 if len(scenes) > 1 else 1
+nrow = math.ceil(len(scenes) / ncol)
+fig, axes = pc.plt.subplots(nrow, ncol, figsize=(6.2 * ncol, 4.6 * nrow), squeeze=False)
+for ax, scene in zip(axes.flat, scenes):
+    sel = [r for r in rows if r["scene"] == scene]
+    for knob in MARKERS:
+        pts = [r for r in sel if r["knob"] == knob]
+        if pts:
+            ax.scatter([r["cost_s"] for r in pts], [max(r["error"], FLOOR) for r in pts],
+                       marker=MARKERS[knob], color=COLOURS[knob], s=60 if knob == "reference" else 30,
+                       label=knob, zorder=3)
+    for r in sel:
+        if r["knob"] not in ("reference", "seed"):
+            ax.annotate(str(r["value"]).replace("fast + ", "f+"), (r["cost_s"], max(r["error"], FLOOR)),
+                        fontsize=6, xytext=(3, 2), textcoords="offset points")
+    front = sorted((r for r in sel if r["pareto"] == 1), key=lambda r: r["cost_s"])
+    if front:
+        xs, ys = [], []
+        for r in front:
+            y = max(r["error"], FLOOR)
+            if ys:
+                xs.append(r["cost_s"])
+                ys.append(ys[-1])
+            xs.append(r["cost_s"])
+            ys.append(y)
+        ax.plot(xs, ys, "-", color="k", lw=1, alpha=0.6, label="Pareto front", zorder=2)
+    noise = sel[0]["noise_floor"]
+    if noise > 0:
+        ax.axhline(noise, ls="--", color="grey", lw=1, label=f"noise floor {noise:.3f}")
+    ax.axhline(0.02, ls=":", color="red", lw=1, label="0.02 (fast goal)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylim(FLOOR * 0.7, 1.0)
+    ax.set_xlabel("cost: CPU time without pile building (s)")
+    ax.set_ylabel("|Delta M_LR / M_tot| against the reference")
+    ax.set_title(scene, fontsize=9)
+    ax.legend(fontsize=6, loc="upper right", ncol=2)
+for ax in list(axes.flat)[len(scenes):]:
+    ax.set_visible(False)
+pc.save(fig, args.png)
