@@ -26,6 +26,16 @@ protected:
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
+  // The published-style table imported as campaign "published"; returns the database path.
+  std::string published_imported() {
+    ImportOptions imp;
+    imp.csv = published;
+    imp.db = (dir_ / "r.sqlite").string();
+    imp.campaign = "published";
+    std::ostringstream out, err;
+    EXPECT_EQ(import_command_run(imp, out, err), 0) << err.str();
+    return imp.db;
+  }
   fs::path dir_;
 };
 
@@ -89,14 +99,9 @@ TEST_F(Commands, MalformedRowsRejectWholeImport) {
 }
 
 TEST_F(Commands, AnalyzeImportedTableWritesSummaryAndFigures) {
-  ImportOptions imp;
-  imp.csv = published;
-  imp.db = (dir_ / "r.sqlite").string();
-  imp.campaign = "published";
   std::ostringstream out, err;
-  ASSERT_EQ(import_command_run(imp, out, err), 0);
   AnalyzeOptions opt;
-  opt.db = imp.db;
+  opt.db = published_imported();
   opt.campaign = "published";
   opt.out = (dir_ / "analysis").string();
   ASSERT_EQ(analyze_command_run(opt, out, err), 0) << err.str();
@@ -132,14 +137,9 @@ TEST_F(Commands, AnalyzeImportedTableWritesSummaryAndFigures) {
 }
 
 TEST_F(Commands, AnalyzeEmptyCampaignIsAnErrorNotACrash) {
-  ImportOptions imp;
-  imp.csv = published;
-  imp.db = (dir_ / "r.sqlite").string();
-  imp.campaign = "published";
   std::ostringstream out, err;
-  ASSERT_EQ(import_command_run(imp, out, err), 0);
   AnalyzeOptions opt;
-  opt.db = imp.db;
+  opt.db = published_imported();
   opt.campaign = "nope";
   opt.out = (dir_ / "a").string();
   EXPECT_EQ(analyze_command_run(opt, out, err), exit_error);

@@ -2,6 +2,7 @@
 // behind.
 #include "solver/atomic_file.hpp"
 #include "solver/hdf5_io.hpp"
+#include "tests/expect_contains.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -32,12 +33,6 @@ namespace fs = std::filesystem;
 using namespace rubble;
 
 namespace {
-
-::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
-#define EXPECT_CONTAINS(text, part) EXPECT_TRUE(Contains((text), (part)))
 
 // Random state with awkward doubles (signed zero, subnormal, extremes) to prove the round trip is bit-exact.
 Particles particles_random(std::size_t n, unsigned seed) {

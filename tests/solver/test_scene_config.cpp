@@ -1,5 +1,6 @@
 // Scene YAML schema: errors name file, line and key; ranges; presets and overrides; round trips.
 #include "solver/scene_config.hpp"
+#include "tests/expect_contains.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -14,14 +15,6 @@ namespace fs = std::filesystem;
 using namespace rubble;
 
 namespace {
-
-// gmock is not linked: a plain predicate gives the same failure message (both strings printed).
-::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
-  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
-}
-#define EXPECT_CONTAINS(text, part) EXPECT_TRUE(Contains((text), (part)))
-#define EXPECT_NOT_CONTAINS(text, part) EXPECT_FALSE(Contains((text), (part)))
 
 class SceneConfigTest : public ::testing::Test {
 protected:
