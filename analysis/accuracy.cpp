@@ -73,17 +73,22 @@ json preset_scene(const json& reference, const std::string& name) {
   return scene_to_json(p);
 }
 
-// What a case changes against its scene's reference: (knob, value).
+// What a case changes against its scene's reference, the seed aside: (knob, value).
 std::pair<std::string, std::string> knob_of(const json& scene, const json& reference) {
-  const auto diff = keys_differing(scene, reference);
-  if (diff.empty()) return {"reference", ""};
+  auto diff = keys_differing(scene, reference);
+  const bool other_seed = std::erase(diff, std::string("seed")) > 0;
+  if (diff.empty())
+    return other_seed ? std::pair{std::string("seed"), value_text(scene.at("seed"))}
+                      : std::pair{std::string("reference"), std::string()};
   if (diff.size() == 1) return {diff[0], value_text(scene.at(diff[0]))};
   const bool gravity_theta = diff.size() == 2 && std::count(diff.begin(), diff.end(), "gravity") &&
                              std::count(diff.begin(), diff.end(), "theta");
   if (gravity_theta && scene.value("gravity", "") == "tree") return {"theta", value_text(scene.at("theta"))};
   const std::string preset = scene.value("preset", "");
   if (!preset.empty() && preset != reference.value("preset", "")) {
-    const auto extra = keys_differing(scene, preset_scene(reference, preset));
+    json with_preset = preset_scene(reference, preset);
+    with_preset["seed"] = scene.at("seed");
+    const auto extra = keys_differing(scene, with_preset);
     return {"preset", extra.empty() ? preset : preset + " + " + assignments(scene, extra)};
   }
   return {"several", assignments(scene, diff)};
@@ -97,6 +102,7 @@ double json_number(const json& j, const char* pointer) {
 AccuracyRow row_make(const AccuracyRun& run) {
   AccuracyRow r;
   r.case_id = run.case_id;
+  r.seed = run.scene.value("seed", std::uint64_t{0});
   r.M_LR_over_M_tot = json_number(run.result, "/outcome/M_LR_over_M_tot");
   r.energy_drift = json_number(run.result, "/diagnostics/energy_drift_rel");
   r.angmom_drift = json_number(run.result, "/diagnostics/angmom_drift_rel");
@@ -120,7 +126,8 @@ bool row_before(const AccuracyRow& a, const AccuracyRow& b) {
   if (a.knob != b.knob) return rank(a.knob) < rank(b.knob);
   const double va = std::strtod(a.value.c_str(), nullptr), vb = std::strtod(b.value.c_str(), nullptr);
   if (va != vb) return va < vb;
-  return a.value < b.value;
+  if (a.value != b.value) return a.value < b.value;
+  return a.seed < b.seed;
 }
 
 void pareto_mark(std::vector<AccuracyRow>& rows) {
@@ -129,6 +136,20 @@ void pareto_mark(std::vector<AccuracyRow>& rows) {
       return o.error <= r.error && o.cost_s <= r.cost_s && (o.error < r.error || o.cost_s < r.cost_s);
     });
   }
+}
+
+double mean_of(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? NAN : sum / static_cast<double>(v.size());
+}
+
+double sample_sd(const std::vector<double>& v) {
+  if (v.size() < 2) return 0;
+  const double m = mean_of(v);
+  double ss = 0;
+  for (double x : v) ss += (x - m) * (x - m);
+  return std::sqrt(ss / static_cast<double>(v.size() - 1));
 }
 
 double median(std::vector<double> v) {
@@ -185,42 +206,78 @@ AccuracyReport accuracy_compute(const std::vector<AccuracyRun>& runs, const nloh
     s.has_reference = true;
     s.reference_M_LR = ref->M_LR_over_M_tot;
     s.reference_cost_s = ref->cost_s;
+    std::map<std::uint64_t, const AccuracyRow*> reference_by_seed;
     std::vector<double> seeds;
-    for (auto& r : s.rows) {
-      r.error = std::abs(r.M_LR_over_M_tot - s.reference_M_LR);
-      r.speedup = s.reference_cost_s / r.cost_s;
-      if (r.knob == "reference" || r.knob == "seed") seeds.push_back(r.M_LR_over_M_tot);
-    }
+    for (const auto& r : s.rows)
+      if (r.knob == "reference" || r.knob == "seed") {
+        reference_by_seed[r.seed] = &r;
+        seeds.push_back(r.M_LR_over_M_tot);
+      }
     s.seeds = static_cast<int>(seeds.size());
-    if (seeds.size() >= 2) {
-      double mean = 0, ss = 0;
-      for (double m : seeds) mean += m / static_cast<double>(seeds.size());
-      for (double m : seeds) ss += (m - mean) * (m - mean);
-      s.noise_floor = std::sqrt(ss / static_cast<double>(seeds.size() - 1));
+    s.seeds_mean = mean_of(seeds);
+    s.noise_floor = sample_sd(seeds);
+    // Seed rows are the noise: compared with the reference itself. Knob rows: with the same seed's reference.
+    std::map<std::uint64_t, double> reference_cost;
+    for (auto& r : s.rows) {
+      const auto same = reference_by_seed.find(r.seed);
+      r.paired = r.knob != "seed" && same != reference_by_seed.end();
+      r.reference_M_LR = r.paired ? same->second->M_LR_over_M_tot : s.reference_M_LR;
+      const double ref_cost = r.paired ? same->second->cost_s : s.reference_cost_s;
+      r.error = std::abs(r.M_LR_over_M_tot - r.reference_M_LR);
+      r.speedup = ref_cost / r.cost_s;
+      reference_cost[r.seed] = ref_cost;
     }
     std::stable_sort(s.rows.begin(), s.rows.end(), row_before);
     pareto_mark(s.rows);
+    for (std::size_t i = 0; i < s.rows.size();) {
+      std::size_t j = i;
+      while (j < s.rows.size() && s.rows[j].knob == s.rows[i].knob && s.rows[j].value == s.rows[i].value) ++j;
+      if (s.rows[i].knob != "reference" && s.rows[i].knob != "seed") {
+        AccuracyGroup g{label, s.rows[i].knob, s.rows[i].value};
+        std::vector<double> diffs;
+        double cost = 0, ref_cost = 0;
+        for (std::size_t k = i; k < j; ++k) {
+          diffs.push_back(s.rows[k].M_LR_over_M_tot - s.rows[k].reference_M_LR);
+          g.max_error = std::max(g.max_error, s.rows[k].error);
+          cost += s.rows[k].cost_s;
+          ref_cost += reference_cost[s.rows[k].seed];
+        }
+        g.n = static_cast<int>(diffs.size());
+        g.bias = mean_of(diffs);
+        if (g.n >= 2) g.bias_stderr = sample_sd(diffs) / std::sqrt(static_cast<double>(g.n));
+        g.speedup = ref_cost / cost;
+        s.groups.push_back(g);
+      }
+      i = j;
+    }
     report.scenes.push_back(std::move(s));
   }
 
   for (const auto& name : scene_preset_names()) {
     PresetMeasure m;
     m.name = name;
-    std::vector<double> errors, speedups;
+    std::vector<double> speedups;
+    const bool is_reference = reference.value("preset", "") == name;
     for (const auto& s : report.scenes) {
-      for (const auto& r : s.rows) {
-        const bool is_preset = (r.knob == "preset" && r.value == name) ||
-                               (r.knob == "reference" && reference.value("preset", "") == name);
-        if (!is_preset) continue;
-        errors.push_back(r.error);
-        speedups.push_back(r.speedup);
-        break;
+      if (is_reference) { // the preset is the reference configuration itself: error 0 by definition
+        ++m.scenes;
+        ++m.runs;
+        speedups.push_back(1.0);
+        continue;
+      }
+      for (const auto& g : s.groups) {
+        if (g.knob != "preset" || g.value != name) continue;
+        ++m.scenes;
+        m.runs += g.n;
+        m.max_error = std::max(m.max_error, g.max_error);
+        m.max_bias = std::max(m.max_bias, std::abs(g.bias));
+        if (std::isfinite(g.bias_stderr))
+          m.max_bias_stderr =
+              std::isfinite(m.max_bias_stderr) ? std::max(m.max_bias_stderr, g.bias_stderr) : g.bias_stderr;
+        speedups.push_back(g.speedup);
       }
     }
-    m.scenes = static_cast<int>(errors.size());
-    if (!errors.empty()) {
-      m.max_error = *std::max_element(errors.begin(), errors.end());
-      for (double e : errors) m.mean_error += e / static_cast<double>(errors.size());
+    if (!speedups.empty()) {
       m.median_speedup = median(speedups);
       m.min_speedup = *std::min_element(speedups.begin(), speedups.end());
     }
@@ -230,89 +287,127 @@ AccuracyReport accuracy_compute(const std::vector<AccuracyRun>& runs, const nloh
 }
 
 std::string accuracy_to_csv(const AccuracyReport& report) {
-  std::string out = "scene,knob,value,case_id,M_LR_over_M_tot,error,noise_floor,energy_drift_rel,"
-                    "angmom_drift_rel,max_overlap_frac,t_sim_tdyn,steps,wall_s,cost_s,speedup,"
-                    "particle_steps_per_s,pareto\n";
+  std::string out =
+      "scene,knob,value,seed,case_id,M_LR_over_M_tot,reference_M_LR,paired,error,noise_floor,"
+      "energy_drift_rel,angmom_drift_rel,max_overlap_frac,t_sim_tdyn,steps,wall_s,cost_s,speedup,"
+      "particle_steps_per_s,pareto\n";
   for (const auto& s : report.scenes)
     for (const auto& r : s.rows)
-      out += fmt::format("{},{},\"{}\",{},{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{:.4g},{:.4g},{},{:.4g},{:.4g},"
-                         "{:.4g},{:.4g},{}\n",
-                         s.scene, r.knob, r.value, r.case_id, r.M_LR_over_M_tot, r.error, s.noise_floor,
-                         r.energy_drift, r.angmom_drift, r.max_overlap, r.t_sim_tdyn, r.steps, r.wall_s,
-                         r.cost_s, r.speedup, r.particle_steps_per_s, r.pareto ? 1 : 0);
+      out += fmt::format(
+          "{},{},\"{}\",{},{},{:.6g},{:.6g},{},{:.6g},{:.6g},{:.4g},{:.4g},{:.4g},{:.4g},{},{:.4g},"
+          "{:.4g},{:.4g},{:.4g},{}\n",
+          s.scene, r.knob, r.value, r.seed, r.case_id, r.M_LR_over_M_tot, r.reference_M_LR, r.paired ? 1 : 0,
+          r.error, s.noise_floor, r.energy_drift, r.angmom_drift, r.max_overlap, r.t_sim_tdyn, r.steps,
+          r.wall_s, r.cost_s, r.speedup, r.particle_steps_per_s, r.pareto ? 1 : 0);
   return out;
 }
 
 namespace {
 
-// Worst error over the scenes and median speed-up, per (knob, value) that every scene ran the same way.
+// A knob value over the scenes: the worst scene's bias and single-run error, the median speed-up.
 struct KnobSummary {
   std::string knob, value;
-  int scenes = 0;
-  double max_error = 0, max_over_noise = 0, median_speedup = 0;
+  int scenes = 0, runs = 0;
+  double max_bias = 0, max_bias_stderr = NAN, max_error = 0, max_error_over_noise = NAN, median_speedup = 0;
 };
 
 std::vector<KnobSummary> knob_summaries(const AccuracyReport& report) {
   std::vector<KnobSummary> out;
-  std::map<std::pair<std::string, std::string>, std::pair<std::vector<double>, std::vector<double>>> acc;
-  std::map<std::pair<std::string, std::string>, double> over_noise;
-  std::vector<AccuracyRow> keys;
-  for (const auto& s : report.scenes)
-    for (const auto& r : s.rows) {
-      const auto key = std::make_pair(r.knob, r.value);
-      if (!acc.count(key)) keys.push_back(r);
-      acc[key].first.push_back(r.error);
-      acc[key].second.push_back(r.speedup);
-      if (s.noise_floor > 0) over_noise[key] = std::max(over_noise[key], r.error / s.noise_floor);
+  std::vector<const AccuracyGroup*> groups;
+  std::map<std::string, double> noise; // by scene
+  for (const auto& s : report.scenes) {
+    noise[s.scene] = s.noise_floor;
+    for (const auto& g : s.groups) groups.push_back(&g);
+  }
+  std::map<std::pair<std::string, std::string>, std::vector<const AccuracyGroup*>> by_knob;
+  std::vector<std::pair<std::string, std::string>> order;
+  for (const auto* g : groups) {
+    const auto key = std::make_pair(g->knob, g->value);
+    if (!by_knob.count(key)) order.push_back(key);
+    by_knob[key].push_back(g);
+  }
+  std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+    AccuracyRow ra, rb;
+    std::tie(ra.knob, ra.value) = a;
+    std::tie(rb.knob, rb.value) = b;
+    return row_before(ra, rb);
+  });
+  for (const auto& key : order) {
+    KnobSummary k{key.first, key.second};
+    std::vector<double> speedups;
+    for (const auto* g : by_knob[key]) {
+      ++k.scenes;
+      k.runs += g->n;
+      k.max_bias = std::max(k.max_bias, std::abs(g->bias));
+      if (std::isfinite(g->bias_stderr))
+        k.max_bias_stderr =
+            std::isfinite(k.max_bias_stderr) ? std::max(k.max_bias_stderr, g->bias_stderr) : g->bias_stderr;
+      k.max_error = std::max(k.max_error, g->max_error);
+      if (noise[g->scene] > 0) {
+        const double r = g->max_error / noise[g->scene];
+        k.max_error_over_noise =
+            std::isfinite(k.max_error_over_noise) ? std::max(k.max_error_over_noise, r) : r;
+      }
+      speedups.push_back(g->speedup);
     }
-  std::stable_sort(keys.begin(), keys.end(), row_before);
-  for (const auto& k : keys) {
-    const auto key = std::make_pair(k.knob, k.value);
-    const auto& [errors, speedups] = acc[key];
-    out.push_back({k.knob, k.value, static_cast<int>(errors.size()),
-                   *std::max_element(errors.begin(), errors.end()),
-                   over_noise.count(key) ? over_noise[key] : NAN, median(speedups)});
+    k.median_speedup = median(speedups);
+    out.push_back(k);
   }
   return out;
+}
+
+std::string bias_text(double bias, double stderr_) {
+  return std::isfinite(stderr_) ? fmt::format("{:.4f} ± {:.4f}", bias, stderr_) : fmt::format("{:.4f}", bias);
 }
 
 } // namespace
 
 std::string accuracy_to_markdown(const AccuracyReport& report) {
   std::string out = "# Accuracy against cost\n\n";
-  out += "Error: |M_LR/M_tot - the reference's| for the same scene. Cost: CPU seconds of the run without the "
-         "pile phase (piles are built once and cached); speed-up: the reference's cost over the run's. "
-         "Noise floor: standard deviation of M_LR/M_tot over the reference and its seed variations.\n\n";
-  out += "## Presets\n\n| preset | scenes | max error | mean error | median speed-up | min speed-up |\n"
-         "|---|---|---|---|---|---|\n";
+  out +=
+      "Error of a run: |M_LR/M_tot - the reference's| for the same scene and pile seed (paired). Bias of a "
+      "knob "
+      "value: the mean signed difference over the seeds it was run with, ± its standard error. Cost: CPU "
+      "seconds without the pile phase (piles are built once and cached); speed-up: the reference's cost over "
+      "the run's. Noise floor: standard deviation of M_LR/M_tot over the reference configuration's "
+      "seeds.\n\n";
+  out +=
+      "## Presets\n\n| preset | scenes | runs | max error (one run) | max \\|bias\\| | max stderr | median "
+      "speed-up | min speed-up |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& p : report.presets) {
     if (p.scenes == 0) {
-      out += fmt::format("| {} | 0 | not measured | | | |\n", p.name);
+      out += fmt::format("| {} | 0 | 0 | not measured | | | | |\n", p.name);
       continue;
     }
-    out += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.2f} | {:.2f} |\n", p.name, p.scenes, p.max_error,
-                       p.mean_error, p.median_speedup, p.min_speedup);
+    out += fmt::format("| {} | {} | {} | {:.4f} | {:.4f} | {} | {:.2f} | {:.2f} |\n", p.name, p.scenes,
+                       p.runs, p.max_error, p.max_bias, num(p.max_bias_stderr, "{:.4f}"), p.median_speedup,
+                       p.min_speedup);
   }
-  out += "\n## Each knob over the scenes\n\n| knob | value | scenes | max error | max error / noise floor | "
-         "median speed-up |\n|---|---|---|---|---|---|\n";
+  out += "\n## Each knob over the scenes\n\n| knob | value | scenes | runs | max \\|bias\\| | max stderr | "
+         "max error "
+         "(one run) | max error / noise floor | median speed-up |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& k : knob_summaries(report))
-    out += fmt::format("| {} | {} | {} | {:.4f} | {} | {:.2f} |\n", k.knob, k.value, k.scenes, k.max_error,
-                       num(k.max_over_noise, "{:.2f}"), k.median_speedup);
+    out += fmt::format("| {} | {} | {} | {} | {:.4f} | {} | {:.4f} | {} | {:.2f} |\n", k.knob, k.value,
+                       k.scenes, k.runs, k.max_bias, num(k.max_bias_stderr, "{:.4f}"), k.max_error,
+                       num(k.max_error_over_noise, "{:.2f}"), k.median_speedup);
   for (const auto& s : report.scenes) {
-    out += fmt::format("\n## {}\n\nReference M_LR/M_tot = {:.4f}, cost {:.1f} CPU s; noise floor {} ({} "
-                       "seeds).\n\n",
-                       s.scene, s.reference_M_LR, s.reference_cost_s,
-                       s.seeds >= 2 ? fmt::format("{:.4f}", s.noise_floor) : std::string("not measured"),
-                       s.seeds);
-    out += "| knob | value | M_LR/M_tot | error | energy drift | max overlap / r | t_sim / t_dyn | steps | "
+    out += fmt::format(
+        "\n## {}\n\nReference M_LR/M_tot = {:.4f} (seed 1), cost {:.1f} CPU s; over {} seeds: mean "
+        "{:.4f}, noise floor {}.\n\n",
+        s.scene, s.reference_M_LR, s.reference_cost_s, s.seeds, s.seeds_mean,
+        s.seeds >= 2 ? fmt::format("{:.4f}", s.noise_floor) : std::string("not measured"));
+    out += "| knob | value | seed | M_LR/M_tot | error | energy drift | max overlap / r | t_sim / t_dyn | "
+           "steps | "
            "wall s | CPU s | speed-up | Mpart-steps/s | Pareto |\n"
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : s.rows)
-      out += fmt::format("| {} | {} | {:.4f} | {:.4f} | {} | {} | {:.2f} | {} | {:.1f} | {:.1f} | {:.2f} | "
-                         "{:.2f} | {} |\n",
-                         r.knob, r.value, r.M_LR_over_M_tot, r.error, num(r.energy_drift, "{:.2e}"),
-                         num(r.max_overlap, "{:.4f}"), r.t_sim_tdyn, r.steps, r.wall_s, r.cost_s, r.speedup,
-                         r.particle_steps_per_s / 1e6, r.pareto ? "yes" : "");
+      out += fmt::format(
+          "| {} | {} | {} | {:.4f} | {:.4f}{} | {} | {} | {:.2f} | {} | {:.1f} | {:.1f} | {:.2f} | "
+          "{:.2f} | {} |\n",
+          r.knob, r.knob == "seed" ? "" : r.value, r.seed, r.M_LR_over_M_tot, r.error,
+          r.paired || r.knob == "reference" || r.knob == "seed" ? "" : " (vs seed 1)",
+          num(r.energy_drift, "{:.2e}"), num(r.max_overlap, "{:.4f}"), r.t_sim_tdyn, r.steps, r.wall_s,
+          r.cost_s, r.speedup, r.particle_steps_per_s / 1e6, r.pareto ? "yes" : "");
   }
   if (!report.warnings.empty()) {
     out += "\n## Warnings\n\n";
@@ -322,20 +417,21 @@ std::string accuracy_to_markdown(const AccuracyReport& report) {
 }
 
 std::string accuracy_to_terminal(const AccuracyReport& report) {
-  std::string out = fmt::format("{:<10} {:>6} {:>10} {:>10} {:>9}\n", "preset", "scenes", "max_error",
-                                "mean_error", "speed-up");
+  std::string out = fmt::format("{:<10} {:>6} {:>5} {:>10} {:>18} {:>9}\n", "preset", "scenes", "runs",
+                                "max_error", "max_bias", "speed-up");
   for (const auto& p : report.presets)
-    out += p.scenes ? fmt::format("{:<10} {:>6} {:>10.4f} {:>10.4f} {:>9.2f}\n", p.name, p.scenes,
-                                  p.max_error, p.mean_error, p.median_speedup)
-                    : fmt::format("{:<10} {:>6} {:>10}\n", p.name, 0, "not run");
-  out +=
-      fmt::format("\n{:<18} {:<24} {:>6} {:>10} {:>9}\n", "knob", "value", "scenes", "max_error", "speed-up");
+    out += p.scenes ? fmt::format("{:<10} {:>6} {:>5} {:>10.4f} {:>18} {:>9.2f}\n", p.name, p.scenes, p.runs,
+                                  p.max_error, bias_text(p.max_bias, p.max_bias_stderr), p.median_speedup)
+                    : fmt::format("{:<10} {:>6} {:>5} {:>10}\n", p.name, 0, 0, "not run");
+  out += fmt::format("\n{:<18} {:<26} {:>6} {:>5} {:>10} {:>18} {:>9}\n", "knob", "value", "scenes", "runs",
+                     "max_error", "max_bias", "speed-up");
   for (const auto& k : knob_summaries(report))
-    out += fmt::format("{:<18} {:<24} {:>6} {:>10.4f} {:>9.2f}\n", k.knob, k.value, k.scenes, k.max_error,
-                       k.median_speedup);
+    out += fmt::format("{:<18} {:<26} {:>6} {:>5} {:>10.4f} {:>18} {:>9.2f}\n", k.knob, k.value, k.scenes,
+                       k.runs, k.max_error, bias_text(k.max_bias, k.max_bias_stderr), k.median_speedup);
   for (const auto& s : report.scenes)
-    out += fmt::format("scene {}: reference M_LR/M_tot {:.4f}, noise floor {} ({} seeds)\n", s.scene,
-                       s.reference_M_LR, s.seeds >= 2 ? fmt::format("{:.4f}", s.noise_floor) : "-", s.seeds);
+    out += fmt::format("scene {}: reference M_LR/M_tot {:.4f}; {} seeds: mean {:.4f}, noise floor {}\n",
+                       s.scene, s.reference_M_LR, s.seeds, s.seeds_mean,
+                       s.seeds >= 2 ? fmt::format("{:.4f}", s.noise_floor) : "-");
   for (const auto& w : report.warnings) out += "warning: " + w + "\n";
   return out;
 }

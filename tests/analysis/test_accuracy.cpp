@@ -93,6 +93,8 @@ TEST(Accuracy, NamesTheKnobEachCaseVariesAndMeasuresItAgainstTheReference) {
     if (p.name == "fast") {
       EXPECT_EQ(p.scenes, 1);
       EXPECT_NEAR(p.max_error, 0.01, 1e-12);
+      EXPECT_NEAR(p.max_bias, 0.01, 1e-12);
+      EXPECT_TRUE(std::isnan(p.max_bias_stderr)); // one seed: no standard error
       EXPECT_DOUBLE_EQ(p.median_speedup, 10.0);
     } else if (p.name == "standard") {
       EXPECT_EQ(p.scenes, 1);
@@ -102,6 +104,48 @@ TEST(Accuracy, NamesTheKnobEachCaseVariesAndMeasuresItAgainstTheReference) {
     }
   }
   EXPECT_TRUE(report.warnings.empty());
+}
+
+TEST(Accuracy, KnobRunsArePairedWithTheReferenceOfTheirSeedAndAveragedIntoABias) {
+  const std::vector<AccuracyRun> runs = {
+      run_make("ref1", "", 0.50, 100),
+      run_make("ref2", "{seed: 2}", 0.60, 100),
+      run_make("fast1", "{preset: fast}", 0.52, 10),
+      run_make("fast2", "{preset: fast, seed: 2}", 0.63, 10),
+      run_make("fast3", "{preset: fast, seed: 3}", 0.40, 10), // no seed-3 reference: against seed 1
+  };
+  const auto report = accuracy_compute(runs, scene_to_json(reference_params()));
+  ASSERT_EQ(report.scenes.size(), 1u);
+  const auto& s = report.scenes[0];
+  // Seed rows are the noise (against the reference itself); fast with seed 2 against the seed-2 reference.
+  EXPECT_NEAR(row_find(s, "seed", "2").error, 0.10, 1e-12);
+  for (const auto& r : s.rows) {
+    if (r.case_id == "fast2") {
+      EXPECT_TRUE(r.paired);
+      EXPECT_NEAR(r.error, 0.03, 1e-12);
+    }
+    if (r.case_id == "fast3") {
+      EXPECT_FALSE(r.paired);
+      EXPECT_NEAR(r.error, 0.10, 1e-12);
+    }
+  }
+  // One group for fast: differences +0.02, +0.03, -0.10: bias -0.05/3, sample sd / sqrt(3).
+  ASSERT_EQ(s.groups.size(), 1u);
+  const auto& g = s.groups[0];
+  EXPECT_EQ(g.knob, "preset");
+  EXPECT_EQ(g.n, 3);
+  EXPECT_NEAR(g.bias, -0.05 / 3, 1e-12);
+  const double m = -0.05 / 3;
+  const double sd =
+      std::sqrt(((0.02 - m) * (0.02 - m) + (0.03 - m) * (0.03 - m) + (-0.10 - m) * (-0.10 - m)) / 2);
+  EXPECT_NEAR(g.bias_stderr, sd / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(g.max_error, 0.10, 1e-12);
+  EXPECT_DOUBLE_EQ(g.speedup, 10.0);
+  for (const auto& p : report.presets)
+    if (p.name == "fast") {
+      EXPECT_EQ(p.runs, 3);
+      EXPECT_NEAR(p.max_bias, 0.05 / 3, 1e-12);
+    }
 }
 
 TEST(Accuracy, ScenesAreComparedOnlyWithTheirOwnReference) {
@@ -128,7 +172,8 @@ TEST(Accuracy, CsvHasOneLinePerRunWithTheDocumentedHeader) {
   std::istringstream csv(accuracy_to_csv(report));
   std::string header, line;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("scene,knob,value,case_id,M_LR_over_M_tot,error,noise_floor,", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("scene,knob,value,seed,case_id,M_LR_over_M_tot,reference_M_LR,paired,error,", 0), 0u)
+      << header;
   int lines = 0;
   while (std::getline(csv, line)) ++lines;
   EXPECT_EQ(lines, 2);
