@@ -5,7 +5,7 @@
 # case of its scene: the case whose keys all equal `defaults` (so keep the reference in `defaults`).
 #   rubble run campaigns/accuracy-small.yaml --db accuracy.sqlite --jobs 2 --threads-per-job 1
 #   rubble analyze --accuracy --db accuracy.sqlite --campaign accuracy-small --out docs/accuracy
-# Cost: ~2.6e10 particle-steps in all (`rubble run ... --dry-run`), ~3 h on 2 cores.
+# Cost: ~6.3e10 particle-steps in all (`rubble run ... --dry-run`), about 1.5 h on 2 cores (docs/accuracy.md).
 name: accuracy-small
 description: Accuracy vs cost at N_t 500 (reference) - one knob at a time, seeds, presets; four scenes
 defaults:

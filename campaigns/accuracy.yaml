@@ -4,7 +4,7 @@
 # the reference case of its scene: the case whose keys all equal `defaults` (so keep the reference there).
 #   rubble run campaigns/accuracy.yaml --db accuracy.sqlite --jobs 2 --threads-per-job 1
 #   rubble analyze --accuracy --db accuracy.sqlite --campaign accuracy --out DIR
-# Cost: ~1.3e12 particle-steps (`rubble run ... --dry-run`): days on 2 cores, hours on a cluster node
+# Cost: ~1.1e12 particle-steps (`rubble run ... --dry-run`): days on 2 cores, hours on a cluster node
 # (docs/slurm/). campaigns/accuracy-small.yaml is the same design at N_t = 500, the size run for docs/.
 name: accuracy
 description: Accuracy vs cost at N_t 5000 (reference) - one knob at a time, seeds, presets; four scenes
