@@ -80,10 +80,13 @@ std::pair<std::string, std::string> knob_of(const json& scene, const json& refer
   if (diff.empty())
     return other_seed ? std::pair{std::string("seed"), value_text(scene.at("seed"))}
                       : std::pair{std::string("reference"), std::string()};
+  // Switching to the tree (with or without another theta) is the theta knob: the reference's direct
+  // summation is the theta -> 0 limit.
+  const bool tree_only = std::all_of(diff.begin(), diff.end(),
+                                     [](const std::string& k) { return k == "gravity" || k == "theta"; }) &&
+                         std::count(diff.begin(), diff.end(), "gravity");
+  if (tree_only && scene.value("gravity", "") == "tree") return {"theta", value_text(scene.at("theta"))};
   if (diff.size() == 1) return {diff[0], value_text(scene.at(diff[0]))};
-  const bool gravity_theta = diff.size() == 2 && std::count(diff.begin(), diff.end(), "gravity") &&
-                             std::count(diff.begin(), diff.end(), "theta");
-  if (gravity_theta && scene.value("gravity", "") == "tree") return {"theta", value_text(scene.at("theta"))};
   const std::string preset = scene.value("preset", "");
   if (!preset.empty() && preset != reference.value("preset", "")) {
     json with_preset = preset_scene(reference, preset);

@@ -55,6 +55,7 @@ TEST(Accuracy, NamesTheKnobEachCaseVariesAndMeasuresItAgainstTheReference) {
       run_make("n250", "{N_t: 250}", 0.45, 30),
       run_make("spc10", "{steps_per_contact: 10}", 0.505, 33),
       run_make("tree", "{gravity: tree, theta: 0.7}", 0.49, 80),
+      run_make("tree5", "{gravity: tree}", 0.501, 90), // the reference's theta 0.5, now used
       run_make("fast", "{preset: fast}", 0.51, 10),
       run_make("fastx", "{preset: fast, x_max_frac: 0.02}", 0.53, 5),
       run_make("two", "{steps_per_contact: 20, gravity_every: 5}", 0.50, 200),
@@ -72,6 +73,7 @@ TEST(Accuracy, NamesTheKnobEachCaseVariesAndMeasuresItAgainstTheReference) {
   EXPECT_NEAR(row_find(s, "N_t", "250").error, 0.05, 1e-12);
   EXPECT_NEAR(row_find(s, "steps_per_contact", "10").error, 0.005, 1e-12);
   EXPECT_NEAR(row_find(s, "theta", "0.7").error, 0.01, 1e-12); // gravity: tree goes with theta
+  EXPECT_NO_THROW(row_find(s, "theta", "0.5"));
   EXPECT_NEAR(row_find(s, "preset", "fast").error, 0.01, 1e-12);
   EXPECT_NO_THROW(row_find(s, "preset", "fast + x_max_frac=0.02"));
   EXPECT_NO_THROW(row_find(s, "several", "gravity_every=5, steps_per_contact=20"));
