@@ -133,11 +133,13 @@ bool row_before(const AccuracyRow& a, const AccuracyRow& b) {
   return a.seed < b.seed;
 }
 
+// Seed rows are not choices (they measure the scatter): they are neither on the front nor dominate.
 void pareto_mark(std::vector<AccuracyRow>& rows) {
   for (auto& r : rows) {
-    r.pareto = std::none_of(rows.begin(), rows.end(), [&](const AccuracyRow& o) {
-      return o.error <= r.error && o.cost_s <= r.cost_s && (o.error < r.error || o.cost_s < r.cost_s);
-    });
+    r.pareto = r.knob != "seed" && std::none_of(rows.begin(), rows.end(), [&](const AccuracyRow& o) {
+                 return o.knob != "seed" && o.error <= r.error && o.cost_s <= r.cost_s &&
+                        (o.error < r.error || o.cost_s < r.cost_s);
+               });
   }
 }
 

@@ -37,8 +37,10 @@ for ax, scene in zip(axes.flat, scenes):
                        marker=MARKERS[knob], color=COLOURS[knob], s=60 if knob == "reference" else 30,
                        label=knob, zorder=3)
     for r in sel:
-        if r["knob"] not in ("reference", "seed"):
-            ax.annotate(str(r["value"]).replace("fast + ", "f+"), (r["cost_s"], max(r["error"], FLOOR)),
+        if r["knob"] not in ("reference", "seed") and r["seed"] == 1:  # one label per knob value
+            v = r["value"]
+            text = f"{v:g}" if isinstance(v, float) else str(v).replace("fast + x_max_frac=", "fast x")
+            ax.annotate(text, (r["cost_s"], max(r["error"], FLOOR)),
                         fontsize=6, xytext=(3, 2), textcoords="offset points")
     front = sorted((r for r in sel if r["pareto"] == 1), key=lambda r: r["cost_s"])
     if front:

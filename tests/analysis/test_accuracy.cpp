@@ -84,6 +84,7 @@ TEST(Accuracy, NamesTheKnobEachCaseVariesAndMeasuresItAgainstTheReference) {
   // (0.03 at 5 s) are not dominated; N_t 250 (0.05 at 30 s) is dominated by fast, "several" (0 at 200 s)
   // by the reference.
   EXPECT_TRUE(row_find(s, "reference", "").pareto);
+  EXPECT_FALSE(row_find(s, "seed", "2").pareto); // the scatter is not a choice
   EXPECT_TRUE(row_find(s, "steps_per_contact", "10").pareto);
   EXPECT_TRUE(row_find(s, "preset", "fast").pareto);
   EXPECT_TRUE(row_find(s, "preset", "fast + x_max_frac=0.02").pareto);
