@@ -26,7 +26,7 @@ void contacts_bench(benchmark::State& state, double mu_s, PackOrder order) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
   const Pack pack = rubble::bench::pack_make(n, order, 1, mu_s);
   const PackThreads threads(static_cast<int>(state.range(1)));
-  const rubble::ContactEffects effects = rubble::contact_effects_for(pack.material);
+  const rubble::ContactEffects effects = rubble::contact_effects_for(pack.material, pack.particles.mass);
   const rubble::ContactKernel kernel = rubble::contacts_kernel_select(effects);
   rubble::NeighbourList nl;
   nl.skin = 0.2 * pack.particles.radius[0];

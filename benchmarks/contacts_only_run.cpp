@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     const double contacts_start = rubble::bench::pack_contacts_per_particle(pack.particles);
     if (frozen) {
       // The contact kernel alone, as Simulation calls it, on the frozen packed configuration.
-      const rubble::ContactEffects effects = rubble::contact_effects_for(pack.material);
+      const rubble::ContactEffects effects = rubble::contact_effects_for(pack.material, pack.particles.mass);
       const rubble::ContactKernel kernel = rubble::contacts_kernel_select(effects);
       rubble::NeighbourList nl;
       nl.skin = cfg.skin;

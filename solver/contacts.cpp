@@ -24,6 +24,13 @@ ContactEffects contact_effects_for(const ContactMaterial& m) {
   return e;
 }
 
+ContactEffects contact_effects_for(const ContactMaterial& m, const std::vector<double>& mass) {
+  ContactEffects e = contact_effects_for(m);
+  e.uniform_mass =
+      !mass.empty() && std::all_of(mass.begin(), mass.end(), [&](double x) { return x == mass[0]; });
+  return e;
+}
+
 namespace {
 
 // Rotates a history vector into the plane normal to n, keeping its length (the pair has rotated).
@@ -35,186 +42,278 @@ inline Vec3 history_project(const Vec3& h, const Vec3& n) {
   return t2 > 0.0 ? Vec3(t * std::sqrt(len2 / t2)) : Vec3::Zero();
 }
 
-template <bool kTangential, bool kRolling, bool kTwisting>
-ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const Vec3Array& spin,
-                               NeighbourList& nl, const ContactMaterial& mat, double dt, ContactWorkspace& ws,
-                               Vec3Array& force, Vec3Array& torque) {
-  const std::size_t n = p.size();
-  const int threads = threads_for(n);
-  ws.force.resize(threads);
-  ws.torque.resize(threads);
-  std::vector<ContactTotals> partial(threads);
+// Damping scale sqrt(mu / mu_ref) for the reduced mass mu of a pair; equal particles (the study's case) give
+// exactly 1.
+inline double damping_scale(double mi, double mj, double mu_ref) {
+  const double mu = mi * mj / (mi + mj);
+  return mu == mu_ref ? 1.0 : std::sqrt(mu / mu_ref);
+}
 
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = omp_get_thread_num();
-    Vec3Array& f = ws.force[t];
-    Vec3Array& tq = ws.torque[t];
-    // The buffers are zeroed by the reduction below as it reads them; only a new size needs a fresh fill.
-    if (f.size() != n) f.resize(n);
-    if constexpr (kTangential || kRolling)
-      if (tq.size() != n) tq.resize(n);
-    ContactTotals tot;
+// Material constants copied once per call: locals cannot alias the history and force stores, so the compiler
+// keeps them in registers instead of reloading them after every store.
+struct KernelConstants {
+  double k_n, k_t, inv_k_t, C_n, C_t, mu_ref, mu_s, mu_r, mu_t, beta, k_roll, inv_k_roll, C_roll, dt;
+  double half_k_n, half_k_t, half_k_roll;
+  explicit KernelConstants(const ContactMaterial& m, double step)
+      : k_n(m.k_n), k_t(m.k_t), inv_k_t(1.0 / m.k_t), C_n(m.C_n), C_t(m.C_t), mu_ref(m.mu_ref), mu_s(m.mu_s),
+        mu_r(m.mu_r), mu_t(m.mu_t), beta(m.beta), k_roll(m.k_roll), inv_k_roll(1.0 / m.k_roll),
+        C_roll(m.C_roll), dt(step), half_k_n(0.5 * m.k_n), half_k_t(0.5 * m.k_t),
+        half_k_roll(0.5 * m.k_roll) {}
+};
 
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xi = p.pos.get(i), vi = vel.get(i);
-      const double ri = p.radius[i], mi = p.mass[i];
-      for (std::int32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-        const std::int32_t j = nl.partner[k];
-        const Vec3 d = p.pos.get(j) - xi;
-        const double rj = p.radius[j];
-        const double rsum = ri + rj;
-        const double d2 = d.squaredNorm();
-        if (d2 >= rsum * rsum) {
-          // Separated: the springs release; whatever they still held is lost to the pair.
-          if constexpr (kTangential) {
-            const Vec3 s = nl.history.tangential.get(k);
-            if (s.squaredNorm() > 0.0) {
-              tot.dissipated += 0.5 * mat.k_t * s.squaredNorm();
-              nl.history.tangential.set(k, Vec3::Zero());
-            }
+// Just below 1: the record test compares s with max_overlap x min(r) first (no division per contact) and
+// divides only for candidates, so the record itself is computed exactly as s / min(r).
+constexpr double kRecordSlack = 1.0 - 1e-12;
+
+// Rows [lo, hi) of the pair list: accumulates forces (and torques) into f / tq, which start zeroed.
+template <bool kTangential, bool kRolling, bool kTwisting, bool kUniformMass>
+void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec3Array& vel,
+                   const Vec3Array& spin, NeighbourList& nl, const KernelConstants& c, double uniform_dscale,
+                   Vec3Array& f, Vec3Array& tq, ContactTotals& tot) {
+  const double* const px = p.pos.x.data();
+  const double* const py = p.pos.y.data();
+  const double* const pz = p.pos.z.data();
+  const double* const rad = p.radius.data();
+  const double* const mass = p.mass.data();
+  const std::int32_t* const row_start = nl.row_start.data();
+  const std::int32_t* const partner = nl.partner.data();
+  double* const fx = f.x.data();
+  double* const fy = f.y.data();
+  double* const fz = f.z.data();
+  double* const tx = tq.x.data();
+  double* const ty = tq.y.data();
+  double* const tz = tq.z.data();
+  double* const hx = nl.history.tangential.x.data();
+  double* const hy = nl.history.tangential.y.data();
+  double* const hz = nl.history.tangential.z.data();
+  // Largest overlap so far, times kRecordSlack: a contact is a record candidate if s > this x min(r).
+  double record = tot.max_overlap * kRecordSlack;
+
+  for (std::size_t i = lo; i < hi; ++i) {
+    const Vec3 xi(px[i], py[i], pz[i]);
+    const Vec3 vi = vel.get(i);
+    const double ri = rad[i];
+    [[maybe_unused]] const double mi = mass[i];
+    Vec3 fi_sum = Vec3::Zero(), ti_sum = Vec3::Zero();
+    const std::int32_t k_end = row_start[i + 1];
+    for (std::int32_t k = row_start[i]; k < k_end; ++k) {
+      const std::int32_t j = partner[k];
+      const Vec3 d = Vec3(px[j], py[j], pz[j]) - xi;
+      const double rj = rad[j];
+      const double rsum = ri + rj;
+      const double d2 = d.squaredNorm();
+      if (d2 >= rsum * rsum) {
+        // Separated: the springs release; whatever they still held is lost to the pair.
+        if constexpr (kTangential) {
+          const Vec3 s(hx[k], hy[k], hz[k]);
+          if (s.squaredNorm() > 0.0) {
+            tot.dissipated += 0.5 * c.k_t * s.squaredNorm();
+            hx[k] = hy[k] = hz[k] = 0.0;
           }
-          if constexpr (kRolling) {
-            const Vec3 a = nl.history.rolling.get(k);
-            tot.dissipated += 0.5 * mat.k_roll * a.squaredNorm();
-            nl.history.rolling.set(k, Vec3::Zero());
-          }
-          if constexpr (kTwisting) {
-            tot.dissipated += 0.5 * mat.k_roll * nl.history.twisting[k] * nl.history.twisting[k];
-            nl.history.twisting[k] = 0.0;
-          }
-          continue;
         }
-        const double dist = std::sqrt(d2);
-        const Vec3 nrm = d / dist;
-        const double s = rsum - dist;
-        const double mj = p.mass[j];
-        // Damping scales with sqrt(reduced mass); equal particles (the study's case) give exactly 1.
-        const double mu = mi * mj / (mi + mj);
-        const double dscale = mu == mat.mu_ref ? 1.0 : std::sqrt(mu / mat.mu_ref);
+        if constexpr (kRolling) {
+          const Vec3 a = nl.history.rolling.get(k);
+          tot.dissipated += 0.5 * c.k_roll * a.squaredNorm();
+          nl.history.rolling.set(k, Vec3::Zero());
+        }
+        if constexpr (kTwisting) {
+          tot.dissipated += 0.5 * c.k_roll * nl.history.twisting[k] * nl.history.twisting[k];
+          nl.history.twisting[k] = 0.0;
+        }
+        continue;
+      }
+      const double dist = std::sqrt(d2);
+      const double inv_dist = 1.0 / dist;
+      const Vec3 nrm = d * inv_dist;
+      const double s = rsum - dist;
+      double dscale;
+      if constexpr (kUniformMass)
+        dscale = uniform_dscale;
+      else
+        dscale = damping_scale(mi, mass[j], c.mu_ref);
 
-        const Vec3 vj = vel.get(j);
-        const double uc = (vi - vj).dot(nrm);
-        const double fn = std::max(0.0, mat.k_n * s + mat.C_n * dscale * uc);
-        tot.spring_energy += 0.5 * mat.k_n * s * s;
-        tot.dissipated += (fn - mat.k_n * s) * uc * dt;
-        Vec3 fj = fn * nrm;
-        ++tot.n_contacts;
-        const double overlap = s / std::min(ri, rj);
+      const Vec3 vj = vel.get(j);
+      const double uc = (vi - vj).dot(nrm);
+      const double ks = c.k_n * s;
+      const double fn = std::max(0.0, ks + c.C_n * dscale * uc);
+      tot.spring_energy += 0.5 * ks * s;
+      tot.dissipated += (fn - ks) * uc * c.dt;
+      Vec3 fj = fn * nrm;
+      ++tot.n_contacts;
+      const double rmin = std::min(ri, rj);
+      if (s > record * rmin) {
+        const double overlap = s / rmin;
         if (overlap > tot.max_overlap) {
           tot.max_overlap = overlap;
           tot.max_i = static_cast<std::int32_t>(i);
           tot.max_j = j;
+          record = overlap * kRecordSlack;
         }
-
-        Vec3 ti = Vec3::Zero(), tj = Vec3::Zero();
-        if constexpr (kTangential || kRolling || kTwisting) {
-          const Vec3 wi = spin.get(i), wj = spin.get(j);
-          if constexpr (kTangential) {
-            const double li = ri - 0.5 * s, lj = rj - 0.5 * s;
-            const Vec3 u = (vj - vi) - lj * wj.cross(nrm) - li * wi.cross(nrm);
-            const Vec3 ut = u - u.dot(nrm) * nrm;
-            const Vec3 s_old = history_project(nl.history.tangential.get(k), nrm);
-            Vec3 stretch = s_old + ut * dt;
-            const double ct = mat.C_t * dscale;
-            Vec3 ft = -mat.k_t * stretch - ct * ut;
-            const double cap = mat.mu_s * fn;
-            const double ft2 = ft.squaredNorm();
-            if (ft2 > cap * cap) {
-              // Slip: force at the Coulomb cap, spring reset to the stretch that gives exactly the cap.
-              ft *= cap / std::sqrt(ft2);
-              stretch = -(ft + ct * ut) / mat.k_t;
-            }
-            nl.history.tangential.set(k, stretch);
-            const double e_new = 0.5 * mat.k_t * stretch.squaredNorm();
-            tot.spring_energy += e_new;
-            tot.dissipated += -ft.dot(ut) * dt - (e_new - 0.5 * mat.k_t * s_old.squaredNorm());
-            fj += ft;
-            const Vec3 nxf = nrm.cross(ft);
-            ti -= li * nxf;
-            tj -= lj * nxf;
-          }
-          if constexpr (kRolling || kTwisting) {
-            const Vec3 wrel = wi - wj;
-            const double rbar = ri * rj / rsum;
-            const double wn = wrel.dot(nrm);
-            if constexpr (kRolling) {
-              const Vec3 wr = wrel - wn * nrm;
-              const Vec3 a_old = history_project(nl.history.rolling.get(k), nrm);
-              Vec3 angle = a_old + wr * dt;
-              Vec3 m = -mat.k_roll * angle - mat.C_roll * wr;
-              const double cap = mat.mu_r * mat.beta * rbar * fn;
-              const double m2 = m.squaredNorm();
-              if (m2 > cap * cap) {
-                m *= cap / std::sqrt(m2);
-                angle = -(m + mat.C_roll * wr) / mat.k_roll;
-              }
-              nl.history.rolling.set(k, angle);
-              const double e_new = 0.5 * mat.k_roll * angle.squaredNorm();
-              tot.spring_energy += e_new;
-              tot.dissipated += -m.dot(wr) * dt - (e_new - 0.5 * mat.k_roll * a_old.squaredNorm());
-              ti += m;
-              tj -= m;
-            }
-            if constexpr (kTwisting) {
-              const double a_old = nl.history.twisting[k];
-              double angle = a_old + wn * dt;
-              double m = -mat.k_roll * angle - mat.C_roll * wn;
-              const double cap = mat.mu_t * mat.beta * rbar * mat.mu_s * fn;
-              if (std::abs(m) > cap) {
-                m = std::copysign(cap, m);
-                angle = -(m + mat.C_roll * wn) / mat.k_roll;
-              }
-              nl.history.twisting[k] = angle;
-              const double e_new = 0.5 * mat.k_roll * angle * angle;
-              tot.spring_energy += e_new;
-              tot.dissipated += -m * wn * dt - (e_new - 0.5 * mat.k_roll * a_old * a_old);
-              ti += m * nrm;
-              tj -= m * nrm;
-            }
-          }
-          tq.add(i, ti);
-          tq.add(j, tj);
-        }
-        f.add(j, fj);
-        f.add(i, -fj);
       }
+
+      if constexpr (kTangential || kRolling || kTwisting) {
+        Vec3 ti = Vec3::Zero(), tj = Vec3::Zero();
+        const Vec3 wi = spin.get(i), wj = spin.get(j);
+        if constexpr (kTangential) {
+          const double li = ri - 0.5 * s, lj = rj - 0.5 * s;
+          const Vec3 u = (vj - vi) - lj * wj.cross(nrm) - li * wi.cross(nrm);
+          const Vec3 ut = u - u.dot(nrm) * nrm;
+          const Vec3 s_old = history_project(Vec3(hx[k], hy[k], hz[k]), nrm);
+          Vec3 stretch = s_old + ut * c.dt;
+          const double ct = c.C_t * dscale;
+          Vec3 ft = -c.k_t * stretch - ct * ut;
+          const double cap = c.mu_s * fn;
+          const double ft2 = ft.squaredNorm();
+          if (ft2 > cap * cap) {
+            // Slip: force at the Coulomb cap, spring reset to the stretch that gives exactly the cap.
+            ft *= cap / std::sqrt(ft2);
+            stretch = -(ft + ct * ut) * c.inv_k_t;
+          }
+          hx[k] = stretch.x();
+          hy[k] = stretch.y();
+          hz[k] = stretch.z();
+          const double e_new = c.half_k_t * stretch.squaredNorm();
+          tot.spring_energy += e_new;
+          tot.dissipated += -ft.dot(ut) * c.dt - (e_new - c.half_k_t * s_old.squaredNorm());
+          fj += ft;
+          const Vec3 nxf = nrm.cross(ft);
+          ti -= li * nxf;
+          tj -= lj * nxf;
+        }
+        if constexpr (kRolling || kTwisting) {
+          const Vec3 wrel = wi - wj;
+          const double rbar = ri * rj / rsum;
+          const double wn = wrel.dot(nrm);
+          if constexpr (kRolling) {
+            const Vec3 wr = wrel - wn * nrm;
+            const Vec3 a_old = history_project(nl.history.rolling.get(k), nrm);
+            Vec3 angle = a_old + wr * c.dt;
+            Vec3 m = -c.k_roll * angle - c.C_roll * wr;
+            const double cap = c.mu_r * c.beta * rbar * fn;
+            const double m2 = m.squaredNorm();
+            if (m2 > cap * cap) {
+              m *= cap / std::sqrt(m2);
+              angle = -(m + c.C_roll * wr) * c.inv_k_roll;
+            }
+            nl.history.rolling.set(k, angle);
+            const double e_new = c.half_k_roll * angle.squaredNorm();
+            tot.spring_energy += e_new;
+            tot.dissipated += -m.dot(wr) * c.dt - (e_new - c.half_k_roll * a_old.squaredNorm());
+            ti += m;
+            tj -= m;
+          }
+          if constexpr (kTwisting) {
+            const double a_old = nl.history.twisting[k];
+            double angle = a_old + wn * c.dt;
+            double m = -c.k_roll * angle - c.C_roll * wn;
+            const double cap = c.mu_t * c.beta * rbar * c.mu_s * fn;
+            if (std::abs(m) > cap) {
+              m = std::copysign(cap, m);
+              angle = -(m + c.C_roll * wn) * c.inv_k_roll;
+            }
+            nl.history.twisting[k] = angle;
+            const double e_new = c.half_k_roll * angle * angle;
+            tot.spring_energy += e_new;
+            tot.dissipated += -m * wn * c.dt - (e_new - c.half_k_roll * a_old * a_old);
+            ti += m * nrm;
+            tj -= m * nrm;
+          }
+        }
+        ti_sum += ti;
+        tx[j] += tj.x();
+        ty[j] += tj.y();
+        tz[j] += tj.z();
+      }
+      fx[j] += fj.x();
+      fy[j] += fj.y();
+      fz[j] += fj.z();
+      fi_sum -= fj;
     }
-    partial[t] = tot;
+    fx[i] += fi_sum.x();
+    fy[i] += fi_sum.y();
+    fz[i] += fi_sum.z();
+    if constexpr (kTangential || kRolling) {
+      tx[i] += ti_sum.x();
+      ty[i] += ti_sum.y();
+      tz[i] += ti_sum.z();
+    }
+  }
+}
+
+template <bool kTangential, bool kRolling, bool kTwisting, bool kUniformMass>
+ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const Vec3Array& spin,
+                               NeighbourList& nl, const ContactMaterial& mat, double dt, ContactWorkspace& ws,
+                               Vec3Array& force, Vec3Array& torque) {
+  constexpr bool kTorque = kTangential || kRolling;
+  const std::size_t n = p.size();
+  const int threads = threads_for(n);
+  const KernelConstants c(mat, dt);
+  const double uniform_dscale = kUniformMass && n > 0 ? damping_scale(p.mass[0], p.mass[0], mat.mu_ref) : 1.0;
+  auto zero = [n](Vec3Array& a) {
+    if (a.size() != n) {
+      a.resize(n);
+    } else {
+      std::fill(a.x.begin(), a.x.end(), 0.0);
+      std::fill(a.y.begin(), a.y.end(), 0.0);
+      std::fill(a.z.begin(), a.z.end(), 0.0);
+    }
+  };
+
+  if (threads == 1) {
+    // One thread: straight into the outputs, no buffers, no parallel region.
+    zero(force);
+    zero(torque);
+    ContactTotals tot;
+    contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(0, n, p, vel, spin, nl, c, uniform_dscale,
+                                                                  force, torque, tot);
+    return tot;
   }
 
-  // Reduce the thread buffers in a fixed order: the result does not depend on scheduling, and the buffers are
-  // cleared for the next step in the same pass.
-  if (force.size() != n) force.resize(n); // every entry is overwritten below
-  if (torque.size() != n) torque.resize(n);
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::size_t i = 0; i < n; ++i) {
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-    for (int t = 0; t < threads; ++t) {
-      Vec3Array& f = ws.force[t];
-      fx += f.x[i];
-      fy += f.y[i];
-      fz += f.z[i];
-      f.x[i] = f.y[i] = f.z[i] = 0.0;
-      if constexpr (kTangential || kRolling) {
-        Vec3Array& tq = ws.torque[t];
-        tx += tq.x[i];
-        ty += tq.y[i];
-        tz += tq.z[i];
-        tq.x[i] = tq.y[i] = tq.z[i] = 0.0;
+  // Thread 0 accumulates into the outputs, thread t > 0 into its own buffer; the buffers are added to the
+  // outputs in thread order, so the result does not depend on scheduling.
+  ws.force.resize(threads);
+  ws.torque.resize(threads);
+  ws.partial.assign(threads, ContactTotals{});
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    Vec3Array& f = t == 0 ? force : ws.force[t];
+    Vec3Array& tq = t == 0 ? torque : ws.torque[t];
+    zero(f);
+    if (kTorque || t == 0) zero(tq);
+    // Rows split as schedule(static) would: contiguous blocks, in thread order.
+    const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
+#pragma omp barrier
+    contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(lo, hi, p, vel, spin, nl, c, uniform_dscale,
+                                                                  f, tq, ws.partial[t]);
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      double sx = force.x[i], sy = force.y[i], sz = force.z[i];
+      for (int u = 1; u < threads; ++u) {
+        sx += ws.force[u].x[i];
+        sy += ws.force[u].y[i];
+        sz += ws.force[u].z[i];
+      }
+      force.x[i] = sx;
+      force.y[i] = sy;
+      force.z[i] = sz;
+      if constexpr (kTorque) {
+        double ux = torque.x[i], uy = torque.y[i], uz = torque.z[i];
+        for (int u = 1; u < threads; ++u) {
+          ux += ws.torque[u].x[i];
+          uy += ws.torque[u].y[i];
+          uz += ws.torque[u].z[i];
+        }
+        torque.x[i] = ux;
+        torque.y[i] = uy;
+        torque.z[i] = uz;
       }
     }
-    force.x[i] = fx;
-    force.y[i] = fy;
-    force.z[i] = fz;
-    torque.x[i] = tx;
-    torque.y[i] = ty;
-    torque.z[i] = tz;
   }
 
   ContactTotals total;
-  for (const auto& pt : partial) {
+  for (const auto& pt : ws.partial) {
     total.spring_energy += pt.spring_energy;
     total.dissipated += pt.dissipated;
     total.n_contacts += pt.n_contacts;
@@ -231,12 +330,20 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
 
 ContactKernel contacts_kernel_select(const ContactEffects& e) {
   const bool tw = e.twisting && e.tangential;
-  if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false>;
-  if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false>;
-  if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false>;
-  if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true>;
-  if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true>;
-  return &contacts_compute<false, true, false>; // rolling without sliding friction
+  if (e.uniform_mass) {
+    if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, true>;
+    if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, true>;
+    if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, true>;
+    if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, true>;
+    if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, true>;
+    return &contacts_compute<false, true, false, true>; // rolling without sliding friction
+  }
+  if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, false>;
+  if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, false>;
+  if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, false>;
+  if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, false>;
+  if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, false>;
+  return &contacts_compute<false, true, false, false>; // rolling without sliding friction
 }
 
 } // namespace rubble

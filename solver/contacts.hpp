@@ -26,10 +26,16 @@ struct ContactEffects {
   bool tangential = false; // mu_s > 0
   bool rolling = false;    // mu_r > 0
   bool twisting = false;   // mu_t > 0 (and mu_s > 0)
+  // All particles have the same mass: the damping scale sqrt(mu / mu_ref) is the same for every pair and is
+  // computed once per call (same value, bit for bit). Not an effect: names() leaves it out.
+  bool uniform_mass = false;
   std::vector<std::string> names() const;
 };
 
 ContactEffects contact_effects_for(const ContactMaterial& m);
+// The same, with uniform_mass set from the masses. A kernel chosen with uniform_mass must only be called on
+// particles with these masses (the masses of a run never change).
+ContactEffects contact_effects_for(const ContactMaterial& m, const std::vector<double>& mass);
 
 struct ContactTotals {
   double spring_energy = 0.0; // J, stored in all springs after this evaluation
@@ -39,9 +45,11 @@ struct ContactTotals {
   std::int64_t n_contacts = 0;
 };
 
-// Per-thread force/torque buffers, reused between steps.
+// Per-thread force/torque buffers and totals, reused between steps (one thread needs none: the kernel then
+// writes straight into the outputs).
 struct ContactWorkspace {
-  std::vector<Vec3Array> force, torque;
+  std::vector<Vec3Array> force, torque; // entry 0 unused: thread 0 accumulates into the outputs
+  std::vector<ContactTotals> partial;
 };
 
 // Computes contact forces and torques (overwritten) from the positions, masses and radii of p and the given

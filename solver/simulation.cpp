@@ -26,7 +26,7 @@ Simulation::Simulation(Particles particles, SimulationConfig config)
   if (cfg_.skin <= 0.0) cfg_.skin = 0.2 * r_max;
   if (cfg_.gravity.softening <= 0.0) cfg_.gravity.softening = 2.0 * r_max;
 
-  effects_ = contact_effects_for(cfg_.material);
+  effects_ = contact_effects_for(cfg_.material, p_.mass);
   kernel_ = contacts_kernel_select(effects_);
   nl_.skin = cfg_.skin;
   nl_.keep_tangential = effects_.tangential;
