@@ -20,6 +20,8 @@
 
 namespace rubble {
 
+struct PassArrays; // the integrator's array pointers (simulation.cpp)
+
 struct SolverError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -69,13 +71,18 @@ public:
   double last_overlap() const { return last_totals_.max_overlap; }
 
 private:
+  struct StepPass {
+    bool finite = true; // the state sum is finite
+    bool stale = false; // the neighbour list needs a rebuild
+  };
   void contacts_evaluate();
   void gravity_evaluate();
   void kick_contacts(double h);
-  void kick_gravity(double h);
-  void drift_and_predict(double h);
+  StepPass kick_drift_predict(double gravity_h, int contact_kicks);
+  PassArrays pass_arrays();
+  void kick_close(double gravity_h);
   void overlap_check();
-  void finite_check();
+  [[noreturn]] void finite_fail();
 
   Particles p_;
   SimulationConfig cfg_;
