@@ -3,7 +3,9 @@
 #include "solver/parallel.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <omp.h>
 
 namespace rubble {
@@ -120,9 +122,12 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
       if (d2 >= rsum * rsum) {
         // Separated: the springs release; whatever they still held is lost to the pair.
         if constexpr (kTangential) {
-          const double s2 = hx[k] * hx[k] + hy[k] * hy[k] + hz[k] * hz[k];
-          if (s2 > 0.0) {
-            tot.dissipated += c.half_k_t * s2;
+          // Any component non-zero (an integer test: cheaper than |S|^2 on this, the common path).
+          const std::uint64_t bits = std::bit_cast<std::uint64_t>(hx[k]) |
+                                     std::bit_cast<std::uint64_t>(hy[k]) |
+                                     std::bit_cast<std::uint64_t>(hz[k]);
+          if ((bits << 1) != 0) {
+            tot.dissipated += c.half_k_t * (hx[k] * hx[k] + hy[k] * hy[k] + hz[k] * hz[k]);
             hx[k] = hy[k] = hz[k] = 0.0;
           }
         }
