@@ -187,15 +187,18 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
           double sx = hx[k], sy = hy[k], sz = hz[k];
           const double len2 = sx * sx + sy * sy + sz * sz;
           if (len2 != 0.0) {
-            const double hn = sx * nx + sy * ny + sz * nz;
+            // h.n from the unnormalised d (h.d / dist): the series' x = (h.d)^2 / (|h|^2 d^2) then does not
+            // wait for the square root and division of the distance.
+            const double hd = sx * dx + sy * dy + sz * dz;
+            const double hd2 = hd * hd, ld2 = len2 * d2;
+            const double hn = hd * inv_dist;
             const double qx = sx - hn * nx, qy = sy - hn * ny, qz = sz - hn * nz;
-            const double hn2 = hn * hn;
             double scale;
-            if (hn2 <= kTangentSmall * len2) {
+            if (hd2 <= kTangentSmall * ld2) {
               // Nearly tangent already (the usual case: the normal turns little in one step): the rescale
               // sqrt(|h|^2 / |q|^2) = (1 - x)^(-1/2) with x = (h.n)^2 / |h|^2, to second order in x (the
               // remainder, 5/16 x^3 < 4e-19, is below rounding): no square root on the critical path.
-              const double x = hn2 / len2;
+              const double x = hd2 / ld2;
               scale = 1.0 + x * (0.5 + 0.375 * x);
             } else {
               const double q2 = qx * qx + qy * qy + qz * qz;
