@@ -3,7 +3,6 @@
 #include "solver/parallel.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <omp.h>
@@ -102,6 +101,7 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
   double* const hx = nl.history.tangential.x.data();
   double* const hy = nl.history.tangential.y.data();
   double* const hz = nl.history.tangential.z.data();
+  std::uint8_t* const live = nl.history.tangential_live.data();
   // Largest overlap so far, times kRecordSlack: a contact is a record candidate if s > this x min(r).
   double record = tot.max_overlap * kRecordSlack;
 
@@ -122,13 +122,10 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
       if (d2 >= rsum * rsum) {
         // Separated: the springs release; whatever they still held is lost to the pair.
         if constexpr (kTangential) {
-          // Any component non-zero (an integer test: cheaper than |S|^2 on this, the common path).
-          const std::uint64_t bits = std::bit_cast<std::uint64_t>(hx[k]) |
-                                     std::bit_cast<std::uint64_t>(hy[k]) |
-                                     std::bit_cast<std::uint64_t>(hz[k]);
-          if ((bits << 1) != 0) {
+          if (live[k]) {
             tot.dissipated += c.half_k_t * (hx[k] * hx[k] + hy[k] * hy[k] + hz[k] * hz[k]);
             hx[k] = hy[k] = hz[k] = 0.0;
+            live[k] = 0;
           }
         }
         if constexpr (kRolling) {
@@ -227,6 +224,7 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
           hx[k] = stx;
           hy[k] = sty;
           hz[k] = stz;
+          live[k] = 1;
           const double e_new = c.half_k_t * (stx * stx + sty * sty + stz * stz);
           tot.spring_energy += e_new;
           tot.dissipated += -(ftx * utx + fty * uty + ftz * utz) * c.dt - (e_new - e_old);
@@ -323,6 +321,16 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
   const std::size_t n = p.size();
   const int threads = threads_for(n);
   const KernelConstants c(mat, dt);
+  if constexpr (kTangential) {
+    // The live flags, from the stretches, for a list not built by neighbours_build (or built without them).
+    ContactHistory& h = nl.history;
+    if (h.tangential_live.size() != h.tangential.size()) {
+      h.tangential_live.resize(h.tangential.size());
+      for (std::size_t k = 0; k < h.tangential.size(); ++k)
+        h.tangential_live[k] =
+            h.tangential.x[k] != 0.0 || h.tangential.y[k] != 0.0 || h.tangential.z[k] != 0.0;
+    }
+  }
   const double uniform_dscale = kUniformMass && n > 0 ? damping_scale(p.mass[0], p.mass[0], mat.mu_ref) : 1.0;
   auto zero = [n](Vec3Array& a) {
     if (a.size() != n) {

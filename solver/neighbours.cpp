@@ -68,7 +68,10 @@ struct CellGrid {
 void history_carry(const NeighbourList& old_nl, NeighbourList& nl, std::size_t n) {
   const bool have_old = old_nl.row_start.size() == n + 1;
   const std::size_t pairs = nl.partner.size();
-  if (nl.keep_tangential) nl.history.tangential.resize(pairs);
+  if (nl.keep_tangential) {
+    nl.history.tangential.resize(pairs);
+    nl.history.tangential_live.assign(pairs, 0);
+  }
   if (nl.keep_rolling) nl.history.rolling.resize(pairs);
   if (nl.keep_twisting) nl.history.twisting.assign(pairs, 0.0);
   if (!have_old) return;
@@ -80,7 +83,12 @@ void history_carry(const NeighbourList& old_nl, NeighbourList& nl, std::size_t n
       while (a < a_end && old_nl.partner[a] < nl.partner[k]) ++a;
       if (a == a_end) break;
       if (old_nl.partner[a] != nl.partner[k]) continue;
-      if (nl.keep_tangential) nl.history.tangential.set(k, old_nl.history.tangential.get(a));
+      if (nl.keep_tangential) {
+        nl.history.tangential.set(k, old_nl.history.tangential.get(a));
+        nl.history.tangential_live[k] = a < static_cast<std::int32_t>(old_nl.history.tangential_live.size())
+                                            ? old_nl.history.tangential_live[a]
+                                            : 1;
+      }
       if (nl.keep_rolling) nl.history.rolling.set(k, old_nl.history.rolling.get(a));
       if (nl.keep_twisting) nl.history.twisting[k] = old_nl.history.twisting[a];
     }

@@ -16,7 +16,10 @@ namespace rubble {
 // Per-pair contact history (METHOD 2): tangential spring stretch, rolling and twisting spring angles.
 // Only the arrays an active effect needs are allocated.
 struct ContactHistory {
-  Vec3Array tangential;         // m
+  Vec3Array tangential; // m
+  // Per pair: the tangential stretch may be non-zero (set by a contact, cleared on release). Lets the kernel
+  // skip reading the stretch of separated pairs; rebuilt from `tangential` if its size does not match.
+  std::vector<std::uint8_t> tangential_live;
   Vec3Array rolling;            // rad
   std::vector<double> twisting; // rad
 };
