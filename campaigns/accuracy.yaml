@@ -60,6 +60,9 @@ grid:
   - {b: 0, delta_deg: 90, P_spin_h: [inf, 3], v_imp_mps: 9, preset: fast, x_max_frac: 0.02}
   - {b: 0.7, delta_deg: 90, P_spin_h: 3, v_imp_mps: 20, preset: fast, x_max_frac: 0.02}
   - {b: 0, delta_deg: 0, P_spin_h: 3, v_imp_mps: 8, preset: fast, x_max_frac: 0.02}
+  - {b: 0, delta_deg: 90, P_spin_h: [inf, 3], v_imp_mps: 9, preset: paper}
+  - {b: 0.7, delta_deg: 90, P_spin_h: 3, v_imp_mps: 20, preset: paper}
+  - {b: 0, delta_deg: 0, P_spin_h: 3, v_imp_mps: 8, preset: paper}
   # Ensembles for the cheap configurations: a single run's error is mostly seed-to-seed scatter (the noise
   # floor), so the presets and the coarsest resolution are also run with seeds 2-4; the analysis pairs each
   # with the reference of the same seed and reports the mean difference (the bias) with its standard error.

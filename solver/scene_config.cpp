@@ -21,9 +21,11 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kG = 6.674e-11; // m^3 kg^-1 s^-2 (METHOD)
 
-// The numerical-knob presets (provisional values; the accuracy study tunes them). Each preset sets all four
-// knobs, so the result does not depend on what was set before it. Values are YAML scalars, checked by the
-// same code as a scene file.
+// The numerical-knob presets, measured by the accuracy study (docs/accuracy.md): fast (5.6x cheaper than
+// the reference, bias 0.016 +- 0.035 in M_LR/M_tot at N_t 500), standard (the study's numerics), paper
+// (stricter tree and gravity updates at 1.4x the cost; no difference from standard is resolvable at
+// N_t 500). Each preset sets all four knobs, so the result does not depend on what was set before it.
+// Values are YAML scalars, checked by the same code as a scene file.
 struct Preset {
   const char* name;
   std::vector<std::pair<const char*, const char*>> knobs;
@@ -35,7 +37,7 @@ const std::vector<Preset>& preset_table() {
       {"standard",
        {{"steps_per_contact", "30"}, {"theta", "0.5"}, {"gravity_every", "10"}, {"early_stop", "false"}}},
       {"paper",
-       {{"steps_per_contact", "40"}, {"theta", "0.3"}, {"gravity_every", "1"}, {"early_stop", "false"}}},
+       {{"steps_per_contact", "30"}, {"theta", "0.3"}, {"gravity_every", "5"}, {"early_stop", "false"}}},
   };
   return table;
 }

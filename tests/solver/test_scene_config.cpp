@@ -254,9 +254,9 @@ TEST_F(SceneConfigTest, PresetsThenFileThenOverrides) {
   EXPECT_TRUE(fast.early_stop);
   EXPECT_EQ(fast.preset, "fast");
   const SceneParams paper = scene_load(write("preset: paper\n"));
-  EXPECT_EQ(paper.steps_per_contact, 40.0);
+  EXPECT_EQ(paper.steps_per_contact, 30.0);
   EXPECT_EQ(paper.theta, 0.3);
-  EXPECT_EQ(paper.gravity_every, 1);
+  EXPECT_EQ(paper.gravity_every, 5);
   EXPECT_FALSE(paper.early_stop);
   const SceneParams standard = scene_load(write("preset: standard\n"));
   EXPECT_EQ(standard.gravity_every, 10);
