@@ -272,7 +272,7 @@ TEST_F(SceneConfigTest, PresetsThenFileThenOverrides) {
   const SceneParams c = scene_load(write("theta: 0.9\npreset: fast\n"), {"preset=paper"});
   EXPECT_EQ(c.preset, "paper");
   EXPECT_EQ(c.theta, 0.9);
-  EXPECT_EQ(c.gravity_every, 1);
+  EXPECT_EQ(c.gravity_every, 5); // paper's
   EXPECT_FALSE(c.early_stop);
 }
 
