@@ -2,8 +2,8 @@
 # coefficient K (METHOD 8), small enough to finish in a few minutes on 2 cores.
 # Resolution is low (300 target particles, the "fast" preset: 15 steps per contact, gravity every 10
 # steps, early stop once M_LR/M_tot has converged): the fit is a demonstration, not the study's numbers.
-# Measured (scripts/run.sh, 2026-12-14): 8-18 s per case on one core, 10 cases (v 5-9) in ~1.5 min with
-# --jobs 2; v 10 was then added so the no-spin group crosses M_LR/M_tot = 0.5 (it reached 0.53 at 9 m/s).
+# Measured (scripts/run.sh, 2026-12-16, after the contact-step speed-up): 1.5-4.5 s per case on one core, the
+# 12 cases in 26 s with --jobs 2. v 10 was added so the no-spin group crosses M_LR/M_tot = 0.5.
 name: quick
 description: Head-on, equatorial; no spin and P = 3 h; 6 speeds each; N_t 300, fast preset
 defaults:
