@@ -140,13 +140,19 @@ TEST(Runner, KillNineAndResumeLosesAndRepeatsNothing) {
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM (SELECT case_id FROM attempts WHERE status IN ('ok', 'recovered') "
                      "GROUP BY case_id HAVING COUNT(*) = 1)"),
             8);
-  // And the solver itself completed each case exactly once (its own log of completions).
+  // And the solver itself completed no case twice (its own log of completions). The fake solver appends its
+  // line just after renaming result.json into place, so a kill between the two leaves a finished case with
+  // no line: the resumed runner recovers that result instead of running the case again.
+  const int recovered = count(s, "SELECT COUNT(*) FROM attempts WHERE status = 'recovered'");
+  int completed = 0;
   for (const auto& e : fs::directory_iterator(box.dir / "r.cases")) {
     std::ifstream in(e.path() / "completions");
     int lines = 0;
     for (std::string l; std::getline(in, l);) ++lines;
-    EXPECT_EQ(lines, 1) << e.path();
+    EXPECT_LE(lines, 1) << e.path();
+    completed += lines;
   }
+  EXPECT_GE(completed, 8 - recovered);
 }
 
 TEST(Runner, FailureIsRecordedWithReasonAndOthersFinish) {
