@@ -158,18 +158,4 @@ void neighbours_build(NeighbourList& nl, const Particles& p) {
   ++nl.builds;
 }
 
-bool neighbours_stale(const NeighbourList& nl, const Particles& p) {
-  const std::size_t n = p.size();
-  if (nl.built_at.size() != n) return true;
-  const double limit2 = 0.25 * nl.skin * nl.skin;
-  double worst = 0.0;
-#pragma omp parallel for reduction(max : worst) schedule(static) num_threads(threads_for(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p.pos.x[i] - nl.built_at.x[i], dy = p.pos.y[i] - nl.built_at.y[i],
-                 dz = p.pos.z[i] - nl.built_at.z[i];
-    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
-  }
-  return !(worst <= limit2); // a NaN position also forces a rebuild (and is caught by the health check)
-}
-
 } // namespace rubble

@@ -39,7 +39,10 @@ struct NeighbourList {
 // Builds the pair list (all pairs with surface gap < skin), carrying the history of surviving pairs.
 void neighbours_build(NeighbourList& nl, const Particles& p);
 
-// True once any particle has moved more than skin / 2 since the last build.
-bool neighbours_stale(const NeighbourList& nl, const Particles& p);
+// The rebuild criterion: the list is stale once any particle has moved more than skin / 2 since the last
+// build (nl.built_at), i.e. once its squared displacement exceeds this. The integrator's pass applies it.
+inline double neighbours_stale_distance2(const NeighbourList& nl) {
+  return 0.25 * nl.skin * nl.skin;
+}
 
 } // namespace rubble

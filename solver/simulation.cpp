@@ -254,14 +254,14 @@ PassArrays Simulation::pass_arrays() {
 // previous step's closing kick and this step's opening one), the drift by dt and the prediction of the
 // velocities at the new time (v + F/m dt/2: dashpots and friction then see velocities accurate to second
 // order, not half a step late). The same pass checks that the state is finite and whether any particle has
-// moved more than half the skin since the last neighbour build (as neighbours_stale).
+// moved more than half the skin since the last neighbour build (neighbours_stale_distance2).
 Simulation::StepPass Simulation::kick_drift_predict(double gravity_h, int contact_kicks) {
   const std::size_t n = p_.size();
   const double dt = cfg_.dt;
   const bool spins = effects_.tangential || effects_.rolling;
   const bool gravity = cfg_.gravity_on && gravity_h != 0.0;
   const bool have_built = nl_.built_at.size() == n;
-  const double limit2 = 0.25 * nl_.skin * nl_.skin;
+  const double limit2 = neighbours_stale_distance2(nl_);
   const PassArrays a = pass_arrays();
   const int threads = threads_for(n);
   std::vector<char> bad(threads, 0), moved(threads, 0);
