@@ -370,28 +370,22 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(lo, hi, p, vel, spin, nl, c, uniform_dscale,
                                                                   f, tq, ws.partial[t]);
 #pragma omp barrier
+    // Row i of out += the other threads' buffers, added in thread order (deterministic).
+    const auto add_buffers = [threads](Vec3Array& out, const std::vector<Vec3Array>& buffers, std::size_t i) {
+      double sx = out.x[i], sy = out.y[i], sz = out.z[i];
+      for (int u = 1; u < threads; ++u) {
+        sx += buffers[u].x[i];
+        sy += buffers[u].y[i];
+        sz += buffers[u].z[i];
+      }
+      out.x[i] = sx;
+      out.y[i] = sy;
+      out.z[i] = sz;
+    };
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      double sx = force.x[i], sy = force.y[i], sz = force.z[i];
-      for (int u = 1; u < threads; ++u) {
-        sx += ws.force[u].x[i];
-        sy += ws.force[u].y[i];
-        sz += ws.force[u].z[i];
-      }
-      force.x[i] = sx;
-      force.y[i] = sy;
-      force.z[i] = sz;
-      if constexpr (kTorque) {
-        double ux = torque.x[i], uy = torque.y[i], uz = torque.z[i];
-        for (int u = 1; u < threads; ++u) {
-          ux += ws.torque[u].x[i];
-          uy += ws.torque[u].y[i];
-          uz += ws.torque[u].z[i];
-        }
-        torque.x[i] = ux;
-        torque.y[i] = uy;
-        torque.z[i] = uz;
-      }
+      add_buffers(force, ws.force, i);
+      if constexpr (kTorque) add_buffers(torque, ws.torque, i);
     }
   }
 
