@@ -222,7 +222,6 @@ AccuracyReport accuracy_compute(const std::vector<AccuracyRun>& runs, const nloh
     s.seeds_mean = mean_of(seeds);
     s.noise_floor = sample_sd(seeds);
     // Seed rows are the noise: compared with the reference itself. Knob rows: with the same seed's reference.
-    std::map<std::uint64_t, double> reference_cost;
     for (auto& r : s.rows) {
       const auto same = reference_by_seed.find(r.seed);
       r.paired = r.knob != "seed" && same != reference_by_seed.end();
@@ -230,7 +229,6 @@ AccuracyReport accuracy_compute(const std::vector<AccuracyRun>& runs, const nloh
       const double ref_cost = r.paired ? same->second->cost_s : s.reference_cost_s;
       r.error = std::abs(r.M_LR_over_M_tot - r.reference_M_LR);
       r.speedup = ref_cost / r.cost_s;
-      reference_cost[r.seed] = ref_cost;
     }
     std::stable_sort(s.rows.begin(), s.rows.end(), row_before);
     pareto_mark(s.rows);
@@ -245,7 +243,7 @@ AccuracyReport accuracy_compute(const std::vector<AccuracyRun>& runs, const nloh
           diffs.push_back(s.rows[k].M_LR_over_M_tot - s.rows[k].reference_M_LR);
           g.max_error = std::max(g.max_error, s.rows[k].error);
           cost += s.rows[k].cost_s;
-          ref_cost += reference_cost[s.rows[k].seed];
+          ref_cost += s.rows[k].cost_s * s.rows[k].speedup; // the cost of the run it is compared with
         }
         g.n = static_cast<int>(diffs.size());
         g.bias = mean_of(diffs);

@@ -21,7 +21,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kG = 6.674e-11; // m^3 kg^-1 s^-2 (METHOD)
 
-// The numerical-knob presets, measured by the accuracy study (docs/accuracy.md): fast (5.6x cheaper than
+// The numerical-knob presets, measured by the accuracy study (docs/accuracy.md): fast (5.7x cheaper than
 // the reference, bias 0.016 +- 0.035 in M_LR/M_tot at N_t 500), standard (the study's numerics), paper
 // (stricter tree and gravity updates at 1.4x the cost; no difference from standard is resolvable at
 // N_t 500). Each preset sets all four knobs, so the result does not depend on what was set before it.

@@ -7,6 +7,7 @@
 #include "sweep/campaign.hpp"
 #include "sweep/store.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -149,6 +150,24 @@ TEST(Accuracy, KnobRunsArePairedWithTheReferenceOfTheirSeedAndAveragedIntoABias)
       EXPECT_EQ(p.runs, 3);
       EXPECT_NEAR(p.max_bias, 0.05 / 3, 1e-12);
     }
+}
+
+TEST(Accuracy, AGroupsSpeedUpIsAgainstTheReferenceRunsItWasComparedWith) {
+  // The seed-2 reference cost twice seed 1's: fast with seed 2 is compared with it, fast with seed 3 (no
+  // seed-3 reference) with seed 1. Group speed-up: (100 + 200 + 100) / (10 + 10 + 10), whatever the order
+  // of the runs.
+  std::vector<AccuracyRun> runs = {
+      run_make("fast2", "{preset: fast, seed: 2}", 0.63, 10), run_make("ref2", "{seed: 2}", 0.60, 200),
+      run_make("fast1", "{preset: fast}", 0.52, 10),          run_make("ref1", "", 0.50, 100),
+      run_make("fast3", "{preset: fast, seed: 3}", 0.40, 10),
+  };
+  for (int order = 0; order < 2; ++order) {
+    const auto report = accuracy_compute(runs, scene_to_json(reference_params()));
+    ASSERT_EQ(report.scenes.size(), 1u);
+    ASSERT_EQ(report.scenes[0].groups.size(), 1u);
+    EXPECT_DOUBLE_EQ(report.scenes[0].groups[0].speedup, 400.0 / 30.0) << "order " << order;
+    std::reverse(runs.begin(), runs.end());
+  }
 }
 
 TEST(Accuracy, ScenesAreComparedOnlyWithTheirOwnReference) {
