@@ -10,7 +10,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(RUBBLE_NATIVE "Tune for the build machine (-march=native)" ON)
+# Off by default: the hot kernels dispatch to the CPU's best SIMD at run time (solver/simd_target.hpp), so one
+# binary runs at full speed on every x86-64 node. -march=native binaries die on older CPUs (illegal instruction).
+option(RUBBLE_NATIVE "Tune all code for the build machine (-march=native): not portable" OFF)
 option(RUBBLE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RUBBLE_BUILD_BENCHMARKS "Build the Google Benchmark kernels" ON)
 option(RUBBLE_FUZZ "Build the libFuzzer parser targets (clang only; fuzz/CMakeLists.txt)" OFF)
@@ -23,6 +25,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(hwy REQUIRED) # Google Highway: portable SIMD with run-time dispatch
 find_package(MPI COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
@@ -34,6 +37,8 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_compile_options($<$<CONFIG:Release>:-fno-math-errno>)
 if(RUBBLE_NATIVE)
   add_compile_options(-march=native)
+  # A native AVX-512 VNNI/VBMI2 baseline is Highway's AVX3_DL target, which it builds only when asked.
+  add_compile_definitions(HWY_WANT_AVX3_DL)
 endif()
 
 # The code version recorded in every result (git describe, with a dirty flag).

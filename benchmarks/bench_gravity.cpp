@@ -2,6 +2,7 @@
 // shaped like the solver's bodies (R = 1000 m, h = 2 r, r = R (0.6/N)^(1/3)). Arguments: {N, threads}. Run:
 // build/benchmarks/bench_kernels --benchmark_filter=Gravity
 #include "solver/gravity.hpp"
+#include "solver/simd_target.hpp"
 
 #include <benchmark/benchmark.h>
 #include <cmath>
@@ -10,6 +11,13 @@
 #include <vector>
 
 namespace {
+
+// RUBBLE_SIMD=AVX2 (etc.) measures another compiled target; the dispatched one is in the JSON context.
+const bool simd_chosen = [] {
+  rubble::simd::target_from_environment();
+  benchmark::AddCustomContext("simd_target", rubble::simd::target_name());
+  return true;
+}();
 
 using rubble::Vec3;
 using rubble::Vec3Array;
@@ -82,6 +90,34 @@ void BM_GravityTreeWalkTheta(benchmark::State& state) {
   state.counters["spline/p"] = static_cast<double>(tree.walk_stats().spline_candidates) / n;
 }
 
+// The double-precision direct sum the mixed-precision kernels are tested against, for scale.
+void BM_GravityDirectReference(benchmark::State& state) {
+  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
+  const ThreadScope threads(static_cast<int>(state.range(1)));
+  Vec3Array acc;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gravity::direct_compute_reference(b.pos, b.mass, b.opt.softening, acc));
+  const double n = static_cast<double>(b.pos.size());
+  state.counters["pairs/s"] =
+      benchmark::Counter(n * (n - 1.0), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Cost against group size (particles sharing one interaction list) and leaf size: N = 11000, one thread,
+// theta 0.5. Arguments: {group_size, leaf_size}.
+void BM_GravityTreeWalkGroup(benchmark::State& state) {
+  BenchBall b = bench_ball(11000);
+  b.opt.group_size = static_cast<int>(state.range(0));
+  b.opt.leaf_size = static_cast<int>(state.range(1));
+  const ThreadScope threads(1);
+  gravity::Tree tree;
+  tree.build(b.pos, b.mass, b.opt);
+  Vec3Array acc;
+  for (auto _ : state) benchmark::DoNotOptimize(tree.walk(acc));
+  const double n = static_cast<double>(b.pos.size());
+  state.counters["pairs/p"] = static_cast<double>(tree.walk_stats().particle_interactions) / n;
+  state.counters["cells/p"] = static_cast<double>(tree.walk_stats().cell_interactions) / n;
+}
+
 void BM_GravityDirect(benchmark::State& state) {
   const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
   const ThreadScope threads(static_cast<int>(state.range(1)));
@@ -97,12 +133,20 @@ BENCHMARK(BM_GravityTreeBuild)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_GravityTreeWalk)
-    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->ArgsProduct({{1100, 2200, 4400, 11000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_GravityTreeWalkTheta)->DenseRange(3, 9, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GravityTreeWalkGroup)
+    ->ArgsProduct({{32, 64, 128, 256}, {4, 8, 16, 32}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_GravityDirectReference)
+    ->ArgsProduct({{1100}, {1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_GravityDirect)
-    ->ArgsProduct({{1100, 11000}, {1, 2}})
+    ->ArgsProduct({{1100, 2200, 4400, 11000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -3,6 +3,8 @@ add_library(rubble_solver
   scene_config.cpp
   atomic_file.cpp
   hdf5_io.cpp
+  simd_target.cpp
+  gravity_simd.cpp
   gravity_direct.cpp
   gravity_tree.cpp
   material.cpp
@@ -25,4 +27,7 @@ target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 # Only version.cpp sees the version, so a new commit recompiles one file, not the library.
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
 target_link_libraries(rubble_solver PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
-  OpenMP::OpenMP_CXX PRIVATE hdf5::hdf5 PkgConfig::XXHASH)
+  OpenMP::OpenMP_CXX PRIVATE hdf5::hdf5 PkgConfig::XXHASH hwy::hwy)
+# Compile the SIMD kernels for every target Highway can reach on this architecture, including the scalar
+# fallback, so tests can force each one (simd::target_force).
+target_compile_definitions(rubble_solver PRIVATE HWY_COMPILE_ALL_ATTAINABLE)

@@ -29,8 +29,12 @@ constexpr double G = 6.674e-11; // m^3 kg^-1 s^-2
 // Accelerations (overwritten into acc, resized to N) and the total potential energy (J, each pair once).
 double compute(const Vec3Array& pos, std::span<const double> mass, const Options& opt, Vec3Array& acc);
 
-// Direct O(N^2) summation (the reference). Same contract as compute().
+// Direct O(N^2) summation in mixed precision (gravity_simd.hpp: ~1e-6 relative force error). Same contract
+// as compute().
 double direct_compute(const Vec3Array& pos, std::span<const double> mass, double softening, Vec3Array& acc);
+// Direct summation in double throughout: the reference the fast kernels are tested against.
+double direct_compute_reference(const Vec3Array& pos, std::span<const double> mass, double softening,
+                                Vec3Array& acc);
 
 // Barnes-Hut octree with monopole + traceless quadrupole about each cell's centre of mass, kept between calls
 // so its storage is reused (and so the tree can be rebuilt less often than it is walked, METHOD 3).
@@ -85,7 +89,9 @@ private:
   static constexpr std::int32_t kWalkMultipole = 1; // when far, taken as a multipole (else as particles)
   static constexpr std::int32_t kWalkLeaf = 2;
   std::vector<WalkNode> walk_nodes_;
-  std::vector<std::vector<double>> scratch_; // per-thread interaction-list storage, reused between walks
+  std::vector<float> cell_mq_;              // per node: mass, quadrupole (6), padding, in float for the lists
+  std::vector<float> mf_;                   // particle masses in tree order, float
+  std::vector<std::vector<float>> scratch_; // per-thread interaction-list storage, reused between walks
   std::int32_t node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],
                           double size);
 };

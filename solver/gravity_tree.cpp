@@ -2,7 +2,7 @@
 // monopole + traceless quadrupole about each cell's centre of mass, and a group walk (one interaction list
 // per group of nearby particles, applied to each of them with vectorised loops).
 #include "solver/gravity.hpp"
-#include "solver/gravity_kernel.hpp"
+#include "solver/gravity_simd.hpp"
 #include "solver/parallel.hpp"
 
 #include <algorithm>
@@ -30,20 +30,21 @@ std::uint64_t morton_spread(std::uint64_t v) {
   return v;
 }
 
-// Interaction list of one group, structure-of-arrays so the per-particle loops vectorise. A view on scratch
-// storage of fixed capacity (all particles, all nodes) kept by the Tree per thread, so that appending is a
-// plain store and repeated walks neither allocate nor page-fault.
+// Interaction list of one group in float, structure-of-arrays, coordinates relative to the group's centre
+// (gravity_simd.hpp). A view on scratch storage of fixed capacity (all particles, all nodes, the largest
+// group's sinks) kept by the Tree per thread, so that appending is a plain store and repeated walks neither
+// allocate nor page-fault.
 struct InteractionList {
-  static std::size_t storage_size(std::size_t particles, std::size_t cells) {
-    return 8 * particles + 10 * cells;
+  static std::size_t storage_size(std::size_t particles, std::size_t cells, std::size_t sinks) {
+    return 4 * particles + 10 * cells + 3 * sinks;
   }
-  // Particles: spline candidates (may be within h of the group) from the front; surely-Newtonian ones
-  // collected separately and appended after them before use.
-  double *px, *py, *pz, *pm, *nx, *ny, *nz, *nm;
-  double *cx, *cy, *cz, *cm, *q0, *q1, *q2, *q3, *q4, *q5; // cells (far field)
-  std::size_t np = 0, nn = 0, nc = 0;
-  InteractionList(double* storage, std::size_t particles, std::size_t cells) {
-    for (auto* a : {&px, &py, &pz, &pm, &nx, &ny, &nz, &nm}) {
+  float *px, *py, *pz, *pm;                               // particles (near field)
+  float *cx, *cy, *cz, *cm, *q0, *q1, *q2, *q3, *q4, *q5; // cells (far field)
+  float *sx, *sy, *sz;                                    // the group's particles (sinks), padded
+  std::size_t np = 0, nc = 0;
+  double origin[3] = {0.0, 0.0, 0.0};
+  InteractionList(float* storage, std::size_t particles, std::size_t cells, std::size_t sinks) {
+    for (auto* a : {&px, &py, &pz, &pm}) {
       *a = storage;
       storage += particles;
     }
@@ -51,82 +52,57 @@ struct InteractionList {
       *a = storage;
       storage += cells;
     }
+    for (auto* a : {&sx, &sy, &sz}) {
+      *a = storage;
+      storage += sinks;
+    }
   }
-  void clear() { np = nn = nc = 0; }
-  void cell_add(const Tree::Node& nd) {
-    cx[nc] = nd.com[0];
-    cy[nc] = nd.com[1];
-    cz[nc] = nd.com[2];
-    cm[nc] = nd.mass;
-    q0[nc] = nd.quad[0];
-    q1[nc] = nd.quad[1];
-    q2[nc] = nd.quad[2];
-    q3[nc] = nd.quad[3];
-    q4[nc] = nd.quad[4];
-    q5[nc] = nd.quad[5];
+  void clear(const double centre[3]) {
+    np = nc = 0;
+    std::copy(centre, centre + 3, origin);
+  }
+  // A cell: centre of mass (double, from the walk record) and mass + quadrupole (float, 8 per node).
+  void cell_add(const double com[3], const float* mq) {
+    cx[nc] = static_cast<float>(com[0] - origin[0]);
+    cy[nc] = static_cast<float>(com[1] - origin[1]);
+    cz[nc] = static_cast<float>(com[2] - origin[2]);
+    cm[nc] = mq[0];
+    q0[nc] = mq[1];
+    q1[nc] = mq[2];
+    q2[nc] = mq[3];
+    q3[nc] = mq[4];
+    q4[nc] = mq[5];
+    q5[nc] = mq[6];
     ++nc;
   }
-  // Particles [b, e) of the tree-ordered arrays, to the spline or to the Newtonian part.
-  void particles_add(const double* x, const double* y, const double* z, const double* m, std::int32_t b,
-                     std::int32_t e, bool newton) {
-    double *lx = newton ? nx : px, *ly = newton ? ny : py, *lz = newton ? nz : pz, *lm = newton ? nm : pm;
-    std::size_t& count = newton ? nn : np;
-    for (std::int32_t k = b; k < e; ++k, ++count) {
-      lx[count] = x[k];
-      ly[count] = y[k];
-      lz[count] = z[k];
-      lm[count] = m[k];
+  // Particles [b, e) of the tree-ordered arrays (one long loop per run of adjacent leaves: it vectorises).
+  void particles_add(const double* x, const double* y, const double* z, const float* m, std::int32_t b,
+                     std::int32_t e) {
+    const auto n = static_cast<std::size_t>(e - b);
+    float *lx = px + np, *ly = py + np, *lz = pz + np, *lm = pm + np;
+    const double ox = origin[0], oy = origin[1], oz = origin[2];
+    for (std::size_t k = 0; k < n; ++k) {
+      lx[k] = static_cast<float>(x[b + k] - ox);
+      ly[k] = static_cast<float>(y[b + k] - oy);
+      lz[k] = static_cast<float>(z[b + k] - oz);
+      lm[k] = m[b + k];
     }
+    np += n;
   }
-  // One near-field list: the spline candidates, then the Newtonian particles.
-  void particles_merge() {
-    std::copy_n(nx, nn, px + np);
-    std::copy_n(ny, nn, py + np);
-    std::copy_n(nz, nn, pz + np);
-    std::copy_n(nm, nn, pm + np);
+  // The group's particles [b, e) as sinks, converted exactly as particles_add does (so that a particle meets
+  // itself at r = 0), padded with copies of the last one.
+  std::size_t sinks_set(const double* x, const double* y, const double* z, std::int32_t b, std::int32_t e) {
+    const auto n = static_cast<std::size_t>(e - b);
+    const std::size_t padded = (n + simd::kSinkPad - 1) / simd::kSinkPad * simd::kSinkPad;
+    for (std::size_t i = 0; i < padded; ++i) {
+      const std::size_t k = static_cast<std::size_t>(b) + std::min(i, n - 1);
+      sx[i] = static_cast<float>(x[k] - origin[0]);
+      sy[i] = static_cast<float>(y[k] - origin[1]);
+      sz[i] = static_cast<float>(z[k] - origin[2]);
+    }
+    return n;
   }
 };
-
-// Far field: Newtonian monopole + quadrupole. With d from the field point to the cell's centre of mass,
-// phi = -(M/r + dQd/(2 r^5)) and a = M d/r^3 - Q d/r^5 + 5/2 (dQd) d/r^7 (G applied by the caller).
-template <bool Quadrupole>
-void list_cells_apply(const InteractionList& l, double xi, double yi, double zi, double& ax, double& ay,
-                      double& az, double& phi) {
-  const std::size_t n = l.nc;
-  const double *x = l.cx, *y = l.cy, *z = l.cz, *m = l.cm;
-  const double *q0 = l.q0, *q1 = l.q1, *q2 = l.q2, *q3 = l.q3, *q4 = l.q4, *q5 = l.q5;
-  double sx = 0.0, sy = 0.0, sz = 0.0, sp = 0.0;
-#pragma omp simd reduction(+ : sx, sy, sz, sp)
-  for (std::size_t j = 0; j < n; ++j) {
-    const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double rinv = 1.0 / std::sqrt(r2);
-    const double rinv2 = rinv * rinv;
-    const double rinv3 = rinv * rinv2;
-    if constexpr (Quadrupole) {
-      const double rinv5 = rinv3 * rinv2;
-      const double qx = q0[j] * dx + q1[j] * dy + q2[j] * dz;
-      const double qy = q1[j] * dx + q3[j] * dy + q4[j] * dz;
-      const double qz = q2[j] * dx + q4[j] * dy + q5[j] * dz;
-      const double dqd = dx * qx + dy * qy + dz * qz;
-      const double fac = m[j] * rinv3 + 2.5 * dqd * rinv5 * rinv2;
-      sx += fac * dx - rinv5 * qx;
-      sy += fac * dy - rinv5 * qy;
-      sz += fac * dz - rinv5 * qz;
-      sp -= m[j] * rinv + 0.5 * dqd * rinv5;
-    } else {
-      const double fac = m[j] * rinv3;
-      sx += fac * dx;
-      sy += fac * dy;
-      sz += fac * dz;
-      sp -= m[j] * rinv;
-    }
-  }
-  ax += sx;
-  ay += sy;
-  az += sz;
-  phi += sp;
-}
 
 // Add m (3 d d^T - |d|^2 I) to a traceless quadrupole (xx, xy, xz, yy, yz, zz): a point mass at offset d.
 void quad_add_point(double q[6], double m, double dx, double dy, double dz) {
@@ -291,6 +267,17 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
                           (nd.leaf && nd.end - nd.begin <= kLeafAsParticles ? 0 : kWalkMultipole)};
   }
 
+  // What a cell and a particle give an interaction list in float (gravity_simd.hpp).
+  cell_mq_.resize(8 * nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    float* mq = &cell_mq_[8 * i];
+    mq[0] = static_cast<float>(nodes_[i].mass);
+    for (int a = 0; a < 6; ++a) mq[1 + a] = static_cast<float>(nodes_[i].quad[a]);
+    mq[7] = 0.0f;
+  }
+  mf_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) mf_[k] = static_cast<float>(m_[k]);
+
   // Walk groups: the largest cells holding at most group_size particles (or leaves).
   for (std::size_t i = 0; i < nodes_.size();) {
     const Node& nd = nodes_[i];
@@ -312,19 +299,24 @@ double Tree::walk(Vec3Array& acc) {
   phi_.resize(n);
   if (n == 0) return 0.0;
   const bool softened = opt_.softening > 0.0;
-  const Softening s(softened ? opt_.softening : 1.0);
+  const auto h = static_cast<float>(opt_.softening);
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
+  std::size_t group_max = 0;
+  for (const std::int32_t g : groups_)
+    group_max = std::max(group_max, static_cast<std::size_t>(nodes_[g].end - nodes_[g].begin));
+  const std::size_t sink_capacity = group_max + simd::kSinkPad;
 
   const bool parallel = n >= kParallelMinParticles;
   const std::size_t threads = parallel ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
   if (scratch_.size() < threads) scratch_.resize(threads);
   for (std::size_t t = 0; t < threads; ++t)
-    scratch_[t].resize(InteractionList::storage_size(n, nodes_.size()));
+    scratch_[t].resize(InteractionList::storage_size(n, nodes_.size(), sink_capacity));
   std::int64_t near = 0, far = 0, spline = 0;
 #pragma omp parallel if (parallel) reduction(+ : near, far, spline)
   {
-    InteractionList list(scratch_[static_cast<std::size_t>(omp_get_thread_num())].data(), n, nodes_.size());
+    InteractionList list(scratch_[static_cast<std::size_t>(omp_get_thread_num())].data(), n, nodes_.size(),
+                         sink_capacity);
 #pragma omp for schedule(dynamic, 4)
     for (std::int64_t g = 0; g < ngroups; ++g) {
       const Node& grp = nodes_[groups_[g]];
@@ -338,64 +330,55 @@ double Tree::walk(Vec3Array& acc) {
         lo[2] = std::min(lo[2], z_[k]);
         hi[2] = std::max(hi[2], z_[k]);
       }
+      const double centre[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
       // Stackless depth-first walk: accept a cell if its centre of mass is beyond its opening radius from
       // every point of the group's bounding box; else enter it (a leaf gives its particles).
-      list.clear();
-      std::size_t self_offset = 0;
+      list.clear(centre);
+      std::int64_t candidates = 0;
+      std::int32_t run_begin = 0, run_end = 0; // adjacent leaves, added as one range
       for (std::int32_t i = 0; i < nnodes;) {
         const WalkNode& wn = walk_nodes_[i];
         const double dx = std::max(std::max(lo[0] - wn.com[0], wn.com[0] - hi[0]), 0.0);
         const double dy = std::max(std::max(lo[1] - wn.com[1], wn.com[1] - hi[1]), 0.0);
         const double dz = std::max(std::max(lo[2] - wn.com[2], wn.com[2] - hi[2]), 0.0);
         const double d2 = dx * dx + dy * dy + dz * dz;
-        const bool far = d2 > wn.open2;
+        const bool far_enough = d2 > wn.open2;
         const bool leaf = (wn.flags & kWalkLeaf) != 0;
-        if (far && (wn.flags & kWalkMultipole)) {
-          list.cell_add(nodes_[i]);
+        if (far_enough && (wn.flags & kWalkMultipole)) {
+          list.cell_add(wn.com, &cell_mq_[8 * static_cast<std::size_t>(i)]);
           i = wn.skip;
         } else if (leaf) {
           // Far leaves of one or two particles come here too: their exact pairs cost no more than a cell.
-          // Leaves whose every particle is beyond h of the group skip the spline (the common case).
-          // The group's leaves are entered in tree order, so its own particles sit contiguously from here.
-          if (wn.begin == grp.begin) self_offset = list.np;
-          list.particles_add(x_.data(), y_.data(), z_.data(), m_.data(), wn.begin, wn.end,
-                             softened && d2 > wn.reach2);
+          // The group's own particles are among them (each meets itself at r = 0: no force).
+          if (softened && d2 <= wn.reach2) candidates += wn.end - wn.begin;
+          if (wn.begin != run_end) {
+            list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
+            run_begin = wn.begin;
+          }
+          run_end = wn.end;
           i = wn.skip;
         } else {
           ++i;
         }
       }
-      spline += static_cast<std::int64_t>(list.np - 1) * (grp.end - grp.begin);
-      // Surely-Newtonian particles go after the spline candidates: one loop per particle covers both, and
-      // the spline pass (limited to the index range of pairs closer than h) stays within the first part.
-      list.particles_merge();
-      const std::size_t nlist = list.np + list.nn;
-      near += static_cast<std::int64_t>(nlist - 1) * (grp.end - grp.begin);
-      far += static_cast<std::int64_t>(list.nc) * (grp.end - grp.begin);
-      for (std::int32_t k = grp.begin; k < grp.end; ++k) {
-        double ax = 0.0, ay = 0.0, az = 0.0, phi = 0.0;
-        // Split the near-field list around the particle itself.
-        const std::size_t self = self_offset + static_cast<std::size_t>(k - grp.begin);
-        const double *px = list.px, *py = list.py, *pz = list.pz, *pm = list.pm;
-        if (softened) {
-          near_field_accumulate<true>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
-          near_field_accumulate<true>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
-                                      phi);
-        } else {
-          near_field_accumulate<false>(px, py, pz, pm, 0, self, x_[k], y_[k], z_[k], s, ax, ay, az, phi);
-          near_field_accumulate<false>(px, py, pz, pm, self + 1, nlist, x_[k], y_[k], z_[k], s, ax, ay, az,
-                                       phi);
-        }
-        if (opt_.quadrupole) {
-          list_cells_apply<true>(list, x_[k], y_[k], z_[k], ax, ay, az, phi);
-        } else {
-          list_cells_apply<false>(list, x_[k], y_[k], z_[k], ax, ay, az, phi);
-        }
-        ax_[k] = ax;
-        ay_[k] = ay;
-        az_[k] = az;
-        phi_[k] = phi;
-      }
+      list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
+      const std::size_t ns = list.sinks_set(x_.data(), y_.data(), z_.data(), grp.begin, grp.end);
+      const auto members = static_cast<std::int64_t>(ns);
+      near += (static_cast<std::int64_t>(list.np) - 1) * members;
+      far += static_cast<std::int64_t>(list.nc) * members;
+      spline += (candidates - 1) * members;
+      const auto b = static_cast<std::size_t>(grp.begin);
+      std::fill_n(ax_.begin() + grp.begin, ns, 0.0);
+      std::fill_n(ay_.begin() + grp.begin, ns, 0.0);
+      std::fill_n(az_.begin() + grp.begin, ns, 0.0);
+      std::fill_n(phi_.begin() + grp.begin, ns, 0.0);
+      const simd::Sinks sinks{list.sx,        list.sy,        list.sz,        ns,
+                              ax_.data() + b, ay_.data() + b, az_.data() + b, phi_.data() + b};
+      simd::near_field(sinks, {list.px, list.py, list.pz, list.pm, list.np}, h);
+      simd::far_field(
+          sinks,
+          {list.cx, list.cy, list.cz, list.cm, list.q0, list.q1, list.q2, list.q3, list.q4, list.q5, list.nc},
+          opt_.quadrupole);
     }
   }
 

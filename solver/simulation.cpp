@@ -69,7 +69,13 @@ void Simulation::gravity_evaluate() {
     return;
   }
   const auto t0 = Clock::now();
-  potential_ = gravity::compute(p_.pos, p_.mass, cfg_.gravity, acc_grav_);
+  if (cfg_.gravity.method == gravity::Method::Tree) {
+    // One Tree for the whole run: its node, list and scratch storage is reused by every evaluation.
+    tree_.build(p_.pos, p_.mass, cfg_.gravity);
+    potential_ = tree_.walk(acc_grav_);
+  } else {
+    potential_ = gravity::direct_compute(p_.pos, p_.mass, cfg_.gravity.softening, acc_grav_);
+  }
   times_.gravity += seconds_since(t0);
 }
 

@@ -91,6 +91,7 @@ private:
   NeighbourList nl_;
   ContactWorkspace ws_;
   Vec3Array force_, torque_, acc_grav_;
+  gravity::Tree tree_;
   Vec3Array vel_pred_, spin_pred_; // velocities predicted at the force evaluation time (second order)
   std::vector<double> inv_mass_, inv_inertia_;
   double potential_ = 0.0, dissipated_ = 0.0;

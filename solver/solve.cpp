@@ -10,6 +10,7 @@
 #include "solver/result_io.hpp"
 #include "solver/scene_config.hpp"
 #include "solver/scene_setup.hpp"
+#include "solver/simd_target.hpp"
 #include "solver/simulation.hpp"
 #include "solver/version.hpp"
 
@@ -239,6 +240,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         {"gravity_method", tree ? "tree" : "direct"},
         {"theta", s.theta},
         {"gravity_every", s.gravity_every},
+        {"simd_target", simd::target_name()},
         {"neighbour_builds", sim.neighbour_builds()},
         {"stop_reason", stop_reason}}},
       {"outcome", outcome_to_json(outcome)},

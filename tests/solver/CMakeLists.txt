@@ -1,6 +1,7 @@
 rubble_add_test(test_scene_config SOURCES test_scene_config.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_hdf5_io SOURCES test_hdf5_io.cpp LIBS rubble_solver hdf5::hdf5 LABELS solver)
 rubble_add_test(test_gravity SOURCES test_gravity.cpp LIBS rubble_solver LABELS solver)
+rubble_add_test(test_gravity_simd SOURCES test_gravity_simd.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_outcome SOURCES test_outcome.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_contacts SOURCES test_contacts.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_simulation SOURCES test_simulation.cpp LIBS rubble_solver LABELS solver)

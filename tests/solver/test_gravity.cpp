@@ -22,14 +22,18 @@ gravity::Options direct_options(double h) {
   return opt;
 }
 
-// Two bodies on the x axis at 0 and d: (force on body 1 along +x, potential energy).
-std::pair<double, double> two_body(double d, double m1, double m2, double h) {
+// Two bodies on the x axis at 0 and d: (force on body 1 along +x, potential energy). The kernel-shape tests
+// below use the double reference sum, whose rounding (1e-16) lets them check the formulas to 1e-12; the
+// solver's mixed-precision sum is held to the reference in TwoBodyFastMatchesReference and
+// tests/solver/test_gravity_simd.cpp.
+std::pair<double, double> two_body(double d, double m1, double m2, double h, bool reference = true) {
   Vec3Array pos;
   pos.push_back(Vec3(0.0, 0.0, 0.0));
   pos.push_back(Vec3(d, 0.0, 0.0));
   const std::vector<double> mass = {m1, m2};
   Vec3Array acc;
-  const double energy = gravity::compute(pos, mass, direct_options(h), acc);
+  const double energy = reference ? gravity::direct_compute_reference(pos, mass, h, acc)
+                                  : gravity::compute(pos, mass, direct_options(h), acc);
   return {m1 * acc.x[0], energy};
 }
 
@@ -46,6 +50,27 @@ TEST(GravityDirect, TwoBodyNewtonianAtAndBeyondSoftening) {
   const auto [force, energy] = two_body(0.01, m1, m2, 0.0);
   EXPECT_NEAR(force / (gravity::G * m1 * m2 / 1e-4), 1.0, 1e-12);
   EXPECT_NEAR(energy / (-gravity::G * m1 * m2 / 0.01), 1.0, 1e-12);
+}
+
+TEST(GravityDirect, TwoBodyFastMatchesReference) {
+  // Float pair terms with 1/r from rsqrt + one Newton step: ~1e-7 relative per pair (gravity_simd.hpp), so
+  // 1e-6 bounds it beyond h. Inside h the spline polynomial sums terms of size ~50 to a result of ~1 near
+  // u = 1: ~50 float roundings, 3e-6 measured, so 1e-5 there.
+  const double m1 = 3.0e10, m2 = 7.0e9, h = 10.0;
+  for (double d : {0.3, 4.9, 5.1, 9.99, 10.0, 10.5, 20.0, 1.0e3, 1.0e6}) {
+    const auto [force, energy] = two_body(d, m1, m2, h, false);
+    const auto [force_ref, energy_ref] = two_body(d, m1, m2, h, true);
+    const double tol = d < h ? 1e-5 : 1e-6;
+    EXPECT_NEAR(force, force_ref, tol * std::abs(force_ref)) << "d = " << d;
+    EXPECT_NEAR(energy, energy_ref, tol * std::abs(energy_ref)) << "d = " << d;
+  }
+  // Coincident particles are taken as one (a contact code never holds them): no force, no pair energy.
+  const auto [f0, e0] = two_body(0.0, m1, m2, h, false);
+  EXPECT_EQ(f0, 0.0);
+  EXPECT_EQ(e0, 0.0);
+  const auto [force, energy] = two_body(0.01, m1, m2, 0.0, false);
+  EXPECT_NEAR(force / (gravity::G * m1 * m2 / 1e-4), 1.0, 1e-6);
+  EXPECT_NEAR(energy / (-gravity::G * m1 * m2 / 0.01), 1.0, 1e-6);
 }
 
 TEST(GravityDirect, SoftenedForceFiniteAndWeakerInside) {
@@ -118,7 +143,12 @@ TEST(GravityDirect, MomentumConserved) {
     total += b.mass[i] * acc.get(i);
     scale += b.mass[i] * acc.get(i).norm();
   }
-  // Pair forces are antisymmetric to rounding (~1e-16 each); their sum cancels far below 1e-12.
+  // Pair forces are antisymmetric to their float rounding (~1e-7 each, random in sign): the sum cancels to
+  // ~1e-7 / sqrt(N) of the scale; 1e-6 bounds it. The double reference cancels to 1e-16 per pair.
+  EXPECT_LT(total.norm(), 1e-6 * scale);
+  gravity::direct_compute_reference(b.pos, b.mass, b.softening, acc);
+  total = Vec3::Zero();
+  for (std::size_t i = 0; i < b.mass.size(); ++i) total += b.mass[i] * acc.get(i);
   EXPECT_LT(total.norm(), 1e-12 * scale);
 }
 
@@ -173,6 +203,8 @@ TEST(GravityDirect, CircularOrbitLeapfrog) {
   // Leapfrog errors scale as (omega dt)^2: 4000 steps per orbit gives (omega dt)^2 = 2.5e-6, so a period
   // error ~1e-6 (inside the 1e-4 bound). A circular start stays near-circular under leapfrog, so the energy
   // error is far below (omega dt)^2 and 1e-6 is a loose bound. 10 orbits = 40000 two-body calls (~50 ms).
+  // With the float pair terms (gravity_simd.hpp) the measured energy also carries their ~1e-7 rounding
+  // (3.7e-7 measured on AVX-512, AVX2 and scalar alike), still inside 1e-6.
   const OrbitResult r = orbit_run(0.0, 4000, 10);
   std::printf("circular orbit: period error %.2e, max energy drift %.2e\n", r.period_ratio - 1.0,
               r.max_drift);
@@ -212,7 +244,7 @@ ForceErrors tree_errors(const Ball& b, const Vec3Array& acc_direct, double energ
 TEST(GravityTree, MatchesDirectOnRandomBall) {
   const Ball b = ball_random(10000, 42);
   Vec3Array acc_direct;
-  const double energy_direct = gravity::direct_compute(b.pos, b.mass, b.softening, acc_direct);
+  const double energy_direct = gravity::direct_compute_reference(b.pos, b.mass, b.softening, acc_direct);
   const ForceErrors e3 = tree_errors(b, acc_direct, energy_direct, 0.3);
   const ForceErrors e5 = tree_errors(b, acc_direct, energy_direct, 0.5);
   const ForceErrors e7 = tree_errors(b, acc_direct, energy_direct, 0.7);
@@ -244,7 +276,8 @@ TEST(GravityTree, MatchesDirectOnRandomBall) {
 }
 
 TEST(GravityTree, TinyTheta) {
-  // With theta -> 0 every cell is opened: the tree reduces to the direct sum (same kernel, other order).
+  // With theta -> 0 every cell is opened: the tree reduces to the direct sum (same float kernel, other order
+  // and origin): they agree to the float kernel's ~1e-7 per pair, 1e-5 with room for a few hundred terms.
   const Ball b = ball_random(300, 3);
   Vec3Array acc_direct, acc_tree;
   const double e_direct = gravity::direct_compute(b.pos, b.mass, b.softening, acc_direct);
@@ -253,8 +286,8 @@ TEST(GravityTree, TinyTheta) {
   opt.softening = b.softening;
   const double e_tree = gravity::compute(b.pos, b.mass, opt, acc_tree);
   for (std::size_t i = 0; i < b.mass.size(); ++i)
-    EXPECT_LT((acc_tree.get(i) - acc_direct.get(i)).norm(), 1e-12 * acc_direct.get(i).norm()); // rounding
-  EXPECT_NEAR(e_tree / e_direct, 1.0, 1e-12);
+    EXPECT_LT((acc_tree.get(i) - acc_direct.get(i)).norm(), 1e-5 * acc_direct.get(i).norm());
+  EXPECT_NEAR(e_tree / e_direct, 1.0, 1e-6);
 }
 
 TEST(GravityTree, DeterministicAndThreadIndependent) {
