@@ -1,14 +1,43 @@
 // `rubble`: one program, one subcommand per job. Each part of the project registers its own subcommands.
 #include "cli/commands.hpp"
+#include "solver/version.hpp"
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <iostream>
+
+namespace {
+
+std::string version_text() {
+  // TODO(lead): add the dispatched SIMD target, rubble::simd_target_name(), once it exists.
+  return fmt::format("rubble {} (physics version {})", rubble::code_version(), rubble::kPhysicsVersion);
+}
+
+// CLI11's messages may quote the offending argument whole; a bounded prefix is enough to find it.
+std::string message_bounded(std::string text) {
+  constexpr std::size_t kMax = 200;
+  if (text.size() > kMax) text = fmt::format("{}... ({} bytes)", text.substr(0, kMax - 20), text.size());
+  return text;
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"rubble: rubble-pile collision campaigns (soft-sphere DEM + self-gravity)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", version_text(), "Print the version and physics version, then exit");
   rubble::cli::register_solver_commands(app);
   rubble::cli::register_sweep_commands(app);
   rubble::cli::register_analysis_commands(app);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) { // --help, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // Bad command line = bad input: exit 2 like every other input error (docs/result.md), not CLI11's codes.
+    std::cerr << "error: " << message_bounded(e.what()) << "\n(rubble --help lists the commands; rubble "
+              << "COMMAND --help their options)\n";
+    return 2;
+  }
   return rubble::cli::exit_code();
 }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <iostream>
+#include <limits>
 #include <numbers>
 
 namespace rubble::cli {
@@ -19,6 +20,9 @@ template <class F>
 void run_guarded(F&& body) {
   try {
     body();
+  } catch (const RunStopped& e) {
+    std::cerr << "stopped: " << e.what() << "\n";
+    set_exit_code(e.exit_code);
   } catch (const ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     set_exit_code(2);
@@ -37,13 +41,50 @@ struct SolveArgs {
   int threads = 0;
   std::string out;
   bool quiet = false;
+  std::string checkpoint_every;
+  bool resume = false;
+  int halt_after_checkpoints = 0;
+  double max_steps = ResourceLimits{}.max_steps;
+  double max_memory_gb = 0;
 };
+
+// "--checkpoint-every": "<n>steps", or a wall interval "<x>s", "<x>m", "<x>h".
+void checkpoint_interval_parse(const std::string& text, SolveOptions& opt) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  const std::string unit = text.substr(used);
+  const double scale = unit == "s" ? 1 : unit == "m" ? 60 : unit == "h" ? 3600 : 0;
+  if (used == 0 || !(x > 0) || !std::isfinite(x) || (unit != "steps" && scale == 0))
+    throw ConfigError(
+        fmt::format("--checkpoint-every {}: expected <n>steps or a wall interval <x>s, <x>m, <x>h "
+                    "(e.g. 5000steps, 30m)",
+                    text.substr(0, 64)));
+  if (unit == "steps")
+    opt.checkpoint_every_steps = static_cast<std::int64_t>(std::ceil(x));
+  else
+    opt.checkpoint_every_s = x * scale;
+}
+
+ResourceLimits limits_from(double max_steps, double max_memory_gb) {
+  ResourceLimits l;
+  l.max_steps = max_steps;
+  l.max_memory_bytes = max_memory_gb * 1e9;
+  return l;
+}
 
 struct PileArgs {
   std::string scene;
   std::vector<std::string> overrides;
   int threads = 0;
+  double max_memory_gb = 0;
 };
+
+constexpr int kMaxThreads = 4096;
 
 } // namespace
 
@@ -55,10 +96,25 @@ void register_solver_commands(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   solve->add_option("--set", solve_args->overrides, "Override a scene key: key=value (repeatable)");
-  solve->add_option("--threads", solve_args->threads, "OpenMP threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  solve->add_option("--threads", solve_args->threads, "OpenMP threads (default 0: all cores)")
+      ->check(CLI::Range(0, kMaxThreads));
   solve->add_option("--out", solve_args->out, "Output directory")->required();
   solve->add_flag("--quiet", solve_args->quiet, "No log lines or progress on stderr");
+  solve->add_option("--checkpoint-every", solve_args->checkpoint_every,
+                    "Write DIR/checkpoint.bin every <n>steps or every <x>s/m/h of wall time");
+  solve->add_flag("--resume", solve_args->resume,
+                  "Continue from DIR/checkpoint.bin if it holds this scene (else start from step 0)");
+  solve->add_option("--max-steps", solve_args->max_steps, "Refuse scenes needing more steps")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e15));
+  solve
+      ->add_option("--max-memory-gb", solve_args->max_memory_gb,
+                   "Refuse scenes estimated to need more memory (default: half of this machine's)")
+      ->check(CLI::Range(0.0, 1e9));
+  solve
+      ->add_option("--halt-after-checkpoints", solve_args->halt_after_checkpoints,
+                   "TEST ONLY: stop (exit 75) after this many checkpoints")
+      ->group("");
   solve->callback([solve_args] {
     run_guarded([&] {
       const SceneParams params = scene_load(solve_args->scene, solve_args->overrides);
@@ -67,6 +123,11 @@ void register_solver_commands(CLI::App& app) {
       opt.threads = solve_args->threads;
       opt.log = !solve_args->quiet;
       opt.progress = !solve_args->quiet && stderr_is_terminal();
+      opt.limits = limits_from(solve_args->max_steps, solve_args->max_memory_gb);
+      if (!solve_args->checkpoint_every.empty()) checkpoint_interval_parse(solve_args->checkpoint_every, opt);
+      opt.resume = solve_args->resume;
+      opt.halt_after_checkpoints = solve_args->halt_after_checkpoints;
+      solve_stop_signals_install();
       const auto result = solve_run(params, opt);
       std::cout << fmt::format("M_LR_over_M_tot = {:.6f}\n",
                                result["outcome"]["M_LR_over_M_tot"].get<double>());
@@ -78,11 +139,17 @@ void register_solver_commands(CLI::App& app) {
       app.add_subcommand("build-pile", "Build (or find cached) the target and projectile piles of a scene");
   pile->add_option("scene", pile_args->scene, "Scene YAML file")->required()->check(CLI::ExistingFile);
   pile->add_option("--set", pile_args->overrides, "Override a scene key: key=value (repeatable)");
-  pile->add_option("--threads", pile_args->threads, "OpenMP threads")->check(CLI::NonNegativeNumber);
+  pile->add_option("--threads", pile_args->threads, "OpenMP threads")->check(CLI::Range(0, kMaxThreads));
+  pile->add_option("--max-memory-gb", pile_args->max_memory_gb,
+                   "Refuse piles estimated to need more memory (default: half of this machine's)")
+      ->check(CLI::Range(0.0, 1e9));
   pile->callback([pile_args] {
     run_guarded([&] {
-      const ScenePiles piles =
-          scene_piles_obtain(scene_load(pile_args->scene, pile_args->overrides), pile_args->threads);
+      const SceneParams params = scene_load(pile_args->scene, pile_args->overrides);
+      // Steps do not matter for a pile; its memory does (N_t: 1e9 must not reach the builder).
+      scene_limits_check(params,
+                         limits_from(std::numeric_limits<double>::infinity(), pile_args->max_memory_gb));
+      const ScenePiles piles = scene_piles_obtain(params, pile_args->threads);
       const Pile& t = piles.target;
       const Pile& p = piles.projectile;
       for (const auto* pl : {&t, &p}) {

@@ -9,6 +9,7 @@ add_library(rubble_solver
   neighbours.cpp
   contacts.cpp
   simulation.cpp
+  checkpoint.cpp
   pile_builder.cpp
   scene_setup.cpp
   outcome.cpp

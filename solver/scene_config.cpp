@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
+#include <unistd.h>
 
 namespace rubble {
 namespace {
@@ -52,6 +53,13 @@ std::string text_lower(std::string s) {
   return s;
 }
 
+// At most this much of a bad value is echoed in a message (a 2 MB value must not become a 2 MB message).
+constexpr std::size_t kEchoMax = 64;
+std::string excerpt(const std::string& s) {
+  if (s.size() <= kEchoMax) return s;
+  return fmt::format("{}... ({} bytes)", s.substr(0, kEchoMax - 8), s.size());
+}
+
 // How a value is shown in "got ..." messages.
 std::string node_describe(const YAML::Node& n) {
   switch (n.Type()) {
@@ -62,7 +70,7 @@ std::string node_describe(const YAML::Node& n) {
   case YAML::NodeType::Map:
     return "a mapping";
   case YAML::NodeType::Scalar:
-    return (n.Tag() == "!" ? "the quoted string '" : "'") + n.Scalar() + "'";
+    return (n.Tag() == "!" ? "the quoted string '" : "'") + excerpt(n.Scalar()) + "'";
   default:
     return "an undefined value";
   }
@@ -124,21 +132,21 @@ double node_real(const YAML::Node& n, bool allow_inf) {
   }
   const std::string low = text_lower(body);
   if (low == "inf" || low == ".inf" || low == "infinity") {
-    if (!allow_inf) throw ValueError{"must be finite, got '" + s + "'"};
+    if (!allow_inf) throw ValueError{"must be finite, got '" + excerpt(s) + "'"};
     return negative ? -kInf : kInf;
   }
-  if (low == "nan" || low == ".nan") throw ValueError{"must be a number, got '" + s + "'"};
+  if (low == "nan" || low == ".nan") throw ValueError{"must be a number, got '" + excerpt(s) + "'"};
   if (body.empty() || !(std::isdigit(static_cast<unsigned char>(body[0])) || body[0] == '.'))
-    throw ValueError{"expected a number, got '" + s + "'"};
+    throw ValueError{"expected a number, got '" + excerpt(s) + "'"};
   double x = 0.0;
   const char* first = body.data();
   const char* last = body.data() + body.size();
   const auto r = std::from_chars(first, last, x);
   // from_chars also reads "infinity" or "nan(...)": anything it accepts here that is not finite is refused.
   if (r.ptr != last || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
-    throw ValueError{"expected a number, got '" + s + "'"};
+    throw ValueError{"expected a number, got '" + excerpt(s) + "'"};
   if (r.ec == std::errc::result_out_of_range || !std::isfinite(x))
-    throw ValueError{"number out of range, got '" + s + "'"};
+    throw ValueError{"number out of range, got '" + excerpt(s) + "'"};
   return negative ? -x : x;
 }
 
@@ -147,12 +155,13 @@ long long node_integer(const YAML::Node& n) {
   const std::string s = n.Scalar();
   const std::string body = (!s.empty() && s[0] == '+') ? s.substr(1) : s;
   if (body.empty() || !(std::isdigit(static_cast<unsigned char>(body[0])) || (body[0] == '-' && s[0] != '+')))
-    throw ValueError{"expected an integer, got '" + s + "'"};
+    throw ValueError{"expected an integer, got '" + excerpt(s) + "'"};
   long long v = 0;
   const auto r = std::from_chars(body.data(), body.data() + body.size(), v);
   if (r.ptr != body.data() + body.size() || r.ec == std::errc::invalid_argument)
-    throw ValueError{"expected an integer, got '" + s + "'"};
-  if (r.ec == std::errc::result_out_of_range) throw ValueError{"integer out of range, got '" + s + "'"};
+    throw ValueError{"expected an integer, got '" + excerpt(s) + "'"};
+  if (r.ec == std::errc::result_out_of_range)
+    throw ValueError{"integer out of range, got '" + excerpt(s) + "'"};
   return v;
 }
 
@@ -161,13 +170,13 @@ std::uint64_t node_unsigned(const YAML::Node& n) {
   const std::string s = n.Scalar();
   const std::string body = (!s.empty() && s[0] == '+') ? s.substr(1) : s;
   if (body.empty() || !std::isdigit(static_cast<unsigned char>(body[0])))
-    throw ValueError{"expected a non-negative integer, got '" + s + "'"};
+    throw ValueError{"expected a non-negative integer, got '" + excerpt(s) + "'"};
   std::uint64_t v = 0;
   const auto r = std::from_chars(body.data(), body.data() + body.size(), v);
   if (r.ptr != body.data() + body.size() || r.ec == std::errc::invalid_argument)
-    throw ValueError{"expected a non-negative integer, got '" + s + "'"};
+    throw ValueError{"expected a non-negative integer, got '" + excerpt(s) + "'"};
   if (r.ec == std::errc::result_out_of_range)
-    throw ValueError{"integer out of range (max 2^64-1), got '" + s + "'"};
+    throw ValueError{"integer out of range (max 2^64-1), got '" + excerpt(s) + "'"};
   return v;
 }
 
@@ -416,6 +425,7 @@ std::size_t text_distance(const std::string& a, const std::string& b) {
 std::string key_suggest(const std::string& key) {
   const std::string low = text_lower(key);
   std::string best;
+  if (low.size() > kEchoMax) return best; // no key is that long; the edit distance would be slow
   std::size_t best_d = std::numeric_limits<std::size_t>::max();
   for (const auto& k : key_table()) {
     const std::string kl = text_lower(k.name);
@@ -436,9 +446,27 @@ std::string key_suggest(const std::string& key) {
 
 ConfigError key_unknown(const std::string& where, const std::string& key) {
   const std::string suggestion = key_suggest(key);
-  return ConfigError(where + ": unknown key '" + key + "'" +
+  return ConfigError(where + ": unknown key '" + excerpt(key) + "'" +
                      (suggestion.empty() ? "" : " (did you mean '" + suggestion + "'?)"));
 }
+
+} // namespace
+
+YAML::Node yaml_load_one(const std::string& text, const std::string& source) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(fmt::format("{}:{}: YAML syntax error: {}", source, e.mark.line + 1, e.msg));
+  }
+  // yaml-cpp's Load would silently take the first of several documents and drop the rest.
+  if (docs.size() > 1)
+    throw ConfigError(fmt::format("{}:{}: a second YAML document ('---'): a file holds one document only",
+                                  source, docs[1].Mark().line + 1));
+  return docs.empty() ? YAML::Node() : docs[0];
+}
+
+namespace {
 
 // One key=value to apply, with its place for messages.
 struct Entry {
@@ -476,7 +504,7 @@ std::vector<Entry> entries_from_map(const YAML::Node& map, const std::string& so
 std::vector<Entry> entries_from_overrides(const std::vector<std::string>& overrides) {
   std::vector<Entry> entries;
   for (const auto& o : overrides) {
-    const std::string where = "--set " + o;
+    const std::string where = "--set " + excerpt(o);
     const auto eq = o.find('=');
     if (eq == std::string::npos) throw ConfigError(where + ": expected key=value");
     std::string key = o.substr(0, eq);
@@ -551,12 +579,7 @@ SceneParams scene_load(const std::string& path, const std::vector<std::string>& 
   if (!in) throw ConfigError(path + ": cannot read scene file: " + std::strerror(errno));
   std::stringstream text;
   text << in.rdbuf();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text.str());
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(mark_where(path, e.mark) + ": YAML syntax error: " + e.msg);
-  }
+  YAML::Node root = yaml_load_one(text.str(), path);
   std::vector<Entry> entries = entries_from_map(root, path);
   std::vector<Entry> more = entries_from_overrides(overrides);
   entries.insert(entries.end(), more.begin(), more.end());
@@ -564,6 +587,46 @@ SceneParams scene_load(const std::string& path, const std::vector<std::string>& 
   entries_apply(p, entries);
   scene_validate(p);
   return p;
+}
+
+SceneEstimate scene_estimate(const SceneParams& p) {
+  SceneEstimate e;
+  const double n_t = p.N_t;
+  e.particles = n_t + scene_projectile_count(p);
+  const double M_t = 4.0 / 3.0 * std::numbers::pi * std::pow(p.R_t_m, 3) * p.density_kgm3;
+  e.m_particle_kg = M_t / n_t;
+  e.r_particle_m = p.R_t_m * std::cbrt(p.packing_fraction / n_t);
+  const double x = p.x_max_frac * e.r_particle_m;
+  e.k_n = p.k_n ? *p.k_n : e.m_particle_kg * (p.v_max_mps / x) * (p.v_max_mps / x);
+  e.tau_s = std::numbers::pi * std::sqrt(0.5 * e.m_particle_kg / e.k_n);
+  e.dt_s = p.dt_s ? *p.dt_s : e.tau_s / p.steps_per_contact;
+  e.t_end_s = p.t_end_tdyn / std::sqrt(kG * p.density_kgm3);
+  e.steps = std::ceil(e.t_end_s / e.dt_s);
+  e.memory_bytes = e.particles * kBytesPerParticle;
+  return e;
+}
+
+double memory_physical_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
+void scene_limits_check(const SceneParams& p, const ResourceLimits& limits) {
+  const SceneEstimate e = scene_estimate(p);
+  const double max_memory =
+      limits.max_memory_bytes > 0 ? limits.max_memory_bytes : 0.5 * memory_physical_bytes();
+  if (max_memory > 0 && e.memory_bytes > max_memory)
+    throw ConfigError(fmt::format(
+        "scene: key 'N_t': {} particles need about {:.3g} GB ({:.0f} bytes per particle), above the limit of "
+        "{:.3g} GB (half of this machine's memory unless --max-memory-gb is given)",
+        e.particles, e.memory_bytes / 1e9, kBytesPerParticle, max_memory / 1e9));
+  if (!(e.steps <= limits.max_steps)) {
+    const std::string key = p.dt_s ? "dt_s" : p.k_n ? "k_n" : "t_end_tdyn";
+    throw ConfigError(fmt::format(
+        "scene: key '{}': the run would take {:.3g} steps (t_end {:.4g} s / dt {:.4g} s), above the limit "
+        "of {:.3g} (--max-steps): lower t_end_tdyn, or raise dt_s / lower k_n / steps_per_contact",
+        key, e.steps, e.t_end_s, e.dt_s, limits.max_steps));
+  }
 }
 
 int scene_projectile_count(const SceneParams& p) {
@@ -582,6 +645,37 @@ std::vector<std::string> scene_validate(const SceneParams& p) {
         fmt::format("scene: start_distance_Rt = {} is inside first contact ({:.4g} R_t for N_p/N_t "
                     "= {}/{}); it must be larger",
                     p.start_distance_Rt, contact_Rt, n_p, p.N_t));
+  // Each value may be in range and their combination still meaningless (1e-300 m bodies, 1e308 m/s):
+  // the derived quantities must be finite and usable, or the run would die at step 0.
+  const SceneEstimate e = scene_estimate(p);
+  const double M_t = e.m_particle_kg * p.N_t;
+  if (!std::isfinite(M_t))
+    throw ConfigError(fmt::format("scene: key 'R_t_m': the target mass 4/3 pi R_t^3 rho (R_t_m = {}, "
+                                  "density_kgm3 = {}) is not finite in double precision",
+                                  p.R_t_m, p.density_kgm3));
+  if (!std::isfinite(M_t * p.v_imp_mps * p.v_imp_mps))
+    throw ConfigError(
+        fmt::format("scene: key 'v_imp_mps': the kinetic energy at v_imp_mps = {} of a {:.3g} kg "
+                    "target is not finite in double precision",
+                    p.v_imp_mps, M_t));
+  if (!(e.m_particle_kg >= std::numeric_limits<double>::min()) ||
+      !(e.r_particle_m >= std::numeric_limits<double>::min()) || !std::isfinite(e.k_n) || !(e.k_n > 0) ||
+      !(e.tau_s > 0) || !std::isfinite(e.tau_s))
+    throw ConfigError(fmt::format(
+        "scene: key 'R_t_m': a particle of mass {:.3g} kg and radius {:.3g} m with k_n {:.3g} kg/s^2 "
+        "(contact "
+        "duration {:.3g} s) is outside double precision (R_t_m = {}, density_kgm3 = {}, N_t = {})",
+        e.m_particle_kg, e.r_particle_m, e.k_n, e.tau_s, p.R_t_m, p.density_kgm3, p.N_t));
+  // A head-on contact at v_imp overlaps v sqrt(mu / k_n) (linear spring, mu = m / 2); past the solver's 50%
+  // failure level the run would stop at first contact.
+  const double overlap_frac = p.v_imp_mps * std::sqrt(0.5 * e.m_particle_kg / e.k_n) / e.r_particle_m;
+  if (!(overlap_frac <= 0.5))
+    throw ConfigError(fmt::format(
+        "scene: key 'v_imp_mps': a contact at v_imp_mps = {:.4g} would overlap {:.3g} of the particle radius "
+        "(the run fails at 0.5): raise v_max_mps to {:.4g} (k_n then holds overlaps near x_max_frac) or set "
+        "a "
+        "stiffer k_n",
+        p.v_imp_mps, overlap_frac, p.v_imp_mps));
   if (p.early_stop && p.early_stop_check_tdyn >= p.t_end_tdyn)
     throw ConfigError(fmt::format("scene: early_stop_check_tdyn = {} must be below t_end_tdyn = {} (no check "
                                   "would happen before the end)",

@@ -18,6 +18,9 @@ struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// YAML::Load for files: syntax errors and a second document ('---') are ConfigErrors naming source:line.
+YAML::Node yaml_load_one(const std::string& text, const std::string& source);
+
 // All keys of the schema, in documentation order.
 const std::vector<std::string>& scene_keys();
 
@@ -42,6 +45,30 @@ SceneParams scene_load(const std::string& path, const std::vector<std::string>& 
 // Cross-key checks that need the whole scene; throws ConfigError. Returns warnings (e.g. spin above
 // break-up).
 std::vector<std::string> scene_validate(const SceneParams& p);
+
+// What a scene will cost, from its parameters alone (before any pile is built): the cost model of the sweep
+// (docs/sweep.md) and the memory estimate of docs/scene.md ("Resource limits").
+struct SceneEstimate {
+  double particles = 0;     // N_t + N_p
+  double m_particle_kg = 0; // M_t / N_t
+  double r_particle_m = 0;  // R_t (phi / N_t)^(1/3)
+  double k_n = 0, tau_s = 0, dt_s = 0, t_end_s = 0;
+  double steps = 0;        // ceil(t_end / dt)
+  double memory_bytes = 0; // particles x kBytesPerParticle
+};
+// Peak resident memory per particle of a run (pile building included), measured with generous headroom:
+// docs/scene.md.
+constexpr double kBytesPerParticle = 4096;
+SceneEstimate scene_estimate(const SceneParams& p);
+
+// Limits a scene must stay within (exit 2 past them, naming the key and the estimate). Those who mean it
+// raise them: `rubble solve --max-steps N --max-memory-gb G` (and `rubble run`, which passes them on).
+struct ResourceLimits {
+  double max_steps = 1e8;      // ~75x the reference scene's 1.32 M steps
+  double max_memory_bytes = 0; // 0: half of the machine's physical memory
+};
+double memory_physical_bytes();
+void scene_limits_check(const SceneParams& p, const ResourceLimits& limits = {});
 
 // The projectile's particle count with N_p = -1 resolved (N_t / 10, integer division).
 int scene_projectile_count(const SceneParams& p);

@@ -377,6 +377,57 @@ void Simulation::block_advance() {
   times_.integrate += seconds_since(t0);
 }
 
+SimulationState Simulation::state() const {
+  SimulationState s;
+  s.particles = p_;
+  s.force = force_;
+  s.torque = torque_;
+  s.acc_grav = acc_grav_;
+  s.vel_pred = vel_pred_;
+  s.spin_pred = spin_pred_;
+  s.neighbours = nl_;
+  s.last_totals = last_totals_;
+  s.potential = potential_;
+  s.dissipated = dissipated_;
+  s.max_overlap = max_overlap_;
+  s.max_overlap_step = max_overlap_step_;
+  s.warned_overlap = warned_overlap_;
+  s.warnings = warnings_;
+  s.step = step_;
+  s.time = time_;
+  return s;
+}
+
+void Simulation::state_restore(SimulationState s) {
+  const std::size_t n = p_.size();
+  const auto fits = [n](const Vec3Array& a) { return a.x.size() == n && a.y.size() == n && a.z.size() == n; };
+  if (s.particles.size() != n || s.particles.mass != p_.mass || !fits(s.particles.pos) ||
+      !fits(s.particles.vel) || !fits(s.particles.spin) || !fits(s.force) || !fits(s.torque) ||
+      !fits(s.acc_grav) || !fits(s.vel_pred) || !fits(s.spin_pred) || s.neighbours.row_start.size() != n + 1)
+    throw SolverError(fmt::format("simulation: the restored state does not fit this run ({} particles)", n));
+  p_ = std::move(s.particles);
+  force_ = std::move(s.force);
+  torque_ = std::move(s.torque);
+  acc_grav_ = std::move(s.acc_grav);
+  vel_pred_ = std::move(s.vel_pred);
+  spin_pred_ = std::move(s.spin_pred);
+  // The list's settings come from this run's config; its contents from the state.
+  s.neighbours.skin = nl_.skin;
+  s.neighbours.keep_tangential = nl_.keep_tangential;
+  s.neighbours.keep_rolling = nl_.keep_rolling;
+  s.neighbours.keep_twisting = nl_.keep_twisting;
+  nl_ = std::move(s.neighbours);
+  last_totals_ = s.last_totals;
+  potential_ = s.potential;
+  dissipated_ = s.dissipated;
+  max_overlap_ = s.max_overlap;
+  max_overlap_step_ = s.max_overlap_step;
+  warned_overlap_ = s.warned_overlap;
+  warnings_ = std::move(s.warnings);
+  step_ = s.step;
+  time_ = s.time;
+}
+
 EnergyLedger Simulation::ledger() const {
   EnergyLedger e;
   const std::size_t n = p_.size();

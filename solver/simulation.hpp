@@ -45,6 +45,25 @@ struct PhaseTimes {
   double neighbours = 0, contacts = 0, gravity = 0, integrate = 0;
 };
 
+// Everything the step loop carries from one block to the next. Restoring it into a Simulation built from the
+// same particles and config continues the run bit for bit at the same thread count (solver/checkpoint.hpp
+// writes it to a file). A new piece of loop state goes here, into state()/state_restore() and into
+// checkpoint.cpp (a new section; bump kCheckpointFormat only if old files can no longer be read).
+struct SimulationState {
+  Particles particles;
+  Vec3Array force, torque, acc_grav;        // last contact force/torque and gravity acceleration
+  Vec3Array vel_pred, spin_pred;            // predicted velocities of the last contact evaluation
+  NeighbourList neighbours;                 // pairs, contact history, positions at the last build
+  ContactTotals last_totals;                // of the last contact evaluation (spring energy, overlap)
+  double potential = 0.0, dissipated = 0.0; // ledger accumulators
+  double max_overlap = 0.0;
+  std::int64_t max_overlap_step = 0;
+  bool warned_overlap = false;
+  std::vector<std::string> warnings;
+  std::int64_t step = 0;
+  double time = 0.0;
+};
+
 class Simulation {
 public:
   Simulation(Particles particles, SimulationConfig config);
@@ -69,6 +88,11 @@ public:
   const PhaseTimes& times() const { return times_; }
   std::int64_t neighbour_builds() const { return nl_.builds; }
   double last_overlap() const { return last_totals_.max_overlap; }
+
+  // Checkpoint/restart (block boundaries only). state_restore throws SolverError when the state does not
+  // fit this simulation (particle count, masses).
+  SimulationState state() const;
+  void state_restore(SimulationState s);
 
 private:
   struct StepPass {

@@ -1,6 +1,7 @@
 #include "solver/solve.hpp"
 
 #include "solver/atomic_file.hpp"
+#include "solver/checkpoint.hpp"
 #include "solver/gravity.hpp"
 #include "solver/hdf5_io.hpp"
 #include "solver/material.hpp"
@@ -15,11 +16,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <deque>
+#include <csignal>
 #include <fmt/format.h>
 #include <iostream>
 #include <numbers>
 #include <omp.h>
+#include <xxhash.h>
 
 namespace rubble {
 namespace {
@@ -70,12 +72,61 @@ double angmom_scale(const Particles& p) {
   return s;
 }
 
+// Signals during the step loop (solve_stop_signals_install): the loop polls the flag at block ends.
+volatile std::sig_atomic_t g_stop_signal = 0;
+volatile std::sig_atomic_t g_in_step_loop = 0;
+
+void on_stop_signal(int sig) {
+  if (!g_in_step_loop || g_stop_signal) { // not in the loop, or asked twice: the default action, now
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_stop_signal = sig;
+}
+
+// Marks the step loop for the signal handler; leaving it by any path unmarks it.
+struct StepLoopScope {
+  StepLoopScope() { g_in_step_loop = 1; }
+  ~StepLoopScope() { g_in_step_loop = 0; }
+};
+
+// The largest distance of a grain's surface from its pile's centre of mass (the bulk radius is smaller:
+// outer grains stick out of it).
+double pile_extent(const Particles& p) {
+  Vec3 c = Vec3::Zero();
+  double m = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    c += p.mass[i] * p.pos.get(i);
+    m += p.mass[i];
+  }
+  c /= m;
+  double r = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) r = std::max(r, (p.pos.get(i) - c).norm() + p.radius[i]);
+  return r;
+}
+
 nlohmann::json ledger_to_json(const EnergyLedger& e) {
   return {{"kinetic", e.kinetic}, {"rotational", e.rotational}, {"gravitational", e.gravitational},
           {"spring", e.spring},   {"dissipated", e.dissipated}, {"total", e.total()}};
 }
 
 } // namespace
+
+void solve_stop_signals_install() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+std::string checkpoint_scene_key(const SceneParams& params) {
+  nlohmann::json j = scene_to_json(params);
+  for (const char* output_only : {"pile_cache", "snapshot_every"}) j.erase(output_only);
+  const std::string text = j.dump();
+  return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
+}
 
 ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {
   const int n_t = s.N_t, n_p = scene_projectile_count(s);
@@ -94,6 +145,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   const auto t_start = Clock::now();
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   std::vector<std::string> warnings = scene_validate(s);
+  scene_limits_check(s, opt.limits);
   // Fail before hours of simulation, not after: the output directory must exist and take a file.
   std::filesystem::create_directories(opt.out_dir);
   file_write_atomic(opt.out_dir / ".rubble-write-probe", "");
@@ -116,6 +168,14 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
       n_p, projectile.measure.bulk_radius, projectile.from_cache ? "cached" : "built", t_pile));
 
   const double R_t = target.measure.bulk_radius, R_p = projectile.measure.bulk_radius;
+  // scene_validate checked the start distance against the requested bulk radii; grains reach further.
+  const double reach = pile_extent(target.particles) + pile_extent(projectile.particles);
+  if (!(s.start_distance_Rt * R_t > reach))
+    throw ConfigError(fmt::format(
+        "scene: key 'start_distance_Rt': {} R_t = {:.4g} m puts the piles in contact at the start: their "
+        "outer grains reach {:.4g} m from the centres together (bulk radii {:.4g} m and {:.4g} m); set "
+        "start_distance_Rt above {:.4g}",
+        s.start_distance_Rt, s.start_distance_Rt * R_t, reach, R_t, R_p, 1.001 * reach / R_t));
   const double M_p = projectile.particles.total_mass();
   const double omega_crit = std::sqrt(gravity::G * M_t / std::pow(R_t, 3));
   const double omega = std::isfinite(s.P_spin_h) ? 2.0 * std::numbers::pi / (s.P_spin_h * 3600.0) : 0.0;
@@ -126,8 +186,13 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   const double t_end = s.t_end_tdyn * t_dyn;
 
   t0 = Clock::now();
-  SceneState scene = scene_assemble(target, projectile, s.b, s.delta_deg, s.P_spin_h, s.v_imp_mps,
-                                    s.start_distance_Rt * R_t);
+  SceneState scene;
+  try {
+    scene = scene_assemble(target, projectile, s.b, s.delta_deg, s.P_spin_h, s.v_imp_mps,
+                           s.start_distance_Rt * R_t);
+  } catch (const std::invalid_argument& e) { // a bound orbit that never reaches the start: the scene's fault
+    throw ConfigError(fmt::format("scene: key 'v_imp_mps': {}", e.what()));
+  }
   SimulationConfig cfg;
   cfg.material =
       material_make(step.k_n, s.kt_over_kn, s.eps_n, s.eps_t, s.mu_s, s.mu_r, s.mu_t, s.beta, m, r);
@@ -152,46 +217,130 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                   n, n_t, n_p, fmt::join(effects, ", "), step.k_n, step.dt, step.limited_by, t_end,
                   s.t_end_tdyn, scene.approach.time_to_contact));
 
-  const EnergyLedger e0 = sim.ledger();
-  const Vec3 L0 = sim.angular_momentum();
-  const double e_scale = energy_scale(e0), l_scale = angmom_scale(sim.particles());
+  // Loop state, from a checkpoint when resuming (solver/checkpoint.hpp), else from step 0.
+  SolveLoopState loop;
+  const std::string scene_key = checkpoint_scene_key(s);
+  const auto checkpoint_path = opt.out_dir / "checkpoint.bin";
+  std::int64_t resumed_from_step = 0;
+  if (opt.resume && std::filesystem::exists(checkpoint_path)) {
+    try {
+      RunCheckpoint c = checkpoint_read(checkpoint_path);
+      if (c.scene_key != scene_key) {
+        say(fmt::format("warning: {} is of another scene ({} vs {}); starting from step 0",
+                        checkpoint_path.string(), c.scene_key, scene_key));
+      } else {
+        if (c.threads != omp_get_max_threads())
+          say(fmt::format("warning: resuming on {} threads a run checkpointed on {}: the result equals an "
+                          "uninterrupted run only to round-off",
+                          omp_get_max_threads(), c.threads));
+        sim.state_restore(std::move(c.sim));
+        loop = std::move(c.loop);
+        resumed_from_step = sim.step();
+        say(fmt::format("resumed from {} at step {} (t = {:.6g} s)", checkpoint_path.string(), sim.step(),
+                        sim.time()));
+      }
+    } catch (const std::exception& e) {
+      say(fmt::format("warning: {}; starting from step 0", e.what()));
+    }
+  }
+  if (resumed_from_step == 0) {
+    loop.e0 = sim.ledger();
+    loop.L0 = sim.angular_momentum();
+    loop.e_scale = energy_scale(loop.e0);
+    loop.l_scale = angmom_scale(sim.particles());
+    // Early stop (docs/solver.md): from half a t_dyn after first contact, the outcome is computed every
+    // early_stop_check_tdyn; the run stops once three successive M_LR/M_tot agree within early_stop_tol.
+    loop.next_check = scene.approach.time_to_contact + 0.5 * t_dyn;
+  }
 
+  // Frames go to DIR/snapshots.h5 (committed at the end, on failure and on a stop). A resumed run starts a
+  // new series; the earlier session's frames are kept beside it.
+  const auto snapshots_path = opt.out_dir / "snapshots.h5";
   std::unique_ptr<SnapshotWriter> snapshots;
   if (s.snapshot_every > 0) {
-    snapshots = std::make_unique<SnapshotWriter>(opt.out_dir / "snapshots.h5");
-    snapshots->append(0, 0.0, sim.particles());
+    if (resumed_from_step > 0 && std::filesystem::exists(snapshots_path))
+      std::filesystem::rename(snapshots_path,
+                              opt.out_dir / fmt::format("snapshots.to-step-{}.h5", resumed_from_step));
+    snapshots = std::make_unique<SnapshotWriter>(snapshots_path);
+    if (resumed_from_step == 0) snapshots->append(0, 0.0, sim.particles());
   }
 
-  // Early stop (docs/solver.md): from half a t_dyn after first contact, the outcome is computed every
-  // early_stop_check_tdyn; the run stops once three successive M_LR/M_tot agree within early_stop_tol.
-  std::deque<double> recent;
-  double next_check = scene.approach.time_to_contact + 0.5 * t_dyn;
+  const bool checkpointing = opt.checkpoint_every_steps > 0 || opt.checkpoint_every_s > 0;
+  std::int64_t last_checkpoint_step = sim.step();
+  auto last_checkpoint_time = Clock::now();
+  auto checkpoint_save = [&] {
+    ++loop.checkpoints;
+    RunCheckpoint c{scene_key, static_cast<std::int64_t>(omp_get_max_threads()), code_version(), sim.state(),
+                    loop};
+    c.loop.wall_before_s += seconds_since(t_start);
+    checkpoint_write(checkpoint_path, c);
+    last_checkpoint_step = sim.step();
+    last_checkpoint_time = Clock::now();
+  };
+
   std::string stop_reason = "t_end";
-  double t_outcome = 0.0;
   ProgressLine progress(opt.progress, t_end, t_dyn, "t_dyn");
-  std::int64_t last_snapshot = 0;
-  while (sim.time() < t_end) {
-    sim.block_advance();
-    progress.update(sim.time(), sim.step());
-    if (snapshots && sim.step() - last_snapshot >= s.snapshot_every) {
-      snapshots->append(sim.step(), sim.time(), sim.particles());
-      last_snapshot = sim.step();
-    }
-    if (s.early_stop && sim.time() >= next_check) {
-      next_check += s.early_stop_check_tdyn * t_dyn;
-      const auto tc = Clock::now();
-      recent.push_back(outcome_compute(sim.particles(), scene.origins).M_LR_over_M_tot);
-      t_outcome += seconds_since(tc);
-      if (recent.size() > 3) recent.pop_front();
-      if (recent.size() == 3 && std::abs(recent[0] - recent[1]) <= s.early_stop_tol &&
-          std::abs(recent[1] - recent[2]) <= s.early_stop_tol &&
-          std::abs(recent[0] - recent[2]) <= s.early_stop_tol) {
-        stop_reason = "converged";
-        break;
+  try {
+    const StepLoopScope in_loop;
+    while (sim.time() < t_end) {
+      sim.block_advance();
+      progress.update(sim.time(), sim.step());
+      if (snapshots && sim.step() - loop.last_snapshot >= s.snapshot_every) {
+        snapshots->append(sim.step(), sim.time(), sim.particles());
+        loop.last_snapshot = sim.step();
+      }
+      if (s.early_stop && sim.time() >= loop.next_check) {
+        loop.next_check += s.early_stop_check_tdyn * t_dyn;
+        const auto tc = Clock::now();
+        loop.recent.push_back(outcome_compute(sim.particles(), scene.origins).M_LR_over_M_tot);
+        loop.t_outcome += seconds_since(tc);
+        if (loop.recent.size() > 3) loop.recent.erase(loop.recent.begin());
+        const auto& rc = loop.recent;
+        if (rc.size() == 3 && std::abs(rc[0] - rc[1]) <= s.early_stop_tol &&
+            std::abs(rc[1] - rc[2]) <= s.early_stop_tol && std::abs(rc[0] - rc[2]) <= s.early_stop_tol) {
+          stop_reason = "converged";
+          break;
+        }
+      }
+      const int stop_signal = g_stop_signal;
+      const bool due =
+          (opt.checkpoint_every_steps > 0 &&
+           sim.step() - last_checkpoint_step >= opt.checkpoint_every_steps) ||
+          (opt.checkpoint_every_s > 0 && seconds_since(last_checkpoint_time) >= opt.checkpoint_every_s);
+      if ((checkpointing && due) || stop_signal) {
+        checkpoint_save();
+        if (opt.halt_after_checkpoints > 0 && loop.checkpoints >= opt.halt_after_checkpoints) {
+          if (snapshots) snapshots->close();
+          throw RunStopped(fmt::format("stopped after checkpoint {} at step {} (test option)",
+                                       loop.checkpoints, sim.step()),
+                           75);
+        }
+      }
+      if (stop_signal) {
+        if (snapshots) snapshots->close();
+        throw RunStopped(fmt::format("stopped by signal {} at step {} (t = {:.6g} s); state saved in {}: "
+                                     "`rubble solve ... --resume` continues",
+                                     stop_signal, sim.step(), sim.time(), checkpoint_path.string()),
+                         128 + stop_signal);
       }
     }
+  } catch (const SolverError&) {
+    // Keep what the failed run wrote and its last state, so the failure can be looked at.
+    try {
+      particles_write_h5(
+          opt.out_dir / "failed.h5", sim.particles(),
+          {{"rubble_version", std::string(code_version())}, {"time_s", sim.time()}, {"step", sim.step()}});
+      if (snapshots) snapshots->close();
+    } catch (const std::exception& e) {
+      say(fmt::format("warning: the failed run's state could not be kept: {}", e.what()));
+    }
+    throw; // the instability is the answer (exit 3), not the write
   }
   progress.finish();
+  const EnergyLedger& e0 = loop.e0;
+  const Vec3& L0 = loop.L0;
+  const double e_scale = loop.e_scale, l_scale = loop.l_scale;
+  double t_outcome = loop.t_outcome;
 
   t0 = Clock::now();
   const Outcome outcome = outcome_compute(sim.particles(), scene.origins);
@@ -258,7 +407,8 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   particles_write_h5(opt.out_dir / "final.h5", sim.particles(), attrs, &outcome.in_LR);
   if (snapshots) snapshots->close();
   const double t_output = seconds_since(t0);
-  result["timing"] = {{"wall_s", seconds_since(t_start) + 0.0},
+  result["timing"] = {{"wall_s", seconds_since(t_start) + loop.wall_before_s},
+                      {"resumed_from_step", resumed_from_step},
                       {"phases_s",
                        {{"pile", t_pile},
                         {"setup", t_setup},
@@ -271,6 +421,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                       {"particle_steps_per_s", wall_run > 0 ? particle_steps / wall_run : 0.0},
                       {"threads", omp_get_max_threads()}};
   result_write(opt.out_dir, result);
+  std::filesystem::remove(checkpoint_path); // the run is done: nothing to resume
   say(fmt::format("done: M_LR/M_tot = {:.4f}, {} steps in {:.1f} s ({:.3g} particle-steps/s), energy drift "
                   "{:.2e}, max overlap {:.2f}% r",
                   outcome.M_LR_over_M_tot, sim.step(), seconds_since(t_start),

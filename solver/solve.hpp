@@ -2,10 +2,13 @@
 #pragma once
 
 #include "solver/pile_builder.hpp"
+#include "solver/scene_config.hpp"
 #include "solver/scene_params.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -16,7 +19,28 @@ struct SolveOptions {
   int threads = 0;               // 0: OpenMP default
   bool progress = false;         // live progress line on stderr
   bool log = true;               // one-line summaries on stderr
+  ResourceLimits limits;         // refused past them before anything is built (exit 2)
+  // Checkpoints into DIR/checkpoint.bin (solver/checkpoint.hpp) every so many steps and/or wall seconds, at
+  // the next block boundary; 0: never. With resume, a matching DIR/checkpoint.bin is continued from.
+  std::int64_t checkpoint_every_steps = 0;
+  double checkpoint_every_s = 0;
+  bool resume = false;
+  int halt_after_checkpoints = 0; // TEST ONLY: stop (RunStopped, exit 75) after this many checkpoints
 };
+
+// The run stopped before its end on request (SIGTERM/SIGINT, or the test option), its state saved in
+// DIR/checkpoint.bin: `rubble solve --resume` continues it. exit_code: 128 + signal, or 75 for the test stop.
+struct RunStopped : std::runtime_error {
+  RunStopped(const std::string& what, int code) : std::runtime_error(what), exit_code(code) {}
+  int exit_code;
+};
+
+// SIGTERM and SIGINT during the step loop: finish the block, write a checkpoint, keep the snapshots, exit
+// (RunStopped). Outside the loop (piles, output) the signal keeps its default action.
+void solve_stop_signals_install();
+
+// Identity of a scene for checkpoints: XXH3 of its resolved JSON without the output-only keys.
+std::string checkpoint_scene_key(const SceneParams& params);
 
 // The scene's target and projectile piles (METHOD 1: equal particles, the projectile's radius and mass those
 // of the target's), from the cache or built.
@@ -26,7 +50,8 @@ struct ScenePiles {
 ScenePiles scene_piles_obtain(const SceneParams& params, int threads);
 
 // Runs the scene and writes DIR/result.json and DIR/final.h5 atomically; returns the result document.
-// Throws ConfigError for an impossible scene (e.g. dt above tau/5), SolverError when the run goes unstable.
+// Throws ConfigError for an impossible scene (e.g. dt above tau/5), SolverError when the run goes unstable
+// (then DIR/failed.h5 holds the last state and DIR/snapshots.h5 the frames written so far), RunStopped.
 nlohmann::json solve_run(const SceneParams& params, const SolveOptions& options);
 
 } // namespace rubble

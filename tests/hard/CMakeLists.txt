@@ -5,3 +5,5 @@ rubble_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS rubble_solver SQL
 add_dependencies(test_bad_input rubble)
 rubble_add_test(test_determinism SOURCES test_determinism.cpp LIBS rubble_solver LABELS hard)
 add_dependencies(test_determinism rubble)
+rubble_add_test(test_hostile SOURCES test_hostile.cpp LIBS rubble_solver LABELS hard)
+add_dependencies(test_hostile rubble)

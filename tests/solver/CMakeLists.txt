@@ -7,3 +7,4 @@ rubble_add_test(test_simulation SOURCES test_simulation.cpp LIBS rubble_solver L
 rubble_add_test(test_pile SOURCES test_pile.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_scene_setup SOURCES test_scene_setup.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_solve_cli SOURCES test_solve_cli.cpp LIBS rubble_solver LABELS solver)
+rubble_add_test(test_checkpoint SOURCES test_checkpoint.cpp LIBS rubble_solver LABELS solver)

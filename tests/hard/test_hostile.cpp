@@ -1,0 +1,201 @@
+// Hostile input and resource limits for `rubble solve` (issue 11; docs/stability.md "Hostile input"): every
+// refusal is exit 2 with a bounded message naming the key, before anything large is allocated; checkpoints
+// resume bit-identically; a failed run keeps what it wrote.
+#include "hard_cli.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+
+namespace hard {
+namespace {
+
+using rubble::H5Attributes;
+using rubble::Particles;
+using rubble::particles_read_h5;
+using rubble::snapshots_count_h5;
+using rubble::Vec3Array;
+
+// The tiny scene of the sweep tests, as --set overrides.
+std::vector<std::string> tiny(std::vector<std::string> more = {}) {
+  std::vector<std::string> s = {"N_t=50", "N_p=5", "t_end_tdyn=0.3"};
+  s.insert(s.end(), more.begin(), more.end());
+  return s;
+}
+
+void expect_bad_input(const SolveRun& r, const std::string& needle) {
+  EXPECT_EQ(r.rc, 2) << r.log;
+  EXPECT_NE(r.log.find(needle), std::string::npos) << r.log;
+  EXPECT_LT(r.log.size(), 2000u) << r.log;
+}
+
+TEST(Hostile, ResourceLimitsRefuseBeforeAnythingIsBuilt) {
+  const auto dir = sandbox_make("limits");
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_bad_input(solve_cli(dir, tiny({"N_t=1000000000"})), "key 'N_t'");
+  expect_bad_input(solve_cli(dir, tiny({"dt_s=1e-300"})), "key 'dt_s'");
+  expect_bad_input(solve_cli(dir, tiny({"t_end_tdyn=1e300"})), "key 't_end_tdyn'");
+  expect_bad_input(solve_cli(dir, tiny({"k_n=1e300"})), "key 'k_n'");
+  // Refused in well under a second each: nothing was allocated or built first.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  // The override is honoured both ways.
+  const fs::path scene = dir / "scene.yaml";
+  const auto r =
+      rubble_cli("solve " + quote(scene.string()) + " --set N_t=50 --set N_p=5 --max-steps 100 --out " +
+                     quote((dir / "o").string()),
+                 dir / "max.log");
+  EXPECT_EQ(r.rc, 2) << r.log;
+  EXPECT_NE(r.log.find("--max-steps"), std::string::npos) << r.log;
+}
+
+TEST(Hostile, ExtremeFiniteValuesAreBadInputNotUnstableRuns) {
+  const auto dir = sandbox_make("extreme");
+  expect_bad_input(solve_cli(dir, tiny({"v_imp_mps=1e308"})), "key 'v_imp_mps'");
+  expect_bad_input(solve_cli(dir, tiny({"R_t_m=1e-300"})), "key 'R_t_m'");
+  expect_bad_input(solve_cli(dir, tiny({"R_t_m=1e300"})), "key 'R_t_m'");
+  expect_bad_input(solve_cli(dir, tiny({"v_imp_mps=1e5"})), "raise v_max_mps");
+}
+
+TEST(Hostile, StartDistanceIsCheckedAgainstTheRealPileExtents) {
+  const auto dir = sandbox_make("start");
+  // 1.5 R_t passes the bulk-radius check (contact at 1.46 R_t), but the outer grains reach further.
+  const auto r = solve_cli(dir, tiny({"start_distance_Rt=1.5"}));
+  expect_bad_input(r, "key 'start_distance_Rt'");
+  EXPECT_EQ(r.log.find("v_max_mps"), std::string::npos) << r.log;
+}
+
+TEST(Hostile, MessagesAreBoundedAndPrecise) {
+  const auto dir = sandbox_make("messages");
+  expect_bad_input(solve_cli(dir, tiny({"v_imp_mps=" + std::string(100000, '7') + "x"})), "bytes)");
+  expect_bad_input(solve_cli(dir, tiny({std::string(100000, 'q') + "=1"})), "unknown key");
+  expect_bad_input(solve_cli(dir, tiny({"N_t=99999999999999999999"})), "integer out of range");
+  expect_bad_input(solve_cli(dir, tiny({"v_imp_mps=1e-400"})), "out of range");
+  file_write(dir / "two.yaml", "N_t: 50\n---\nN_t: 60\n");
+  const auto r =
+      rubble_cli("solve " + quote((dir / "two.yaml").string()) + " --out " + quote((dir / "o").string()),
+                 dir / "two.log");
+  EXPECT_EQ(r.rc, 2) << r.log;
+  EXPECT_NE(r.log.find("two.yaml:3: a second YAML document"), std::string::npos) << r.log;
+}
+
+TEST(Hostile, CommandLineErrorsExitTwoWithShortMessages) {
+  const auto dir = sandbox_make("cli");
+  file_write(dir / "scene.yaml", "N_t: 50\n");
+  const std::string scene = quote((dir / "scene.yaml").string()),
+                    out = " --out " + quote((dir / "o").string());
+  for (const std::string& args :
+       {"solve " + scene + " --threads -3" + out, "solve " + scene + " --threads x" + out,
+        "solve " + quote((dir / "missing.yaml").string()) + out, "solve " + quote(dir.string()) + out,
+        std::string("frobnicate"), "run " + scene + " --jobs 0", "run " + scene + " --threads-per-job -3"}) {
+    const auto r = rubble_cli(args, dir / "cli.log");
+    EXPECT_EQ(r.rc, 2) << args << "\n" << r.log;
+    EXPECT_EQ(r.log.rfind("error: ", 0), 0u) << args << "\n" << r.log;
+    EXPECT_LT(r.log.size(), 400u) << args << "\n" << r.log; // no 300-digit ranges
+  }
+  const auto v = rubble_cli("--version", dir / "v.log");
+  EXPECT_EQ(v.rc, 0) << v.log;
+  EXPECT_NE(v.log.find("physics version"), std::string::npos) << v.log;
+}
+
+Particles final_state(const fs::path& out) {
+  return particles_read_h5(out / "final.h5");
+}
+
+bool same_bytes(const Vec3Array& a, const Vec3Array& b) {
+  const auto eq = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
+  };
+  return eq(a.x, b.x) && eq(a.y, b.y) && eq(a.z, b.z);
+}
+
+TEST(Hostile, CheckpointedRunResumesBitIdentically) {
+  const auto dir = sandbox_make("checkpoint");
+  const auto sets = tiny({"seed=3"});
+  const SolveRun whole = solve_cli(dir, sets, 1, "", "whole");
+  ASSERT_EQ(whole.rc, 0) << whole.log;
+  const std::int64_t steps = whole.result["numerics"]["steps"];
+  ASSERT_GT(steps, 600);
+
+  // Checkpoint every 200 steps and stop after the second one: a kill at a known place.
+  const fs::path scene = dir / "scene.yaml";
+  std::string args = "solve " + quote(scene.string());
+  for (const auto& s : sets) args += " --set " + quote(s);
+  args += " --set " + quote("pile_cache=" + pile_cache_dir().string()) + " --threads 1 --out " +
+          quote((dir / "parts").string()) + " --checkpoint-every 200steps";
+  const auto stopped = rubble_cli(args + " --halt-after-checkpoints 2", dir / "parts1.log");
+  ASSERT_EQ(stopped.rc, 75) << stopped.log;
+  EXPECT_TRUE(fs::exists(dir / "parts" / "checkpoint.bin"));
+  EXPECT_FALSE(fs::exists(dir / "parts" / "result.json"));
+  const auto resumed = rubble_cli(args + " --resume", dir / "parts2.log");
+  ASSERT_EQ(resumed.rc, 0) << resumed.log;
+  EXPECT_NE(resumed.log.find("resumed from"), std::string::npos) << resumed.log;
+  EXPECT_FALSE(fs::exists(dir / "parts" / "checkpoint.bin")); // done: nothing left to resume
+
+  const auto r2 = nlohmann::json::parse(file_read(dir / "parts" / "result.json"));
+  EXPECT_EQ(r2["timing"]["resumed_from_step"].get<std::int64_t>(), 400);
+  EXPECT_EQ(r2["numerics"], whole.result["numerics"]);
+  EXPECT_EQ(r2["outcome"], whole.result["outcome"]);
+  EXPECT_EQ(r2["diagnostics"], whole.result["diagnostics"]);
+  const Particles a = final_state(whole.out), b = final_state(dir / "parts");
+  EXPECT_TRUE(same_bytes(a.pos, b.pos));
+  EXPECT_TRUE(same_bytes(a.vel, b.vel));
+  EXPECT_TRUE(same_bytes(a.spin, b.spin));
+
+  // A checkpoint of another scene is not resumed from.
+  const auto other = rubble_cli(args + " --halt-after-checkpoints 1", dir / "parts3.log");
+  ASSERT_EQ(other.rc, 75) << other.log;
+  const auto mismatch = rubble_cli(args + " --set seed=4 --resume", dir / "parts4.log");
+  EXPECT_EQ(mismatch.rc, 0) << mismatch.log;
+  EXPECT_NE(mismatch.log.find("is of another scene"), std::string::npos) << mismatch.log;
+}
+
+TEST(Hostile, SigtermDuringTheRunSavesACheckpoint) {
+  const auto dir = sandbox_make("sigterm");
+  file_write(dir / "scene.yaml",
+             "N_t: 50\nN_p: 5\nt_end_tdyn: 50\npile_cache: " + pile_cache_dir().string() + "\n");
+  const auto log = dir / "run.log";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(RUBBLE_BINARY, RUBBLE_BINARY, "solve", (dir / "scene.yaml").c_str(), "--threads", "1", "--out",
+          (dir / "out").c_str(), "--max-steps", "1e9", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the step loop runs (the scene line is printed just before it).
+  for (int i = 0; i < 400 && file_read(log).find("scene: N=") == std::string::npos; ++i) usleep(25000);
+  usleep(200000);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << file_read(log);
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << file_read(log);
+  EXPECT_TRUE(fs::exists(dir / "out" / "checkpoint.bin")) << file_read(log);
+  EXPECT_NE(file_read(log).find("--resume"), std::string::npos) << file_read(log);
+}
+
+TEST(Hostile, StoppedRunKeepsItsSnapshots) {
+  const auto dir = sandbox_make("stopped");
+  const fs::path scene = dir / "scene.yaml";
+  file_write(scene, "N_t: 50\nN_p: 5\nt_end_tdyn: 0.3\nsnapshot_every: 50\npile_cache: " +
+                        pile_cache_dir().string() + "\n");
+  const auto r =
+      rubble_cli("solve " + quote(scene.string()) + " --threads 1 --out " + quote((dir / "o").string()) +
+                     " --checkpoint-every 200steps --halt-after-checkpoints 1",
+                 dir / "o.log");
+  ASSERT_EQ(r.rc, 75) << r.log;
+  ASSERT_TRUE(fs::exists(dir / "o" / "snapshots.h5")) << r.log;  // was deleted with its temporary file
+  EXPECT_EQ(snapshots_count_h5(dir / "o" / "snapshots.h5"), 5u); // steps 0, 50, 100, 150, 200
+  EXPECT_TRUE(fs::exists(dir / "o" / "checkpoint.bin"));
+}
+
+TEST(Hostile, BoundOrbitIsBadInput) {
+  const auto dir = sandbox_make("bound");
+  expect_bad_input(solve_cli(dir, tiny({"v_imp_mps=0.3"})), "key 'v_imp_mps'");
+}
+
+} // namespace
+} // namespace hard
