@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <fstream>
+#include <xxhash.h>
 
 namespace rubble::analysis {
 namespace {
@@ -27,6 +28,18 @@ void text_write(const fs::path& path, const std::string& text) {
 int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostream& err) {
   if (opt.accuracy) return accuracy_command_run(opt, out, err);
   auto store = sweep::Store::open(opt.db, true);
+  // Groups are (b, delta, P); cases that differ in any other scene key (eps_n, N_t, ...) are other physics
+  // and must not be fitted as one curve.
+  if (const auto varying = store.scene_keys_varying(opt.campaign); !varying.empty()) {
+    std::vector<std::string> what;
+    for (const auto& [key, values] : varying)
+      what.push_back(fmt::format("{} ({})", key, fmt::join(values, ", ")));
+    err << fmt::format(
+        "error: the finished cases{} differ in {}: a fit would pool different physics settings; "
+        "analyze each setting as its own campaign (`rubble results` shows these columns)\n",
+        opt.campaign.empty() ? "" : " of campaign '" + opt.campaign + "'", fmt::join(what, "; "));
+    return exit_bad_input;
+  }
   const auto rows = store.outcomes(opt.campaign);
   if (rows.empty()) {
     err << fmt::format("error: no finished outcomes in {}{} (campaigns: {})\n", opt.db,
@@ -126,10 +139,13 @@ int import_command_run(const ImportOptions& opt, std::ostream& out, std::ostream
   }
   auto store = sweep::Store::open(opt.db);
   store.campaign_ensure(opt.campaign, "imported from " + fs::path(opt.csv).filename().string());
-  for (auto& row : table.rows) {
-    row.case_id = "import:" + opt.campaign + ":" + row.case_id.substr(std::string("import:").size());
-    store.outcome_import(opt.campaign, row);
-  }
+  // Re-importing replaces the campaign's imported rows (all in one transaction): a shorter file leaves no
+  // stale rows, and rows are identified by content, not by the file's name.
+  std::ifstream in(opt.csv, std::ios::binary);
+  const std::string bytes{std::istreambuf_iterator<char>(in), {}};
+  const std::string file_hash =
+      fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(bytes.data(), bytes.size())));
+  store.outcomes_import_replace(opt.campaign, fs::weakly_canonical(opt.csv).string(), file_hash, table.rows);
   out << fmt::format("imported {} row(s) from {} into campaign '{}' of {} (M_t {:.6g} kg, R_t {:.6g} m, "
                      "M_p {:.6g} kg, R_p {:.6g} m)\n",
                      table.rows.size(), opt.csv, opt.campaign, opt.db, bodies.M_t_kg, bodies.R_t_m,

@@ -32,14 +32,26 @@ std::vector<std::string> fields_split(const std::string& line) {
   }
 }
 
-// The whole field must be a number; strtod accepts "inf"/"infinity" in any case.
-std::optional<double> number_parse(const std::string& s) {
-  if (s.empty()) return std::nullopt;
+// The whole field must be a number; strtod accepts "inf"/"infinity" in any case. A number beyond double
+// precision (1e-400, 1e400) is a number out of range, not "not a number".
+struct Parsed {
+  std::optional<double> value;
+  bool out_of_range = false;
+};
+Parsed number_parse(const std::string& s) {
+  if (s.empty()) return {};
   errno = 0;
   char* end = nullptr;
   const double x = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || errno == ERANGE || std::isnan(x)) return std::nullopt;
-  return x;
+  if (end != s.c_str() + s.size() || std::isnan(x)) return {};
+  if (errno == ERANGE) return {std::nullopt, true};
+  return {x, false};
+}
+
+// Bad fields are echoed up to this many characters.
+std::string excerpt(const std::string& s) {
+  constexpr std::size_t kMax = 64;
+  return s.size() <= kMax ? s : fmt::format("{}... ({} bytes)", s.substr(0, kMax - 8), s.size());
 }
 
 // The reason a value is out of range, empty when fine.
@@ -67,6 +79,8 @@ OutcomeTable outcome_table_parse(std::istream& in, const std::string& name, cons
   std::size_t n_fields = 0;
   std::string line;
   for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
+    // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first column's name.
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::string t = trim(line);
     if (t.empty() || t.front() == '#') continue;
     const auto fields = fields_split(t);
@@ -81,7 +95,8 @@ OutcomeTable outcome_table_parse(std::istream& in, const std::string& name, cons
         std::size_t c = 0;
         while (c < columns.size() && fields[f] != columns[c]) ++c;
         if (c == columns.size()) {
-          error(fmt::format("unknown column '{}' (expected {})", fields[f], fmt::join(columns, ",")));
+          error(
+              fmt::format("unknown column '{}' (expected {})", excerpt(fields[f]), fmt::join(columns, ",")));
           continue;
         }
         if (seen[c]) error(fmt::format("column '{}' appears twice", fields[f]));
@@ -100,11 +115,15 @@ OutcomeTable outcome_table_parse(std::istream& in, const std::string& name, cons
     std::array<double, 5> value{};
     std::string reason;
     for (std::size_t c = 0; c < columns.size() && reason.empty(); ++c) {
-      const auto x = number_parse(fields[index[c]]);
-      if (!x)
-        reason = fmt::format("{} '{}' is not a number", columns[c], fields[index[c]]);
+      const auto parsed = number_parse(fields[index[c]]);
+      const auto& x = parsed.value;
+      if (parsed.out_of_range)
+        reason = fmt::format("{} '{}' is out of the range of double precision", columns[c],
+                             excerpt(fields[index[c]]));
+      else if (!x)
+        reason = fmt::format("{} '{}' is not a number", columns[c], excerpt(fields[index[c]]));
       else if (const auto r = range_check(c, *x); !r.empty())
-        reason = fmt::format("{} (got {})", r, fields[index[c]]);
+        reason = fmt::format("{} (got {})", r, excerpt(fields[index[c]]));
       else
         value[c] = *x;
     }

@@ -6,12 +6,15 @@
 #include "sweep/runner.hpp"
 #include "sweep/store.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 
 namespace rubble::cli {
 namespace {
@@ -23,7 +26,7 @@ const char* const kResultsSql =
     "SELECT r.b, r.delta_deg, COALESCE(CAST(r.P_spin_h AS TEXT), 'inf') AS P_spin_h, r.v_imp_mps, "
     "r.M_LR_over_M_tot, r.M_SLR_over_M_tot, r.n_fragments, r.M_proj_in_LR_kg, r.LR_spin_period_h, "
     "r.LR_axis_ratio_b_over_a, r.M_t_kg, r.M_p_kg, r.N_t, r.N_p, r.energy_drift_rel, r.solve_wall_s, "
-    "r.case_id "
+    "r.case_id{} "
     "FROM results r JOIN cases c ON c.case_id = r.case_id WHERE c.state = 'done' {} "
     "ORDER BY r.b, r.delta_deg, r.P_spin_h IS NULL, r.P_spin_h, r.v_imp_mps";
 
@@ -73,12 +76,17 @@ void json_print(const Store::Table& t, std::ostream& out) {
         continue;
       }
       const auto& s = *row[c];
+      const int type = t.types.empty() ? SQLITE_TEXT : t.types[&row - t.rows.data()][c];
       char* end = nullptr;
-      const double x = std::strtod(s.c_str(), &end);
-      if (!s.empty() && end && *end == '\0' && std::isfinite(x))
-        r[t.columns[c]] = x;
-      else
-        r[t.columns[c]] = s; // text, and "inf"
+      if (type == SQLITE_INTEGER) {
+        r[t.columns[c]] = std::strtoll(s.c_str(), &end, 10); // 50, not 50.0
+      } else if (type == SQLITE_FLOAT) {
+        r[t.columns[c]] = std::strtod(s.c_str(), &end);
+      } else if (t.columns[c] == "P_spin_h" && s != "inf") {
+        r[t.columns[c]] = std::strtod(s.c_str(), &end); // cast to text so that no spin reads "inf"
+      } else {
+        r[t.columns[c]] = s; // text (a case id of digits stays text), and "inf"
+      }
     }
     rows.push_back(r);
   }
@@ -86,9 +94,10 @@ void json_print(const Store::Table& t, std::ostream& out) {
 }
 
 std::string campaign_filter(const std::string& campaign) {
-  return campaign.empty() ? ""
-                          : "AND r.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN campaigns g ON "
-                            "g.campaign_id = cc.campaign_id WHERE g.name = ?1)";
+  return campaign.empty()
+             ? ""
+             : "AND r.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN campaigns g ON "
+               "g.campaign_id = cc.campaign_id WHERE g.name = ?1 AND cc.superseded_unix IS NULL)";
 }
 
 // Runs SQL with the optional campaign bound as ?1 (Store::query takes plain SQL, so the name is quoted here).
@@ -116,12 +125,24 @@ void guarded(F&& f) {
   }
 }
 
+// An unknown campaign is an error, not an empty answer (a typo would read as "nothing done yet").
+void campaign_check(const Store& store, const std::string& db, const std::string& campaign) {
+  if (campaign.empty()) return;
+  const auto names = store.campaign_names();
+  if (std::find(names.begin(), names.end(), campaign) == names.end())
+    throw rubble::ConfigError(
+        fmt::format("{}: no campaign '{}' (campaigns: {})", db, campaign,
+                    names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", "))));
+}
+
 void status_print(const std::string& db, const std::string& campaign) {
   auto store = Store::open(db, true);
+  campaign_check(store, db, campaign);
   const std::string filter =
       campaign.empty() ? ""
                        : with_campaign(" WHERE c.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN "
-                                       "campaigns g ON g.campaign_id = cc.campaign_id WHERE g.name = ?1)",
+                                       "campaigns g ON g.campaign_id = cc.campaign_id WHERE g.name = ?1 AND "
+                                       "cc.superseded_unix IS NULL)",
                                        campaign);
   const auto counts =
       store.query("SELECT state, COUNT(*) FROM cases c" + filter + " GROUP BY state ORDER BY state");
@@ -187,10 +208,10 @@ void register_sweep_commands(CLI::App& app) {
   run->add_option("--db", *db, "Results database (created if absent)")->capture_default_str();
   run->add_option("--jobs,-j", run_opt->jobs, "Cases run at once (local backend)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 4096));
   run->add_option("--threads-per-job,-t", run_opt->threads_per_job, "Solver threads per case")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 4096));
   run->add_option("--backend", run_opt->backend,
                   "local: child processes here; mpi: under mpirun, rank 0 coordinates")
       ->capture_default_str()
@@ -200,10 +221,24 @@ void register_sweep_commands(CLI::App& app) {
   run->add_option("--retries", run_opt->retries,
                   "Extra attempts for a failed case (not for bad input or timeouts)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1000));
   run->add_option("--timeout", run_opt->timeout_s, "Seconds per case before it is killed (0: none)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 1e9));
+  run->add_option("--checkpoint-every", run_opt->checkpoint_every,
+                  "Each case checkpoints this often (<n>steps or <x>s/m/h; empty: never) and resumes from it "
+                  "when run again (after a kill, a timeout, a lost node)")
+      ->capture_default_str();
+  run->add_option("--max-cases", run_opt->limits.max_cases, "Refuse a campaign whose grid expands to more")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e9));
+  run->add_option("--max-steps", run_opt->limits.resources.max_steps, "Refuse cases needing more steps")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e15));
+  auto max_memory_gb = std::make_shared<double>(0);
+  run->add_option("--max-memory-gb", *max_memory_gb,
+                  "Refuse cases estimated to need more memory (default: half of this machine's)")
+      ->check(CLI::Range(0.0, 1e9));
   // Test-only knobs (docs/sweep.md, "Testing the runner"): hidden from --help.
   run->add_option("--solver-cmd", run_opt->solver_cmd, "TEST ONLY: program run instead of `rubble solve`")
       ->group("");
@@ -211,7 +246,8 @@ void register_sweep_commands(CLI::App& app) {
   run->add_option("--heartbeat", run_opt->heartbeat_s, "TEST ONLY: heartbeat interval, s")->group("");
   run->callback([=] {
     guarded([&] {
-      const auto c = sweep::campaign_load(*campaign_path);
+      run_opt->limits.resources.max_memory_bytes = *max_memory_gb * 1e9;
+      const auto c = sweep::campaign_load(*campaign_path, run_opt->limits);
       run_opt->db = *db;
       if (run_opt->dry_run) {
         sweep::campaign_dry_run(c, *run_opt, std::cout);
@@ -236,8 +272,14 @@ void register_sweep_commands(CLI::App& app) {
   results->callback([=] {
     guarded([&] {
       auto store = Store::open(*db, true);
-      const auto t = store.query(
-          with_campaign(fmt::format(fmt::runtime(kResultsSql), campaign_filter(*campaign)), *campaign));
+      campaign_check(store, *db, *campaign);
+      // Scene keys that differ between the rows (besides the grid axes) are shown, after the fixed columns:
+      // rows that differ in them are different physics.
+      std::string varying;
+      for (const auto& [key, values] : store.scene_keys_varying(*campaign))
+        varying += fmt::format(", json_extract(c.scene_json, '$.{}') AS {}", key, key);
+      const auto t = store.query(with_campaign(
+          fmt::format(fmt::runtime(kResultsSql), varying, campaign_filter(*campaign)), *campaign));
       if (*format == "json")
         json_print(t, std::cout);
       else
@@ -256,7 +298,19 @@ void register_sweep_commands(CLI::App& app) {
   query->callback([=] {
     guarded([&] {
       auto store = Store::open(*db, true); // SQLITE_OPEN_READONLY: SQLite itself refuses any write
-      table_print(store.query(*sql), *csv, std::cout);
+      if (*csv) { // streamed: a large answer is written as it comes, never held whole
+        auto line = [](const auto& cells) {
+          for (std::size_t c = 0; c < cells.size(); ++c) std::cout << (c ? "," : "") << csv_field(cells[c]);
+          std::cout << "\n";
+        };
+        store.query_readonly(*sql, line, line);
+        return;
+      }
+      Store::Table t;
+      store.query_readonly(
+          *sql, [&](const std::vector<std::string>& columns) { t.columns = columns; },
+          [&](const Store::Row& row) { t.rows.push_back(row); });
+      table_print(t, false, std::cout);
     });
   });
 }

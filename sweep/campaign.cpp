@@ -70,11 +70,7 @@ void canonical_write(const nlohmann::json& j, std::string& out) {
 }
 
 YAML::Node yaml_parse(const std::string& text, const std::string& source) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(fmt::format("{}:{}: YAML syntax error: {}", source, e.mark.line + 1, e.msg));
-  }
+  return yaml_load_one(text, source);
 }
 
 // The values of one grid key: a scalar or a non-empty list of scalars, each checked by scene_set.
@@ -142,7 +138,7 @@ std::string case_yaml(const nlohmann::json& scene) {
   return scene_to_yaml(scene_from_json(scene, "case"));
 }
 
-Campaign campaign_parse(const std::string& text, const std::string& source) {
+Campaign campaign_parse(const std::string& text, const std::string& source, const CampaignLimits& limits) {
   Campaign c;
   c.source = source;
   c.text = text;
@@ -176,6 +172,7 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
     throw ConfigError(fmt::format("{}: key 'grid': empty grid (no cases)", where(source, grid)));
 
   std::set<std::string> seen;
+  double grid_count = 0; // as a double: a product of list sizes may not fit an integer
   for (const auto& block : grid) {
     const std::string origin = where(source, block);
     if (!block.IsMap() || block.size() == 0)
@@ -189,6 +186,14 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
       keys.push_back(key);
       values.push_back(grid_values(key, kv.second, source));
     }
+    double block_count = 1;
+    for (const auto& v : values) block_count *= static_cast<double>(v.size());
+    grid_count += block_count;
+    if (grid_count > limits.max_cases)
+      throw ConfigError(
+          fmt::format("{}: key 'grid': the grid expands to at least {:.6g} cases, above the limit "
+                      "of {:.6g} (rubble run --max-cases)",
+                      origin, grid_count, limits.max_cases));
     // Cartesian product, odometer order: the last key varies fastest.
     std::vector<std::size_t> index(keys.size(), 0);
     while (true) {
@@ -198,6 +203,7 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
         scene_set(k.params, keys[i], values[i][index[i]], where(source, values[i][index[i]]));
       try {
         scene_validate(k.params);
+        scene_limits_check(k.params, limits.resources);
       } catch (const ConfigError& e) {
         throw ConfigError(fmt::format("{}: grid block gives an invalid scene: {}", origin, e.what()));
       }
@@ -214,12 +220,12 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
   return c;
 }
 
-Campaign campaign_load(const std::filesystem::path& path) {
+Campaign campaign_load(const std::filesystem::path& path, const CampaignLimits& limits) {
   std::ifstream in(path);
   if (!in) throw ConfigError(fmt::format("{}: cannot read the campaign file", path.string()));
   std::stringstream ss;
   ss << in.rdbuf();
-  return campaign_parse(ss.str(), path.string());
+  return campaign_parse(ss.str(), path.string(), limits);
 }
 
 } // namespace rubble::sweep

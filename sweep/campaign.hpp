@@ -35,9 +35,17 @@ struct Campaign {
   std::vector<Case> cases; // union of the blocks' products, first appearance order, no duplicates
 };
 
+// What a campaign may expand to: the grid is counted before it is expanded, and every case's estimated steps
+// and memory checked (solver/scene_config.hpp), so a mistyped grid is refused instead of filling memory.
+struct CampaignLimits {
+  double max_cases = 1e5; // `rubble run --max-cases`
+  ResourceLimits resources;
+};
+
 // Parse and expand a campaign; throws ConfigError naming file:line and key.
-Campaign campaign_load(const std::filesystem::path& path);
-Campaign campaign_parse(const std::string& text, const std::string& source);
+Campaign campaign_load(const std::filesystem::path& path, const CampaignLimits& limits = {});
+Campaign campaign_parse(const std::string& text, const std::string& source,
+                        const CampaignLimits& limits = {});
 
 // Canonical text of a resolved scene: sorted keys, numbers printed %.17g, inf as "inf", non-physics keys
 // (pile_cache, snapshot_every, preset) dropped. Reordered or reformatted input gives the same text.

@@ -77,9 +77,48 @@ std::filesystem::path case_dir(const std::filesystem::path& db, const std::strin
 std::vector<std::string> solve_argv(const RunOptions& opt, const std::filesystem::path& dir) {
   const std::string program =
       opt.solver_cmd.empty() ? std::filesystem::read_symlink("/proc/self/exe").string() : opt.solver_cmd;
-  return {
+  std::vector<std::string> argv = {
       program, "solve",     (dir / "case.yaml").string(), "--threads", std::to_string(opt.threads_per_job),
       "--out", dir.string()};
+  const ResourceLimits defaults;
+  if (opt.limits.resources.max_steps != defaults.max_steps)
+    argv.insert(argv.end(), {"--max-steps", fmt::format("{}", opt.limits.resources.max_steps)});
+  if (opt.limits.resources.max_memory_bytes > 0)
+    argv.insert(argv.end(),
+                {"--max-memory-gb", fmt::format("{}", opt.limits.resources.max_memory_bytes / 1e9)});
+  if (!opt.checkpoint_every.empty())
+    argv.insert(argv.end(), {"--checkpoint-every", opt.checkpoint_every, "--resume"});
+  return argv;
+}
+
+std::string result_problem(const std::string& case_id, const nlohmann::json& r) {
+  if (!r.is_object() || !r.contains("scene") || !r["scene"].is_object()) return "result.json holds no scene";
+  std::string id;
+  try {
+    id = case_id_compute(scene_to_json(scene_from_json(r["scene"], "result.json scene")));
+  } catch (const std::exception& e) {
+    return fmt::format("result.json has an invalid scene ({})", e.what());
+  }
+  if (id != case_id) return fmt::format("result.json is of another scene (case {}, not {})", id, case_id);
+  const nlohmann::json::json_pointer m("/outcome/M_LR_over_M_tot");
+  if (!r.contains(m) || !r.at(m).is_number()) return "result.json has no outcome.M_LR_over_M_tot";
+  const double x = r.at(m).get<double>();
+  if (!(x >= 0.0 && x <= 1.0)) return fmt::format("result.json has M_LR_over_M_tot = {} (not in [0, 1])", x);
+  return "";
+}
+
+int db_lock_take(const std::filesystem::path& db) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(db, ec))
+    throw std::runtime_error(fmt::format("{}: is a directory, not a database file", db.string()));
+  const int fd = ::open(db.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(fmt::format("{}: cannot open: {}", db.string(), strerror(errno)));
+  // flock locks are separate from the POSIX locks SQLite takes on the same file, so they do not interfere.
+  if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    throw std::runtime_error(fmt::format("{}: another `rubble run` is using this database", db.string()));
+  }
+  return fd;
 }
 
 void case_prepare(const std::filesystem::path& dir, const std::string& yaml_text) {
@@ -119,13 +158,9 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
 }
 
 Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, const std::string& backend)
-    : campaign_(c), opt_(opt), store_(Store::open(opt.db)), workers_(std::max(1, workers)),
-      backend_(backend) {
-  // One runner per database: a second one would hand out the same cases.
-  const auto lock_path = std::filesystem::absolute(opt.db).string() + ".lock";
-  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd_ < 0 || flock(lock_fd_, LOCK_EX | LOCK_NB) != 0)
-    throw std::runtime_error(fmt::format("{}: another `rubble run` is using this database", opt.db.string()));
+    // One runner per database: a second one would hand out the same cases.
+    : campaign_(c), opt_(opt), lock_fd_(db_lock_take(opt.db)), store_(Store::open(opt.db)),
+      workers_(std::max(1, workers)), backend_(backend) {
   tty_ = isatty(STDERR_FILENO);
   const auto campaign_id = store_.campaign_ensure(c.name, c.description);
   store_.campaign_cases_add(campaign_id, c.text, c.cases);
@@ -188,7 +223,9 @@ std::unique_ptr<Scheduler::Job> Scheduler::next() {
       std::ifstream in(result);
       std::stringstream ss;
       ss << in.rdbuf();
-      if (nlohmann::json::accept(ss.str())) {
+      const auto parsed = nlohmann::json::parse(ss.str(), nullptr, false);
+      const std::string problem = parsed.is_discarded() ? "not valid JSON" : result_problem(q.id, parsed);
+      if (problem.empty()) {
         Store::Attempt a;
         a.case_id = q.id;
         a.status = "recovered";
@@ -205,7 +242,9 @@ std::unique_ptr<Scheduler::Job> Scheduler::next() {
         progress_line(fmt::format("recovered {} ({}) from {}", q.id, case_label(k), result.string()));
         return next();
       }
-      std::filesystem::remove(result); // not ours to trust: run again
+      // Not ours to trust: set aside (for whoever put it there) and run the case again.
+      progress_line(fmt::format("ignored {}: {}; running the case again", result.string(), problem));
+      std::filesystem::rename(result, job->dir / "result.json.rejected");
     }
     return job;
   }
@@ -246,7 +285,13 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
   a.cpu_sys_s = o.cpu_sys_s;
   a.peak_rss_kb = o.peak_rss_kb;
   a.seed = k.params.seed;
+  std::string result_bad;
   if (o.result_json) {
+    const auto parsed = nlohmann::json::parse(*o.result_json, nullptr, false);
+    result_bad =
+        parsed.is_discarded() ? "result.json is not valid JSON" : result_problem(job.case_id, parsed);
+  }
+  if (o.result_json && result_bad.empty()) {
     try {
       const auto r = nlohmann::json::parse(*o.result_json);
       if (r.contains("rubble_version") && r["rubble_version"].is_string())
@@ -268,14 +313,17 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
   else if (o.signal)
     why = signal_text(o.signal);
   else if (o.exit_code == 0)
-    why = "exit 0 but no valid result.json";
+    why = result_bad.empty() ? "exit 0 but no valid result.json" : "exit 0 but " + result_bad;
   else
     why = exit_text(o.exit_code);
   if (!o.error.empty()) why += ": " + o.error;
   a.status = o.timed_out ? "timeout" : "failed";
   a.error = why;
-  // Bad input and timeouts would fail again the same way; anything else may be transient.
-  const bool retry = !o.timed_out && o.exit_code != 2 && job.attempt <= opt_.retries;
+  // Bad input (exit 2) and an unstable run (exit 3) are deterministic: they would fail again the same way.
+  // A timeout would too, unless the case left a checkpoint to resume from. Signals, I/O errors may pass.
+  const bool deterministic = !o.timed_out && !o.signal && (o.exit_code == 2 || o.exit_code == 3);
+  const bool resumable = std::filesystem::exists(job.dir / "checkpoint.bin");
+  const bool retry = !deterministic && (!o.timed_out || resumable) && job.attempt <= opt_.retries;
   if (retry) {
     const double wait = opt_.backoff_s * std::pow(2.0, job.attempt - 1);
     store_.attempt_record(a, "pending", nullptr);

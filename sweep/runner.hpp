@@ -27,9 +27,22 @@ struct RunOptions {
   double backoff_s = 2; // wait before retry k: backoff_s * 2^(k-1)
   double heartbeat_s = 10;
   double stale_s = 120; // a running case whose heartbeat is older (other hosts) is re-queued
+  // Each case checkpoints this often and resumes from its checkpoint when run again (`rubble solve
+  // --checkpoint-every ... --resume`); empty: no checkpoints.
+  std::string checkpoint_every = "15m";
+  CampaignLimits limits; // passed on to each case's solver (--max-steps, --max-memory-gb)
   // Test-only: run this program instead of `<this rubble> solve` (same arguments). docs/sweep.md.
   std::string solver_cmd;
 };
+
+// Why a case's result.json cannot be recorded as its result (empty when it can): it must be of this case's
+// scene (case_id_compute of its resolved scene) and hold a finite M_LR/M_tot in [0, 1].
+std::string result_problem(const std::string& case_id, const nlohmann::json& result);
+
+// Takes the one-runner-per-database lock: flock on the database file itself (created empty if absent), so
+// every path to it (symlinks, relative paths) meets the same lock. Returns the descriptor; throws
+// std::runtime_error "another `rubble run` is using this database" when held.
+int db_lock_take(const std::filesystem::path& db);
 
 // Process exit codes of `rubble run`.
 constexpr int kRunOk = 0, kRunSomeFailed = 1, kRunBadInput = 2, kRunInterrupted = 130;
@@ -85,6 +98,7 @@ private:
 
   const Campaign& campaign_;
   RunOptions opt_;
+  int lock_fd_ = -1; // before store_: the lock is taken before the schema is touched
   Store store_;
   int workers_;
   std::string backend_;
@@ -101,7 +115,6 @@ private:
   double spc_ = 0; // thread-seconds per particle-step, measured (or the prior)
   double last_heartbeat_ = 0, last_draw_ = 0;
   bool tty_ = false;
-  int lock_fd_ = -1;
 };
 
 } // namespace rubble::sweep

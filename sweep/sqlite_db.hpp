@@ -36,6 +36,7 @@ public:
 
   int columns() const { return sqlite3_column_count(stmt_); }
   std::string name(int c) const { return sqlite3_column_name(stmt_, c); }
+  int type(int c) const { return sqlite3_column_type(stmt_, c); }
   bool is_null(int c) const { return sqlite3_column_type(stmt_, c) == SQLITE_NULL; }
   double real(int c) const { return sqlite3_column_double(stmt_, c); }
   std::int64_t integer(int c) const { return sqlite3_column_int64(stmt_, c); }

@@ -3,10 +3,14 @@
 #include "sweep/campaign.hpp"
 #include "sweep/sqlite_db.hpp"
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <memory>
+#include <unistd.h>
+#include <xxhash.h>
 
 namespace rubble::sweep {
 namespace {
@@ -85,6 +89,11 @@ CREATE TABLE runs (
   start_unix REAL, heartbeat_unix REAL, end_unix REAL, ended_how TEXT, eta_s REAL, s_per_cost REAL
 );
 )SQL",
+    // 1 -> 2: a campaign is its current file. Cases an edit dropped stay (their results too) but are flagged
+    // superseded and left out of status, results and analyze (docs/sweep.md, "Editing a campaign").
+    R"SQL(
+ALTER TABLE campaign_cases ADD COLUMN superseded_unix REAL;
+)SQL",
 };
 constexpr int kMigrationCount = sizeof(kMigrations) / sizeof(kMigrations[0]);
 static_assert(kMigrationCount == Store::kSchemaVersion);
@@ -139,12 +148,12 @@ const ResultColumn kResultColumns[] = {
     {"angmom_drift_rel", "/diagnostics/angmom_drift_rel", Kind::Real},
     {"max_overlap_frac", "/diagnostics/max_overlap_frac", Kind::Real},
     {"max_overlap_step", "/diagnostics/max_overlap_step", Kind::Integer},
-    {"energy_kinetic_J", "/diagnostics/energy_ledger_J/kinetic", Kind::Real},
-    {"energy_rotational_J", "/diagnostics/energy_ledger_J/rotational", Kind::Real},
-    {"energy_gravitational_J", "/diagnostics/energy_ledger_J/gravitational", Kind::Real},
-    {"energy_spring_J", "/diagnostics/energy_ledger_J/spring", Kind::Real},
-    {"energy_dissipated_J", "/diagnostics/energy_ledger_J/dissipated", Kind::Real},
-    {"energy_total_J", "/diagnostics/energy_ledger_J/total", Kind::Real},
+    {"energy_kinetic_J", "/diagnostics/energy_ledger_J/end/kinetic", Kind::Real},
+    {"energy_rotational_J", "/diagnostics/energy_ledger_J/end/rotational", Kind::Real},
+    {"energy_gravitational_J", "/diagnostics/energy_ledger_J/end/gravitational", Kind::Real},
+    {"energy_spring_J", "/diagnostics/energy_ledger_J/end/spring", Kind::Real},
+    {"energy_dissipated_J", "/diagnostics/energy_ledger_J/end/dissipated", Kind::Real},
+    {"energy_total_J", "/diagnostics/energy_ledger_J/end/total", Kind::Real},
     {"warnings_json", "/diagnostics/warnings", Kind::JsonText},
     {"solve_wall_s", "/timing/wall_s", Kind::Real},
     {"phase_pile_s", "/timing/phases_s/pile", Kind::Real},
@@ -247,10 +256,28 @@ Store& Store::operator=(Store&& o) noexcept {
 Store Store::open(const std::filesystem::path& path, bool read_only) {
   auto impl = std::make_unique<Impl>();
   impl->read_only = read_only;
-  const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw std::runtime_error(fmt::format("{}: is a directory, not a database file (--db names the file, e.g. "
+                                         "{}/results.sqlite)",
+                                         path.string(), path.string()));
   if (read_only && !std::filesystem::exists(path))
     throw std::runtime_error(fmt::format("{}: no such database", path.string()));
-  if (sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr) != SQLITE_OK)
+  std::string name = path.string();
+  // A WAL database needs its -shm file; in a directory we cannot write (a shared, archived or read-only
+  // copy) SQLite cannot create it. Nobody can be writing there, so read it as immutable.
+  const auto dir = std::filesystem::absolute(path).parent_path();
+  if (read_only && access(dir.c_str(), W_OK) != 0 && !std::filesystem::exists(name + "-shm")) {
+    std::string uri = "file:";
+    for (unsigned char ch : std::filesystem::absolute(path).string())
+      uri += std::isalnum(ch) || ch == '/' || ch == '.' || ch == '-' || ch == '_'
+                 ? std::string(1, static_cast<char>(ch))
+                 : fmt::format("%{:02X}", ch);
+    name = uri + "?immutable=1";
+    flags |= SQLITE_OPEN_URI;
+  }
+  if (sqlite3_open_v2(name.c_str(), &impl->db, flags, nullptr) != SQLITE_OK)
     throw std::runtime_error(fmt::format("{}: cannot open database: {}", path.string(),
                                          impl->db ? sqlite3_errmsg(impl->db) : "out of memory"));
   sqlite3_busy_timeout(impl->db, 30000); // the one writer's transactions are short; readers wait, not fail
@@ -325,8 +352,17 @@ void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml
            "INSERT OR IGNORE INTO cases (case_id, physics_version, b, delta_deg, P_spin_h, v_imp_mps, N_t, "
            "N_p, t_end_tdyn, seed, scene_json, cost_particle_steps, created_unix, updated_unix) "
            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  Stmt link(impl_->db, "INSERT OR IGNORE INTO campaign_cases (campaign_id, case_id) VALUES (?, ?)");
   const double now = unix_now();
+  // The file as it is now is the campaign: every link is superseded, then the current cases' links revived.
+  Stmt(impl_->db,
+       "UPDATE campaign_cases SET superseded_unix = ? WHERE campaign_id = ? AND superseded_unix IS "
+       "NULL")
+      .bind(1, now)
+      .bind(2, campaign_id)
+      .run();
+  Stmt link(impl_->db,
+            "INSERT INTO campaign_cases (campaign_id, case_id) VALUES (?, ?) ON CONFLICT DO UPDATE "
+            "SET superseded_unix = NULL");
   for (const auto& c : cases) {
     const auto& p = c.params;
     ins.bind(1, c.id)
@@ -350,7 +386,8 @@ std::map<std::string, Store::CaseStatus> Store::case_statuses(const std::string&
       "FROM cases c" +
       std::string(campaign.empty() ? ""
                                    : " JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
-                                     "g.campaign_id = cc.campaign_id WHERE g.name = ?");
+                                     "g.campaign_id = cc.campaign_id WHERE g.name = ? AND "
+                                     "cc.superseded_unix IS NULL");
   Stmt s(impl_->db, sql);
   if (!campaign.empty()) s.bind(1, campaign);
   while (s.step()) {
@@ -468,20 +505,13 @@ void Store::attempt_record(const Attempt& a, const std::string& new_state, const
   t.commit();
 }
 
-void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
-  const auto campaign_id = campaign_ensure(campaign, "");
+namespace {
+
+// One imported row as a done case linked to the campaign (no transaction of its own). `extra` goes into the
+// row's result_json (where it came from).
+void import_row_insert(sqlite3* db, std::int64_t campaign_id, const OutcomeRow& row, const std::string& id,
+                       const nlohmann::json& extra) {
   const auto P = inf_as_null(row.P_spin_h);
-  std::string id = row.case_id;
-  if (id.empty()) {
-    nlohmann::json key = {{"import", true},
-                          {"b", row.b},
-                          {"delta_deg", row.delta_deg},
-                          {"P_spin_h", P ? nlohmann::json(*P) : nlohmann::json("inf")},
-                          {"v_imp_mps", row.v_imp_mps},
-                          {"M_t_kg", row.bodies.M_t_kg},
-                          {"M_p_kg", row.bodies.M_p_kg}};
-    id = "import-" + case_id_compute(key);
-  }
   nlohmann::json result = {{"imported", true},
                            {"scene",
                             {{"b", row.b},
@@ -494,8 +524,7 @@ void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
                              {"M_p_kg", row.bodies.M_p_kg},
                              {"R_p_m", row.bodies.R_p_m}}},
                            {"outcome", {{"M_LR_over_M_tot", row.M_LR_over_M_tot}}}};
-  Transaction t(impl_->db);
-  auto* db = impl_->db;
+  for (const auto& [k, v] : extra.items()) result[k] = v;
   const double now = unix_now();
   Stmt(db, "INSERT INTO cases (case_id, b, delta_deg, P_spin_h, v_imp_mps, scene_json, state, created_unix, "
            "updated_unix) VALUES (?, ?, ?, ?, ?, ?, 'done', ?, ?) ON CONFLICT(case_id) DO UPDATE SET state = "
@@ -510,7 +539,8 @@ void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
       .bind(7, now)
       .bind(8, now)
       .run();
-  Stmt(db, "INSERT OR IGNORE INTO campaign_cases (campaign_id, case_id) VALUES (?, ?)")
+  Stmt(db, "INSERT INTO campaign_cases (campaign_id, case_id) VALUES (?, ?) ON CONFLICT DO UPDATE SET "
+           "superseded_unix = NULL")
       .bind(1, campaign_id)
       .bind(2, id)
       .run();
@@ -532,6 +562,53 @@ void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
   Stmt(db, "DELETE FROM provenance WHERE case_id = ?").bind(1, id).run();
   provenance_insert(db, id, "lon", row.lon_edges_deg, row.lon_mass_kg, row.lon_mass_in_LR_kg);
   provenance_insert(db, id, "lat", row.lat_edges_deg, row.lat_mass_kg, row.lat_mass_in_LR_kg);
+}
+
+} // namespace
+
+void Store::outcome_import(const std::string& campaign, const OutcomeRow& row) {
+  const auto campaign_id = campaign_ensure(campaign, "");
+  const auto P = inf_as_null(row.P_spin_h);
+  std::string id = row.case_id;
+  if (id.empty()) {
+    nlohmann::json key = {{"import", true},
+                          {"b", row.b},
+                          {"delta_deg", row.delta_deg},
+                          {"P_spin_h", P ? nlohmann::json(*P) : nlohmann::json("inf")},
+                          {"v_imp_mps", row.v_imp_mps},
+                          {"M_t_kg", row.bodies.M_t_kg},
+                          {"M_p_kg", row.bodies.M_p_kg}};
+    id = "import-" + case_id_compute(key);
+  }
+  Transaction t(impl_->db);
+  import_row_insert(impl_->db, campaign_id, row, id, nlohmann::json::object());
+  t.commit();
+}
+
+void Store::outcomes_import_replace(const std::string& campaign, const std::string& source,
+                                    const std::string& file_hash, std::vector<OutcomeRow> rows) {
+  const auto campaign_id = campaign_ensure(campaign, "");
+  auto* db = impl_->db;
+  Transaction t(db);
+  // The campaign's earlier imports go: unlinked, and removed where no other campaign holds them.
+  Stmt(db, "DELETE FROM campaign_cases WHERE campaign_id = ? AND case_id LIKE 'import%'")
+      .bind(1, campaign_id)
+      .run();
+  const char* orphans = "(SELECT case_id FROM cases WHERE case_id LIKE 'import%' AND case_id NOT IN (SELECT "
+                        "case_id FROM campaign_cases))";
+  for (const char* table : {"provenance", "results", "cases"})
+    Stmt(db, fmt::format("DELETE FROM {} WHERE case_id IN {}", table, orphans)).run();
+  for (const auto& row : rows) {
+    // Content identity: the file's hash and the row's line and values (not the file's name).
+    const std::string line = row.case_id.substr(row.case_id.rfind(':') + 1);
+    const std::string key = fmt::format("{}|{}|{:.17g}|{:.17g}|{:.17g}|{:.17g}|{:.17g}|{:.17g}|{:.17g}",
+                                        file_hash, line, row.b, row.delta_deg, row.P_spin_h, row.v_imp_mps,
+                                        row.M_LR_over_M_tot, row.bodies.M_t_kg, row.bodies.M_p_kg);
+    const std::string id =
+        fmt::format("import-{:016x}", static_cast<unsigned long long>(XXH3_64bits(key.data(), key.size())));
+    import_row_insert(db, campaign_id, row, id,
+                      {{"source", source}, {"source_xxh3", file_hash}, {"source_row", row.case_id}});
+  }
   t.commit();
 }
 
@@ -541,9 +618,11 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
       "SELECT r.case_id, r.b, r.delta_deg, r.P_spin_h, r.v_imp_mps, r.M_LR_over_M_tot, r.M_t_kg, r.R_t_m, "
       "r.M_p_kg, "
       "r.R_p_m FROM results r JOIN cases c ON c.case_id = r.case_id" +
-      std::string(campaign.empty() ? " WHERE c.state = 'done'"
-                                   : " JOIN campaign_cases cc ON cc.case_id = r.case_id JOIN campaigns g ON "
-                                     "g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ?") +
+      std::string(campaign.empty()
+                      ? " WHERE c.state = 'done'"
+                      : " JOIN campaign_cases cc ON cc.case_id = r.case_id JOIN campaigns g ON "
+                        "g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ? AND "
+                        "cc.superseded_unix IS NULL") +
       " ORDER BY r.b, r.delta_deg, r.P_spin_h IS NULL, r.P_spin_h, r.v_imp_mps";
   Stmt s(db, sql);
   if (!campaign.empty()) s.bind(1, campaign);
@@ -587,7 +666,8 @@ std::vector<Store::FinishedCase> Store::finished_cases(const std::string& campai
          "SELECT c.case_id, c.scene_json, r.result_json, (SELECT a.cpu_user_s + a.cpu_sys_s FROM attempts a "
          "WHERE a.case_id = c.case_id AND a.status = 'ok' ORDER BY a.attempt_id DESC LIMIT 1) FROM cases c "
          "JOIN results r ON r.case_id = c.case_id JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN "
-         "campaigns g ON g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ? ORDER BY "
+         "campaigns g ON g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ? AND "
+         "cc.superseded_unix IS NULL ORDER BY "
          "c.case_id");
   s.bind(1, campaign);
   std::vector<FinishedCase> out;
@@ -656,11 +736,99 @@ Store::Table Store::query(const std::string& sql) const {
   for (int c = 0; c < s.columns(); ++c) t.columns.push_back(s.name(c));
   while (s.step()) {
     std::vector<std::optional<std::string>> row;
-    for (int c = 0; c < s.columns(); ++c)
+    std::vector<int> types;
+    for (int c = 0; c < s.columns(); ++c) {
+      types.push_back(s.type(c));
       row.push_back(s.is_null(c) ? std::nullopt : std::optional(s.text(c)));
+    }
     t.rows.push_back(std::move(row));
+    t.types.push_back(std::move(types));
   }
   return t;
+}
+
+namespace {
+
+// Refuses what a read-only connection would still allow: attaching (and so creating) another database file,
+// and PRAGMAs that set something.
+int query_authorizer(void*, int action, const char*, const char* arg2, const char*, const char*) {
+  if (action == SQLITE_ATTACH || action == SQLITE_DETACH) return SQLITE_DENY;
+  if (action == SQLITE_PRAGMA && arg2 != nullptr) return SQLITE_DENY;
+  return SQLITE_OK;
+}
+
+// Authorizer in place for one scope (the report commands' own queries run without it).
+struct AuthorizerScope {
+  sqlite3* db;
+  explicit AuthorizerScope(sqlite3* d) : db(d) { sqlite3_set_authorizer(db, query_authorizer, nullptr); }
+  ~AuthorizerScope() { sqlite3_set_authorizer(db, nullptr, nullptr); }
+};
+
+} // namespace
+
+void Store::query_readonly(const std::string& sql,
+                           const std::function<void(const std::vector<std::string>&)>& on_columns,
+                           const std::function<void(const Row&)>& on_row) const {
+  const AuthorizerScope auth(impl_->db);
+  sqlite3_stmt* raw = nullptr;
+  const char* tail = nullptr;
+  if (sqlite3_prepare_v2(impl_->db, sql.c_str(), static_cast<int>(sql.size()), &raw, &tail) != SQLITE_OK)
+    throw ConfigError(fmt::format("SQL error: {}", sqlite3_errmsg(impl_->db)));
+  std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> stmt(raw, sqlite3_finalize);
+  if (!stmt) throw DbError("SQL error: no statement");
+  // The rest must be empty (or only comments): SQLite would otherwise silently ignore it.
+  if (tail && *tail) {
+    sqlite3_stmt* next = nullptr;
+    const char* rest = tail;
+    const int rc = sqlite3_prepare_v2(impl_->db, rest, -1, &next, &tail);
+    const bool more = rc != SQLITE_OK || next != nullptr;
+    sqlite3_finalize(next);
+    if (more) throw ConfigError("refused: give exactly one SQL statement (a second one follows the first)");
+  }
+  if (!sqlite3_stmt_readonly(stmt.get()))
+    throw ConfigError("refused: not a readonly statement (rubble query only reads; the runner writes)");
+  const int n = sqlite3_column_count(stmt.get());
+  std::vector<std::string> columns;
+  for (int c = 0; c < n; ++c) columns.push_back(sqlite3_column_name(stmt.get(), c));
+  on_columns(columns);
+  Row row(n);
+  while (true) {
+    const int rc = sqlite3_step(stmt.get());
+    if (rc == SQLITE_DONE) break;
+    if (rc != SQLITE_ROW) throw DbError(fmt::format("SQL error: {}", sqlite3_errmsg(impl_->db)));
+    for (int c = 0; c < n; ++c) {
+      const auto* text = sqlite3_column_text(stmt.get(), c);
+      row[c] = text ? std::optional<std::string>(std::string(reinterpret_cast<const char*>(text),
+                                                             sqlite3_column_bytes(stmt.get(), c)))
+                    : std::nullopt;
+    }
+    on_row(row);
+  }
+}
+
+std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std::string& campaign) const {
+  static const std::set<std::string> kAxes{"b",    "delta_deg",  "P_spin_h",       "v_imp_mps",
+                                           "seed", "pile_cache", "snapshot_every", "preset"};
+  const std::string sql =
+      "SELECT c.scene_json FROM cases c JOIN results r ON r.case_id = c.case_id" +
+      std::string(campaign.empty()
+                      ? " WHERE c.state = 'done'"
+                      : " JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
+                        "g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ? AND "
+                        "cc.superseded_unix IS NULL");
+  Stmt s(impl_->db, sql);
+  if (!campaign.empty()) s.bind(1, campaign);
+  std::map<std::string, std::set<std::string>> values;
+  while (s.step()) {
+    const auto scene = nlohmann::json::parse(s.is_null(0) ? "{}" : s.text(0), nullptr, false);
+    if (!scene.is_object()) continue;
+    for (const auto& [k, v] : scene.items())
+      if (!kAxes.count(k)) values[k].insert(v.dump());
+  }
+  std::map<std::string, std::set<std::string>> varying;
+  for (auto& [k, v] : values)
+    if (v.size() > 1) varying[k] = std::move(v);
+  return varying;
 }
 
 } // namespace rubble::sweep

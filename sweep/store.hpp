@@ -5,9 +5,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -65,7 +67,7 @@ public:
   // ---- Additions for the runner and the CLI (sweep/runner.cpp, cli/sweep_commands.cpp) ----
 
   // The schema version this code writes (PRAGMA user_version after migration).
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   int schema_version() const;
 
   // Stores the campaign's file text, registers its cases (kept if already known) and links them to it.
@@ -120,8 +122,26 @@ public:
   struct Table {
     std::vector<std::string> columns;
     std::vector<std::vector<std::optional<std::string>>> rows;
+    std::vector<std::vector<int>> types; // per cell: SQLITE_INTEGER, SQLITE_FLOAT, SQLITE_TEXT, ...
   };
   Table query(const std::string& sql) const;
+
+  // `rubble query`: exactly one statement, and a read-only one (sqlite3_stmt_readonly, plus an authorizer
+  // that refuses ATTACH, DETACH and PRAGMAs that set a value); anything else throws DbError naming why.
+  // Rows are handed over as SQLite produces them (nothing is buffered here).
+  using Row = std::vector<std::optional<std::string>>;
+  void query_readonly(const std::string& sql,
+                      const std::function<void(const std::vector<std::string>&)>& on_columns,
+                      const std::function<void(const Row&)>& on_row) const;
+
+  // Scene keys other than the grid axes (b, delta_deg, P_spin_h, v_imp_mps) and the seed whose values differ
+  // among the done cases of a campaign (all when empty): key -> its distinct values, as JSON text.
+  std::map<std::string, std::set<std::string>> scene_keys_varying(const std::string& campaign = "") const;
+
+  // `rubble import`: the rows a campaign imported from `source` (a resolved path) are replaced by `rows`, in
+  // one transaction. Case ids are content ids: "import-" + XXH3 of the file's hash and the row's values.
+  void outcomes_import_replace(const std::string& campaign, const std::string& source,
+                               const std::string& file_hash, std::vector<OutcomeRow> rows);
 
   struct Impl;
 

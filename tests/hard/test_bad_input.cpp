@@ -230,8 +230,8 @@ TEST(BadInput, DatabaseInUseByAnotherRunIsRefused) {
   const auto db = dir / "r.sqlite";
   ASSERT_EQ(run_cli(dir, db, "first").rc, 0);
   const std::string before = hard::file_read(db);
-  // The runner's own lock (sweep/runner.cpp): an flock on DB.lock held by a live `rubble run`.
-  const int fd = ::open((db.string() + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  // The runner's own lock (sweep/runner.cpp): an flock on the database file held by a live `rubble run`.
+  const int fd = ::open(db.c_str(), O_RDWR);
   ASSERT_GE(fd, 0);
   ASSERT_EQ(flock(fd, LOCK_EX | LOCK_NB), 0);
   const auto c = run_cli(dir, db, "second");

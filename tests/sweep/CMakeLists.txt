@@ -8,3 +8,6 @@ if(MPI_FOUND)
   rubble_add_test(test_mpi SOURCES test_mpi.cpp LIBS rubble_sweep LABELS mpi) # one label: rubble_add_test passes a single one through
   add_dependencies(test_mpi rubble)
 endif()
+rubble_add_test(test_hostile_sweep SOURCES test_hostile_sweep.cpp LIBS rubble_sweep LABELS sweep)
+add_dependencies(test_hostile_sweep rubble)
+target_compile_definitions(test_hostile_sweep PRIVATE FAKE_SOLVE="${CMAKE_CURRENT_SOURCE_DIR}/fake_solve.sh")

@@ -6,22 +6,32 @@
 #   14: transient: fails on the first attempt (RUBBLE_SWEEP_ATTEMPT=1), succeeds on a retry
 #   15: hangs (for the timeout test)
 #   otherwise: sleeps FAKE_SLEEP seconds (default 1) and writes result.json atomically.
+#   16: writes a result.json of another scene (the runner must refuse it)
 # Every completed solve appends a line to DIR/completions (the tests count re-runs with it).
 yaml=$2
 out=$6
 v=$(sed -n 's/^v_imp_mps: *//p' "$yaml")
 b=$(sed -n 's/^b: *//p' "$yaml")
+# The resolved scene as JSON, as the real solver echoes it (the runner checks it against the case).
+scene=$(awk -F': ' '
+  /^#/ || NF < 2 { next }
+  { k = $1; v = substr($0, length($1) + 3)
+    if (v == ".inf") v = "\"inf\""; else if (v == "-.inf") v = "\"-inf\""
+    else if (v == "auto" && (k == "k_n" || k == "dt_s")) v = "null"
+    else if (v !~ /^"/ && v !~ /^(true|false|[-+0-9.eE]+)$/) v = "\"" v "\""
+    printf "%s\"%s\": %s", (n++ ? ", " : ""), k, v }' "$yaml")
 echo "fake solve of $yaml (v_imp_mps=$v, attempt ${RUBBLE_SWEEP_ATTEMPT:-?})"
 case "$v" in
   13) echo "error: numerically unstable: overlap 0.6 r between particles 3 and 7 at step 42 (t = 0.1 s)" >&2; exit 3 ;;
   14) if [ "${RUBBLE_SWEEP_ATTEMPT:-1}" = 1 ]; then echo "error: transient I/O failure" >&2; exit 1; fi ;;
   15) sleep 1000 ;;
+  16) scene=$(printf '%s' "$scene" | sed 's/"seed": [0-9]*/"seed": 999/') ;;
 esac
 sleep "${FAKE_SLEEP:-1}"
 m=$(awk -v v="$v" 'BEGIN { printf "%.6f", 1 - v / 100 }')
 cat > "$out/result.json.tmp" <<JSON
 {"rubble_version": "fake", "physics_version": 1, "seed": 1,
- "scene": {"b": $b, "v_imp_mps": $v},
+ "scene": {$scene},
  "bodies": {"N_t": 50, "N_p": 5, "M_t_kg": 8.4e12, "M_p_kg": 8.4e11, "R_t_m": 1000, "R_p_m": 464},
  "numerics": {"steps": 100, "dt_s": 0.01, "stop_reason": "t_end"},
  "outcome": {"M_tot_kg": 9.24e12, "M_LR_kg": 9e12, "M_LR_over_M_tot": $m, "n_fragments": 3, "LR_spin_period_h": null,

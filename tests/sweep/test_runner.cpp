@@ -169,13 +169,14 @@ TEST(Runner, FailureIsRecordedWithReasonAndOthersFinish) {
   const auto failed =
       s.query("SELECT c.v_imp_mps, c.attempts, a.exit_code, a.error, a.log_tail FROM cases c JOIN "
               "attempts a ON a.case_id = c.case_id WHERE c.state = 'failed' ORDER BY a.attempt_id");
-  ASSERT_EQ(failed.rows.size(), 2u); // first try + one retry
+  // An unstable run (exit 3) is deterministic: one attempt, no retry (issue 11).
+  ASSERT_EQ(failed.rows.size(), 1u);
   EXPECT_EQ(std::stod(*failed.rows[0][0]), 13);
-  EXPECT_EQ(*failed.rows[1][1], "2");
-  EXPECT_EQ(*failed.rows[1][2], "3");
-  EXPECT_NE(failed.rows[1][3]->find("numerically unstable"), std::string::npos) << *failed.rows[1][3];
-  EXPECT_NE(failed.rows[1][3]->find("step 42"), std::string::npos) << *failed.rows[1][3];
-  EXPECT_NE(failed.rows[1][4]->find("fake solve"), std::string::npos);
+  EXPECT_EQ(*failed.rows[0][1], "1");
+  EXPECT_EQ(*failed.rows[0][2], "3");
+  EXPECT_NE(failed.rows[0][3]->find("numerically unstable"), std::string::npos) << *failed.rows[0][3];
+  EXPECT_NE(failed.rows[0][3]->find("step 42"), std::string::npos) << *failed.rows[0][3];
+  EXPECT_NE(failed.rows[0][4]->find("fake solve"), std::string::npos);
   // The transient one: a failed attempt, then an ok one.
   const auto transient =
       s.query("SELECT a.status FROM attempts a JOIN cases c ON c.case_id = a.case_id WHERE "

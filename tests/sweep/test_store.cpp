@@ -40,7 +40,10 @@ std::string result_text(double m_lr) {
           {"lat_bin_edges_deg", {0, 10, 20, 30, 45, 60, 90}},
           {"lat_mass_kg", std::vector<double>(6, 4.0)},
           {"lat_mass_in_LR_kg", std::vector<double>(6, 3.0)}}}}},
-      {"diagnostics", {{"energy_ledger_J", {{"total", -1.5e9}}}, {"warnings", {"a"}}}},
+      {"diagnostics",
+       {{"energy_ledger_J",
+         {{"start", {{"total", -1.0e9}}}, {"end", {{"kinetic", 2.5e8}, {"total", -1.5e9}}}}},
+        {"warnings", {"a"}}}},
       {"timing", {{"wall_s", 2.5}, {"phases_s", {{"gravity", 1.25}}}, {"threads", 1}}}};
   return r.dump();
 }
@@ -104,6 +107,10 @@ TEST(Store, RecordsAResultWithEveryColumnAndProvenance) {
   EXPECT_DOUBLE_EQ(std::stod(*t.rows[0][4]), 1.25);
   EXPECT_FALSE(t.rows[0][5].has_value()); // null = not rotating
   EXPECT_EQ(*t.rows[0][6], "1");
+  // result.json nests the ledger as start / end: the columns are the end state (issue 11: they were empty).
+  const auto e = s.query("SELECT energy_kinetic_J, energy_total_J FROM results LIMIT 1");
+  ASSERT_TRUE(e.rows[0][0].has_value());
+  EXPECT_DOUBLE_EQ(std::stod(*e.rows[0][0]), 2.5e8);
   // thread-seconds per particle-step from the two attempts
   EXPECT_NEAR(s.seconds_per_cost(), 4.0 / (c.cases[0].cost + c.cases[1].cost), 1e-12 * s.seconds_per_cost());
 }

@@ -1,0 +1,260 @@
+// Hostile input for the sweep and the results database (issue 11; docs/stability.md "Hostile input"):
+// edited campaigns, foreign result files, the runner's lock, read-only queries, imports, grid sizes.
+#include "sweep/store.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using rubble::sweep::Store;
+
+namespace {
+
+struct Sandbox {
+  fs::path dir;
+  explicit Sandbox(const std::string& name) {
+    dir = fs::temp_directory_path() / ("rubble_test_hostile_" + name + "_" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Sandbox() {
+    fs::permissions(dir, fs::perms::owner_all, fs::perm_options::add);
+    fs::remove_all(dir);
+  }
+  fs::path db() const { return dir / "r.sqlite"; }
+  fs::path write(const std::string& file, const std::string& text) const {
+    std::ofstream(dir / file, std::ios::binary) << text;
+    return dir / file;
+  }
+};
+
+std::string quote(const std::string& s) {
+  return "'" + s + "'";
+}
+
+int rubble_cli(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
+  const auto log = fs::temp_directory_path() / ("rubble_test_hostile_out_" + std::to_string(getpid()));
+  const std::string cmd =
+      env + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log.string()) + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (out) {
+    std::ifstream in(log);
+    out->assign(std::istreambuf_iterator<char>(in), {});
+  }
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string fake() {
+  return std::string(" --solver-cmd ") + quote(FAKE_SOLVE) + " --backoff 0.1";
+}
+
+int count(const Store& s, const std::string& sql) {
+  return std::stoi(s.query(sql).rows.at(0).at(0).value_or("0"));
+}
+
+std::string campaign_yaml(const std::string& name, const std::string& speeds, const std::string& more = "") {
+  return "name: " + name + "\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n  - {b: 0, P_spin_h: inf, v_imp_mps: [" +
+         speeds + "]" + more + "}\n";
+}
+
+std::string run(const Sandbox& box, const fs::path& yaml, const std::string& extra = "", int* rc = nullptr) {
+  std::string out;
+  const int code =
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + fake() + " " + extra,
+                 &out, "FAKE_SLEEP=0");
+  if (rc) *rc = code;
+  return out;
+}
+
+} // namespace
+
+TEST(HostileSweep, EditedCampaignIsItsCurrentFile) {
+  Sandbox box("edit");
+  const auto yaml = box.write("c.yaml", campaign_yaml("edit", "5, 6, 7"));
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  box.write("c.yaml", campaign_yaml("edit", "5, 8", ", eps_n: 0.5"));
+  const auto out = run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  std::string csv;
+  ASSERT_EQ(rubble_cli("results --db " + quote(box.db().string()) + " --campaign edit --format csv", &csv),
+            0);
+  // The two cases of the current file, not five: the old ones are kept (their results too) but superseded.
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;
+  auto s = Store::open(box.db(), true);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM campaign_cases WHERE superseded_unix IS NOT NULL"), 3);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM results"), 5);
+  std::string status;
+  rubble_cli("status --db " + quote(box.db().string()) + " --campaign edit", &status);
+  EXPECT_NE(status.find("2 cases: 2 done"), std::string::npos) << status;
+}
+
+TEST(HostileSweep, AnalyzeRefusesToPoolDifferentPhysicsAndResultsShowTheKey) {
+  Sandbox box("pool");
+  const auto yaml = box.write("c.yaml", "name: pool\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n"
+                                        "  - {b: 0, P_spin_h: inf, v_imp_mps: [5, 6, 7], eps_n: 0.5}\n"
+                                        "  - {b: 0, P_spin_h: inf, v_imp_mps: [5, 6, 7], eps_n: 0.8}\n");
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  std::string out;
+  EXPECT_EQ(rubble_cli("analyze --db " + quote(box.db().string()) + " --campaign pool --out " +
+                           quote((box.dir / "a").string()),
+                       &out),
+            2)
+      << out;
+  EXPECT_NE(out.find("differ in eps_n (0.5, 0.8)"), std::string::npos) << out;
+  ASSERT_EQ(rubble_cli("results --db " + quote(box.db().string()) + " --format csv", &out), 0);
+  EXPECT_NE(out.substr(0, out.find('\n')).find(",eps_n"), std::string::npos) << out;
+}
+
+TEST(HostileSweep, ForeignResultFilesAreNotRecorded) {
+  Sandbox box("foreign");
+  // v 16: the fake solver writes the result of another scene (seed 999): refused, not done.
+  const auto yaml = box.write("c.yaml", campaign_yaml("foreign", "5, 16"));
+  int rc = -1;
+  const auto out = run(box, yaml, "--retries 0", &rc);
+  EXPECT_EQ(rc, 1) << out;
+  auto s = Store::open(box.db(), true);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"), 1);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM attempts WHERE error LIKE '%of another scene%'"), 1);
+  // A result.json copied into a pending case's directory is not "recovered": the case runs.
+  const auto yaml2 = box.write("d.yaml", campaign_yaml("copied", "9"));
+  std::string dry;
+  rubble_cli("run " + quote(yaml2.string()) + " --db " + quote(box.db().string()) + " --dry-run", &dry);
+  const std::string id = dry.substr(0, 16),
+                    done_id =
+                        s.query("SELECT case_id FROM cases WHERE state = 'done'").rows.at(0).at(0).value();
+  const fs::path dir = box.dir / "r.cases" / id;
+  fs::create_directories(dir);
+  fs::copy_file(box.dir / "r.cases" / done_id / "result.json", dir / "result.json");
+  run(box, yaml2, "", &rc);
+  EXPECT_EQ(rc, 0);
+  auto s2 = Store::open(box.db(), true);
+  EXPECT_EQ(count(s2, "SELECT COUNT(*) FROM attempts WHERE status = 'recovered'"), 0);
+  EXPECT_TRUE(fs::exists(dir / "completions")); // it really ran
+  EXPECT_TRUE(fs::exists(dir / "result.json.rejected"));
+}
+
+TEST(HostileSweep, LockIsOnTheDatabaseItself) {
+  Sandbox box("lock");
+  const auto yaml = box.write("c.yaml", campaign_yaml("lock", "5"));
+  fs::create_symlink(box.db(), box.dir / "link.sqlite");
+  // Two runners at once on a new database: the loser gets the lock message, never a schema error.
+  const std::string cmd = "run " + quote(yaml.string()) + " --db ";
+  std::string out1, out2;
+  std::thread first([&] { rubble_cli(cmd + quote(box.db().string()) + fake(), &out1, "FAKE_SLEEP=2"); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::string out_link;
+  const int rc_link =
+      rubble_cli(cmd + quote((box.dir / "link.sqlite").string()) + fake(), &out_link, "FAKE_SLEEP=0");
+  first.join();
+  EXPECT_NE(rc_link, 0) << out_link;
+  EXPECT_NE(out_link.find("another `rubble run` is using this database"), std::string::npos) << out_link;
+  EXPECT_FALSE(fs::exists(box.dir / "r.sqlite.lock"));
+  auto s = Store::open(box.db(), true);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM attempts WHERE status = 'lost'"), 0);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM attempts"), 1);
+}
+
+TEST(HostileSweep, QueryRunsOneReadOnlyStatementAndStreamsCsv) {
+  Sandbox box("query");
+  const auto yaml = box.write("c.yaml", campaign_yaml("query", "5, 6"));
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  const std::string db = " --db " + quote(box.db().string()) + " ";
+  std::string out;
+  const auto copy = box.dir / "copy.sqlite";
+  EXPECT_EQ(rubble_cli("query" + db + "\"VACUUM INTO '" + copy.string() + "'\"", &out), 2) << out;
+  EXPECT_FALSE(fs::exists(copy));
+  EXPECT_NE(rubble_cli("query" + db + "\"SELECT 1; DELETE FROM cases\"", &out), 0) << out;
+  EXPECT_NE(out.find("exactly one SQL statement"), std::string::npos) << out;
+  EXPECT_NE(rubble_cli("query" + db + "\"ATTACH '" + (box.dir / "x.sqlite").string() + "' AS x\"", &out), 0);
+  EXPECT_FALSE(fs::exists(box.dir / "x.sqlite"));
+  EXPECT_EQ(count(Store::open(box.db(), true), "SELECT COUNT(*) FROM cases"), 2);
+  ASSERT_EQ(
+      rubble_cli("query" + db + "--csv \"SELECT v_imp_mps FROM cases ORDER BY 1; -- the speeds\"", &out), 0)
+      << out;
+  EXPECT_EQ(out, "v_imp_mps\n5.0\n6.0\n");
+}
+
+TEST(HostileSweep, ReportCommandsAnswerPrecisely) {
+  Sandbox box("report");
+  const auto yaml = box.write("c.yaml", campaign_yaml("report", "5"));
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  const std::string db = " --db " + quote(box.db().string());
+  std::string out;
+  EXPECT_EQ(rubble_cli("results" + db + " --campaign nope", &out), 2) << out;
+  EXPECT_NE(out.find("no campaign 'nope'"), std::string::npos) << out;
+  EXPECT_EQ(rubble_cli("status" + db + " --campaign nope", &out), 2) << out;
+  ASSERT_EQ(rubble_cli("results" + db + " --format json", &out), 0) << out;
+  EXPECT_NE(out.find("\"N_t\": 50,"), std::string::npos) << out; // an integer, not 50.0
+  EXPECT_NE(rubble_cli("status --db " + quote(box.dir.string()), &out), 0);
+  EXPECT_NE(out.find("is a directory"), std::string::npos) << out;
+  // A database in a directory nobody may write to (an archived copy) can still be read.
+  if (geteuid() == 0 && fs::exists("/usr/bin/setpriv")) {
+    fs::permissions(box.dir, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                 fs::perms::others_read | fs::perms::others_exec);
+    fs::permissions(box.db(), fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                                  fs::perms::others_read);
+    // As archived: no -wal / -shm beside it (the runner is done; our own reads above made them).
+    fs::remove(box.db().string() + "-shm");
+    fs::remove(box.db().string() + "-wal");
+    EXPECT_EQ(rubble_cli("results" + db, &out, "setpriv --reuid=65534 --regid=65534 --clear-groups"), 0)
+        << out;
+    EXPECT_NE(out.find("(1 row)"), std::string::npos) << out;
+  }
+}
+
+TEST(HostileSweep, GridIsCountedBeforeItIsExpanded) {
+  Sandbox box("grid");
+  // Five lists of 100 values through one anchor: 1e10 cases from a 1 KB file.
+  std::string values;
+  for (int i = 1; i <= 100; ++i) values += (i > 1 ? ", " : "") + std::to_string(i);
+  const auto yaml = box.write("c.yaml", "name: big\ngrid:\n  - {v_imp_mps: &v [" + values +
+                                            "], v_max_mps: *v, seed: *v, N_t: *v, eps_n: [0.5]}\n");
+  std::string out;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 2)
+      << out;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  EXPECT_NE(out.find("expands to at least 1e+08 cases"), std::string::npos) << out;
+  EXPECT_NE(out.find("--max-cases"), std::string::npos) << out;
+}
+
+TEST(HostileSweep, ReimportReplacesTheCampaignsRows) {
+  Sandbox box("import");
+  const std::string header = "b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot\n";
+  fs::create_directories(box.dir / "a");
+  fs::create_directories(box.dir / "b");
+  const auto a =
+      box.write("a/table.csv", "\xEF\xBB\xBF" + header + "0,90,inf,5,0.9\n0,90,inf,6,0.8\n0,90,inf,7,0.7\n");
+  const auto b = box.write("b/table.csv", header + "0,90,inf,5,0.5\n");
+  const std::string db = " --db " + quote(box.db().string());
+  std::string out;
+  ASSERT_EQ(rubble_cli("import " + quote(a.string()) + db + " --campaign A", &out), 0) << out; // BOM accepted
+  ASSERT_EQ(rubble_cli("import " + quote(b.string()) + db + " --campaign B", &out), 0) << out;
+  box.write("a/table.csv", header + "0,90,inf,5,0.9\n");
+  ASSERT_EQ(rubble_cli("import " + quote(a.string()) + db + " --campaign A", &out), 0) << out;
+  auto s = Store::open(box.db(), true);
+  EXPECT_EQ(s.outcomes("A").size(), 1u); // the shorter file left no stale rows
+  ASSERT_EQ(s.outcomes("B").size(), 1u); // same base name, other campaign: untouched
+  EXPECT_DOUBLE_EQ(s.outcomes("B")[0].M_LR_over_M_tot, 0.5);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM results"), 2);
+  const auto tiny = box.write("tiny.csv", header + "0,90,inf,1e-400,0.9\n");
+  EXPECT_EQ(rubble_cli("import " + quote(tiny.string()) + db + " --campaign C", &out), 2);
+  EXPECT_NE(out.find("out of the range of double precision"), std::string::npos) << out;
+}
