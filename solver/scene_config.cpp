@@ -620,6 +620,16 @@ void scene_limits_check(const SceneParams& p, const ResourceLimits& limits) {
         "scene: key 'N_t': {} particles need about {:.3g} GB ({:.0f} bytes per particle), above the limit of "
         "{:.3g} GB (half of this machine's memory unless --max-memory-gb is given)",
         e.particles, e.memory_bytes / 1e9, kBytesPerParticle, max_memory / 1e9));
+  // A head-on contact at v_imp overlaps v sqrt(mu / k_n) (linear spring, mu = m / 2); past the solver's 50%
+  // failure level the run would stop at first contact.
+  const double overlap_frac = p.v_imp_mps * std::sqrt(0.5 * e.m_particle_kg / e.k_n) / e.r_particle_m;
+  if (!(overlap_frac <= 0.5))
+    throw ConfigError(fmt::format(
+        "scene: key 'v_imp_mps': a contact at v_imp_mps = {:.4g} would overlap {:.3g} of the particle radius "
+        "(the run fails at 0.5): raise v_max_mps to {:.4g} (k_n then holds overlaps near x_max_frac) or set "
+        "a "
+        "stiffer k_n",
+        p.v_imp_mps, overlap_frac, p.v_imp_mps));
   if (!(e.steps <= limits.max_steps)) {
     const std::string key = p.dt_s ? "dt_s" : p.k_n ? "k_n" : "t_end_tdyn";
     throw ConfigError(fmt::format(
@@ -666,16 +676,6 @@ std::vector<std::string> scene_validate(const SceneParams& p) {
         "(contact "
         "duration {:.3g} s) is outside double precision (R_t_m = {}, density_kgm3 = {}, N_t = {})",
         e.m_particle_kg, e.r_particle_m, e.k_n, e.tau_s, p.R_t_m, p.density_kgm3, p.N_t));
-  // A head-on contact at v_imp overlaps v sqrt(mu / k_n) (linear spring, mu = m / 2); past the solver's 50%
-  // failure level the run would stop at first contact.
-  const double overlap_frac = p.v_imp_mps * std::sqrt(0.5 * e.m_particle_kg / e.k_n) / e.r_particle_m;
-  if (!(overlap_frac <= 0.5))
-    throw ConfigError(fmt::format(
-        "scene: key 'v_imp_mps': a contact at v_imp_mps = {:.4g} would overlap {:.3g} of the particle radius "
-        "(the run fails at 0.5): raise v_max_mps to {:.4g} (k_n then holds overlaps near x_max_frac) or set "
-        "a "
-        "stiffer k_n",
-        p.v_imp_mps, overlap_frac, p.v_imp_mps));
   if (p.early_stop && p.early_stop_check_tdyn >= p.t_end_tdyn)
     throw ConfigError(fmt::format("scene: early_stop_check_tdyn = {} must be below t_end_tdyn = {} (no check "
                                   "would happen before the end)",

@@ -19,6 +19,7 @@
 #include <csignal>
 #include <fmt/format.h>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <omp.h>
 #include <xxhash.h>
@@ -91,19 +92,17 @@ struct StepLoopScope {
   ~StepLoopScope() { g_in_step_loop = 0; }
 };
 
-// The largest distance of a grain's surface from its pile's centre of mass (the bulk radius is smaller:
-// outer grains stick out of it).
-double pile_extent(const Particles& p) {
-  Vec3 c = Vec3::Zero();
-  double m = 0.0;
+// The smallest surface gap between a target and a projectile grain as placed (negative: they overlap).
+// O(N_t N_p), once per run: 1e7 distances at the study's size.
+double bodies_gap(const Particles& p) {
+  double gap = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < p.size(); ++i) {
-    c += p.mass[i] * p.pos.get(i);
-    m += p.mass[i];
+    if (p.body[i] != static_cast<std::int32_t>(Body::Target)) continue;
+    for (std::size_t j = 0; j < p.size(); ++j)
+      if (p.body[j] == static_cast<std::int32_t>(Body::Projectile))
+        gap = std::min(gap, (p.pos.get(j) - p.pos.get(i)).norm() - p.radius[i] - p.radius[j]);
   }
-  c /= m;
-  double r = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) r = std::max(r, (p.pos.get(i) - c).norm() + p.radius[i]);
-  return r;
+  return gap;
 }
 
 nlohmann::json ledger_to_json(const EnergyLedger& e) {
@@ -168,14 +167,6 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
       n_p, projectile.measure.bulk_radius, projectile.from_cache ? "cached" : "built", t_pile));
 
   const double R_t = target.measure.bulk_radius, R_p = projectile.measure.bulk_radius;
-  // scene_validate checked the start distance against the requested bulk radii; grains reach further.
-  const double reach = pile_extent(target.particles) + pile_extent(projectile.particles);
-  if (!(s.start_distance_Rt * R_t > reach))
-    throw ConfigError(fmt::format(
-        "scene: key 'start_distance_Rt': {} R_t = {:.4g} m puts the piles in contact at the start: their "
-        "outer grains reach {:.4g} m from the centres together (bulk radii {:.4g} m and {:.4g} m); set "
-        "start_distance_Rt above {:.4g}",
-        s.start_distance_Rt, s.start_distance_Rt * R_t, reach, R_t, R_p, 1.001 * reach / R_t));
   const double M_p = projectile.particles.total_mass();
   const double omega_crit = std::sqrt(gravity::G * M_t / std::pow(R_t, 3));
   const double omega = std::isfinite(s.P_spin_h) ? 2.0 * std::numbers::pi / (s.P_spin_h * 3600.0) : 0.0;
@@ -193,6 +184,12 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   } catch (const std::invalid_argument& e) { // a bound orbit that never reaches the start: the scene's fault
     throw ConfigError(fmt::format("scene: key 'v_imp_mps': {}", e.what()));
   }
+  // scene_validate checked the start distance against the requested bulk radii; outer grains reach further.
+  if (const double gap = bodies_gap(scene.particles); !(gap > 0.0))
+    throw ConfigError(fmt::format(
+        "scene: key 'start_distance_Rt': at {} R_t the piles' outer grains overlap by {:.4g} m at the start "
+        "(the check with the bulk radii {:.4g} m and {:.4g} m passed); set start_distance_Rt above {:.4g}",
+        s.start_distance_Rt, -gap, R_t, R_p, s.start_distance_Rt + (2.0 * r - gap) / R_t));
   SimulationConfig cfg;
   cfg.material =
       material_make(step.k_n, s.kt_over_kn, s.eps_n, s.eps_t, s.mu_s, s.mu_r, s.mu_t, s.beta, m, r);
