@@ -91,6 +91,7 @@ private:
   std::vector<WalkNode> walk_nodes_;
   std::vector<float> cell_mq_;              // per node: mass, quadrupole (6), padding, in float for the lists
   std::vector<float> mf_;                   // particle masses in tree order, float
+  std::vector<std::vector<std::int32_t>> walk_scratch_; // per-thread node indices found by the walk
   std::vector<std::vector<float>> scratch_; // per-thread interaction-list storage, reused between walks
   std::int32_t node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],
                           double size);

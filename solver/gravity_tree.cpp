@@ -310,13 +310,17 @@ double Tree::walk(Vec3Array& acc) {
   const bool parallel = n >= kParallelMinParticles;
   const std::size_t threads = parallel ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
   if (scratch_.size() < threads) scratch_.resize(threads);
-  for (std::size_t t = 0; t < threads; ++t)
+  if (walk_scratch_.size() < threads) walk_scratch_.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) {
     scratch_[t].resize(InteractionList::storage_size(n, nodes_.size(), sink_capacity));
+    walk_scratch_[t].resize(2 * nodes_.size());
+  }
   std::int64_t near = 0, far = 0, spline = 0;
 #pragma omp parallel if (parallel) reduction(+ : near, far, spline)
   {
-    InteractionList list(scratch_[static_cast<std::size_t>(omp_get_thread_num())].data(), n, nodes_.size(),
-                         sink_capacity);
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+    InteractionList list(scratch_[thread].data(), n, nodes_.size(), sink_capacity);
+    std::int32_t* walk_ids = walk_scratch_[thread].data(); // accepted cells, then entered leaves
 #pragma omp for schedule(dynamic, 4)
     for (std::int64_t g = 0; g < ngroups; ++g) {
       const Node& grp = nodes_[groups_[g]];
@@ -332,36 +336,45 @@ double Tree::walk(Vec3Array& acc) {
       }
       const double centre[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
       // Stackless depth-first walk: accept a cell if its centre of mass is beyond its opening radius from
-      // every point of the group's bounding box; else enter it (a leaf gives its particles).
+      // every point of the group's bounding box; else enter it (a leaf gives its particles). Far leaves of
+      // one or two particles come as leaves too: their exact pairs cost no more than a cell. The loop only
+      // records node indices, without branches (the far/near outcome is unpredictable, and a mispredicted
+      // branch cost more than the whole test); the list is filled from them afterwards.
       list.clear(centre);
+      std::int32_t* cells = walk_ids;
+      std::int32_t* leaves = walk_ids + nnodes;
+      std::int32_t ncell = 0, nleaf = 0;
       std::int64_t candidates = 0;
-      std::int32_t run_begin = 0, run_end = 0; // adjacent leaves, added as one range
       for (std::int32_t i = 0; i < nnodes;) {
         const WalkNode& wn = walk_nodes_[i];
         const double dx = std::max(std::max(lo[0] - wn.com[0], wn.com[0] - hi[0]), 0.0);
         const double dy = std::max(std::max(lo[1] - wn.com[1], wn.com[1] - hi[1]), 0.0);
         const double dz = std::max(std::max(lo[2] - wn.com[2], wn.com[2] - hi[2]), 0.0);
         const double d2 = dx * dx + dy * dy + dz * dz;
-        const bool far_enough = d2 > wn.open2;
-        const bool leaf = (wn.flags & kWalkLeaf) != 0;
-        if (far_enough && (wn.flags & kWalkMultipole)) {
-          list.cell_add(wn.com, &cell_mq_[8 * static_cast<std::size_t>(i)]);
-          i = wn.skip;
-        } else if (leaf) {
-          // Far leaves of one or two particles come here too: their exact pairs cost no more than a cell.
-          // The group's own particles are among them (each meets itself at r = 0: no force).
-          if (softened && d2 <= wn.reach2) candidates += wn.end - wn.begin;
-          if (wn.begin != run_end) {
-            list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
-            run_begin = wn.begin;
-          }
-          run_end = wn.end;
-          i = wn.skip;
-        } else {
-          ++i;
+        const std::int32_t take_cell = static_cast<std::int32_t>(d2 > wn.open2) & wn.flags & kWalkMultipole;
+        const std::int32_t take_leaf = (1 - take_cell) & (wn.flags >> 1) & 1; // kWalkLeaf == 2
+        cells[ncell] = i;
+        ncell += take_cell;
+        leaves[nleaf] = i;
+        nleaf += take_leaf;
+        candidates += (take_leaf & static_cast<std::int32_t>(d2 <= wn.reach2)) * (wn.end - wn.begin);
+        i = (take_cell | take_leaf) != 0 ? wn.skip : i + 1;
+      }
+      for (std::int32_t c = 0; c < ncell; ++c)
+        list.cell_add(walk_nodes_[cells[c]].com, &cell_mq_[8 * static_cast<std::size_t>(cells[c])]);
+      // The group's own particles are among the leaves (each meets itself at r = 0: no force). Leaves
+      // adjacent in tree order are copied as one range.
+      std::int32_t run_begin = 0, run_end = 0;
+      for (std::int32_t l = 0; l < nleaf; ++l) {
+        const WalkNode& wn = walk_nodes_[leaves[l]];
+        if (wn.begin != run_end) {
+          list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
+          run_begin = wn.begin;
         }
+        run_end = wn.end;
       }
       list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
+      if (!softened) candidates = 0;
       const std::size_t ns = list.sinks_set(x_.data(), y_.data(), z_.data(), grp.begin, grp.end);
       const auto members = static_cast<std::int64_t>(ns);
       near += (static_cast<std::int64_t>(list.np) - 1) * members;
