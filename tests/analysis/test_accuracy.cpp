@@ -13,6 +13,7 @@
 #include <fstream>
 #include <gtest/gtest.h>
 #include <sstream>
+#include <unistd.h>
 
 namespace rubble::analysis {
 namespace {
@@ -202,7 +203,8 @@ TEST(Accuracy, CsvHasOneLinePerRunWithTheDocumentedHeader) {
 }
 
 TEST(AccuracyCommand, ReadsTheCampaignDefaultsFromTheDatabaseAndWritesTableAndFigure) {
-  const fs::path dir = fs::temp_directory_path() / "rubble_test_accuracy_command";
+  const fs::path dir =
+      fs::temp_directory_path() / ("rubble_test_accuracy_command_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string db = (dir / "a.sqlite").string();

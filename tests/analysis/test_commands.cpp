@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unistd.h>
 
 namespace rubble::analysis {
 namespace {
@@ -19,9 +20,11 @@ const std::string published = std::string(RUBBLE_SOURCE_DIR) + "/tests/analysis/
 class Commands : public ::testing::Test {
 protected:
   void SetUp() override {
+    // The process id keeps two checkouts' suites running at once on one machine out of each other's way.
     dir_ = fs::temp_directory_path() /
            ("rubble_test_commands_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

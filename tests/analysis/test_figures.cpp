@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <map>
 #include <sstream>
+#include <unistd.h>
 
 namespace rubble::analysis {
 namespace {
@@ -57,7 +58,7 @@ std::vector<sweep::OutcomeRow> full_campaign() {
 class Figures : public ::testing::Test {
 public:
   static void SetUpTestSuite() {
-    out_ = fs::temp_directory_path() / "rubble_test_figures";
+    out_ = fs::temp_directory_path() / ("rubble_test_figures_" + std::to_string(::getpid()));
     fs::remove_all(out_);
     summary_ = new Summary(summary_compute(full_campaign()));
     PlotEnvironment env;
@@ -181,7 +182,7 @@ TEST_F(Figures, DrawnFiguresMatchTheSummary) {
 }
 
 TEST(FiguresSkip, NoProvenanceIsNotedAndMissingScriptsAreFailures) {
-  const auto out = fs::temp_directory_path() / "rubble_test_figures_skip";
+  const auto out = fs::temp_directory_path() / ("rubble_test_figures_skip_" + std::to_string(::getpid()));
   fs::remove_all(out);
   auto s = summary_compute(test::law_group(bodies, 0, 90, test::no_spin, qstar0, {0.9, 1.0, 1.1}));
   PlotEnvironment env; // no scripts dir
