@@ -20,6 +20,7 @@ add_library(rubble_solver
   outcome_provenance.cpp
   result_io.cpp
   solve.cpp
+  xdmf.cpp
   version.cpp
   progress.cpp
 )

@@ -370,6 +370,7 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_real("early_stop_check_tdyn", &P::early_stop_check_tdyn, positive()));
     // Output
     t.push_back(key_int("snapshot_every", &P::snapshot_every, 0));
+    t.push_back(key_int("snapshot_frames", &P::snapshot_frames, 0));
     t.push_back(key_string("pile_cache", &P::pile_cache));
     t.push_back({"preset",
                  [](SceneParams& p, const YAML::Node& n) {

@@ -57,7 +57,8 @@ struct SceneParams {
   double early_stop_check_tdyn = 0.1; // interval between outcome checks, in t_dyn
 
   // Output
-  int snapshot_every = 0;      // steps between snapshots into snapshots.h5; 0 = none
+  int snapshot_every = 0;      // steps between snapshots into snapshots.h5; 0 = snapshot_frames decides
+  int snapshot_frames = 100;   // with snapshot_every = 0: about this many frames over t_end; 0 = none
   std::string pile_cache = ""; // directory of cached piles; "" = $RUBBLE_PILE_CACHE or ~/.cache/rubble/piles
   std::string preset = "";     // named knob set applied before the other keys (docs/scene.md)
 };

@@ -13,6 +13,7 @@
 #include "solver/simd_target.hpp"
 #include "solver/simulation.hpp"
 #include "solver/version.hpp"
+#include "solver/xdmf.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -157,10 +158,23 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   const Vec3 L0 = sim.angular_momentum();
   const double e_scale = energy_scale(e0), l_scale = angmom_scale(sim.particles());
 
+  // Cadence: snapshot_every steps, else about snapshot_frames frames over t_end (a movie by default; the
+  // cost, measured in docs/result.md, is a fraction of a percent of the run).
+  std::int64_t snapshot_every = s.snapshot_every;
+  if (snapshot_every == 0 && s.snapshot_frames > 0)
+    snapshot_every = std::max<std::int64_t>(1, std::llround(t_end / step.dt / s.snapshot_frames));
   std::unique_ptr<SnapshotWriter> snapshots;
-  if (s.snapshot_every > 0) {
+  std::vector<XdmfFrame> frames;
+  double t_snapshots = 0.0;
+  const auto snapshot_take = [&] {
+    const auto ts = Clock::now();
+    snapshots->append(sim.step(), sim.time(), sim.particles());
+    frames.push_back({sim.step(), sim.time()});
+    t_snapshots += seconds_since(ts);
+  };
+  if (snapshot_every > 0) {
     snapshots = std::make_unique<SnapshotWriter>(opt.out_dir / "snapshots.h5");
-    snapshots->append(0, 0.0, sim.particles());
+    snapshot_take();
   }
 
   // Early stop (docs/solver.md): from half a t_dyn after first contact, the outcome is computed every
@@ -174,8 +188,8 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   while (sim.time() < t_end) {
     sim.block_advance();
     progress.update(sim.time(), sim.step());
-    if (snapshots && sim.step() - last_snapshot >= s.snapshot_every) {
-      snapshots->append(sim.step(), sim.time(), sim.particles());
+    if (snapshots && sim.step() - last_snapshot >= snapshot_every) {
+      snapshot_take();
       last_snapshot = sim.step();
     }
     if (s.early_stop && sim.time() >= next_check) {
@@ -258,8 +272,16 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                      {"step", sim.step()},
                      {"M_LR_over_M_tot", outcome.M_LR_over_M_tot}};
   particles_write_h5(opt.out_dir / "final.h5", sim.particles(), attrs, &outcome.in_LR);
-  if (snapshots) snapshots->close();
-  const double t_output = seconds_since(t0);
+  xdmf_particles_write(opt.out_dir / "final.h5", sim.particles().size(), true);
+  double t_snapshot_close = 0.0;
+  if (snapshots) {
+    const auto ts = Clock::now();
+    snapshots->close();
+    xdmf_snapshots_write(opt.out_dir / "snapshots.h5", sim.particles().size(), frames);
+    t_snapshots += seconds_since(ts);
+    t_snapshot_close = seconds_since(ts);
+  }
+  const double t_output = seconds_since(t0) - t_snapshot_close; // snapshots are their own phase
   result["timing"] = {{"wall_s", seconds_since(t_start) + 0.0},
                       {"phases_s",
                        {{"pile", t_pile},
@@ -269,7 +291,8 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                         {"gravity", pt.gravity},
                         {"integrate", pt.integrate},
                         {"outcome", t_outcome},
-                        {"output", t_output}}},
+                        {"output", t_output},
+                        {"snapshots", t_snapshots}}},
                       {"particle_steps_per_s", wall_run > 0 ? particle_steps / wall_run : 0.0},
                       {"threads", omp_get_max_threads()}};
   result_write(opt.out_dir, result);

@@ -13,7 +13,7 @@
 namespace rubble::sweep {
 namespace {
 
-const std::set<std::string> kNonPhysicsKeys{"pile_cache", "snapshot_every", "preset"};
+const std::set<std::string> kNonPhysicsKeys{"pile_cache", "snapshot_every", "snapshot_frames", "preset"};
 const std::set<std::string> kTopKeys{"name", "description", "defaults", "grid"};
 
 std::string where(const std::string& source, const YAML::Node& node) {
