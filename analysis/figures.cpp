@@ -191,6 +191,11 @@ void spin_figure(Drawer& d) {
 
 } // namespace
 
+std::filesystem::path python_default() {
+  const char* env = std::getenv("RUBBLE_PYTHON");
+  return env && *env ? fs::path(env) : fs::path("/usr/bin/python3");
+}
+
 bool figure_draw(const PlotEnvironment& env, const std::string& script, const fs::path& csv,
                  const fs::path& png, const std::vector<std::string>& extra, std::string* why_not) {
   std::string note;
@@ -204,6 +209,11 @@ bool figure_draw(const PlotEnvironment& env, const std::string& script, const fs
     const int status = python_run(env, script, args);
     if (status == 0 && fs::exists(png) && fs::file_size(png) > 0) return true;
     note = fmt::format("{} exited with status {}", script, status);
+    // The usual cause, named with its fix rather than as a bare status.
+    if (python_run(env, "plot_common.py", {}) != 0)
+      note += fmt::format(": {} cannot import matplotlib/numpy; install python3-matplotlib python3-numpy "
+                          "(scripts/setup.sh does) or set RUBBLE_PYTHON to an interpreter that has them",
+                          env.python.string());
   }
   if (why_not) *why_not = note;
   return false;

@@ -11,8 +11,12 @@
 
 namespace rubble::analysis {
 
+// The plot interpreter: $RUBBLE_PYTHON, else /usr/bin/python3 (Debian's, which has python3-matplotlib; the
+// python3 first on PATH may be another one).
+std::filesystem::path python_default();
+
 struct PlotEnvironment {
-  std::filesystem::path python = "/usr/bin/python3";
+  std::filesystem::path python = python_default();
   std::filesystem::path scripts_dir; // empty: no scripts found, CSVs only (noted per figure)
 };
 

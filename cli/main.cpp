@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   rubble::cli::register_solver_commands(app);
   rubble::cli::register_sweep_commands(app);
   rubble::cli::register_analysis_commands(app);
+  rubble::cli::register_show_commands(app);
   CLI11_PARSE(app, argc, argv);
   return rubble::cli::exit_code();
 }

@@ -1,0 +1,199 @@
+"""One self-contained HTML page for a campaign (`rubble report`): figures embedded, fit tables with their
+intervals, the groups, the runs (state, cost, provenance), the campaign file, the code and physics versions.
+Usage: report_html.py SUMMARY.json REPORT.html --db DB --campaign NAME --rubble-version V --physics-version N
+SUMMARY.json is `rubble analyze`'s, its figures beside it. Standard library only (sqlite3, base64, html), so
+the page renders from any browser with nothing else. The database is opened read-only."""
+import argparse
+import base64
+import datetime
+import html
+import json
+import math
+import os
+import sqlite3
+import tempfile
+
+ap = argparse.ArgumentParser()
+ap.add_argument("summary")
+ap.add_argument("out")
+ap.add_argument("--db", required=True)
+ap.add_argument("--campaign", required=True)
+ap.add_argument("--rubble-version", default="?")
+ap.add_argument("--physics-version", default="?")
+args = ap.parse_args()
+
+with open(args.summary) as f:
+    summary = json.load(f)
+analysis_dir = os.path.dirname(os.path.abspath(args.summary))
+con = sqlite3.connect("file:" + os.path.abspath(args.db) + "?mode=ro", uri=True)
+con.row_factory = sqlite3.Row
+camp = con.execute("SELECT * FROM campaigns WHERE name = ?", (args.campaign,)).fetchone()
+if camp is None:
+    raise SystemExit(f"report_html.py: no campaign '{args.campaign}' in {args.db}")
+
+esc = html.escape
+
+
+def num(x, fmt="{:.4g}"):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "&ndash;"
+    if isinstance(x, float) and math.isinf(x):
+        return "inf"
+    return fmt.format(x) if isinstance(x, (int, float)) else esc(str(x))
+
+
+def pm(value, err, fmt="{:.4g}"):
+    if value is None:
+        return "&ndash;"
+    return num(value, fmt) + ("" if err is None else f" &plusmn; {num(err, fmt)}")
+
+
+def period(p):
+    return "no spin" if p is None or (isinstance(p, float) and math.isinf(p)) else f"{p:g} h"
+
+
+def table(headers, rows, cls=""):
+    head = "<thead><tr>" + "".join(f"<th>{h}</th>" for h in headers) + "</tr></thead>" if any(headers) else ""
+    out = [f'<table class="{cls}">{head}<tbody>']
+    for r in rows:
+        out.append("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>")
+    out.append("</tbody></table>")
+    return "\n".join(out)
+
+
+parts = []
+b = summary.get("bodies", {})
+parts.append(f"<h1>Campaign <code>{esc(args.campaign)}</code></h1>")
+parts.append(f"<p>{esc(camp['description'] or '')}</p>")
+versions = [r[0] for r in con.execute(
+    "SELECT DISTINCT COALESCE(r.rubble_version, 'imported') FROM results r JOIN campaign_cases cc ON "
+    "cc.case_id = r.case_id JOIN campaigns g ON g.campaign_id = cc.campaign_id WHERE g.name = ?", (args.campaign,))]
+parts.append(table(["", ""], [
+    ["report written", datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")],
+    ["by rubble", esc(args.rubble_version) + f", physics version {esc(str(args.physics_version))}"],
+    ["runs made by", esc(", ".join(versions) or "-")],
+    ["database", esc(os.path.abspath(args.db))],
+    ["bodies", f"M_t {num(b.get('M_t_kg'))} kg, R_t {num(b.get('R_t_m'))} m, M_p {num(b.get('M_p_kg'))} kg, "
+               f"R_p {num(b.get('R_p_m'))} m"],
+], "meta"))
+
+# Fits per group.
+parts.append('<h2 id="groups">Q*<sub>RD</sub> per group</h2>')
+parts.append("<p>Two estimators (docs/method.md): the study's line through M_LR/M_tot = 0.5 and the universal-law "
+             "fit; &plusmn; one standard error. * = extrapolated (the points do not cross 0.5).</p>")
+rows = []
+for g in summary.get("groups", []):
+    vl, law = g.get("qstar_vline", {}), g.get("qstar_law", {})
+    rows.append([num(g["b"], "{:g}"), num(g["delta_deg"], "{:g}"), period(g.get("P_spin_h")), g["n"],
+                 pm(vl.get("value"), vl.get("stderr")) + (" *" if vl.get("extrapolated") else ""),
+                 num(vl.get("v_star_mps"), "{:.3f}"),
+                 pm(law.get("value"), law.get("stderr")) + (" *" if law.get("extrapolated") else ""),
+                 num(g.get("max_residual"), "{:.3f}")])
+parts.append(table(["b", "&delta; (deg)", "spin", "n", "Q* line (J/kg)", "v* (m/s)", "Q* law (J/kg)",
+                    "max residual"], rows, "fits"))
+
+spin = summary.get("spin", {})
+if spin:
+    parts.append('<h2 id="spin">Spin: K and c*</h2>')
+    rows = []
+    for est, name in (("vline", "line (study)"), ("law", "universal law")):
+        K, c = spin.get(f"K_{est}", {}), spin.get(f"cstar_{est}", {})
+        rows.append([name, pm(K.get("value"), K.get("stderr")), K.get("n_groups", "&ndash;"),
+                     num(K.get("max_deviation"), "{:.3f}"), pm(c.get("value"), c.get("stderr"))])
+    parts.append(table(["estimator", "K", "groups", "max deviation", "c*"], rows, "fits"))
+    parts.append("<p>The study: K = 0.3814, c* = 4.83 (docs/method.md lists what its numbers imply).</p>")
+
+if summary.get("oblique"):
+    parts.append('<h2 id="oblique">Oblique impacts: (&alpha;, A)</h2>')
+    rows = [[num(o["abs_b"], "{:g}"), num(o["delta_deg"], "{:g}"), num(o["alpha_geom"], "{:.4f}"), o["n_points"],
+             f"{num(o['free']['alpha'], '{:.3f}')}, {num(o['free']['A'], '{:.3f}')}",
+             num(o["free"]["chi2"], "{:.3g}"),
+             f"{num(o['constrained']['alpha'], '{:.3f}')}, {num(o['constrained']['A'], '{:.3f}')}",
+             num(o["constrained"]["chi2"], "{:.3g}")] for o in summary["oblique"]]
+    parts.append(table(["|b|", "&delta;", "&alpha;<sub>geom</sub>", "points", "free (&alpha;, A)", "&chi;&sup2;",
+                        "constrained (&alpha;, A)", "&chi;&sup2;"], rows, "fits"))
+
+if summary.get("warnings"):
+    parts.append('<h2 id="warnings">Warnings</h2><ul>' +
+                 "".join(f"<li>{esc(str(w))}</li>" for w in summary["warnings"]) + "</ul>")
+
+# Figures, embedded as data: URIs so the page is one file.
+parts.append('<h2 id="figures">Figures</h2>')
+for fig in summary.get("figures", []):
+    if not fig.get("written"):
+        parts.append(f"<p class='note'>{esc(fig['kind'])}: not drawn ({esc(fig.get('note', ''))})</p>")
+        continue
+    with open(os.path.join(analysis_dir, fig["png"]), "rb") as f:
+        data = base64.b64encode(f.read()).decode()
+    parts.append(f'<figure><img class="figure" alt="{esc(fig["kind"])}" src="data:image/png;base64,{data}">'
+                 f'<figcaption>{esc(fig["png"])} (data: {esc(fig["csv"])})</figcaption></figure>')
+
+# Runs: state, cost, outcome, and where they ran (the last attempt).
+parts.append('<h2 id="runs">Runs</h2>')
+q = """SELECT c.case_id, c.b, c.delta_deg, c.P_spin_h, c.v_imp_mps, c.N_t, c.state, c.attempts,
+  c.cost_particle_steps, r.M_LR_over_M_tot, r.solve_wall_s, r.rubble_version, r.stop_reason,
+  a.host, a.backend, a.wall_s, a.cpu_user_s, a.peak_rss_kb, a.status AS last_status, a.error
+FROM cases c JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON g.campaign_id = cc.campaign_id
+LEFT JOIN results r ON r.case_id = c.case_id
+LEFT JOIN attempts a ON a.attempt_id = (SELECT MAX(attempt_id) FROM attempts WHERE case_id = c.case_id)
+WHERE g.name = ? ORDER BY c.b, c.delta_deg, c.P_spin_h IS NULL, c.P_spin_h, c.v_imp_mps"""
+rows = []
+states = {}
+for r in con.execute(q, (args.campaign,)):
+    states[r["state"]] = states.get(r["state"], 0) + 1
+    rows.append([f"<code>{esc(r['case_id'])}</code>", num(r["b"], "{:g}"), num(r["delta_deg"], "{:g}"),
+                 period(r["P_spin_h"]), num(r["v_imp_mps"], "{:g}"), num(r["N_t"], "{}"),
+                 f'<span class="state {esc(r["state"])}">{esc(r["state"])}</span>', r["attempts"],
+                 num(r["cost_particle_steps"], "{:.3g}"), num(r["M_LR_over_M_tot"], "{:.4f}"),
+                 num(r["wall_s"], "{:.1f}"), num(r["cpu_user_s"], "{:.1f}"),
+                 num(r["peak_rss_kb"] / 1024 if r["peak_rss_kb"] else None, "{:.0f}"),
+                 esc(r["host"] or ""), esc(r["rubble_version"] or ""),
+                 esc((r["error"] or "")[:120])])
+parts.append("<p>" + ", ".join(f"{n} {esc(s)}" for s, n in sorted(states.items())) + "</p>")
+parts.append(table(["case", "b", "&delta;", "spin", "v (m/s)", "N_t", "state", "attempts", "cost (particle-steps)",
+                    "M_LR/M_tot", "wall (s)", "CPU (s)", "peak RSS (MiB)", "host", "code", "last error"], rows,
+                   "runs"))
+
+parts.append('<h2 id="campaign">Campaign file</h2>')
+parts.append(f"<pre>{esc(camp['yaml_text'] or '(imported: no campaign file)')}</pre>")
+
+page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<title>rubble report: {esc(args.campaign)}</title>
+<style>
+body {{ font-family: sans-serif; margin: 1.5em auto; max-width: 1200px; color: #222; }}
+table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }}
+th, td {{ border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; }}
+th {{ background: #eee; }}
+table.meta td {{ text-align: left; }}
+table.runs td:nth-last-child(-n+3) {{ text-align: left; }}
+figure {{ display: inline-block; margin: 0.5em; }}
+img.figure {{ max-width: 560px; border: 1px solid #ddd; }}
+figcaption {{ font-size: 0.8em; color: #555; }}
+pre {{ background: #f6f6f6; padding: 0.8em; overflow-x: auto; }}
+.state.done {{ color: #070; }} .state.failed {{ color: #b00; font-weight: bold; }}
+.note {{ color: #a50; }}
+</style>
+<script>
+// For headless checks (tests/python/test_report.py): errors and loaded images end up as attributes of the body.
+window.rubbleErrors = 0;
+window.addEventListener("error", function () {{ window.rubbleErrors += 1; }}, true);
+window.addEventListener("load", function () {{
+  var imgs = document.querySelectorAll("img.figure"), ok = 0;
+  for (var i = 0; i < imgs.length; i++) if (imgs[i].complete && imgs[i].naturalWidth > 0) ok += 1;
+  document.body.setAttribute("data-images", String(imgs.length));
+  document.body.setAttribute("data-images-loaded", String(ok));
+  document.body.setAttribute("data-tables", String(document.querySelectorAll("table").length));
+  document.body.setAttribute("data-errors", String(window.rubbleErrors));
+}});
+</script></head>
+<body>
+{chr(10).join(parts)}
+</body></html>
+"""
+fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(args.out)), suffix=".html")
+with os.fdopen(fd, "w") as f:
+    f.write(page)
+os.chmod(tmp, 0o644)  # mkstemp makes it private
+os.replace(tmp, args.out)
+print(f"report_html.py: {args.out} ({len(page) // 1024} KiB)")
