@@ -3,6 +3,7 @@
 #include "cli/commands.hpp"
 #include "sweep/campaign.hpp"
 #include "sweep/child.hpp"
+#include "sweep/cost_model.hpp"
 #include "sweep/runner.hpp"
 #include "sweep/store.hpp"
 
@@ -156,6 +157,14 @@ void status_print(const std::string& db, const std::string& campaign) {
           age > 120 ? " (stale: runner probably dead; `rubble run` again resumes)" : "", eta);
     }
   }
+  // The cost model, refreshed from this database (and recorded for the machine): remaining work and ETA.
+  const auto estimate = sweep::cost_estimate(&store);
+  const auto left = store.query("SELECT COALESCE(SUM(cost_particle_steps), 0) FROM cases c" +
+                                (filter.empty() ? std::string(" WHERE") : filter + " AND") +
+                                " c.state IN ('pending', 'running')");
+  const double left_core_s = std::stod(left.rows.at(0).at(0).value_or("0")) * estimate.seconds_per_cost;
+  std::cout << fmt::format("cost model: {:.3g} s per particle-step ({}); unfinished work {:.3g} core-hours\n",
+                           estimate.seconds_per_cost, estimate.source, left_core_s / 3600.0);
   const auto failures = store.query("SELECT c.case_id, c.b, c.delta_deg, COALESCE(CAST(c.P_spin_h AS TEXT), "
                                     "'inf'), c.v_imp_mps, c.attempts, "
                                     "(SELECT a.error FROM attempts a WHERE a.case_id = c.case_id AND "
@@ -201,6 +210,9 @@ void register_sweep_commands(CLI::App& app) {
                   "Extra attempts for a failed case (not for bad input or timeouts)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  run->add_option("--rerun", run_opt->rerun,
+                  "Solve this case again (id from --dry-run or `rubble results`; repeatable), even if done");
+  run->add_flag("--rerun-failed", run_opt->rerun_failed, "Solve every failed case of the campaign again");
   run->add_option("--timeout", run_opt->timeout_s, "Seconds per case before it is killed (0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);

@@ -1,6 +1,8 @@
 #include "sweep/runner.hpp"
 
 #include "solver/version.hpp"
+#include "sweep/cost_model.hpp"
+#include "sweep/rerun.hpp"
 #include "sweep/run_control.hpp"
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <sys/file.h>
 #include <thread>
@@ -20,10 +23,6 @@
 
 namespace rubble::sweep {
 namespace {
-
-// Before any case has finished: thread-seconds per particle-step. Replaced by the measured value (over
-// every successful attempt in the database) as soon as one exists.
-constexpr double kPriorSecondsPerCost = 1e-6; // measured: tiny scene, direct gravity, 1 thread
 
 std::string param_text(double x) {
   return std::isinf(x) ? "inf" : fmt::format("{:g}", x);
@@ -100,22 +99,37 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
   for (const auto& k : c.cases) order.push_back(&k);
   std::stable_sort(order.begin(), order.end(),
                    [](const Case* a, const Case* b) { return a->cost > b->cost; });
-  double spc = 0;
-  if (std::filesystem::exists(opt.db)) spc = Store::open(opt.db, true).seconds_per_cost();
-  if (spc <= 0) spc = kPriorSecondsPerCost;
+  std::optional<Store> store;
+  if (std::filesystem::exists(opt.db)) store.emplace(Store::open(opt.db, true));
+  const CostEstimate estimate = cost_estimate(store ? &*store : nullptr);
+  const double spc = estimate.seconds_per_cost;
   int done = 0;
+  std::vector<double> pending_s; // wall seconds of each pending case on threads_per_job threads
   for (const auto* k : order) {
     const auto it = states.find(k->id);
     const std::string state = it == states.end()           ? "pending"
                               : it->second.state == "done" ? "done"
                                                            : "pending";
     done += state == "done";
+    if (state != "done") pending_s.push_back(k->cost * spc / opt.threads_per_job);
     out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s))\n", k->id, state,
                        case_label(*k), k->cost, duration_text(k->cost * spc / opt.threads_per_job),
                        opt.threads_per_job);
   }
   const int n = static_cast<int>(c.cases.size());
   out << fmt::format("{} cases ({} done, {} pending)\n", n, done, n - done);
+  // Wall time as the scheduler hands them out: largest first, each to the lane that frees up first.
+  const int lanes = std::max(1, opt.jobs);
+  std::vector<double> lane(static_cast<std::size_t>(lanes), 0.0);
+  double core_s = 0;
+  for (const double s : pending_s) {
+    *std::min_element(lane.begin(), lane.end()) += s;
+    core_s += s * opt.threads_per_job;
+  }
+  out << fmt::format("estimated: {:.3g} core-hours, wall ~{} with --jobs {} x {} thread(s) ({:.3g} s per "
+                     "particle-step, {})\n",
+                     core_s / 3600.0, duration_text(*std::max_element(lane.begin(), lane.end())), lanes,
+                     opt.threads_per_job, spc, estimate.source);
 }
 
 Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, const std::string& backend)
@@ -143,8 +157,7 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
   }
   std::stable_sort(queue_.begin(), queue_.end(),
                    [&](const Queued& a, const Queued& b) { return by_id_[a.id]->cost > by_id_[b.id]->cost; });
-  spc_ = store_.seconds_per_cost();
-  if (spc_ <= 0) spc_ = kPriorSecondsPerCost;
+  spc_ = cost_estimate(&store_).seconds_per_cost;
   progress_line(
       fmt::format("campaign '{}': {} cases, {} done, {} to run; {} x {} thread(s), backend {}; db {}", c.name,
                   total_, done_, queue_.size(), workers_, opt.threads_per_job, backend, opt.db.string()));
@@ -257,8 +270,7 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
     store_.attempt_record(a, "done", &*o.result_json);
     ++done_;
     // Measured speed replaces the prior as soon as there is one.
-    spc_ = store_.seconds_per_cost();
-    if (spc_ <= 0) spc_ = kPriorSecondsPerCost;
+    spc_ = cost_estimate(&store_).seconds_per_cost;
     progress_line(fmt::format("done    {} ({}) in {}", job.case_id, case_label(k), duration_text(o.wall_s)));
     return;
   }
@@ -426,6 +438,11 @@ int local_run(const Campaign& c, const RunOptions& opt) {
 
 int campaign_run(const Campaign& c, const RunOptions& opt) {
   run_control_install();
+  if (!opt.rerun.empty() || opt.rerun_failed) {
+    if (opt.backend == "mpi")
+      throw std::runtime_error("--rerun and --rerun-failed work with the local backend only");
+    campaign_rerun_prepare(c, opt, std::cerr);
+  }
   if (opt.backend == "mpi") return campaign_run_mpi(c, opt);
   return local_run(c, opt);
 }

@@ -29,6 +29,8 @@ struct RunOptions {
   double stale_s = 120; // a running case whose heartbeat is older (other hosts) is re-queued
   // Test-only: run this program instead of `<this rubble> solve` (same arguments). docs/sweep.md.
   std::string solver_cmd;
+  std::vector<std::string> rerun; // case ids to solve again (sweep/rerun.hpp)
+  bool rerun_failed = false;      // and every failed case of the campaign
 };
 
 // Process exit codes of `rubble run`.

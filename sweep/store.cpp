@@ -2,6 +2,7 @@
 
 #include "sweep/campaign.hpp"
 #include "sweep/sqlite_db.hpp"
+#include "sweep/views.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -139,12 +140,12 @@ const ResultColumn kResultColumns[] = {
     {"angmom_drift_rel", "/diagnostics/angmom_drift_rel", Kind::Real},
     {"max_overlap_frac", "/diagnostics/max_overlap_frac", Kind::Real},
     {"max_overlap_step", "/diagnostics/max_overlap_step", Kind::Integer},
-    {"energy_kinetic_J", "/diagnostics/energy_ledger_J/kinetic", Kind::Real},
-    {"energy_rotational_J", "/diagnostics/energy_ledger_J/rotational", Kind::Real},
-    {"energy_gravitational_J", "/diagnostics/energy_ledger_J/gravitational", Kind::Real},
-    {"energy_spring_J", "/diagnostics/energy_ledger_J/spring", Kind::Real},
-    {"energy_dissipated_J", "/diagnostics/energy_ledger_J/dissipated", Kind::Real},
-    {"energy_total_J", "/diagnostics/energy_ledger_J/total", Kind::Real},
+    {"energy_kinetic_J", "/diagnostics/energy_ledger_J/end/kinetic", Kind::Real},
+    {"energy_rotational_J", "/diagnostics/energy_ledger_J/end/rotational", Kind::Real},
+    {"energy_gravitational_J", "/diagnostics/energy_ledger_J/end/gravitational", Kind::Real},
+    {"energy_spring_J", "/diagnostics/energy_ledger_J/end/spring", Kind::Real},
+    {"energy_dissipated_J", "/diagnostics/energy_ledger_J/end/dissipated", Kind::Real},
+    {"energy_total_J", "/diagnostics/energy_ledger_J/end/total", Kind::Real},
     {"warnings_json", "/diagnostics/warnings", Kind::JsonText},
     {"solve_wall_s", "/timing/wall_s", Kind::Real},
     {"phase_pile_s", "/timing/phases_s/pile", Kind::Real},
@@ -272,6 +273,7 @@ Store Store::open(const std::filesystem::path& path, bool read_only) {
         db_exec(impl->db, fmt::format("PRAGMA user_version = {}", v + 1));
         t.commit();
       }
+      views_ensure(impl->db);
     } else if (version < kSchemaVersion) {
       throw std::runtime_error(
           fmt::format("schema version {} is older than {}: open it once for writing (e.g. "
@@ -661,6 +663,18 @@ Store::Table Store::query(const std::string& sql) const {
     t.rows.push_back(std::move(row));
   }
   return t;
+}
+
+void Store::case_reset(const std::string& case_id) {
+  Transaction t(impl_->db);
+  Stmt(impl_->db, "UPDATE cases SET state = 'pending', attempts = 0, runner_host = NULL, runner_pid = NULL, "
+                  "heartbeat_unix = NULL, updated_unix = ? WHERE case_id = ?")
+      .bind(1, unix_now())
+      .bind(2, case_id)
+      .run();
+  Stmt(impl_->db, "DELETE FROM provenance WHERE case_id = ?").bind(1, case_id).run();
+  Stmt(impl_->db, "DELETE FROM results WHERE case_id = ?").bind(1, case_id).run();
+  t.commit();
 }
 
 } // namespace rubble::sweep

@@ -86,6 +86,9 @@ public:
 
   // State changes, each in its own transaction.
   void case_claim(const std::string& case_id, const std::string& host, std::int64_t pid);
+  // Back to pending for a rerun: attempts count from 0, the result and provenance rows go (the attempts
+  // table keeps the history).
+  void case_reset(const std::string& case_id);
   void case_requeue(const std::string& case_id); // back to pending (dead runner, interrupt)
   void cases_heartbeat(const std::vector<std::string>& case_ids);
 

@@ -9,10 +9,13 @@ function(rubble_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE RUBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     RUBBLE_BINARY="$<TARGET_FILE:rubble>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  # The cost model's per-machine file goes to the build tree, not the user's cache (the fake solver is fast).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}"
+    ENVIRONMENT "RUBBLE_COST_MODEL=${CMAKE_BINARY_DIR}/tests/cost_model.json")
 endfunction()
 
 add_subdirectory(solver)
 add_subdirectory(sweep)
 add_subdirectory(analysis)
 add_subdirectory(hard)
+add_subdirectory(python)

@@ -100,8 +100,52 @@ TEST(Runner, DryRunListsCasesAndEndsWithTheCount) {
   ASSERT_EQ(
       rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0)
       << out;
-  // Editing the YAML adds the new case and keeps the old results; the last line is exactly the count.
-  EXPECT_EQ(out.substr(out.rfind('\n', out.size() - 2) + 1), "4 cases (3 done, 1 pending)\n") << out;
+  // Editing the YAML adds the new case and keeps the old results; the count, then the estimate of what is
+  // left, from the speed this database measured.
+  EXPECT_NE(out.find("\n4 cases (3 done, 1 pending)\nestimated: "), std::string::npos) << out;
+  EXPECT_NE(out.find("core-hours, wall ~"), std::string::npos) << out;
+  EXPECT_NE(out.find("measured in this database"), std::string::npos) << out;
+}
+
+TEST(Runner, RerunCaseAndRerunFailedSolveAgain) {
+  Sandbox box("rerun");
+  const auto yaml = box.write("c.yaml", campaign_yaml("rerun", "5, 6, 13"));
+  std::string out;
+  const std::string run = "run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 " +
+                          fake() + " --retries 0";
+  ASSERT_EQ(rubble_cli(run, &out, "FAKE_SLEEP=0.1"), 1) << out; // 13 fails
+  auto attempts = [&](double v) {
+    return count(
+        Store::open(box.db(), true),
+        "SELECT COUNT(*) FROM attempts a JOIN cases c ON c.case_id = a.case_id WHERE c.v_imp_mps = " +
+            std::to_string(v));
+  };
+  const auto id5 = Store::open(box.db(), true)
+                       .query("SELECT case_id FROM cases WHERE v_imp_mps = 5")
+                       .rows.at(0)
+                       .at(0)
+                       .value();
+  // Done cases are not run again without --rerun ...
+  ASSERT_EQ(rubble_cli(run + " --rerun " + id5, &out, "FAKE_SLEEP=0.1"), 1) << out;
+  EXPECT_NE(out.find("rerun " + id5 + ": reset to pending"), std::string::npos) << out;
+  EXPECT_EQ(attempts(5), 2);
+  EXPECT_EQ(attempts(6), 1);  // not asked for
+  EXPECT_EQ(attempts(13), 2); // failed cases are retried by any run
+  ASSERT_EQ(rubble_cli(run + " --rerun-failed", &out, "FAKE_SLEEP=0.1"), 1) << out;
+  EXPECT_EQ(attempts(13), 3);
+  EXPECT_EQ(attempts(5), 2);
+  auto s = Store::open(box.db(), true);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM results"), 2);
+  // The view for pandas: campaign name, results, the scene keys as columns.
+  const auto v = s.query("SELECT campaign, v_imp_mps, scene_N_t, scene_v_imp_mps FROM campaign_results ORDER "
+                         "BY v_imp_mps");
+  ASSERT_EQ(v.rows.size(), 2u);
+  EXPECT_EQ(*v.rows[0][0], "rerun");
+  EXPECT_EQ(*v.rows[0][2], "50");
+  EXPECT_EQ(std::stod(*v.rows[1][3]), 6.0);
+  // An id that is not in the campaign is refused, naming it.
+  EXPECT_EQ(rubble_cli(run + " --rerun 0123456789abcdef", &out), 1) << out;
+  EXPECT_NE(out.find("0123456789abcdef: not a case of campaign 'rerun'"), std::string::npos) << out;
 }
 
 TEST(Runner, KillNineAndResumeLosesAndRepeatsNothing) {

@@ -40,7 +40,9 @@ std::string result_text(double m_lr) {
           {"lat_bin_edges_deg", {0, 10, 20, 30, 45, 60, 90}},
           {"lat_mass_kg", std::vector<double>(6, 4.0)},
           {"lat_mass_in_LR_kg", std::vector<double>(6, 3.0)}}}}},
-      {"diagnostics", {{"energy_ledger_J", {{"total", -1.5e9}}}, {"warnings", {"a"}}}},
+      {"diagnostics",
+       {{"energy_ledger_J", {{"start", {{"total", -1.4e9}}}, {"end", {{"total", -1.5e9}}}}},
+        {"warnings", {"a"}}}},
       {"timing", {{"wall_s", 2.5}, {"phases_s", {{"gravity", 1.25}}}, {"threads", 1}}}};
   return r.dump();
 }

@@ -1,0 +1,56 @@
+#include "sweep/rerun.hpp"
+
+#include "sweep/store.hpp"
+
+#include <algorithm>
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <set>
+#include <sys/file.h>
+#include <unistd.h>
+
+namespace rubble::sweep {
+
+int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostream& out) {
+  if (opt.rerun.empty() && !opt.rerun_failed) return 0;
+  // The runner's lock: resetting cases under a running campaign would hand them out twice.
+  const auto lock_path = std::filesystem::absolute(opt.db).string() + ".lock";
+  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error(fmt::format("{}: another `rubble run` is using this database; --rerun waits "
+                                         "for it to finish",
+                                         opt.db.string()));
+  }
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }
+  } unlock{fd};
+
+  auto store = Store::open(opt.db);
+  const auto states = store.case_statuses(c.name);
+  std::set<std::string> in_campaign;
+  for (const auto& k : c.cases) in_campaign.insert(k.id);
+  std::vector<std::string> ids;
+  for (const auto& id : opt.rerun) {
+    if (!in_campaign.count(id))
+      throw std::runtime_error(fmt::format("--rerun {}: not a case of campaign '{}' (`rubble run {} "
+                                           "--dry-run` lists them)",
+                                           id, c.name, c.name));
+    ids.push_back(id);
+  }
+  if (opt.rerun_failed)
+    for (const auto& [id, st] : states)
+      if (st.state == "failed" && in_campaign.count(id)) ids.push_back(id);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  for (const auto& id : ids) {
+    if (states.count(id)) store.case_reset(id);
+    std::error_code ec;
+    std::filesystem::remove(case_dir(opt.db, id) / "result.json", ec);
+    out << fmt::format("rerun {}: reset to pending\n", id);
+  }
+  return static_cast<int>(ids.size());
+}
+
+} // namespace rubble::sweep
