@@ -1,0 +1,152 @@
+"""Read rubble's outputs from Python (docs/python.md).
+
+    import rubble
+    r = rubble.load_result("out/headon")            # result.json as a dict, plus r["particles"] from final.h5
+    s = rubble.load_snapshots("out/headon")         # the snapshot series, frames read on demand
+    df = rubble.results_frame("out/quick/results.sqlite", "quick")   # one row per done case (pandas)
+
+Only numpy, h5py and pandas (Debian python3-numpy python3-h5py python3-pandas); nothing is compiled.
+"""
+import json
+import math
+import os
+import sqlite3
+
+__all__ = ["load_result", "load_snapshots", "results_frame", "Snapshots", "PARTICLE_UNITS"]
+__version__ = "0.1.0"
+
+# The per-particle datasets of final.h5 and snapshots.h5 (solver/hdf5_io.hpp) and their units.
+PARTICLE_UNITS = {"position": "m", "velocity": "m/s", "spin": "rad/s", "radius": "m", "mass": "kg",
+                  "body": "0 target, 1 projectile", "origin": "index in its body's pile",
+                  "in_LR": "1 if in the largest remnant"}
+_CONSTANT = ("radius", "mass", "body", "origin")
+_MOVING = ("position", "velocity", "spin")
+
+
+def _case_dir(path):
+    path = os.fspath(path)
+    return os.path.dirname(path) if os.path.basename(path) in ("result.json", "final.h5", "snapshots.h5") else path
+
+
+def load_result(case_dir):
+    """result.json of a case folder as a dict (docs/result.md), with "particles": a dict of numpy arrays from
+    final.h5 (position, velocity, spin: N x 3; radius, mass, body, origin, in_LR: N) and "final_attrs" (its
+    file attributes: time_s, step, ...)."""
+    import h5py
+
+    d = _case_dir(case_dir)
+    with open(os.path.join(d, "result.json")) as f:
+        result = json.load(f)
+    with h5py.File(os.path.join(d, "final.h5"), "r") as h5:
+        result["particles"] = {k: h5[k][()] for k in _MOVING + _CONSTANT + ("in_LR",) if k in h5}
+        result["final_attrs"] = {k: _attr(v) for k, v in h5.attrs.items() if k != "xxh64"}
+    return result
+
+
+def _attr(v):
+    if isinstance(v, bytes):
+        return v.decode()
+    try:
+        return v.item()
+    except AttributeError:
+        return v
+
+
+class Snapshots:
+    """The snapshot series of a case (snapshots.h5): len(s) frames, s.times_s, s.steps, the per-particle
+    constants (s.radius, s.mass, s.body, s.origin), and s[k] (0-based, negative from the end) -> dict with
+    step, time_s, position, velocity, spin. Frames are read when asked for, so long series stay cheap."""
+
+    def __init__(self, path):
+        import h5py
+
+        self.path = path
+        with h5py.File(path, "r") as h5:
+            self._count = int(h5.attrs["count"])
+            for k in _CONSTANT:
+                setattr(self, k, h5[k][()])
+            self.steps = [int(h5[self._group(i)].attrs["step"]) for i in range(self._count)]
+            self.times_s = [float(h5[self._group(i)].attrs["time_s"]) for i in range(self._count)]
+
+    @staticmethod
+    def _group(i):
+        return f"snapshot_{i + 1:06d}"
+
+    def __len__(self):
+        return self._count
+
+    def __getitem__(self, k):
+        import h5py
+
+        if k < 0:
+            k += self._count
+        if not 0 <= k < self._count:
+            raise IndexError(f"{self.path}: frame {k} of {self._count}")
+        with h5py.File(self.path, "r") as h5:
+            g = h5[self._group(k)]
+            frame = {name: g[name][()] for name in _MOVING}
+            frame["step"] = int(g.attrs["step"])
+            frame["time_s"] = float(g.attrs["time_s"])
+        return frame
+
+    def __iter__(self):
+        for k in range(self._count):
+            yield self[k]
+
+
+def load_snapshots(case_dir):
+    """The snapshot series of a case folder (see Snapshots). FileNotFoundError when the run wrote none (scene
+    key snapshot_frames = 0)."""
+    path = os.path.join(_case_dir(case_dir), "snapshots.h5")
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{path}: no snapshot series (the scene had snapshot_frames: 0)")
+    return Snapshots(path)
+
+
+def _number(v):
+    if isinstance(v, str):
+        try:
+            return float(v)  # "inf" -> inf
+        except ValueError:
+            return v
+    return v
+
+
+def results_frame(db, campaign=None, all_columns=False):
+    """One row per done case of the campaign (every campaign when None) as a pandas DataFrame, from the view
+    campaign_results (docs/database.md). P_spin_h without spin is inf (NULL in the database); the scene keys
+    that vary within the selection are columns under their own names (scene keys equal everywhere are left
+    out, and so is result_json, unless all_columns). The database is opened read-only."""
+    import pandas as pd
+
+    uri = "file:" + os.path.abspath(os.fspath(db)) + "?mode=ro"
+    with sqlite3.connect(uri, uri=True) as con:
+        sql = "SELECT * FROM campaign_results" + (" WHERE campaign = ?" if campaign else "")
+        sql += " ORDER BY campaign, b, delta_deg, P_spin_h IS NULL, P_spin_h, v_imp_mps, case_id"
+        try:
+            df = pd.read_sql_query(sql, con, params=(campaign,) if campaign else None)
+        except pd.errors.DatabaseError as e:
+            raise RuntimeError(f"{db}: no view campaign_results ({e}); open it once with this rubble "
+                               "(e.g. `rubble status` after `rubble run`) to create it") from e
+    if campaign and df.empty:
+        with sqlite3.connect(uri, uri=True) as con:
+            names = [r[0] for r in con.execute("SELECT name FROM campaigns ORDER BY name")]
+        if campaign not in names:
+            raise KeyError(f"{db}: no campaign '{campaign}' (campaigns: {', '.join(names)})")
+    for col in ("P_spin_h", "scene_P_spin_h"):
+        if col in df:
+            df[col] = df[col].map(lambda v: math.inf if v is None or v != v else _number(v)).astype(float)
+    scene_cols = [c for c in df.columns if c.startswith("scene_")]
+    for c in scene_cols:
+        df[c] = df[c].map(_number)
+        if all_columns:
+            continue
+        name = c[len("scene_"):]
+        varies = df[c].astype(str).nunique(dropna=False) > 1
+        if varies and name not in df.columns:
+            df = df.rename(columns={c: name})
+        else:
+            df = df.drop(columns=c)
+    if not all_columns and "result_json" in df:
+        df = df.drop(columns="result_json")
+    return df

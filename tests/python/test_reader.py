@@ -1,0 +1,67 @@
+"""python/rubble: load_result, load_snapshots, results_frame against the files they read."""
+import json
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from common import CASE, DB, main, need_module  # noqa: E402
+
+for m in ("numpy", "h5py", "pandas"):
+    need_module(m)
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+
+import rubble  # noqa: E402
+
+
+def test_load_result():
+    r = rubble.load_result(CASE)
+    with open(os.path.join(CASE, "result.json")) as f:
+        raw = json.load(f)
+    assert r["outcome"] == raw["outcome"]
+    p = r["particles"]
+    with h5py.File(os.path.join(CASE, "final.h5"), "r") as h5:
+        assert np.array_equal(p["position"], h5["position"][()])
+        assert np.array_equal(p["in_LR"], h5["in_LR"][()])
+    n = raw["bodies"]["N_t"] + raw["bodies"]["N_p"]
+    assert p["position"].shape == (n, 3) and p["mass"].shape == (n,)
+    # The remnant's mass from the particles is the one result.json reports.
+    m_lr = p["mass"][p["in_LR"] == 1].sum()
+    assert math.isclose(m_lr, raw["outcome"]["M_LR_kg"], rel_tol=1e-9), (m_lr, raw["outcome"]["M_LR_kg"])
+    assert r["final_attrs"]["step"] == raw["numerics"]["steps"]
+
+
+def test_load_snapshots():
+    s = rubble.load_snapshots(CASE)
+    with h5py.File(os.path.join(CASE, "snapshots.h5"), "r") as h5:
+        assert len(s) == int(h5.attrs["count"]) >= 10
+        last = h5[f"snapshot_{len(s):06d}/velocity"][()]
+    assert s[0]["step"] == 0 and s[0]["time_s"] == 0.0
+    assert all(b > a for a, b in zip(s.times_s, s.times_s[1:]))
+    assert np.array_equal(s[-1]["velocity"], last)
+    assert s.body.shape == s.mass.shape == (s[0]["position"].shape[0],)
+    assert sum(1 for _ in s) == len(s)
+
+
+def test_results_frame():
+    df = rubble.results_frame(DB, "tiny2")
+    assert len(df) == 3, df
+    assert (df["campaign"] == "tiny2").all()
+    assert np.isinf(df["P_spin_h"]).all()  # no spin: inf, not NaN
+    assert "eps_n" in df.columns and sorted(df["eps_n"].unique()) == [0.5, 0.8], df.columns
+    assert "scene_N_t" not in df.columns and "result_json" not in df.columns
+    assert df["M_LR_over_M_tot"].between(0, 1).all()
+    pub = rubble.results_frame(DB, "pub")
+    assert len(pub) > 50 and np.isinf(pub["P_spin_h"]).any() and set(pub["campaign"]) == {"pub"}
+    small = rubble.results_frame(DB, "pubsmall")
+    both = rubble.results_frame(DB)
+    assert len(both) == len(df) + len(pub) + len(small)
+    try:
+        rubble.results_frame(DB, "nope")
+        raise AssertionError("no error for an unknown campaign")
+    except KeyError as e:
+        assert "tiny2" in str(e)
+
+
+main([test_load_result, test_load_snapshots, test_results_frame])

@@ -1,0 +1,57 @@
+"""`rubble report` renders in a real browser: headless Chromium loads the page without errors, every embedded
+figure decodes, the tables are there, and the screenshot is not blank. Skipped (77) only without chromium."""
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(__file__))
+from common import DB, main, need_binary, run  # noqa: E402
+
+OUT = tempfile.mkdtemp(prefix="rubble-report-")
+HTML = os.path.join(OUT, "report.html")
+
+
+def chromium(*args):
+    exe = need_binary("chromium")
+    profile = tempfile.mkdtemp(prefix="rubble-chromium-")
+    cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+           "--disable-background-networking", "--disable-component-update", "--disable-sync",
+           "--user-data-dir=" + profile, "--virtual-time-budget=5000", *args, "file://" + HTML]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+def test_report_written():
+    p = run("report", "--db", DB, "--campaign", "pubsmall", "--out", OUT)
+    assert os.path.getsize(HTML) > 50_000, p.stdout
+    text = open(HTML).read()
+    assert "http://" not in text.replace("http://www.w3.org", "") and 'src="data:image/png;base64,' in text
+    for needle in ("Q*<sub>RD</sub> per group", "Spin: K and c*", "Oblique impacts", "Runs", "Campaign file"):
+        assert needle in text, needle
+
+
+def test_browser():
+    # One Chromium run: the DOM after the load event, and a screenshot.
+    png = os.path.join(OUT, "report.png")
+    p = chromium("--dump-dom", "--screenshot=" + png, "--window-size=1280,2400", "--hide-scrollbars")
+    bodies = re.findall(r"<body([^>]*)>", p.stdout)
+    assert bodies, (p.stdout[:500], p.stderr[-2000:])
+    attrs = dict(re.findall(r'data-([a-z-]+)="(\d+)"', bodies[-1]))
+    assert attrs.get("errors") == "0", attrs
+    assert int(attrs["images"]) >= 5 and attrs["images"] == attrs["images-loaded"], attrs
+    assert int(attrs["tables"]) >= 4, attrs
+    assert p.stdout.count("<tr>") > 40  # the runs of the imported table
+    assert os.path.exists(png), p.stderr[-2000:]
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    img = mpimg.imread(png)
+    assert img.shape[0] >= 2000 and img.shape[1] >= 1200, img.shape
+    # Not blank: many distinct colours (text, tables, figures), a good share of non-white pixels.
+    rgb = (img[..., :3] * 255).astype(np.uint8).reshape(-1, 3)
+    assert len(np.unique(rgb[::7], axis=0)) > 200
+    assert (rgb.min(axis=1) < 200).mean() > 0.03
+
+
+main([test_report_written, test_browser])
