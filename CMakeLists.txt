@@ -49,6 +49,15 @@ if(NOT RUBBLE_GIT_VERSION)
   set(RUBBLE_GIT_VERSION "unknown")
 endif()
 
+# The Python interpreter for plots, the reader package and its tests: Debian's (python3-matplotlib,
+# python3-h5py, python3-pandas install for it), not whichever python3 is first on PATH.
+if(DEFINED ENV{RUBBLE_PYTHON} AND NOT "$ENV{RUBBLE_PYTHON}" STREQUAL "")
+  set(RUBBLE_PYTHON_DEFAULT "$ENV{RUBBLE_PYTHON}")
+else()
+  set(RUBBLE_PYTHON_DEFAULT /usr/bin/python3)
+endif()
+set(RUBBLE_PYTHON "${RUBBLE_PYTHON_DEFAULT}" CACHE FILEPATH "Python used by the tests of python/ (the program reads $RUBBLE_PYTHON at run time)")
+
 add_subdirectory(solver)
 add_subdirectory(sweep)
 add_subdirectory(analysis)
@@ -64,3 +73,20 @@ endif()
 if(RUBBLE_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# `cmake --install`: the program (cli/), the plot scripts (analysis/), and here the campaigns and scenes, the
+# docs and the Python reader, so an installed rubble carries what it needs (docs/install in README.md).
+install(DIRECTORY campaigns/ DESTINATION share/rubble/campaigns)
+install(DIRECTORY docs/ DESTINATION share/rubble/docs)
+install(FILES README.md LICENSE CITATION.cff DESTINATION share/rubble)
+install(DIRECTORY python/rubble DESTINATION share/rubble/python PATTERN "__pycache__" EXCLUDE)
+install(FILES python/pyproject.toml DESTINATION share/rubble/python)
+# The package also goes where the interpreter looks under this prefix (Debian: lib/python3.X/dist-packages).
+execute_process(COMMAND ${RUBBLE_PYTHON} -c
+  "import sys, sysconfig; print('lib/python%d.%d/%s' % (sys.version_info[0], sys.version_info[1], 'dist-packages' if 'deb_system' in sysconfig.get_scheme_names() else 'site-packages'))"
+  OUTPUT_VARIABLE RUBBLE_PYTHON_SITE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RUBBLE_PYTHON_SITE)
+  set(RUBBLE_PYTHON_SITE lib/python3/dist-packages)
+endif()
+set(RUBBLE_PYTHON_INSTALL_DIR "${RUBBLE_PYTHON_SITE}" CACHE STRING "Where cmake --install puts the rubble package, relative to the prefix")
+install(DIRECTORY python/rubble DESTINATION ${RUBBLE_PYTHON_INSTALL_DIR} PATTERN "__pycache__" EXCLUDE)
