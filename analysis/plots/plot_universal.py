@@ -14,7 +14,7 @@ ap.add_argument("--xlabel", default="Q_R / Q*_RD")
 ap.add_argument("--ylabel", default="M_LR / M_tot")
 args = ap.parse_args()
 
-FAMILIES = ["Blues", "Oranges", "Greens", "Reds", "Purples", "Greys", "YlOrBr", "PuRd", "BuGn"]
+FAMILIES = ["Blues", "Oranges", "Greens", "Reds", "Purples", "Greys", "PuRd", "YlOrBr", "BuGn"]
 rows = pc.rows_read(args.csv)
 geoms = sorted({(r["b"], r["delta_deg"]) for r in rows}, key=lambda g: (abs(g[0]), g[0], -g[1]))
 n_groups = len({(r["b"], r["delta_deg"], r["P_spin_h"]) for r in rows})
