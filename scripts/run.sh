@@ -12,3 +12,5 @@ export RUBBLE_PILE_CACHE=${RUBBLE_PILE_CACHE:-$here/out/piles}
 "$rubble" run "$here/campaigns/quick.yaml" --db "$out/results.sqlite" --jobs 2 --threads-per-job 1
 "$rubble" results --db "$out/results.sqlite" --campaign quick
 "$rubble" analyze --db "$out/results.sqlite" --campaign quick --out "$out/analysis"
+"$rubble" report --db "$out/results.sqlite" --campaign quick --out "$out/report" >/dev/null
+echo "report: $out/report/report.html (rubble show --db $out/results.sqlite --case CASE_ID for one run)"

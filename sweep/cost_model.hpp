@@ -10,8 +10,9 @@
 
 namespace rubble::sweep {
 
-// The fixed prior (seconds per particle-step) used when nothing was measured anywhere.
-constexpr double kPriorSecondsPerCost = 1e-6;
+// The fixed prior (seconds per particle-step) used when nothing was measured anywhere: twice what the quick
+// campaign measured on the project machine (9.9e-8 at load 10 on 2 cores); the old 1e-6 was 10x pessimistic.
+constexpr double kPriorSecondsPerCost = 2e-7;
 
 // $RUBBLE_COST_MODEL, else $XDG_CACHE_HOME/rubble/cost_model.json, else ~/.cache/rubble/cost_model.json.
 std::filesystem::path cost_model_path();
