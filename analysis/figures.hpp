@@ -1,5 +1,6 @@
 // The figures of METHOD 8: for each, a CSV data file written here and a PNG drawn from it by a matplotlib
-// script in analysis/plots/ (run with /usr/bin/python3). The PNG's data file sits next to it, same stem.
+// script in analysis/plots/ (run with $RUBBLE_PYTHON, default /usr/bin/python3). The PNG's data file sits
+// next to it, same stem.
 #pragma once
 
 #include "analysis/summary.hpp"

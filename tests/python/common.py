@@ -12,8 +12,8 @@ DB = os.path.join(FIX, "runs.sqlite")
 SKIP = 77
 
 
-def run(*args, check=True):
-    env = dict(os.environ, RUBBLE_PILE_CACHE=os.path.join(FIX, "piles"))
+def run(*args, check=True, env=None):
+    env = dict(os.environ, RUBBLE_PILE_CACHE=os.path.join(FIX, "piles"), **(env or {}))
     p = subprocess.run([BIN, *args], env=env, capture_output=True, text=True)
     if check and p.returncode != 0:
         raise AssertionError(f"rubble {' '.join(args)}: exit {p.returncode}\n{p.stdout}\n{p.stderr}")

@@ -54,4 +54,16 @@ def test_browser():
     assert (rgb.min(axis=1) < 200).mean() > 0.03
 
 
-main([test_report_written, test_browser])
+def test_missing_matplotlib_is_named():
+    # An interpreter without matplotlib (here: one that fails every script) is reported with the fix.
+    fake = os.path.join(OUT, "nopython")
+    with open(fake, "w") as f:
+        f.write("#!/bin/sh\nexit 1\n")
+    os.chmod(fake, 0o755)
+    p = run("analyze", "--db", DB, "--campaign", "pubsmall", "--out", os.path.join(OUT, "nompl"), check=False,
+            env={"RUBBLE_PYTHON": fake})
+    assert p.returncode == 3, p.stdout + p.stderr
+    assert "cannot import matplotlib" in p.stdout and "install python3-matplotlib" in p.stdout, p.stdout
+
+
+main([test_report_written, test_browser, test_missing_matplotlib_is_named])
