@@ -64,4 +64,24 @@ def test_results_frame():
         assert "tiny2" in str(e)
 
 
-main([test_load_result, test_load_snapshots, test_results_frame])
+def test_result_doc_lists_every_key():
+    # docs/result.md names every key of a real result.json (the scene's keys are docs/scene.md's).
+    from common import SRC
+
+    doc = open(os.path.join(SRC, "docs", "result.md")).read()
+    with open(os.path.join(CASE, "result.json")) as f:
+        raw = json.load(f)
+    missing = []
+
+    def walk(obj, path):
+        for k, v in obj.items():
+            if f'"{k}"' not in doc:
+                missing.append(path + k)
+            if isinstance(v, dict) and k != "scene":
+                walk(v, path + k + ".")
+
+    walk(raw, "")
+    assert not missing, f"keys of result.json missing from docs/result.md: {missing}"
+
+
+main([test_load_result, test_load_snapshots, test_results_frame, test_result_doc_lists_every_key])
