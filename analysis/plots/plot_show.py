@@ -146,7 +146,7 @@ with h5py.File(snap_path, "r") as h5, h5py.File(os.path.join(args.case, "final.h
         for c, label in legend:
             axes[1].scatter([], [], s=20, color=c, label=label)
         if legend:
-            axes[1].legend(fontsize=7, loc="upper right")
+            axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
         if args.color == "longitude":
             sm = pc.plt.cm.ScalarMappable(cmap=cmap, norm=pc.plt.Normalize(-180, 180))
             fig.colorbar(sm, ax=axes, shrink=0.8, ticks=range(-180, 181, 60),
