@@ -1,6 +1,6 @@
 """The fixture of the Python tests: one solved tiny scene with a short snapshot series (FIX/case), and a
 results database (FIX/runs.sqlite) holding the three-case campaign tiny2 and the imported published-style
-table as campaign pub (and a part of it as pubsmall). A few seconds."""
+table as campaign pub. A few seconds."""
 import os
 import shutil
 import sys
@@ -19,12 +19,4 @@ run("solve", os.path.join(SRC, "campaigns/scenes/tiny.yaml"), "--set", "N_t=100"
 run("run", os.path.join(SRC, "tests/python/data/tiny2.yaml"), "--db", DB, "--jobs", "2")
 table = os.path.join(SRC, "tests/analysis/data/published_style.csv")
 run("import", table, "--db", DB, "--campaign", "pub")
-# A smaller one for the report (fewer figures to draw): head-on equatorial and |b| = 0.7.
-with open(table) as f:
-    lines = [ln for ln in f if ln.startswith(("#", "b,")) or ln.split(",")[:2] in (["0", "90"], ["0.7", "90"],
-                                                                                   ["-0.7", "90"])]
-small = os.path.join(FIX, "pub_small.csv")
-with open(small, "w") as f:
-    f.writelines(lines)
-run("import", small, "--db", DB, "--campaign", "pubsmall")
 print("fixture ready:", FIX)

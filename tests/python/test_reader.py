@@ -54,9 +54,8 @@ def test_results_frame():
     assert df["M_LR_over_M_tot"].between(0, 1).all()
     pub = rubble.results_frame(DB, "pub")
     assert len(pub) > 50 and np.isinf(pub["P_spin_h"]).any() and set(pub["campaign"]) == {"pub"}
-    small = rubble.results_frame(DB, "pubsmall")
     both = rubble.results_frame(DB)
-    assert len(both) == len(df) + len(pub) + len(small)
+    assert len(both) == len(df) + len(pub)
     try:
         rubble.results_frame(DB, "nope")
         raise AssertionError("no error for an unknown campaign")

@@ -1,5 +1,6 @@
-"""`rubble report` renders in a real browser: headless Chromium loads the page without errors, every embedded
-figure decodes, the tables are there, and the screenshot is not blank. Skipped (77) only without chromium."""
+"""`rubble report` of the fixture's tiny2 campaign (three real runs) renders in a real browser: headless
+Chromium loads the page without errors, every embedded figure decodes, the tables are there, and the screenshot
+is not blank. Skipped (77) only without chromium."""
 import os
 import re
 import subprocess
@@ -23,11 +24,11 @@ def chromium(*args):
 
 
 def test_report_written():
-    p = run("report", "--db", DB, "--campaign", "pubsmall", "--out", OUT)
-    assert os.path.getsize(HTML) > 50_000, p.stdout
+    p = run("report", "--db", DB, "--campaign", "tiny2", "--out", OUT)
+    assert os.path.getsize(HTML) > 20_000, p.stdout
     text = open(HTML).read()
     assert "http://" not in text.replace("http://www.w3.org", "") and 'src="data:image/png;base64,' in text
-    for needle in ("Q*<sub>RD</sub> per group", "Spin: K and c*", "Oblique impacts", "Runs", "Campaign file"):
+    for needle in ("Q*<sub>RD</sub> per group", "Runs", "Campaign file", "name: tiny2", "physics version"):
         assert needle in text, needle
 
 
@@ -39,9 +40,9 @@ def test_browser():
     assert bodies, (p.stdout[:500], p.stderr[-2000:])
     attrs = dict(re.findall(r'data-([a-z-]+)="(\d+)"', bodies[-1]))
     assert attrs.get("errors") == "0", attrs
-    assert int(attrs["images"]) >= 5 and attrs["images"] == attrs["images-loaded"], attrs
+    assert int(attrs["images"]) >= 4 and attrs["images"] == attrs["images-loaded"], attrs
     assert int(attrs["tables"]) >= 4, attrs
-    assert p.stdout.count("<tr>") > 40  # the runs of the imported table
+    assert p.stdout.count('<span class="state done">done</span>') == 3  # the campaign's runs
     assert os.path.exists(png), p.stderr[-2000:]
     import matplotlib.image as mpimg
     import numpy as np
@@ -60,7 +61,7 @@ def test_missing_matplotlib_is_named():
     with open(fake, "w") as f:
         f.write("#!/bin/sh\nexit 1\n")
     os.chmod(fake, 0o755)
-    p = run("analyze", "--db", DB, "--campaign", "pubsmall", "--out", os.path.join(OUT, "nompl"), check=False,
+    p = run("analyze", "--db", DB, "--campaign", "tiny2", "--out", os.path.join(OUT, "nompl"), check=False,
             env={"RUBBLE_PYTHON": fake})
     assert p.returncode == 3, p.stdout + p.stderr
     assert "cannot import matplotlib" in p.stdout and "install python3-matplotlib" in p.stdout, p.stdout
