@@ -1,6 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+set(RUBBLE_TEST_TMPDIR ${CMAKE_BINARY_DIR}/tests/tmp) # TMPDIR of every test (below)
+file(MAKE_DIRECTORY ${RUBBLE_TEST_TMPDIR})
 # rubble_add_test(NAME SOURCES... LIBS... [LABELS...]): one GoogleTest executable registered with ctest.
 function(rubble_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -9,9 +11,11 @@ function(rubble_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE RUBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     RUBBLE_BINARY="$<TARGET_FILE:rubble>")
-  # The cost model's per-machine file goes to the build tree, not the user's cache (the fake solver is fast).
+  # The cost model's per-machine file goes to the build tree, not the user's cache (the fake solver is fast);
+  # TMPDIR too: tests name their folders in temp_directory_path() without a pid, so two build trees testing
+  # at once on one machine removed each other's files.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}"
-    ENVIRONMENT "RUBBLE_COST_MODEL=${CMAKE_BINARY_DIR}/tests/cost_model.json")
+    ENVIRONMENT "RUBBLE_COST_MODEL=${CMAKE_BINARY_DIR}/tests/cost_model.json;TMPDIR=${RUBBLE_TEST_TMPDIR}")
 endfunction()
 
 add_subdirectory(solver)

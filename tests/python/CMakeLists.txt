@@ -4,7 +4,8 @@
 # Exit code 77 = skipped (a Debian package the test needs is not installed; scripts/setup.sh installs them).
 set(PY_ENV "PYTHONPATH=${CMAKE_SOURCE_DIR}/python" "RUBBLE_BINARY=$<TARGET_FILE:rubble>"
   "RUBBLE_SOURCE_DIR=${CMAKE_SOURCE_DIR}" "RUBBLE_FIXTURE=${CMAKE_CURRENT_BINARY_DIR}/fixture"
-  "RUBBLE_PYTHON=${RUBBLE_PYTHON}" "RUBBLE_BUILD_DIR=${CMAKE_BINARY_DIR}" "RUBBLE_COST_MODEL=${CMAKE_CURRENT_BINARY_DIR}/fixture/cost_model.json")
+  "RUBBLE_PYTHON=${RUBBLE_PYTHON}" "RUBBLE_BUILD_DIR=${CMAKE_BINARY_DIR}"
+  "TMPDIR=${RUBBLE_TEST_TMPDIR}" "RUBBLE_COST_MODEL=${CMAKE_CURRENT_BINARY_DIR}/fixture/cost_model.json")
 add_test(NAME python_fixture COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/make_fixture.py)
 set_tests_properties(python_fixture PROPERTIES FIXTURES_SETUP python_case ENVIRONMENT "${PY_ENV}"
   LABELS python TIMEOUT 300)
