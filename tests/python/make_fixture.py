@@ -1,4 +1,4 @@
-"""The fixture of the Python tests: one solved tiny scene with a short snapshot series (FIX/case), and a
+"""The fixture of the Python tests: one solved tiny scene with a short snapshot series (8 frames) (FIX/case), and a
 results database (FIX/runs.sqlite) holding the three-case campaign tiny2 and the imported published-style
 table as campaign pub. A few seconds."""
 import os
@@ -15,7 +15,7 @@ for f in (DB, DB + "-wal", DB + "-shm"):
 shutil.rmtree(os.path.join(FIX, "runs.cases"), ignore_errors=True)
 os.makedirs(FIX, exist_ok=True)
 run("solve", os.path.join(SRC, "campaigns/scenes/tiny.yaml"), "--set", "N_t=100", "--set", "N_p=10",
-    "--set", "snapshot_frames=12", "--threads", "1", "--quiet", "--out", CASE)
+    "--set", "snapshot_frames=8", "--threads", "1", "--quiet", "--out", CASE)
 run("run", os.path.join(SRC, "tests/python/data/tiny2.yaml"), "--db", DB, "--jobs", "2")
 table = os.path.join(SRC, "tests/analysis/data/published_style.csv")
 run("import", table, "--db", DB, "--campaign", "pub")

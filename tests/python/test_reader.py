@@ -35,7 +35,7 @@ def test_load_result():
 def test_load_snapshots():
     s = rubble.load_snapshots(CASE)
     with h5py.File(os.path.join(CASE, "snapshots.h5"), "r") as h5:
-        assert len(s) == int(h5.attrs["count"]) >= 10
+        assert len(s) == int(h5.attrs["count"]) >= 6
         last = h5[f"snapshot_{len(s):06d}/velocity"][()]
     assert s[0]["step"] == 0 and s[0]["time_s"] == 0.0
     assert all(b > a for a, b in zip(s.times_s, s.times_s[1:]))

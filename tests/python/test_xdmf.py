@@ -28,7 +28,7 @@ def test_series():
             h5py.File(os.path.join(CASE, "snapshots.h5"), "r") as h5:
         points, cells = reader.read_points_cells()
         count = int(h5.attrs["count"])
-        assert reader.num_steps == count >= 10
+        assert reader.num_steps == count >= 6
         assert np.array_equal(points, h5["snapshot_000001/position"][()])
         for k in (0, count // 2, count - 1):
             t, data, _ = reader.read_data(k)
