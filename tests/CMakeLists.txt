@@ -15,7 +15,8 @@ function(rubble_add_test name)
   # TMPDIR too: tests name their folders in temp_directory_path() without a pid, so two build trees testing
   # at once on one machine removed each other's files.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}"
-    ENVIRONMENT "RUBBLE_COST_MODEL=${CMAKE_BINARY_DIR}/tests/cost_model.json;TMPDIR=${RUBBLE_TEST_TMPDIR}")
+    ENVIRONMENT "RUBBLE_COST_MODEL=${CMAKE_BINARY_DIR}/tests/cost_model.json"
+    ENVIRONMENT_MODIFICATION "TMPDIR=set:${RUBBLE_TEST_TMPDIR}") # one value each: gtest_discover_tests splits lists
 endfunction()
 
 add_subdirectory(solver)

@@ -1,4 +1,5 @@
 """Shared by the tests of tests/python: where things are, running rubble, skipping (exit 77)."""
+import atexit
 import os
 import shutil
 import subprocess
@@ -10,6 +11,15 @@ FIX = os.environ["RUBBLE_FIXTURE"]
 CASE = os.path.join(FIX, "case")
 DB = os.path.join(FIX, "runs.sqlite")
 SKIP = 77
+
+
+def tmpdir(prefix):
+    """A fresh temporary folder, removed when the test script exits."""
+    import tempfile
+
+    d = tempfile.mkdtemp(prefix=prefix)
+    atexit.register(shutil.rmtree, d, True)
+    return d
 
 
 def run(*args, check=True, env=None):

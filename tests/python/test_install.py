@@ -5,13 +5,12 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import main  # noqa: E402
+from common import tmpdir, main  # noqa: E402
 
 BUILD = os.environ["RUBBLE_BUILD_DIR"]
-PREFIX = tempfile.mkdtemp(prefix="rubble-prefix-")
+PREFIX = tmpdir("rubble-prefix-")
 
 
 def test_install():
@@ -38,10 +37,10 @@ def test_pip_offline():
     if subprocess.run([sys.executable, "-m", "pip", "--version"], capture_output=True).returncode != 0:
         print("pip not installed for this interpreter: the pip check is left out")
         return
-    src = os.path.join(tempfile.mkdtemp(prefix="rubble-pip-"), "python")  # a copy: pip builds in place
+    src = os.path.join(tmpdir("rubble-pip-"), "python")  # a copy: pip builds in place
     shutil.copytree(os.path.join(os.environ["RUBBLE_SOURCE_DIR"], "python"), src,
                     ignore=shutil.ignore_patterns("__pycache__"))
-    target = tempfile.mkdtemp(prefix="rubble-pip-target-")
+    target = tmpdir("rubble-pip-target-")
     p = subprocess.run([sys.executable, "-m", "pip", "install", "--no-build-isolation", "--no-deps", "--no-index",
                         "--target", target, src], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr

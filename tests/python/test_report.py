@@ -5,18 +5,17 @@ import os
 import re
 import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import DB, main, need_binary, run  # noqa: E402
+from common import tmpdir, DB, main, need_binary, run  # noqa: E402
 
-OUT = tempfile.mkdtemp(prefix="rubble-report-")
+OUT = tmpdir("rubble-report-")
 HTML = os.path.join(OUT, "report.html")
 
 
 def chromium(*args):
     exe = need_binary("chromium")
-    profile = tempfile.mkdtemp(prefix="rubble-chromium-")
+    profile = tmpdir("rubble-chromium-")
     cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
            "--disable-background-networking", "--disable-component-update", "--disable-sync",
            "--user-data-dir=" + profile, "--virtual-time-budget=5000", *args, "file://" + HTML]

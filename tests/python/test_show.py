@@ -7,14 +7,13 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import CASE, SKIP, main, need_module, run  # noqa: E402
+from common import tmpdir, CASE, SKIP, main, need_module, run  # noqa: E402
 
 need_module("h5py")
 need_module("matplotlib")
-OUT = tempfile.mkdtemp(prefix="rubble-show-")
+OUT = tmpdir("rubble-show-")
 
 
 def png_size(path):
@@ -74,7 +73,7 @@ def test_case_from_db():
 
     case_id = sqlite3.connect(DB).execute("SELECT case_id FROM results WHERE case_id NOT LIKE 'import%' "
                                           "LIMIT 1").fetchone()[0]
-    out = tempfile.mkdtemp(prefix="rubble-show-db-")
+    out = tmpdir("rubble-show-db-")
     run("show", "--db", DB, "--case", case_id, "--out", out, "--no-movie", "--max-frames", "3")
     assert os.path.exists(os.path.join(out, "massloss_map.png")) and not glob.glob(os.path.join(out, "frame_*"))
     with open(os.path.join(out, "massloss.csv")) as f:
