@@ -1,5 +1,6 @@
 // The figures of METHOD 8: for each, a CSV data file written here and a PNG drawn from it by a matplotlib
-// script in analysis/plots/ (run with /usr/bin/python3). The PNG's data file sits next to it, same stem.
+// script in analysis/plots/ (run with $RUBBLE_PYTHON, default /usr/bin/python3). The PNG's data file sits
+// next to it, same stem.
 #pragma once
 
 #include "analysis/summary.hpp"
@@ -11,8 +12,12 @@
 
 namespace rubble::analysis {
 
+// The plot interpreter: $RUBBLE_PYTHON, else /usr/bin/python3 (Debian's, which has python3-matplotlib; the
+// python3 first on PATH may be another one).
+std::filesystem::path python_default();
+
 struct PlotEnvironment {
-  std::filesystem::path python = "/usr/bin/python3";
+  std::filesystem::path python = python_default();
   std::filesystem::path scripts_dir; // empty: no scripts found, CSVs only (noted per figure)
 };
 

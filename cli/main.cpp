@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   rubble::cli::register_solver_commands(app);
   rubble::cli::register_sweep_commands(app);
   rubble::cli::register_analysis_commands(app);
+  rubble::cli::register_show_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) { // --help, --version

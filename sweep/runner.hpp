@@ -33,6 +33,8 @@ struct RunOptions {
   CampaignLimits limits; // passed on to each case's solver (--max-steps, --max-memory-gb)
   // Test-only: run this program instead of `<this rubble> solve` (same arguments). docs/sweep.md.
   std::string solver_cmd;
+  std::vector<std::string> rerun; // case ids to solve again (sweep/rerun.hpp)
+  bool rerun_failed = false;      // and every failed case of the campaign
 };
 
 // Why a case's result.json cannot be recorded as its result (empty when it can): it must be of this case's

@@ -2,6 +2,7 @@
 
 #include "sweep/campaign.hpp"
 #include "sweep/sqlite_db.hpp"
+#include "sweep/views.hpp"
 
 #include <cctype>
 #include <chrono>
@@ -299,6 +300,7 @@ Store Store::open(const std::filesystem::path& path, bool read_only) {
         db_exec(impl->db, fmt::format("PRAGMA user_version = {}", v + 1));
         t.commit();
       }
+      views_ensure(impl->db);
     } else if (version < kSchemaVersion) {
       throw std::runtime_error(
           fmt::format("schema version {} is older than {}: open it once for writing (e.g. "
@@ -807,8 +809,9 @@ void Store::query_readonly(const std::string& sql,
 }
 
 std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std::string& campaign) const {
-  static const std::set<std::string> kAxes{"b",    "delta_deg",  "P_spin_h",       "v_imp_mps",
-                                           "seed", "pile_cache", "snapshot_every", "preset"};
+  static const std::set<std::string> kAxes{"b",     "delta_deg",  "P_spin_h",       "v_imp_mps",
+                                           "seed",  "pile_cache", "snapshot_every", "snapshot_frames",
+                                           "preset"};
   const std::string sql =
       "SELECT c.scene_json FROM cases c JOIN results r ON r.case_id = c.case_id" +
       std::string(campaign.empty()
@@ -829,6 +832,18 @@ std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std
   for (auto& [k, v] : values)
     if (v.size() > 1) varying[k] = std::move(v);
   return varying;
+}
+
+void Store::case_reset(const std::string& case_id) {
+  Transaction t(impl_->db);
+  Stmt(impl_->db, "UPDATE cases SET state = 'pending', attempts = 0, runner_host = NULL, runner_pid = NULL, "
+                  "heartbeat_unix = NULL, updated_unix = ? WHERE case_id = ?")
+      .bind(1, unix_now())
+      .bind(2, case_id)
+      .run();
+  Stmt(impl_->db, "DELETE FROM provenance WHERE case_id = ?").bind(1, case_id).run();
+  Stmt(impl_->db, "DELETE FROM results WHERE case_id = ?").bind(1, case_id).run();
+  t.commit();
 }
 
 } // namespace rubble::sweep
