@@ -63,23 +63,8 @@ void BM_GravityTreeBuild(benchmark::State& state) {
   state.counters["nodes"] = static_cast<double>(tree.nodes().size());
 }
 
-void BM_GravityTreeWalk(benchmark::State& state) {
-  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
-  const ThreadScope threads(static_cast<int>(state.range(1)));
-  gravity::Tree tree;
-  tree.build(b.pos, b.mass, b.opt);
-  Vec3Array acc;
-  for (auto _ : state) benchmark::DoNotOptimize(tree.walk(acc));
-  const double n = static_cast<double>(b.pos.size());
-  state.counters["pairs/p"] = static_cast<double>(tree.walk_stats().particle_interactions) / n;
-  state.counters["cells/p"] = static_cast<double>(tree.walk_stats().cell_interactions) / n;
-}
-
-// Cost against accuracy: N = 11000, one thread, theta = range(0) / 10.
-void BM_GravityTreeWalkTheta(benchmark::State& state) {
-  BenchBall b = bench_ball(11000);
-  b.opt.theta = static_cast<double>(state.range(0)) / 10.0;
-  const ThreadScope threads(1);
+// Walks of one tree built from b, with the interactions per particle as counters.
+void walk_measure(benchmark::State& state, const BenchBall& b) {
   gravity::Tree tree;
   tree.build(b.pos, b.mass, b.opt);
   Vec3Array acc;
@@ -88,6 +73,20 @@ void BM_GravityTreeWalkTheta(benchmark::State& state) {
   state.counters["pairs/p"] = static_cast<double>(tree.walk_stats().particle_interactions) / n;
   state.counters["cells/p"] = static_cast<double>(tree.walk_stats().cell_interactions) / n;
   state.counters["spline/p"] = static_cast<double>(tree.walk_stats().spline_candidates) / n;
+}
+
+void BM_GravityTreeWalk(benchmark::State& state) {
+  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
+  const ThreadScope threads(static_cast<int>(state.range(1)));
+  walk_measure(state, b);
+}
+
+// Cost against accuracy: N = 11000, one thread, theta = range(0) / 10.
+void BM_GravityTreeWalkTheta(benchmark::State& state) {
+  BenchBall b = bench_ball(11000);
+  b.opt.theta = static_cast<double>(state.range(0)) / 10.0;
+  const ThreadScope threads(1);
+  walk_measure(state, b);
 }
 
 // The double-precision direct sum the mixed-precision kernels are tested against, for scale.
@@ -109,13 +108,7 @@ void BM_GravityTreeWalkGroup(benchmark::State& state) {
   b.opt.group_size = static_cast<int>(state.range(0));
   b.opt.leaf_size = static_cast<int>(state.range(1));
   const ThreadScope threads(1);
-  gravity::Tree tree;
-  tree.build(b.pos, b.mass, b.opt);
-  Vec3Array acc;
-  for (auto _ : state) benchmark::DoNotOptimize(tree.walk(acc));
-  const double n = static_cast<double>(b.pos.size());
-  state.counters["pairs/p"] = static_cast<double>(tree.walk_stats().particle_interactions) / n;
-  state.counters["cells/p"] = static_cast<double>(tree.walk_stats().cell_interactions) / n;
+  walk_measure(state, b);
 }
 
 void BM_GravityDirect(benchmark::State& state) {

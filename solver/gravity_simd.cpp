@@ -117,17 +117,19 @@ HWY_INLINE void near_chunk(DF d, VF xi, VF yi, VF zi, const Sources& src, std::s
   }
 }
 
-template <bool Softened>
-void near_field_sum(const Sinks& sinks, const Sources& src, float h) {
+// Each vector of sink lanes against the sources in chunks of kChunk: chunk(xi, yi, zi, j0, j1, ax, ay, az,
+// phi) adds one chunk's float sums, which then go to the sinks' double accumulators.
+template <class Chunk>
+HWY_INLINE void sinks_sum(const Sinks& sinks, std::size_t nsrc, const Chunk& chunk) {
   const DF d;
   const std::size_t lanes = hn::Lanes(d);
   const VF zero = hn::Zero(d);
   for (std::size_t i = 0; i < sinks.n; i += lanes) {
     const VF xi = hn::LoadU(d, sinks.x + i), yi = hn::LoadU(d, sinks.y + i), zi = hn::LoadU(d, sinks.z + i);
     const std::size_t count = std::min(lanes, sinks.n - i);
-    for (std::size_t j0 = 0; j0 < src.n; j0 += kChunk) {
+    for (std::size_t j0 = 0; j0 < nsrc; j0 += kChunk) {
       VF ax = zero, ay = zero, az = zero, phi = zero;
-      near_chunk<Softened>(d, xi, yi, zi, src, j0, std::min(src.n, j0 + kChunk), h, ax, ay, az, phi);
+      chunk(xi, yi, zi, j0, std::min(nsrc, j0 + kChunk), ax, ay, az, phi);
       flush(d, ax, sinks.ax, i, count);
       flush(d, ay, sinks.ay, i, count);
       flush(d, az, sinks.az, i, count);
@@ -137,62 +139,71 @@ void near_field_sum(const Sinks& sinks, const Sources& src, float h) {
 }
 
 void NearField(const Sinks& sinks, const Sources& src, float h) {
+  const DF d;
   if (h > 0.0f) {
-    near_field_sum<true>(sinks, src, h);
+    sinks_sum(sinks, src.n,
+              [&](VF xi, VF yi, VF zi, std::size_t j0, std::size_t j1, VF& ax, VF& ay, VF& az, VF& phi) {
+                near_chunk<true>(d, xi, yi, zi, src, j0, j1, h, ax, ay, az, phi);
+              });
   } else {
-    near_field_sum<false>(sinks, src, h);
+    sinks_sum(sinks, src.n,
+              [&](VF xi, VF yi, VF zi, std::size_t j0, std::size_t j1, VF& ax, VF& ay, VF& az, VF& phi) {
+                near_chunk<false>(d, xi, yi, zi, src, j0, j1, h, ax, ay, az, phi);
+              });
   }
 }
 
 // Far field: with d from the sink to the cell's centre of mass, phi = -(M/r + dQd/(2 r^5)) and
 // a = M d/r^3 - Q d/r^5 + 5/2 (dQd) d/r^7.
+template <bool Quadrupole>
+HWY_INLINE void far_chunk(DF d, VF xi, VF yi, VF zi, const Cells& c, std::size_t j0, std::size_t j1, VF& ax,
+                          VF& ay, VF& az, VF& phi) {
+  for (std::size_t j = j0; j < j1; ++j) {
+    const VF dx = hn::Sub(hn::Set(d, c.x[j]), xi);
+    const VF dy = hn::Sub(hn::Set(d, c.y[j]), yi);
+    const VF dz = hn::Sub(hn::Set(d, c.z[j]), zi);
+    const VF r2 = hn::MulAdd(dz, dz, hn::MulAdd(dy, dy, hn::Mul(dx, dx)));
+    const VF m = hn::Set(d, c.m[j]);
+    const VF rinv = rsqrt(d, r2);
+    const VF rinv2 = hn::Mul(rinv, rinv);
+    const VF mr = hn::Mul(m, rinv);
+    if constexpr (Quadrupole) {
+      const VF q0 = hn::Set(d, c.q0[j]), q1 = hn::Set(d, c.q1[j]), q2 = hn::Set(d, c.q2[j]);
+      const VF q3 = hn::Set(d, c.q3[j]), q4 = hn::Set(d, c.q4[j]), q5 = hn::Set(d, c.q5[j]);
+      const VF qx = hn::MulAdd(q2, dz, hn::MulAdd(q1, dy, hn::Mul(q0, dx)));
+      const VF qy = hn::MulAdd(q4, dz, hn::MulAdd(q3, dy, hn::Mul(q1, dx)));
+      const VF qz = hn::MulAdd(q5, dz, hn::MulAdd(q4, dy, hn::Mul(q2, dx)));
+      const VF dqd = hn::MulAdd(dz, qz, hn::MulAdd(dy, qy, hn::Mul(dx, qx)));
+      const VF rinv5 = hn::Mul(hn::Mul(rinv2, rinv2), rinv);
+      const VF half_dqd_r5 = hn::Mul(hn::Set(d, 0.5f), hn::Mul(dqd, rinv5));
+      // fac = M/r^3 + 5/2 dQd/r^7
+      const VF fac = hn::Mul(hn::MulAdd(hn::Set(d, 5.0f), half_dqd_r5, mr), rinv2);
+      ax = hn::NegMulAdd(rinv5, qx, hn::MulAdd(fac, dx, ax));
+      ay = hn::NegMulAdd(rinv5, qy, hn::MulAdd(fac, dy, ay));
+      az = hn::NegMulAdd(rinv5, qz, hn::MulAdd(fac, dz, az));
+      phi = hn::Sub(phi, hn::Add(mr, half_dqd_r5));
+    } else {
+      const VF fac = hn::Mul(mr, rinv2);
+      ax = hn::MulAdd(fac, dx, ax);
+      ay = hn::MulAdd(fac, dy, ay);
+      az = hn::MulAdd(fac, dz, az);
+      phi = hn::Sub(phi, mr);
+    }
+  }
+}
+
 void FarField(const Sinks& sinks, const Cells& c, bool quadrupole) {
   const DF d;
-  const std::size_t lanes = hn::Lanes(d);
-  const VF zero = hn::Zero(d);
-  for (std::size_t i = 0; i < sinks.n; i += lanes) {
-    const VF xi = hn::LoadU(d, sinks.x + i), yi = hn::LoadU(d, sinks.y + i), zi = hn::LoadU(d, sinks.z + i);
-    const std::size_t count = std::min(lanes, sinks.n - i);
-    for (std::size_t j0 = 0; j0 < c.n; j0 += kChunk) {
-      const std::size_t j1 = std::min(c.n, j0 + kChunk);
-      VF ax = zero, ay = zero, az = zero, phi = zero;
-      for (std::size_t j = j0; j < j1; ++j) {
-        const VF dx = hn::Sub(hn::Set(d, c.x[j]), xi);
-        const VF dy = hn::Sub(hn::Set(d, c.y[j]), yi);
-        const VF dz = hn::Sub(hn::Set(d, c.z[j]), zi);
-        const VF r2 = hn::MulAdd(dz, dz, hn::MulAdd(dy, dy, hn::Mul(dx, dx)));
-        const VF m = hn::Set(d, c.m[j]);
-        const VF rinv = rsqrt(d, r2);
-        const VF rinv2 = hn::Mul(rinv, rinv);
-        const VF mr = hn::Mul(m, rinv);
-        if (quadrupole) {
-          const VF q0 = hn::Set(d, c.q0[j]), q1 = hn::Set(d, c.q1[j]), q2 = hn::Set(d, c.q2[j]);
-          const VF q3 = hn::Set(d, c.q3[j]), q4 = hn::Set(d, c.q4[j]), q5 = hn::Set(d, c.q5[j]);
-          const VF qx = hn::MulAdd(q2, dz, hn::MulAdd(q1, dy, hn::Mul(q0, dx)));
-          const VF qy = hn::MulAdd(q4, dz, hn::MulAdd(q3, dy, hn::Mul(q1, dx)));
-          const VF qz = hn::MulAdd(q5, dz, hn::MulAdd(q4, dy, hn::Mul(q2, dx)));
-          const VF dqd = hn::MulAdd(dz, qz, hn::MulAdd(dy, qy, hn::Mul(dx, qx)));
-          const VF rinv5 = hn::Mul(hn::Mul(rinv2, rinv2), rinv);
-          const VF half_dqd_r5 = hn::Mul(hn::Set(d, 0.5f), hn::Mul(dqd, rinv5));
-          // fac = M/r^3 + 5/2 dQd/r^7
-          const VF fac = hn::Mul(hn::MulAdd(hn::Set(d, 5.0f), half_dqd_r5, mr), rinv2);
-          ax = hn::NegMulAdd(rinv5, qx, hn::MulAdd(fac, dx, ax));
-          ay = hn::NegMulAdd(rinv5, qy, hn::MulAdd(fac, dy, ay));
-          az = hn::NegMulAdd(rinv5, qz, hn::MulAdd(fac, dz, az));
-          phi = hn::Sub(phi, hn::Add(mr, half_dqd_r5));
-        } else {
-          const VF fac = hn::Mul(mr, rinv2);
-          ax = hn::MulAdd(fac, dx, ax);
-          ay = hn::MulAdd(fac, dy, ay);
-          az = hn::MulAdd(fac, dz, az);
-          phi = hn::Sub(phi, mr);
-        }
-      }
-      flush(d, ax, sinks.ax, i, count);
-      flush(d, ay, sinks.ay, i, count);
-      flush(d, az, sinks.az, i, count);
-      flush(d, phi, sinks.phi, i, count);
-    }
+  if (quadrupole) {
+    sinks_sum(sinks, c.n,
+              [&](VF xi, VF yi, VF zi, std::size_t j0, std::size_t j1, VF& ax, VF& ay, VF& az, VF& phi) {
+                far_chunk<true>(d, xi, yi, zi, c, j0, j1, ax, ay, az, phi);
+              });
+  } else {
+    sinks_sum(sinks, c.n,
+              [&](VF xi, VF yi, VF zi, std::size_t j0, std::size_t j1, VF& ax, VF& ay, VF& az, VF& phi) {
+                far_chunk<false>(d, xi, yi, zi, c, j0, j1, ax, ay, az, phi);
+              });
   }
 }
 
