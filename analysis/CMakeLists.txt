@@ -11,6 +11,7 @@ add_library(rubble_analysis_core
   summary.cpp
   outcome_table.cpp
   figures.cpp
+  bootstrap.cpp
 )
 target_include_directories(rubble_analysis_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)

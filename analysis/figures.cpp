@@ -74,15 +74,22 @@ std::map<std::pair<double, double>, std::vector<std::size_t>> geometries(const S
 
 void outcomes_figures(Drawer& d) {
   for (const auto& [geom, idx] : geometries(d.s)) {
-    std::string csv = "P_spin_h,v_imp_mps,M_LR_over_M_tot,line_fit,law_fit\n";
+    // point_*: the replicas of the run's grid point (mean, sample sd, count), drawn as error bars.
+    std::string csv = "P_spin_h,v_imp_mps,M_LR_over_M_tot,line_fit,law_fit,point_mean,point_sd,point_n\n";
     for (auto i : idx) {
       const auto& g = d.s.groups[i];
       const auto& f = d.s.fits[i];
+      static const std::vector<PointStats> none;
+      const auto& points = i < d.s.points.size() ? d.s.points[i] : none;
       for (std::size_t k = 0; k < g.v_imp_mps.size(); ++k) {
         const double v = g.v_imp_mps[k];
-        csv += fmt::format("{},{},{},{},{}\n", num(g.key.P_spin_h), num(v), num(g.M_LR_over_M_tot[k]),
-                           num(f.vline.intercept + f.vline.slope_per_mps * v),
-                           num(universal_law(bodies_Q_R(d.s.bodies, v), f.law.value_J_kg)));
+        const PointStats* p = nullptr;
+        for (const auto& q : points)
+          if (std::abs(q.v_imp_mps - v) <= 1e-9 * v) p = &q;
+        csv += fmt::format("{},{},{},{},{},{},{},{}\n", num(g.key.P_spin_h), num(v),
+                           num(g.M_LR_over_M_tot[k]), num(f.vline.intercept + f.vline.slope_per_mps * v),
+                           num(universal_law(bodies_Q_R(d.s.bodies, v), f.law.value_J_kg)),
+                           num(p ? p->mean : NAN), num(p ? p->sd : NAN), p ? p->n : 0);
       }
     }
     d.draw("outcomes", "outcomes_" + geometry_slug(geom.first, geom.second), csv, "plot_outcomes.py",

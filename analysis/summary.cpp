@@ -36,9 +36,16 @@ sweep::Bodies bodies_resolve(const std::vector<sweep::OutcomeRow>& rows, std::ve
   return bodies_default();
 }
 
-nlohmann::json qstar_json(const QstarFit& f) {
+nlohmann::json interval_json(const Interval& i) {
+  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return nullptr;
+  return nlohmann::json::array({i.lo, i.hi});
+}
+
+nlohmann::json qstar_json(const QstarFit& f, const Interval& ci, std::size_t n_runs) {
   nlohmann::json j{{"value", json_number(f.value_J_kg)},
                    {"stderr", json_number(f.std_error_J_kg)},
+                   {"ci95", interval_json(ci)},
+                   {"n_runs", n_runs},
                    {"max_residual", json_number(f.max_residual)},
                    {"extrapolated", f.extrapolated},
                    {"warning", f.warning.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.warning)}};
@@ -50,9 +57,10 @@ nlohmann::json qstar_json(const QstarFit& f) {
   return j;
 }
 
-nlohmann::json K_json(const KFit& k) {
+nlohmann::json K_json(const KFit& k, const Interval& ci) {
   return {{"value", json_number(k.value)},
           {"stderr", json_number(k.std_error)},
+          {"ci95", interval_json(ci)},
           {"stderr_residual", json_number(k.std_error_residual)},
           {"stderr_propagated", json_number(k.std_error_propagated)},
           {"max_deviation", json_number(k.max_deviation)},
@@ -71,6 +79,17 @@ std::string value_pm(double v, double e, bool flagged = false) {
   return flagged ? s + " *" : s;
 }
 
+// Group gi's interval; none when the summary was built without a bootstrap.
+Interval at(const std::vector<Interval>& v, std::size_t gi) {
+  return gi < v.size() ? v[gi] : Interval{};
+}
+
+// " [lo, hi]" (95% interval) or "" when there is none.
+std::string ci_text(const Interval& i) {
+  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return "";
+  return fmt::format(" [{:.4g}, {:.4g}]", i.lo, i.hi);
+}
+
 std::string P_label(double P) {
   return std::isinf(P) ? "inf" : fmt::format("{:g}", P);
 }
@@ -85,7 +104,8 @@ nlohmann::json json_number(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }
 
-Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign) {
+Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign,
+                        const BootstrapOptions& bootstrap) {
   if (rows.empty())
     throw std::invalid_argument("no outcomes to analyse" +
                                 (campaign.empty() ? std::string() : " in campaign '" + campaign + "'"));
@@ -111,7 +131,9 @@ Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::s
     if (!f.vline.warning.empty()) s.warnings.push_back(group_key_label(g.key) + ", line: " + f.vline.warning);
     if (!f.law.warning.empty()) s.warnings.push_back(group_key_label(g.key) + ", law: " + f.law.warning);
   }
+  for (const auto& g : s.groups) s.points.push_back(group_points(g));
   s.spin = spin_fit(s.fits, s.bodies);
+  s.bootstrap = bootstrap_compute(s.groups, s.bodies, bootstrap);
   if (!s.spin.K_vline.warning.empty()) s.warnings.push_back("K (line): " + s.spin.K_vline.warning);
   if (!s.spin.K_law.warning.empty()) s.warnings.push_back("K (law): " + s.spin.K_law.warning);
   s.oblique = oblique_fit_all(s.groups, s.fits, s.spin.K_law.value, s.bodies);
@@ -129,15 +151,21 @@ nlohmann::json summary_to_json(const Summary& s) {
                  {"M_tot_kg", d.M_tot_kg},    {"mu_kg", d.mu_kg},
                  {"R_C1_m", d.R_C1_m},        {"omega_crit_rad_s", d.omega_crit_rad_s}};
   j["groups"] = nlohmann::json::array();
-  for (const auto& f : s.fits) {
+  for (std::size_t gi = 0; gi < s.fits.size(); ++gi) {
+    const auto& f = s.fits[gi];
+    nlohmann::json pts = nlohmann::json::array();
+    if (gi < s.points.size())
+      for (const auto& p : s.points[gi])
+        pts.push_back({{"v_imp_mps", p.v_imp_mps}, {"n", p.n}, {"mean", p.mean}, {"sd", json_number(p.sd)}});
     j["groups"].push_back({{"b", f.key.b},
                            {"delta_deg", f.key.delta_deg},
                            {"P_spin_h", json_number(f.key.P_spin_h)},
                            {"n", f.n},
-                           {"qstar_vline", qstar_json(f.vline)},
-                           {"qstar_law", qstar_json(f.law)},
+                           {"qstar_vline", qstar_json(f.vline, at(s.bootstrap.vline, gi), f.n)},
+                           {"qstar_law", qstar_json(f.law, at(s.bootstrap.law, gi), f.n)},
                            // The universal-law fit's residual: the study's "deviation from the law".
-                           {"max_residual", json_number(f.law.max_residual)}});
+                           {"max_residual", json_number(f.law.max_residual)},
+                           {"points", pts}});
   }
   nlohmann::json points = nlohmann::json::array();
   for (const auto& p : s.spin.points)
@@ -150,16 +178,18 @@ nlohmann::json summary_to_json(const Summary& s) {
                       {"ratio_law", json_number(p.ratio_law)},
                       {"ratio_law_err", json_number(p.ratio_law_err)},
                       {"in_K_fit", p.head_on_equatorial}});
-  j["spin"] = {
-      {"K_vline", K_json(s.spin.K_vline)},
-      {"K_law", K_json(s.spin.K_law)},
-      {"cstar_vline",
-       {{"value", json_number(s.spin.cstar_vline.value)},
-        {"stderr", json_number(s.spin.cstar_vline.std_error)}}},
-      {"cstar_law",
-       {{"value", json_number(s.spin.cstar_law.value)}, {"stderr", json_number(s.spin.cstar_law.std_error)}}},
-      {"weighting", "unweighted least squares through 1 at omega = 0"},
-      {"points", points}};
+  j["spin"] = {{"K_vline", K_json(s.spin.K_vline, s.bootstrap.K_vline)},
+               {"K_law", K_json(s.spin.K_law, s.bootstrap.K_law)},
+               {"cstar_vline",
+                {{"value", json_number(s.spin.cstar_vline.value)},
+                 {"stderr", json_number(s.spin.cstar_vline.std_error)},
+                 {"ci95", interval_json(s.bootstrap.cstar_vline)}}},
+               {"cstar_law",
+                {{"value", json_number(s.spin.cstar_law.value)},
+                 {"stderr", json_number(s.spin.cstar_law.std_error)},
+                 {"ci95", interval_json(s.bootstrap.cstar_law)}}},
+               {"weighting", "unweighted least squares through 1 at omega = 0"},
+               {"points", points}};
   j["oblique"] = nlohmann::json::array();
   for (const auto& o : s.oblique)
     j["oblique"].push_back({{"abs_b", o.abs_b},
@@ -169,6 +199,10 @@ nlohmann::json summary_to_json(const Summary& s) {
                             {"free", best_json(o.free)},
                             {"constrained", best_json(o.constrained)},
                             {"warnings", o.warnings}});
+  j["bootstrap"] = {{"resamples", s.bootstrap.resamples},
+                    {"seed", s.bootstrap.seed},
+                    {"unit", s.bootstrap.unit},
+                    {"interval", "percentile, 2.5% and 97.5%"}};
   j["chi2_definition"] =
       "sum over the oblique points of (M_LR/M^A_tot - (1 - 0.5 Q^A_R/Q*_ref))^2, unit weights, "
       "Q*_ref = law-estimator Q* of the head-on (b = 0) group of the same delta and spin";
@@ -196,29 +230,34 @@ std::string summary_to_markdown(const Summary& s) {
   md +=
       "## Q*_RD per group (J/kg)\n\n"
       "`*`: extrapolated (fewer than 2 points, or the points never cross M_LR/M_tot = 0.5); see Warnings.\n\n"
+      "Value ± regression stderr, then the bootstrap 95% interval [lo, hi] (" +
+      s.bootstrap.unit + " resampled, " + std::to_string(s.bootstrap.resamples) +
+      " resamples).\n\n"
       "| b | delta (deg) | P_spin (h) | n | Q* line (study) | v* (m/s) | Q* universal law | max residual "
       "(law) |\n"
       "|---|---|---|---|---|---|---|---|\n";
-  for (const auto& f : s.fits)
-    md += fmt::format("| {:g} | {:g} | {} | {} | {} | {} | {} | {} |\n", f.key.b, f.key.delta_deg,
+  for (std::size_t gi = 0; gi < s.fits.size(); ++gi) {
+    const auto& f = s.fits[gi];
+    md += fmt::format("| {:g} | {:g} | {} | {} | {}{} | {} | {}{} | {} |\n", f.key.b, f.key.delta_deg,
                       P_label(f.key.P_spin_h), f.n,
                       value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, f.vline.extrapolated),
-                      or_dash(f.vline.v_star_mps, "{:.3f}"),
+                      ci_text(at(s.bootstrap.vline, gi)), or_dash(f.vline.v_star_mps, "{:.3f}"),
                       value_pm(f.law.value_J_kg, f.law.std_error_J_kg, f.law.extrapolated),
-                      or_dash(f.law.max_residual, "{:.3f}"));
+                      ci_text(at(s.bootstrap.law, gi)), or_dash(f.law.max_residual, "{:.3f}"));
+  }
   md += "\n## Spin (head-on equatorial groups)\n\n"
         "Q*_rot/Q*_norot = 1 - K (omega/omega_crit)^2, unweighted least squares through 1; stderr = the "
         "larger of "
         "the residual and the propagated standard error.\n\n"
         "| estimator | K | groups | max deviation | c* |\n|---|---|---|---|---|\n";
-  md += fmt::format("| line (study) | {} | {} | {} | {} |\n",
-                    value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error), s.spin.K_vline.n_groups,
-                    or_dash(s.spin.K_vline.max_deviation, "{:.3f}"),
-                    value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error));
-  md += fmt::format("| universal law | {} | {} | {} | {} |\n",
-                    value_pm(s.spin.K_law.value, s.spin.K_law.std_error), s.spin.K_law.n_groups,
-                    or_dash(s.spin.K_law.max_deviation, "{:.3f}"),
-                    value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error));
+  md += fmt::format(
+      "| line (study) | {}{} | {} | {} | {}{} |\n", value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error),
+      ci_text(s.bootstrap.K_vline), s.spin.K_vline.n_groups, or_dash(s.spin.K_vline.max_deviation, "{:.3f}"),
+      value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error), ci_text(s.bootstrap.cstar_vline));
+  md += fmt::format(
+      "| universal law | {}{} | {} | {} | {}{} |\n", value_pm(s.spin.K_law.value, s.spin.K_law.std_error),
+      ci_text(s.bootstrap.K_law), s.spin.K_law.n_groups, or_dash(s.spin.K_law.max_deviation, "{:.3f}"),
+      value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error), ci_text(s.bootstrap.cstar_law));
   if (!s.spin.points.empty()) {
     md +=
         "\n| b | delta (deg) | P_spin (h) | (omega/omega_crit)^2 | ratio (line) | ratio (law) | in K fit |\n"
@@ -260,11 +299,20 @@ std::string summary_to_terminal(const Summary& s) {
                      value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, f.vline.extrapolated),
                      value_pm(f.law.value_J_kg, f.law.std_error_J_kg, f.law.extrapolated),
                      or_dash(f.law.max_residual, "{:.3f}"));
-  t += fmt::format("K (line) = {}   c* (line) = {}\n",
-                   value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error),
-                   value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error));
-  t += fmt::format("K (law)  = {}   c* (law)  = {}\n", value_pm(s.spin.K_law.value, s.spin.K_law.std_error),
-                   value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error));
+  for (std::size_t gi = 0; gi < s.fits.size(); ++gi)
+    if (!ci_text(at(s.bootstrap.law, gi)).empty() || !ci_text(at(s.bootstrap.vline, gi)).empty())
+      t += fmt::format("  {}: 95% interval Q*_line{}  Q*_law{}  ({} runs)\n", group_key_label(s.fits[gi].key),
+                       ci_text(at(s.bootstrap.vline, gi)), ci_text(at(s.bootstrap.law, gi)), s.fits[gi].n);
+  t += fmt::format("K (line) = {}{}   c* (line) = {}{}\n",
+                   value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error), ci_text(s.bootstrap.K_vline),
+                   value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error),
+                   ci_text(s.bootstrap.cstar_vline));
+  t += fmt::format("K (law)  = {}{}   c* (law)  = {}{}\n",
+                   value_pm(s.spin.K_law.value, s.spin.K_law.std_error), ci_text(s.bootstrap.K_law),
+                   value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error),
+                   ci_text(s.bootstrap.cstar_law));
+  t += fmt::format("[lo, hi]: bootstrap 95% interval ({}, {} resamples)\n", s.bootstrap.unit,
+                   s.bootstrap.resamples);
   for (const auto& o : s.oblique)
     t += fmt::format(
         "|b|={:g} delta={:g}: alpha_geom {}  free (alpha, A) = ({}, {}) chi2 {}  constrained ({}, {}) "

@@ -1,6 +1,7 @@
 // The whole analysis of one set of outcomes, and its reports: summary.json, summary.md, the terminal table.
 #pragma once
 
+#include "analysis/bootstrap.hpp"
 #include "analysis/groups.hpp"
 #include "analysis/oblique.hpp"
 #include "analysis/qstar.hpp"
@@ -22,8 +23,10 @@ struct Summary {
   std::string campaign;
   BodiesDerived bodies;
   std::vector<Group> groups;
-  std::vector<GroupFit> fits; // one per group, same order
+  std::vector<GroupFit> fits;                  // one per group, same order
+  std::vector<std::vector<PointStats>> points; // per group: replica means and spreads by speed
   SpinFit spin;
+  Bootstrap bootstrap; // 95% intervals (resampling replicas)
   std::vector<ObliqueFit> oblique;
   std::vector<std::string> warnings; // every flagged estimate and inconsistency, with its group
   std::vector<FigureRecord> figures; // filled by figures_write
@@ -31,7 +34,8 @@ struct Summary {
 
 // Bodies come from the rows (they must agree; a warning names the first disagreement); rows without bodies
 // (all zero) get the study's defaults with a warning. Throws std::invalid_argument when there are no rows.
-Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign = "");
+Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign = "",
+                        const BootstrapOptions& bootstrap = {});
 
 nlohmann::json summary_to_json(const Summary& summary);
 std::string summary_to_markdown(const Summary& summary);

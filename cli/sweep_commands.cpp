@@ -4,6 +4,7 @@
 #include "sweep/campaign.hpp"
 #include "sweep/child.hpp"
 #include "sweep/runner.hpp"
+#include "sweep/search.hpp"
 #include "sweep/store.hpp"
 
 #include <chrono>
@@ -116,6 +117,21 @@ void guarded(F&& f) {
   }
 }
 
+// Search blocks (docs/sweep.md): each group's bracket and Q* estimate, from the campaign file as last run.
+void search_status_print(const Store& store, const std::string& campaign) {
+  for (const auto& name : store.campaign_names()) {
+    if (!campaign.empty() && name != campaign) continue;
+    const auto text = store.campaign_text(name);
+    if (!text || text->empty()) continue;
+    try {
+      const auto c = sweep::campaign_parse(*text, "campaign '" + name + "'");
+      std::cout << sweep::search_status_lines(c, store);
+    } catch (const std::exception& e) {
+      std::cout << fmt::format("campaign {}: stored file no longer parses ({})\n", name, e.what());
+    }
+  }
+}
+
 void status_print(const std::string& db, const std::string& campaign) {
   auto store = Store::open(db, true);
   const std::string filter =
@@ -167,6 +183,7 @@ void status_print(const std::string& db, const std::string& campaign) {
     std::cout << fmt::format(
         "failed {} (b={} delta_deg={} P_spin_h={} v_imp_mps={}) after {} attempt(s): {}\n", *f[0], *f[1],
         *f[2], *f[3], *f[4], *f[5], f[6].value_or("?"));
+  search_status_print(store, campaign);
 }
 
 } // namespace

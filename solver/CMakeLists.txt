@@ -18,6 +18,7 @@ add_library(rubble_solver
   outcome_provenance.cpp
   result_io.cpp
   solve.cpp
+  replica.cpp
   version.cpp
   progress.cpp
 )

@@ -329,6 +329,7 @@ const std::vector<KeyDef>& key_table() {
     t.push_back({"seed", [](SceneParams& p, const YAML::Node& n) { p.seed = node_unsigned(n); },
                  [](const SceneParams& p) { return nlohmann::json(p.seed); },
                  [](const SceneParams& p) { return std::to_string(p.seed); }});
+    t.push_back(key_int("replica", &P::replica, 0));
     // Material
     t.push_back(key_real("eps_n", &P::eps_n, half_open(0.0, 1.0)));
     t.push_back(key_real("eps_t", &P::eps_t, half_open(0.0, 1.0)));

@@ -26,6 +26,7 @@ struct SceneParams {
   double density_kgm3 = 2000.0;  // target bulk density
   double packing_fraction = 0.6; // sets the particle radius r = R (phi / N)^(1/3)
   std::uint64_t seed = 1;        // target pile seed; the projectile uses seed + 1000003
+  int replica = 0;               // > 0: the target pile turned by a random rotation from (seed, replica)
 
   // Material (METHOD 2): the study's defaults
   double eps_n = 0.8;

@@ -7,6 +7,7 @@
 #include "solver/outcome.hpp"
 #include "solver/pile_builder.hpp"
 #include "solver/progress.hpp"
+#include "solver/replica.hpp"
 #include "solver/result_io.hpp"
 #include "solver/scene_config.hpp"
 #include "solver/scene_setup.hpp"
@@ -103,7 +104,10 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   };
 
   auto t0 = Clock::now();
-  const ScenePiles piles = scene_piles_obtain(s, opt.threads);
+  ScenePiles piles = scene_piles_obtain(s, opt.threads);
+  // A replica is the same pile in another orientation: statistically independent impact site and packing
+  // seen by the projectile, no new collapse (docs/sweep.md, replicas).
+  if (s.replica > 0) pile_rotate(piles.target, replica_rotation(s.seed, s.replica));
   const Pile& target = piles.target;
   const Pile& projectile = piles.projectile;
   const int n_t = s.N_t, n_p = scene_projectile_count(s);
@@ -209,6 +213,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
       {"physics_version", kPhysicsVersion},
       {"scene", scene_to_json(s)},
       {"seed", s.seed},
+      {"replica", s.replica},
       {"effects", effects},
       {"bodies",
        {{"N_t", n_t},

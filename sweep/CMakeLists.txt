@@ -6,6 +6,7 @@ add_library(rubble_sweep
   child.cpp
   run_control.cpp
   runner.cpp
+  search.cpp
 )
 target_include_directories(rubble_sweep PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rubble_sweep PUBLIC rubble_solver SQLite::SQLite3 fmt::fmt nlohmann_json::nlohmann_json

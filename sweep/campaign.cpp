@@ -1,10 +1,13 @@
 #include "sweep/campaign.hpp"
 
+#include "solver/replica.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <xxhash.h>
@@ -107,12 +110,119 @@ void key_check(const std::string& key, const YAML::Node& key_node, const std::st
         fmt::format("{}: unknown scene key '{}' in grid (see docs/scene.md)", where(source, key_node), key));
 }
 
+// Campaign-level keys allowed in `defaults` and grid blocks besides the scene keys.
+const std::set<std::string> kReplicaKeys{"replicas", "replica_mode"};
+
+void replica_key_apply(ReplicaSpec& r, const std::string& key, const YAML::Node& v,
+                       const std::string& source) {
+  if (!v.IsScalar())
+    throw ConfigError(fmt::format("{}: key '{}': expected a single value", where(source, v), key));
+  if (key == "replicas") {
+    int n = 0;
+    try {
+      n = v.as<int>();
+    } catch (const YAML::Exception&) {
+      throw ConfigError(fmt::format("{}: key 'replicas': expected an integer >= 1, got '{}'",
+                                    where(source, v), v.Scalar()));
+    }
+    if (n < 1 || n > 10000)
+      throw ConfigError(
+          fmt::format("{}: key 'replicas': must be in [1, 10000], got {}", where(source, v), n));
+    r.count = n;
+  } else {
+    const auto mode = v.Scalar();
+    if (mode != "rotation" && mode != "pile")
+      throw ConfigError(
+          fmt::format("{}: key 'replica_mode': expected rotation or pile, got '{}'", where(source, v), mode));
+    r.new_piles = mode == "pile";
+  }
+}
+
+double search_number(const YAML::Node& n, const std::string& key, const std::string& source) {
+  try {
+    return n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(fmt::format("{}: key 'search.{}': expected a number", where(source, n), key));
+  }
+}
+
+SearchSpec search_parse(const YAML::Node& node, const std::string& source) {
+  if (!node.IsMap())
+    throw ConfigError(
+        fmt::format("{}: key 'search': expected a mapping {{target, v_imp_mps: [lo, hi], rel_tol, max_runs}}",
+                    where(source, node)));
+  SearchSpec s;
+  bool range = false;
+  for (const auto& kv : node) {
+    const auto key = kv.first.as<std::string>();
+    const auto& v = kv.second;
+    if (key == "target") {
+      s.target = search_number(v, key, source);
+      if (!(s.target > 0 && s.target < 1))
+        throw ConfigError(fmt::format("{}: key 'search.target': must be in (0, 1)", where(source, v)));
+    } else if (key == "v_imp_mps") {
+      if (!v.IsSequence() || v.size() != 2)
+        throw ConfigError(fmt::format("{}: key 'search.v_imp_mps': expected [lo, hi]", where(source, v)));
+      s.v_lo_mps = search_number(v[0], key, source);
+      s.v_hi_mps = search_number(v[1], key, source);
+      if (!(s.v_lo_mps > 0 && s.v_hi_mps > s.v_lo_mps && std::isfinite(s.v_hi_mps)))
+        throw ConfigError(fmt::format("{}: key 'search.v_imp_mps': need 0 < lo < hi, got [{}, {}]",
+                                      where(source, v), s.v_lo_mps, s.v_hi_mps));
+      range = true;
+    } else if (key == "rel_tol") {
+      s.rel_tol = search_number(v, key, source);
+      if (!(s.rel_tol > 0 && s.rel_tol < 1))
+        throw ConfigError(fmt::format("{}: key 'search.rel_tol': must be in (0, 1)", where(source, v)));
+    } else if (key == "max_runs") {
+      const double m = search_number(v, key, source);
+      if (!(m >= 2 && m <= 100000 && m == std::floor(m)))
+        throw ConfigError(fmt::format("{}: key 'search.max_runs': an integer >= 2", where(source, v)));
+      s.max_runs = static_cast<int>(m);
+    } else {
+      throw ConfigError(
+          fmt::format("{}: unknown key 'search.{}' (allowed: target, v_imp_mps, rel_tol, max_runs)",
+                      where(source, kv.first), key));
+    }
+  }
+  if (!range)
+    throw ConfigError(fmt::format("{}: key 'search.v_imp_mps': required ([lo, hi])", where(source, node)));
+  return s;
+}
+
+std::string group_label(const SceneParams& p) {
+  return fmt::format("b={:g} delta={:g} P={}", p.b, p.delta_deg,
+                     std::isinf(p.P_spin_h) ? std::string("inf") : fmt::format("{:g}h", p.P_spin_h));
+}
+
 } // namespace
+
+SceneParams replica_params(const SceneParams& point, int k, const ReplicaSpec& spec) {
+  SceneParams p = point;
+  if (k <= 0) return p;
+  p.replica = k;
+  // A new pile: a seed far from the base's neighbours (seeds 1, 2, 3 are a user's natural choice).
+  if (spec.new_piles)
+    p.seed = splitmix64(point.seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k)));
+  return p;
+}
+
+Case case_make(const SceneParams& params, const std::string& origin) {
+  Case k;
+  k.params = params;
+  k.scene = scene_to_json(params);
+  k.id = case_id_compute(k.scene);
+  k.cost = case_cost(params);
+  k.origin = origin;
+  return k;
+}
 
 std::string scene_canonical(const nlohmann::json& scene) {
   nlohmann::json physics = scene;
-  if (physics.is_object())
+  if (physics.is_object()) {
     for (const auto& k : kNonPhysicsKeys) physics.erase(k);
+    // Replica 0 is the pile as built: leaving it out keeps the ids of cases from before replicas existed.
+    if (physics.contains("replica") && physics["replica"] == 0) physics.erase("replica");
+  }
   std::string out;
   canonical_write(physics, out);
   return out;
@@ -161,10 +271,19 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
   if (root["description"]) c.description = root["description"].as<std::string>("");
 
   SceneParams base;
+  ReplicaSpec base_replicas;
   if (const auto defaults = root["defaults"]) {
     if (!defaults.IsMap())
       throw ConfigError(fmt::format("{}: key 'defaults': expected a mapping", where(source, defaults)));
-    scene_apply(base, defaults, source);
+    YAML::Node scene_keys_only(YAML::NodeType::Map);
+    for (const auto& kv : defaults) {
+      const auto key = kv.first.as<std::string>();
+      if (kReplicaKeys.count(key))
+        replica_key_apply(base_replicas, key, kv.second, source);
+      else
+        scene_keys_only.force_insert(kv.first, kv.second);
+    }
+    scene_apply(base, scene_keys_only, source);
   }
   c.defaults = base;
 
@@ -183,12 +302,29 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
           fmt::format("{}: key 'grid': each block is a non-empty mapping of scene keys", origin));
     std::vector<std::string> keys;
     std::vector<std::vector<YAML::Node>> values;
+    ReplicaSpec replicas = base_replicas;
+    std::optional<SearchSpec> search;
     for (const auto& kv : block) {
       const auto key = kv.first.as<std::string>();
+      if (kReplicaKeys.count(key)) {
+        replica_key_apply(replicas, key, kv.second, source);
+        continue;
+      }
+      if (key == "search") {
+        search = search_parse(kv.second, source);
+        continue;
+      }
       key_check(key, kv.first, source);
       keys.push_back(key);
       values.push_back(grid_values(key, kv.second, source));
     }
+    const bool has_speed = std::find(keys.begin(), keys.end(), "v_imp_mps") != keys.end();
+    if (search && has_speed)
+      throw ConfigError(
+          fmt::format("{}: a block with 'search' proposes its own speeds: remove 'v_imp_mps'", origin));
+    if (search && search->max_runs < 2 * replicas.count)
+      throw ConfigError(fmt::format("{}: key 'search.max_runs' ({}) must allow two speeds of {} replicas",
+                                    origin, search->max_runs, replicas.count));
     // Cartesian product, odometer order: the last key varies fastest.
     std::vector<std::size_t> index(keys.size(), 0);
     while (true) {
@@ -201,11 +337,19 @@ Campaign campaign_parse(const std::string& text, const std::string& source) {
       } catch (const ConfigError& e) {
         throw ConfigError(fmt::format("{}: grid block gives an invalid scene: {}", origin, e.what()));
       }
-      k.scene = scene_to_json(k.params);
-      k.id = case_id_compute(k.scene);
-      k.cost = case_cost(k.params);
-      k.origin = origin;
-      if (seen.insert(k.id).second) c.cases.push_back(std::move(k));
+      if (search) {
+        SearchGroup g{k.params, replicas, *search, origin, group_label(k.params)};
+        g.base.v_imp_mps = search->v_lo_mps; // placeholder: each case sets its speed
+        const bool known = std::any_of(c.searches.begin(), c.searches.end(), [&](const SearchGroup& o) {
+          return scene_canonical(scene_to_json(o.base)) == scene_canonical(scene_to_json(g.base));
+        });
+        if (!known) c.searches.push_back(std::move(g));
+      } else {
+        for (int r = 0; r < replicas.count; ++r) {
+          Case kr = case_make(replica_params(k.params, r, replicas), origin);
+          if (seen.insert(kr.id).second) c.cases.push_back(std::move(kr));
+        }
+      }
       std::size_t i = keys.size();
       while (i > 0 && ++index[i - 1] == values[i - 1].size()) index[--i] = 0;
       if (i == 0) break;

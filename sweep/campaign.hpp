@@ -26,13 +26,47 @@ struct Case {
   std::string origin;   // "file:line" of the grid block that first produced it
 };
 
+// `replicas: n` and `replica_mode` (defaults or a grid block): every grid point runs n times on
+// statistically independent targets. Replica 0 is the scene as given; replica k > 0 sets the scene key
+// `replica: k` (the target turned by a random rotation drawn from (seed, k)) and, with mode `pile`, also a
+// new pile seed derived from the base seed and k (a new collapse per replica).
+struct ReplicaSpec {
+  int count = 1;
+  bool new_piles = false; // replica_mode: rotation (false) | pile (true)
+};
+
+// The scene of replica k of a grid point whose scene (base seed included) is `point`.
+SceneParams replica_params(const SceneParams& point, int k, const ReplicaSpec& spec);
+
+// `search: {target, v_imp_mps: [lo, hi], rel_tol, max_runs}` in a grid block (docs/sweep.md): the runner
+// proposes the speeds of the block's groups from their finished results (sweep/search.hpp).
+struct SearchSpec {
+  double target = 0.5; // M_LR/M_tot at the threshold
+  double v_lo_mps = 0, v_hi_mps = 0;
+  double rel_tol = 0.03; // stop once the 95% half-width of Q* is below rel_tol Q*
+  int max_runs = 24;     // cases per group, replicas included
+};
+
+// One searched group: a grid point without its speed.
+struct SearchGroup {
+  SceneParams base; // defaults + block values; v_imp_mps and replica are set per case
+  ReplicaSpec replicas;
+  SearchSpec spec;
+  std::string origin; // file:line of the block
+  std::string label;  // "b=0 delta=90 P=3h"
+};
+
+// A resolved case from its scene (id, cost, origin).
+Case case_make(const SceneParams& params, const std::string& origin);
+
 struct Campaign {
   std::string name, description;
   std::string source; // the file it came from
   std::string text;   // the file's text (stored with the campaign)
   SceneParams
       defaults; // the scene defaults with the file's `defaults` applied (an accuracy study's reference)
-  std::vector<Case> cases; // union of the blocks' products, first appearance order, no duplicates
+  std::vector<Case> cases;           // union of the blocks' products, first appearance order, no duplicates
+  std::vector<SearchGroup> searches; // groups of `search:` blocks; their cases come from the runner
 };
 
 // Parse and expand a campaign; throws ConfigError naming file:line and key.

@@ -2,6 +2,7 @@
 
 #include "solver/version.hpp"
 #include "sweep/run_control.hpp"
+#include "sweep/search.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -13,6 +14,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <sys/file.h>
 #include <thread>
@@ -114,7 +116,42 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
                        case_label(*k), k->cost, duration_text(k->cost * spc / opt.threads_per_job),
                        opt.threads_per_job);
   }
-  const int n = static_cast<int>(c.cases.size());
+  int n = static_cast<int>(c.cases.size());
+  // Search blocks: the cases they have registered, then the ones they would propose now.
+  if (!c.searches.empty()) {
+    std::vector<std::vector<SearchCaseRow>> stored(c.searches.size());
+    std::optional<Store> store;
+    if (std::filesystem::exists(opt.db)) {
+      store.emplace(Store::open(opt.db, true));
+      stored = search_cases_stored(c, *store);
+    }
+    for (std::size_t gi = 0; gi < c.searches.size(); ++gi) {
+      const auto& g = c.searches[gi];
+      std::vector<SearchObservation> obs;
+      for (const auto& r : stored[gi]) {
+        const bool is_done = r.state == "done";
+        obs.push_back({r.kase.params.v_imp_mps, r.kase.params.replica, is_done || r.state == "failed",
+                       is_done ? r.M_LR : std::nan("")});
+        done += is_done;
+        ++n;
+        out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (search)\n", r.case_id,
+                           is_done ? "done" : "pending", case_label(r.kase), r.kase.cost);
+      }
+      const auto st = search_step(g.spec, g.replicas.count, obs, search_q_per_v2(g.base));
+      for (const auto& k : search_cases(g, st.next_speeds)) {
+        ++n;
+        out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s); search, "
+                           "proposed)\n",
+                           k.id, "pending", case_label(k), k.cost,
+                           duration_text(k.cost * spc / opt.threads_per_job), opt.threads_per_job);
+      }
+    }
+    if (store)
+      out << search_status_lines(c, *store);
+    else
+      for (const auto& g : c.searches)
+        out << fmt::format("search {} ({}): start, 0/{} runs\n", g.label, g.origin, g.spec.max_runs);
+  }
   out << fmt::format("{} cases ({} done, {} pending)\n", n, done, n - done);
 }
 
@@ -141,6 +178,7 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
     else if (s.state != "running")
       queue_.push_back({k.id, 0, 1}); // running: alive on another host
   }
+  search_expand(true);
   std::stable_sort(queue_.begin(), queue_.end(),
                    [&](const Queued& a, const Queued& b) { return by_id_[a.id]->cost > by_id_[b.id]->cost; });
   spc_ = store_.seconds_per_cost();
@@ -153,6 +191,60 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
 Scheduler::~Scheduler() {
   if (tty_) std::cerr << "\n";
   if (lock_fd_ >= 0) ::close(lock_fd_);
+}
+
+void Scheduler::search_expand(bool startup) {
+  if (campaign_.searches.empty()) return;
+  const auto stored = search_cases_stored(campaign_, store_);
+  const auto in_flight = [&](const std::string& id) {
+    return running_.count(id) ||
+           std::any_of(queue_.begin(), queue_.end(), [&](const Queued& q) { return q.id == id; });
+  };
+  std::vector<Case> fresh;
+  for (std::size_t gi = 0; gi < campaign_.searches.size(); ++gi) {
+    const auto& g = campaign_.searches[gi];
+    std::vector<SearchObservation> obs;
+    for (const auto& r : stored[gi]) {
+      if (startup && !by_id_.count(r.case_id)) {
+        search_cases_.push_back(r.kase);
+        by_id_[r.case_id] = &search_cases_.back();
+        ++total_;
+        if (r.state == "done")
+          ++done_;
+        else if (r.state != "running")
+          queue_.push_back({r.case_id, 0, 1});
+      }
+      const bool finished = (r.state == "done" || r.state == "failed") && !in_flight(r.case_id);
+      obs.push_back({r.kase.params.v_imp_mps, r.kase.params.replica, finished,
+                     r.state == "done" ? r.M_LR : std::nan("")});
+    }
+    const auto s = search_step(g.spec, g.replicas.count, obs, search_q_per_v2(g.base));
+    for (auto& k : search_cases(g, s.next_speeds))
+      if (!by_id_.count(k.id)) fresh.push_back(std::move(k));
+    if (!s.next_speeds.empty())
+      progress_line(fmt::format("search  {}: {}, {} runs{}", g.label, s.phase, s.runs,
+                                std::isfinite(s.v_star_mps) ? fmt::format(", v* {:.3f} m/s", s.v_star_mps)
+                                                            : std::string()));
+  }
+  if (fresh.empty()) return;
+  store_.campaign_cases_add(store_.campaign_ensure(campaign_.name, campaign_.description), campaign_.text,
+                            fresh);
+  const auto states = store_.case_statuses(campaign_.name);
+  bool known_done = false;
+  for (auto& k : fresh) {
+    search_cases_.push_back(std::move(k));
+    const Case& added = search_cases_.back();
+    by_id_[added.id] = &added;
+    ++total_;
+    const auto it = states.find(added.id);
+    if (it != states.end() && it->second.state == "done") {
+      ++done_; // the same scene was run before (another campaign): its result counts now
+      known_done = true;
+    } else {
+      queue_.push_back({added.id, 0, 1});
+    }
+  }
+  if (known_done) search_expand(false); // terminates: every round spends budget
 }
 
 void Scheduler::recover_stale() {
@@ -260,6 +352,7 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
     spc_ = store_.seconds_per_cost();
     if (spc_ <= 0) spc_ = kPriorSecondsPerCost;
     progress_line(fmt::format("done    {} ({}) in {}", job.case_id, case_label(k), duration_text(o.wall_s)));
+    search_expand(false);
     return;
   }
   std::string why;
@@ -286,6 +379,7 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
     store_.attempt_record(a, "failed", nullptr);
     ++failed_;
     progress_line(fmt::format("FAILED  {} ({}): {}", job.case_id, case_label(k), why));
+    search_expand(false);
   }
 }
 

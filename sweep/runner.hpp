@@ -7,6 +7,7 @@
 #include "sweep/store.hpp"
 
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <iosfwd>
 #include <map>
@@ -82,6 +83,8 @@ private:
   void progress_draw(bool force);
   double eta_s() const;
   void recover_stale();
+  // Search blocks: queue their stored unfinished cases (startup) and register the speeds they propose now.
+  void search_expand(bool startup);
 
   const Campaign& campaign_;
   RunOptions opt_;
@@ -90,6 +93,7 @@ private:
   std::string backend_;
   std::int64_t run_id_ = 0;
   std::map<std::string, const Case*> by_id_;
+  std::deque<Case> search_cases_; // cases proposed by search blocks (stable addresses for by_id_)
   struct Queued {
     std::string id;
     double not_before = 0;

@@ -85,6 +85,11 @@ CREATE TABLE runs (
   start_unix REAL, heartbeat_unix REAL, end_unix REAL, ended_how TEXT, eta_s REAL, s_per_cost REAL
 );
 )SQL",
+    // 1 -> 2: replicas (docs/sweep.md): the replica index of a case (0 = the scene as given).
+    R"SQL(
+ALTER TABLE cases ADD COLUMN replica INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE results ADD COLUMN replica INTEGER;
+)SQL",
 };
 constexpr int kMigrationCount = sizeof(kMigrations) / sizeof(kMigrations[0]);
 static_assert(kMigrationCount == Store::kSchemaVersion);
@@ -100,6 +105,7 @@ const ResultColumn kResultColumns[] = {
     {"rubble_version", "/rubble_version", Kind::Text},
     {"physics_version", "/physics_version", Kind::Integer},
     {"seed", "/seed", Kind::Integer},
+    {"replica", "/replica", Kind::Integer},
     {"N_t", "/bodies/N_t", Kind::Integer},
     {"N_p", "/bodies/N_p", Kind::Integer},
     {"M_t_kg", "/bodies/M_t_kg", Kind::Real},
@@ -323,8 +329,8 @@ void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml
       .run();
   Stmt ins(impl_->db,
            "INSERT OR IGNORE INTO cases (case_id, physics_version, b, delta_deg, P_spin_h, v_imp_mps, N_t, "
-           "N_p, t_end_tdyn, seed, scene_json, cost_particle_steps, created_unix, updated_unix) "
-           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+           "N_p, t_end_tdyn, seed, scene_json, cost_particle_steps, created_unix, updated_unix, replica) "
+           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   Stmt link(impl_->db, "INSERT OR IGNORE INTO campaign_cases (campaign_id, case_id) VALUES (?, ?)");
   const double now = unix_now();
   for (const auto& c : cases) {
@@ -336,7 +342,7 @@ void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml
         .bind(5, inf_as_null(p.P_spin_h));
     ins.bind(6, p.v_imp_mps).bind(7, p.N_t).bind(8, scene_projectile_count(p)).bind(9, p.t_end_tdyn);
     ins.bind(10, static_cast<std::int64_t>(p.seed)).bind(11, c.scene.dump()).bind(12, c.cost).bind(13, now);
-    ins.bind(14, now).run();
+    ins.bind(14, now).bind(15, p.replica).run();
     link.bind(1, campaign_id).bind(2, c.id).run();
   }
   t.commit();
@@ -540,7 +546,7 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
   const std::string sql =
       "SELECT r.case_id, r.b, r.delta_deg, r.P_spin_h, r.v_imp_mps, r.M_LR_over_M_tot, r.M_t_kg, r.R_t_m, "
       "r.M_p_kg, "
-      "r.R_p_m FROM results r JOIN cases c ON c.case_id = r.case_id" +
+      "r.R_p_m, c.replica FROM results r JOIN cases c ON c.case_id = r.case_id" +
       std::string(campaign.empty() ? " WHERE c.state = 'done'"
                                    : " JOIN campaign_cases cc ON cc.case_id = r.case_id JOIN campaigns g ON "
                                      "g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ?") +
@@ -557,6 +563,7 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
     r.v_imp_mps = s.real(4);
     r.M_LR_over_M_tot = s.is_null(5) ? std::nan("") : s.real(5);
     r.bodies = {s.real(6), s.real(7), s.real(8), s.real(9)};
+    r.replica = s.is_null(10) ? 0 : static_cast<int>(s.integer(10));
     out.push_back(std::move(r));
   }
   Stmt pv(db, "SELECT kind, lo_deg, hi_deg, mass_kg, mass_in_LR_kg FROM provenance WHERE case_id = ? ORDER "

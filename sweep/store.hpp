@@ -29,6 +29,7 @@ struct OutcomeRow {
   // Provenance (may be empty for imported rows): target mass per original bin and the part in the LR, kg.
   std::vector<double> lon_edges_deg, lon_mass_kg, lon_mass_in_LR_kg;
   std::vector<double> lat_edges_deg, lat_mass_kg, lat_mass_in_LR_kg;
+  int replica = 0; // the replica of its grid point (docs/sweep.md): the analysis's unit of scatter
 };
 
 class Store {
@@ -65,7 +66,7 @@ public:
   // ---- Additions for the runner and the CLI (sweep/runner.cpp, cli/sweep_commands.cpp) ----
 
   // The schema version this code writes (PRAGMA user_version after migration).
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   int schema_version() const;
 
   // Stores the campaign's file text, registers its cases (kept if already known) and links them to it.

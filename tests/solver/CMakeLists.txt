@@ -6,4 +6,5 @@ rubble_add_test(test_contacts SOURCES test_contacts.cpp LIBS rubble_solver LABEL
 rubble_add_test(test_simulation SOURCES test_simulation.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_pile SOURCES test_pile.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_scene_setup SOURCES test_scene_setup.cpp LIBS rubble_solver LABELS solver)
+rubble_add_test(test_replica SOURCES test_replica.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_solve_cli SOURCES test_solve_cli.cpp LIBS rubble_solver LABELS solver)

@@ -1,9 +1,11 @@
 rubble_add_test(test_campaign SOURCES test_campaign.cpp LIBS rubble_sweep LABELS sweep)
+rubble_add_test(test_search SOURCES test_search.cpp LIBS rubble_sweep LABELS sweep)
 rubble_add_test(test_store SOURCES test_store.cpp LIBS rubble_sweep LABELS sweep)
 # The runner tests drive the real `rubble` binary (with a fake solver script, and once with the real one).
 rubble_add_test(test_runner SOURCES test_runner.cpp LIBS rubble_sweep LABELS sweep)
 add_dependencies(test_runner rubble)
-target_compile_definitions(test_runner PRIVATE FAKE_SOLVE="${CMAKE_CURRENT_SOURCE_DIR}/fake_solve.sh")
+target_compile_definitions(test_runner PRIVATE FAKE_SOLVE="${CMAKE_CURRENT_SOURCE_DIR}/fake_solve.sh"
+  FAKE_SEARCH_SOLVE="${CMAKE_CURRENT_SOURCE_DIR}/fake_search_solve.sh")
 if(MPI_FOUND)
   rubble_add_test(test_mpi SOURCES test_mpi.cpp LIBS rubble_sweep LABELS mpi) # one label: rubble_add_test passes a single one through
   add_dependencies(test_mpi rubble)

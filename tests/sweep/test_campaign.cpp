@@ -177,3 +177,73 @@ TEST(Campaign, ErrorsNameFileLineAndKey) {
   EXPECT_NE(e.find("bad.yaml:3"), std::string::npos) << e;
   EXPECT_NE(e.find("N_t"), std::string::npos) << e;
 }
+
+// ---- Replicas and search blocks (docs/sweep.md) ----
+
+TEST(Campaign, ReplicasMultiplyEveryPointAndReplicaZeroKeepsItsId) {
+  const std::string plain = "name: r\ngrid:\n  - {b: 0, v_imp_mps: [6, 8]}\n";
+  const auto one = campaign_parse(plain, "r.yaml");
+  const auto three =
+      campaign_parse("name: r\ndefaults: {replicas: 3}\ngrid:\n  - {b: 0, v_imp_mps: [6, 8]}\n", "r.yaml");
+  ASSERT_EQ(one.cases.size(), 2u);
+  ASSERT_EQ(three.cases.size(), 6u);
+  std::set<std::string> ids;
+  for (const auto& k : three.cases) ids.insert(k.id);
+  EXPECT_EQ(ids.size(), 6u);
+  // Replica 0 is the scene as given: databases from before replicas keep their results.
+  EXPECT_TRUE(ids.count(one.cases[0].id) && ids.count(one.cases[1].id));
+  std::map<int, int> per_replica;
+  for (const auto& k : three.cases) {
+    ++per_replica[k.params.replica];
+    EXPECT_EQ(k.params.seed, 1u) << "rotation mode keeps the pile";
+  }
+  EXPECT_EQ(per_replica, (std::map<int, int>{{0, 2}, {1, 2}, {2, 2}}));
+  // A block's own count overrides the defaults'; pile mode derives a new seed per replica.
+  const auto block = campaign_parse(
+      "name: r\ndefaults: {replicas: 3, seed: 5}\ngrid:\n  - {b: 0, v_imp_mps: 6, replicas: 2, replica_mode: "
+      "pile}\n",
+      "r.yaml");
+  ASSERT_EQ(block.cases.size(), 2u);
+  EXPECT_EQ(block.cases[0].params.seed, 5u);
+  EXPECT_NE(block.cases[1].params.seed, 5u);
+  EXPECT_EQ(block.cases[1].params.replica, 1);
+}
+
+TEST(Campaign, ReplicaAndSearchErrorsNameTheKey) {
+  EXPECT_NE(
+      error_of("name: r\ndefaults: {replicas: 0}\ngrid:\n  - {b: 0}\n").find("bad.yaml:2: key 'replicas'"),
+      std::string::npos);
+  EXPECT_NE(error_of("name: r\ngrid:\n  - {b: 0, replica_mode: spin}\n").find("'replica_mode'"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6, search: {v_imp_mps: [4, 16]}}\n")
+                .find("remove 'v_imp_mps'"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("name: r\ngrid:\n  - {b: 0, search: {target: 0.5}}\n").find("'search.v_imp_mps': required"),
+      std::string::npos);
+  EXPECT_NE(error_of("name: r\ngrid:\n  - {b: 0, search: {v_imp_mps: [9, 4]}}\n").find("0 < lo < hi"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of("name: r\ngrid:\n  - {b: 0, search: {v_imp_mps: [4, 9], tol: 1}}\n").find("'search.tol'"),
+      std::string::npos);
+  EXPECT_NE(error_of("name: r\ngrid:\n  - {b: 0, replicas: 4, search: {v_imp_mps: [4, 9], max_runs: 6}}\n")
+                .find("two speeds of 4 replicas"),
+            std::string::npos);
+}
+
+TEST(Campaign, SearchBlocksMakeGroupsNotCases) {
+  const auto c = campaign_parse("name: s\ndefaults: {N_t: 50, replicas: 2}\ngrid:\n"
+                                "  - {b: 0, v_imp_mps: 7}\n"
+                                "  - {b: 0, P_spin_h: [inf, 3], search: {target: 0.5, v_imp_mps: [4, 16], "
+                                "rel_tol: 0.05, max_runs: 20}}\n",
+                                "s.yaml");
+  EXPECT_EQ(c.cases.size(), 2u); // the fixed block's point, 2 replicas
+  ASSERT_EQ(c.searches.size(), 2u);
+  EXPECT_EQ(c.searches[0].label, "b=0 delta=90 P=inf");
+  EXPECT_EQ(c.searches[1].label, "b=0 delta=90 P=3h");
+  EXPECT_EQ(c.searches[1].replicas.count, 2);
+  EXPECT_DOUBLE_EQ(c.searches[1].spec.v_hi_mps, 16);
+  EXPECT_DOUBLE_EQ(c.searches[1].spec.rel_tol, 0.05);
+  EXPECT_EQ(c.searches[1].spec.max_runs, 20);
+  EXPECT_EQ(c.searches[1].base.N_t, 50);
+}

@@ -288,3 +288,83 @@ TEST(Runner, RealSolverTinyCampaign) {
       0);
   EXPECT_NE(out.find("2 cases (2 done, 0 pending)"), std::string::npos) << out;
 }
+
+// ---- Adaptive search (docs/sweep.md, `search:`) with a law-shaped fake solver ----
+
+TEST(Runner, SearchFindsEachGroupsThresholdResumesAndDryRunAgrees) {
+  Sandbox box("search");
+  const auto yaml = box.write(
+      "s.yaml", "name: s\ndefaults: {N_t: 50, N_p: 5, replicas: 2}\ngrid:\n"
+                "  - {b: 0, P_spin_h: [inf, 3], search: {target: 0.5, v_imp_mps: [4, 16], rel_tol: 0.02, "
+                "max_runs: 24}}\n");
+  const std::string db = quote(box.db().string());
+  std::string out;
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + db + " --dry-run", &out), 0) << out;
+  // Before anything ran: the range's ends and middle, every replica, for both groups.
+  EXPECT_NE(out.find("12 cases (0 done, 12 pending)\n"), std::string::npos) << out;
+  const std::string solver = " --solver-cmd " + quote(FAKE_SEARCH_SOLVE);
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + db + " -j 2" + solver, &out), 0) << out;
+  auto s = Store::open(box.db(), true);
+  const int n = count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'");
+  EXPECT_GT(n, 12);
+  EXPECT_LE(n, 48); // two groups' budgets
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state != 'done'"), 0);
+  EXPECT_EQ(count(s, "SELECT COUNT(DISTINCT replica) FROM cases"), 2);
+  ASSERT_EQ(rubble_cli("status --db " + db, &out), 0) << out;
+  // The fake's thresholds: v* = 8 (no spin) and 7 m/s (P = 3 h), each replica offset by <= 0.02.
+  const auto v_of = [&](const std::string& label) {
+    const auto at = out.find("search " + label);
+    EXPECT_NE(at, std::string::npos) << out;
+    const auto v = out.find("v* ", at);
+    return std::stod(out.substr(v + 3));
+  };
+  // 0.02 in M_LR/M_tot near the crossing, where dM/dv = -v/v*^2 ~ -1/8 per m/s, is up to 0.16 m/s.
+  EXPECT_NEAR(v_of("b=0 delta=90 P=inf"), 8.0, 0.2) << out;
+  EXPECT_NEAR(v_of("b=0 delta=90 P=3h"), 7.0, 0.2) << out;
+  // Nothing left to do: a second run and the dry run agree with the database.
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + db + " -j 2" + solver, &out), 0) << out;
+  EXPECT_EQ(count(Store::open(box.db(), true), "SELECT COUNT(*) FROM cases"), n);
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + db + " --dry-run", &out), 0) << out;
+  EXPECT_NE(out.find(std::to_string(n) + " cases (" + std::to_string(n) + " done, 0 pending)\n"),
+            std::string::npos)
+      << out;
+}
+
+TEST(Runner, SearchKilledAndResumedProposesWhatAnUninterruptedRunWould) {
+  const std::string text = "name: k\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n"
+                           "  - {b: 0, search: {v_imp_mps: [4, 16], rel_tol: 0.02, max_runs: 10}}\n";
+  Sandbox ref("search_ref"), cut("search_cut");
+  const auto solver = std::string(FAKE_SEARCH_SOLVE);
+  std::string out;
+  ASSERT_EQ(rubble_cli("run " + quote(ref.write("k.yaml", text).string()) + " --db " +
+                           quote(ref.db().string()) + " --solver-cmd " + quote(solver),
+                       &out),
+            0)
+      << out;
+  // The interrupted run: a solver that sleeps, killed after the first cases are recorded.
+  const auto slow = cut.write("slow.sh", "#!/bin/sh\nsleep 0.3\nexec " + quote(solver) + " \"$@\"\n");
+  fs::permissions(slow, fs::perms::owner_all);
+  const auto yaml = cut.write("k.yaml", text);
+  const pid_t pid = rubble_spawn(
+      {"run", yaml.string(), "--db", cut.db().string(), "--solver-cmd", slow.string()}, cut.dir / "run1.log");
+  int done = 0;
+  for (int i = 0; i < 400 && done < 4; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    if (fs::exists(cut.db())) try {
+        done = count(Store::open(cut.db(), true), "SELECT COUNT(*) FROM cases WHERE state = 'done'");
+      } catch (...) {
+      }
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  ASSERT_GE(done, 4);
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(cut.db().string()) +
+                           " --solver-cmd " + quote(solver),
+                       &out),
+            0)
+      << out;
+  // Same speeds in both databases: the proposals depend only on the finished results.
+  const std::string speeds = "SELECT group_concat(v, ' ') FROM (SELECT v_imp_mps AS v FROM cases ORDER BY v)";
+  EXPECT_EQ(Store::open(cut.db(), true).query(speeds).rows.at(0).at(0),
+            Store::open(ref.db(), true).query(speeds).rows.at(0).at(0));
+}

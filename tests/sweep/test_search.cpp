@@ -1,0 +1,109 @@
+// The adaptive Q* search's step (sweep/search.hpp) on synthetic outcomes: no solver, no database.
+#include "sweep/search.hpp"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <random>
+
+using namespace rubble;
+using namespace rubble::sweep;
+
+namespace {
+
+// The universal law in speed: M_LR/M_tot = 1 - 0.5 (v / v_half)^2 crosses 0.5 at v_half... scaled so that
+// it crosses the target 0.5 at v_star: f = 1 - 0.5 (v / v_star)^2.
+double law(double v, double v_star) {
+  return 1.0 - 0.5 * (v / v_star) * (v / v_star);
+}
+
+struct Run {
+  SearchState last;
+  std::vector<SearchObservation> obs;
+  int rounds = 0;
+};
+
+// Drives the search to its end, answering every proposal at once: f(v) + Gaussian noise of sigma.
+Run search_drive(const SearchSpec& spec, int replicas, double v_star, double sigma, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  Run r;
+  for (; r.rounds < 100; ++r.rounds) {
+    r.last = search_step(spec, replicas, r.obs, 1.0);
+    if (r.last.next_speeds.empty()) break;
+    for (double v : r.last.next_speeds)
+      for (int k = 0; k < replicas; ++k) r.obs.push_back({v, k, true, law(v, v_star) + sigma * noise(rng)});
+  }
+  return r;
+}
+
+} // namespace
+
+TEST(Search, StartsWithTheRangeEndsAndMiddle) {
+  const SearchSpec spec{0.5, 4, 16, 0.03, 24};
+  const auto s = search_step(spec, 2, {}, 1.0);
+  EXPECT_EQ(s.phase, "start");
+  EXPECT_EQ(s.next_speeds, (std::vector<double>{4, 10, 16}));
+}
+
+TEST(Search, WaitsForUnfinishedCasesAndNeverRepeatsASpeed) {
+  const SearchSpec spec{0.5, 4, 16, 0.03, 24};
+  std::vector<SearchObservation> obs{{4, 0, true, 0.9}, {10, 0, true, 0.4}, {16, 0, false, NAN}};
+  EXPECT_EQ(search_step(spec, 1, obs, 1.0).phase, "waiting");
+  EXPECT_TRUE(search_step(spec, 1, obs, 1.0).next_speeds.empty());
+  obs[2] = {16, 0, true, 0.1};
+  const auto s = search_step(spec, 1, obs, 1.0);
+  ASSERT_EQ(s.next_speeds.size(), 1u);
+  EXPECT_GT(s.next_speeds[0], 4);
+  EXPECT_LT(s.next_speeds[0], 10); // inside the bracket [4, 10]
+  EXPECT_DOUBLE_EQ(s.bracket_lo_mps, 4);
+  EXPECT_DOUBLE_EQ(s.bracket_hi_mps, 10);
+  // The same finished results give the same proposal (resume, --dry-run and MPI rely on it).
+  EXPECT_EQ(search_step(spec, 1, obs, 1.0).next_speeds, s.next_speeds);
+}
+
+TEST(Search, ExtendsTheRangeWhenTheTargetIsNotBracketed) {
+  const SearchSpec spec{0.5, 4, 8, 0.03, 24};
+  const std::vector<SearchObservation> high{{4, 0, true, 0.95}, {6, 0, true, 0.9}, {8, 0, true, 0.8}};
+  const auto up = search_step(spec, 1, high, 1.0);
+  EXPECT_EQ(up.phase, "bracketing");
+  EXPECT_EQ(up.next_speeds, (std::vector<double>{10}));
+  const std::vector<SearchObservation> low{{4, 0, true, 0.3}, {6, 0, true, 0.2}, {8, 0, true, 0.1}};
+  EXPECT_EQ(search_step(spec, 1, low, 1.0).next_speeds, (std::vector<double>{3.2}));
+}
+
+TEST(Search, ExactLawConvergesOnTheThresholdAtOnce) {
+  // Linear in v^2 is the law's form: once bracketed with 3 noise-free speeds the crossing is exact.
+  const SearchSpec spec{0.5, 4, 16, 0.03, 24};
+  const auto r = search_drive(spec, 1, 8.3, 0.0, 1);
+  EXPECT_EQ(r.last.phase, "converged");
+  EXPECT_NEAR(r.last.v_star_mps, 8.3, 1e-9);
+  EXPECT_NEAR(r.last.qstar_J_kg, 8.3 * 8.3, 1e-7); // q_per_v2 = 1 here
+}
+
+TEST(Search, NoisySearchesStopWithinBudgetAndTheirIntervalsCoverTheTruth) {
+  // Noise 0.03 per run (the pile-to-pile scatter at N_t = 500, docs/accuracy.md), 4 replicas, budget 40.
+  // Over 200 seeded searches: the stated 95% half-width must cover the true Q* in >= 85% (t intervals from
+  // a handful of degrees of freedom, and a stopping rule that looks at them, cover a little less than
+  // nominal; below 85% would be a broken interval) and each search ends within its budget.
+  const SearchSpec spec{0.5, 4, 16, 0.05, 40};
+  const double v_star = 8.3, q_true = v_star * v_star;
+  int covered = 0, converged = 0;
+  const int n = 200;
+  for (int i = 0; i < n; ++i) {
+    const auto r = search_drive(spec, 4, v_star, 0.03, 1000 + i);
+    EXPECT_LE(r.last.runs, spec.max_runs);
+    ASSERT_TRUE(std::isfinite(r.last.qstar_J_kg)) << i;
+    converged += r.last.phase == "converged";
+    const double half = r.last.rel_halfwidth * r.last.qstar_J_kg;
+    covered += std::abs(r.last.qstar_J_kg - q_true) <= half;
+  }
+  EXPECT_GE(covered, 0.85 * n) << covered;
+  EXPECT_GE(converged, 0.5 * n) << converged; // 5% in 40 runs at this noise: most searches get there
+}
+
+TEST(Search, StopsAtTheBudget) {
+  const SearchSpec spec{0.5, 4, 16, 1e-6, 6}; // an unreachable tolerance
+  const auto r = search_drive(spec, 1, 8.3, 0.03, 5);
+  EXPECT_EQ(r.last.phase, "budget");
+  EXPECT_EQ(r.last.runs, 6);
+}
