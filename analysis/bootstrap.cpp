@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <random>
+#include <set>
 
 namespace rubble::analysis {
 namespace {
@@ -61,37 +63,56 @@ std::vector<PointStats> group_points(const Group& g) {
   return out;
 }
 
+// Two-sided 95% Student t quantile for dof degrees of freedom, over the normal's 1.96: the factor by which
+// a percentile interval from few units is widened (an "expanded" percentile interval).
+double expansion(int dof) {
+  static const double t[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                             2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
+                             2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  if (dof < 1) return not_a_number;
+  return (dof <= 30 ? t[dof - 1] : 1.96 + 2.4 / dof) / 1.96;
+}
+
+Interval expand(const Interval& i, double estimate, double factor) {
+  if (!std::isfinite(i.lo) || !std::isfinite(i.hi) || !std::isfinite(factor)) return {}; // too few units
+  if (!std::isfinite(estimate)) return i;
+  return {estimate - factor * std::max(0.0, estimate - i.lo),
+          estimate + factor * std::max(0.0, i.hi - estimate)};
+}
+
 Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerived& bodies,
                             const BootstrapOptions& opt) {
   Bootstrap b;
   b.resamples = opt.resamples;
   b.seed = opt.seed;
+  // The units: replica indices, shared by every point and group (replica k is the same target everywhere,
+  // so its runs are correlated: a strong pile is strong at every speed and spin). Resampled as clusters.
+  std::set<int> replica_set;
+  for (const auto& g : groups)
+    for (const auto& r : g.rows) replica_set.insert(r.replica);
+  const std::vector<int> replicas(replica_set.begin(), replica_set.end());
+  const std::size_t R = replicas.size();
+  const bool clusters = R >= 2;
+  b.unit = clusters ? fmt::format("replicas ({} targets, each resampled with all its runs)", R)
+                    : "runs within each group (no replicas)";
+  // Per group and point: the row of each replica index (or none).
   std::vector<std::vector<std::vector<std::size_t>>> points;
-  std::vector<bool> by_runs;
-  bool any_replicas = false, any_runs = false;
-  for (const auto& g : groups) {
-    points.push_back(point_rows(g));
-    const bool replicas =
-        std::any_of(points.back().begin(), points.back().end(), [](const auto& p) { return p.size() >= 2; });
-    by_runs.push_back(!replicas);
-    (replicas ? any_replicas : any_runs) = true;
-  }
-  b.unit = any_replicas && any_runs ? "replicas within each grid point (groups without replicas: runs)"
-           : any_replicas           ? "replicas within each grid point"
-                                    : "runs within each group (no replicas)";
+  for (const auto& g : groups) points.push_back(point_rows(g));
   // mt19937_64 is specified exactly by the standard; indices by modulo (bias < 1e-17): portable draws.
   std::mt19937_64 rng(opt.seed);
   const std::size_t G = groups.size();
   std::vector<std::vector<double>> vline(G), law(G);
   std::vector<double> K_vline, K_law, c_vline, c_law;
+  std::vector<std::size_t> drawn(R);
   for (int r = 0; r < opt.resamples; ++r) {
+    for (auto& d : drawn) d = rng() % std::max<std::size_t>(R, 1);
     std::vector<GroupFit> fits;
     for (std::size_t gi = 0; gi < G; ++gi) {
       const Group& g = groups[gi];
       Group s;
       s.key = g.key;
       const std::size_t n = g.v_imp_mps.size();
-      if (by_runs[gi]) {
+      if (!clusters) {
         for (std::size_t j = 0; j < n; ++j) {
           const std::size_t k = rng() % n;
           s.v_imp_mps.push_back(g.v_imp_mps[k]);
@@ -103,12 +124,14 @@ Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerive
           double mean = 0;
           for (auto i : rows) mean += g.M_LR_over_M_tot[i];
           mean /= static_cast<double>(m);
+          // sqrt(m/(m-1)): the resampled mean's variance is then s^2/m, not (m-1)/m of it.
           const double inflate = m >= 2 ? std::sqrt(m / (m - 1.0)) : 0.0;
-          for (std::size_t j = 0; j < m; ++j) {
-            const std::size_t k = rows[rng() % m];
-            s.v_imp_mps.push_back(g.v_imp_mps[k]);
-            s.M_LR_over_M_tot.push_back(mean + inflate * (g.M_LR_over_M_tot[k] - mean));
-          }
+          for (auto d : drawn)
+            for (auto i : rows)
+              if (g.rows[i].replica == replicas[d]) {
+                s.v_imp_mps.push_back(g.v_imp_mps[i]);
+                s.M_LR_over_M_tot.push_back(mean + inflate * (g.M_LR_over_M_tot[i] - mean));
+              }
         }
       }
       fits.push_back(group_fit(s, bodies));
@@ -121,14 +144,25 @@ Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerive
     c_vline.push_back(spin.cstar_vline.value);
     c_law.push_back(spin.cstar_law.value);
   }
+  // Few units: widen the percentile interval about the estimate by t(dof)/1.96, dof = units - 1 (replicas)
+  // or runs - 2 (a group's pairs bootstrap).
+  std::vector<GroupFit> full;
+  for (const auto& g : groups) full.push_back(group_fit(g, bodies));
+  const SpinFit spin = spin_fit(full, bodies);
+  const double f_clusters = expansion(static_cast<int>(R) - 1);
   for (std::size_t gi = 0; gi < G; ++gi) {
-    b.vline.push_back(interval_of(vline[gi], opt.resamples));
-    b.law.push_back(interval_of(law[gi], opt.resamples));
+    const double f = clusters ? f_clusters : expansion(static_cast<int>(groups[gi].v_imp_mps.size()) - 2);
+    b.vline.push_back(expand(interval_of(vline[gi], opt.resamples), full[gi].vline.value_J_kg, f));
+    b.law.push_back(expand(interval_of(law[gi], opt.resamples), full[gi].law.value_J_kg, f));
   }
-  b.K_vline = interval_of(K_vline, opt.resamples);
-  b.K_law = interval_of(K_law, opt.resamples);
-  b.cstar_vline = interval_of(c_vline, opt.resamples);
-  b.cstar_law = interval_of(c_law, opt.resamples);
+  std::size_t min_runs = 0;
+  for (const auto& g : groups)
+    min_runs = min_runs == 0 ? g.v_imp_mps.size() : std::min(min_runs, g.v_imp_mps.size());
+  const double f_spin = clusters ? f_clusters : expansion(static_cast<int>(min_runs) - 2);
+  b.K_vline = expand(interval_of(K_vline, opt.resamples), spin.K_vline.value, f_spin);
+  b.K_law = expand(interval_of(K_law, opt.resamples), spin.K_law.value, f_spin);
+  b.cstar_vline = expand(interval_of(c_vline, opt.resamples), spin.cstar_vline.value, f_spin);
+  b.cstar_law = expand(interval_of(c_law, opt.resamples), spin.cstar_law.value, f_spin);
   return b;
 }
 

@@ -38,11 +38,15 @@ struct Bootstrap {
   Interval K_vline, K_law, cstar_vline, cstar_law;
 };
 
-// Percentile intervals (2.5%, 97.5%) over resamples of the outcomes. At a point with n >= 2 runs its
-// replicas are drawn with replacement, as mean + sqrt(n/(n-1)) (x - mean) so that the resampled mean's
-// variance is the unbiased s^2/n (plain resampling of 4 replicas gives 3/4 of it). A group in which every
-// point has one run is resampled by runs (pairs bootstrap); points with one run in a group that has
-// replicas elsewhere are held fixed. An interval is null when fewer than 90% of the resamples give a value.
+// 95% intervals by resampling the units of scatter. With replicas (>= 2 replica indices among the rows) the
+// unit is the replica: replica k is the same target (pile and orientation) at every speed and spin, so its
+// runs are correlated (a strong pile is strong everywhere) and are drawn together: each resample draws R
+// replica indices with replacement and takes every run of each (a cluster bootstrap, the spin and no-spin
+// groups drawn jointly so K keeps the pairing). A run enters as mean + sqrt(m/(m-1)) (x - mean), m the
+// replicas at its point, so that a resampled mean has the unbiased variance. Without replicas each group's
+// runs are resampled (pairs bootstrap). The percentile interval (2.5%, 97.5%) is then widened about the
+// estimate by t_(dof, 0.975)/1.96, dof = R - 1 (or runs - 2): from 4 replicas a percentile interval alone
+// covers ~85%, not 95%. Null when fewer than 90% of the resamples give a value, or dof < 1.
 Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerived& bodies,
                             const BootstrapOptions& options = {});
 

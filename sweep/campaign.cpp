@@ -201,8 +201,9 @@ SceneParams replica_params(const SceneParams& point, int k, const ReplicaSpec& s
   if (k <= 0) return p;
   p.replica = k;
   // A new pile: a seed far from the base's neighbours (seeds 1, 2, 3 are a user's natural choice).
+  // Below 2^53: JSON readers that hold numbers as doubles (python, the results table) keep it exact.
   if (spec.new_piles)
-    p.seed = splitmix64(point.seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k)));
+    p.seed = splitmix64(point.seed ^ (0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(k))) >> 11;
   return p;
 }
 

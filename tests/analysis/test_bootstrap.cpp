@@ -12,15 +12,23 @@ using namespace rubble::analysis::test;
 
 namespace {
 
-// A head-on campaign at two spins, `replicas` runs per point, noise sigma per run.
+// A head-on campaign at two spins, `replicas` runs per point, noise sigma per run plus an offset of sd
+// sigma_target per replica shared by all its runs (a stronger or weaker pile, as measured:
+// docs/measurements.md).
 std::vector<sweep::OutcomeRow> replica_campaign(const BodiesDerived& d, double q0, double K, int replicas,
-                                                double sigma, std::mt19937_64& rng) {
+                                                double sigma, std::mt19937_64& rng, double sigma_target = 0) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> offset;
+  for (int k = 0; k < replicas; ++k) offset.push_back(sigma_target * normal(rng));
   std::vector<sweep::OutcomeRow> rows;
   for (double P : {no_spin, 3.0}) {
     const double q = q0 * (1.0 - K * omega_ratio_sq(d, P));
     for (int k = 0; k < replicas; ++k) {
       auto g = law_group(d, 0, 90, P, q, {0.8, 0.9, 1.0, 1.1, 1.2}, sigma, &rng);
-      for (auto& r : g) r.replica = k;
+      for (auto& r : g) {
+        r.replica = k;
+        r.M_LR_over_M_tot += offset[k];
+      }
       rows.insert(rows.end(), g.begin(), g.end());
     }
   }
@@ -50,30 +58,31 @@ TEST(Bootstrap, SameOutcomesSameIntervals) {
   const auto b = summary_compute(rows, "x", {300, 9});
   EXPECT_EQ(a.bootstrap.K_law.lo, b.bootstrap.K_law.lo);
   EXPECT_EQ(a.bootstrap.law[0].hi, b.bootstrap.law[0].hi);
-  EXPECT_EQ(a.bootstrap.unit, "replicas within each grid point");
+  EXPECT_EQ(a.bootstrap.unit, "replicas (4 targets, each resampled with all its runs)");
 }
 
 TEST(Bootstrap, IntervalsCoverTheTruth) {
-  // 150 seeded campaigns, 4 replicas, noise 0.03 per run: the 95% intervals of Q*_law (no spin) and K_law
-  // must cover the generating values in [85%, 99%] of them. Binomial sd at 95% over 150 is 1.8%; the
-  // bootstrap of 4 replicas per point is a little narrow, so the lower bound allows ~5 sd; 99% catches
-  // intervals that are far too wide.
+  // 150 seeded campaigns, 4 replicas, noise 0.02 per run and 0.03 per replica (its pile), the measured scale
+  // at N_t = 300 (docs/measurements.md). The 95% intervals of Q*_law (no spin) and K_law must cover the
+  // generating values in [88%, 99.5%] of them: the binomial sd at 95% over 150 is 1.8%, so 88% is ~4 sd
+  // below nominal (without its t widening the interval covers 83% here and fails); 99.5% catches
+  // intervals far too wide.
   const auto d = bodies_derive(bodies_default());
   const double q0 = 3.0, K = 0.4;
   int q_in = 0, K_in = 0;
   const int n = 150;
   for (int i = 0; i < n; ++i) {
     std::mt19937_64 rng(100 + i);
-    const auto s = summary_compute(replica_campaign(d, q0, K, 4, 0.03, rng), "x", {400, 7});
+    const auto s = summary_compute(replica_campaign(d, q0, K, 4, 0.02, rng, 0.03), "x", {400, 7});
     const auto& qi = s.bootstrap.law[1]; // groups: P = 3 h first, no spin last
     ASSERT_TRUE(std::isinf(s.groups[1].key.P_spin_h));
     q_in += qi.lo <= q0 && q0 <= qi.hi;
     K_in += s.bootstrap.K_law.lo <= K && K <= s.bootstrap.K_law.hi;
   }
-  EXPECT_GE(q_in, 0.85 * n) << q_in;
-  EXPECT_LE(q_in, 0.99 * n) << q_in;
-  EXPECT_GE(K_in, 0.85 * n) << K_in;
-  EXPECT_LE(K_in, 0.99 * n) << K_in;
+  EXPECT_GE(q_in, 0.88 * n) << q_in;
+  EXPECT_LE(q_in, 0.995 * n) << q_in;
+  EXPECT_GE(K_in, 0.88 * n) << K_in;
+  EXPECT_LE(K_in, 0.995 * n) << K_in;
 }
 
 TEST(Bootstrap, SummaryJsonCarriesIntervalsAndRunCounts) {

@@ -9,4 +9,5 @@ target_compile_definitions(test_runner PRIVATE FAKE_SOLVE="${CMAKE_CURRENT_SOURC
 if(MPI_FOUND)
   rubble_add_test(test_mpi SOURCES test_mpi.cpp LIBS rubble_sweep LABELS mpi) # one label: rubble_add_test passes a single one through
   add_dependencies(test_mpi rubble)
+  target_compile_definitions(test_mpi PRIVATE FAKE_SEARCH_SOLVE="${CMAKE_CURRENT_SOURCE_DIR}/fake_search_solve.sh")
 endif()

@@ -206,6 +206,7 @@ TEST(Campaign, ReplicasMultiplyEveryPointAndReplicaZeroKeepsItsId) {
   ASSERT_EQ(block.cases.size(), 2u);
   EXPECT_EQ(block.cases[0].params.seed, 5u);
   EXPECT_NE(block.cases[1].params.seed, 5u);
+  EXPECT_LT(block.cases[1].params.seed, 1ULL << 53); // exact in JSON doubles
   EXPECT_EQ(block.cases[1].params.replica, 1);
 }
 

@@ -61,3 +61,31 @@ TEST(Mpi, ThreeRanksGiveTheLocalResults) {
                          .query("SELECT COUNT(DISTINCT rank) FROM attempts WHERE status = 'ok'");
   EXPECT_EQ(*ranks.rows[0][0], "2");
 }
+
+// A search block (docs/sweep.md) proposes from the database, so MPI ranks search as the local pool does.
+TEST(Mpi, SearchProposesTheLocalSpeeds) {
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) GTEST_SKIP() << "mpirun not installed";
+  const auto dir = fs::temp_directory_path() / ("rubble_test_mpi_search_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto yaml = dir / "s.yaml";
+  std::ofstream(yaml) << "name: s\ndefaults: {N_t: 50, N_p: 5, replicas: 2}\ngrid:\n"
+                         "  - {b: 0, P_spin_h: [inf, 3], search: {v_imp_mps: [4, 16], rel_tol: 0.02, "
+                         "max_runs: 16}}\n";
+  const std::string bin = RUBBLE_BINARY, solver = std::string(" --solver-cmd '") + FAKE_SEARCH_SOLVE + "'";
+  ASSERT_EQ(shell("'" + bin + "' run '" + yaml.string() + "' --db '" + (dir / "local.sqlite").string() +
+                      "' -j 2" + solver,
+                  dir / "local.log"),
+            0)
+      << slurp(dir / "local.log");
+  ASSERT_EQ(shell("mpirun --allow-run-as-root --oversubscribe -np 3 '" + bin + "' run '" + yaml.string() +
+                      "' --backend mpi --heartbeat 2 --db '" + (dir / "mpi.sqlite").string() + "'" + solver,
+                  dir / "mpi.log"),
+            0)
+      << slurp(dir / "mpi.log");
+  const std::string ids =
+      "SELECT group_concat(case_id, ' ') FROM (SELECT case_id FROM cases ORDER BY case_id)";
+  const auto local = Store::open(dir / "local.sqlite", true).query(ids).rows.at(0).at(0);
+  EXPECT_GT(local.value_or("").size(), 12u * 17u); // more than the first round's 12 ids
+  EXPECT_EQ(Store::open(dir / "mpi.sqlite", true).query(ids).rows.at(0).at(0), local);
+}
