@@ -3,7 +3,7 @@
 # target alone, spinning (P = 3 h, (omega/omega_crit)^2 = 0.6) or not. M_LR/M_tot = M_t/M_tot = 0.909 when the
 # target keeps all its mass; the LR axis ratios show its deformation.
 name: spin-alone
-description: The target alone over 3 t_dyn, spinning at P = 3 h or not, N_t 300 and 1000, fast, 2 replicas
+description: The target alone over 3 t_dyn, spinning at P = 3 h or not, N_t 300, fast, 2 replicas
 defaults:
   preset: fast
   t_end_tdyn: 3
@@ -15,4 +15,4 @@ grid:
   - b: 0
     delta_deg: 90
     P_spin_h: [inf, 3]
-    N_t: [300, 1000]
+    N_t: 300
