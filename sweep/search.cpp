@@ -153,6 +153,46 @@ SearchState search_step(const SearchSpec& spec, int replicas, const std::vector<
     const double se_z = std::sqrt(s2 / (slope * slope) * (1.0 / W + dz * dz / Szz));
     s.rel_halfwidth = t975(dof) * se_z / z_star;
   }
+  // Replica k is the same target at every speed, and a pile is stronger or weaker at all of them
+  // (docs/measurements.md): the runs are not independent, and the R replicas are. Each replica's own
+  // crossing (same speeds, same regression) gives R values of z*; their spread over sqrt(R) bounds the
+  // uncertainty from below when it is the larger.
+  if (replicas >= 2 && slope < 0) {
+    std::vector<double> z_k;
+    for (int k = 0; k < replicas; ++k) {
+      double w = 0, zs = 0, fs = 0;
+      std::vector<std::pair<double, double>> pts_k;
+      for (const auto& o : obs)
+        if (o.replica == k && o.finished && std::isfinite(o.M_LR))
+          for (const auto& p : near)
+            if (speed_round(o.v_imp_mps) == p.v_imp_mps) pts_k.push_back({p.v_imp_mps * p.v_imp_mps, o.M_LR});
+      for (const auto& [z, f] : pts_k) {
+        w += 1;
+        zs += z;
+        fs += f;
+      }
+      if (pts_k.size() < 2) continue;
+      double szz = 0, szf = 0;
+      for (const auto& [z, f] : pts_k) {
+        szz += (z - zs / w) * (z - zs / w);
+        szf += (z - zs / w) * (f - fs / w);
+      }
+      if (!(szz > 0) || !(szf < 0)) continue;
+      const double c1 = szf / szz;
+      z_k.push_back(zs / w + (t - fs / w) / c1);
+    }
+    if (z_k.size() >= 2) {
+      double m = 0, ss = 0;
+      for (double z : z_k) m += z;
+      m /= static_cast<double>(z_k.size());
+      for (double z : z_k) ss += (z - m) * (z - m);
+      const double se_cluster = std::sqrt(ss / static_cast<double>(z_k.size() - 1) / z_k.size());
+      const double rel = t975(static_cast<int>(z_k.size()) - 1) * se_cluster / z_star;
+      if (!(rel <= s.rel_halfwidth)) s.rel_halfwidth = rel;
+    } else {
+      s.rel_halfwidth = std::numeric_limits<double>::infinity(); // not yet one crossing per replica
+    }
+  }
   if (s.rel_halfwidth <= spec.rel_tol) {
     s.phase = waiting ? "waiting" : "converged";
     return s;

@@ -45,9 +45,12 @@ struct SearchState {
 // - Otherwise the bracket [last speed above, first at or below] and a weighted (replica count) regression
 //   of the replica means on v^2 (linear in Q_R, the universal law's form with a free intercept) over the 4
 //   speeds nearest the bracket; v* where it crosses the target, its 95% half-width (t quantile) from the
-//   larger of the replicas' pooled variance and the fit's residual variance. Converged once the Q* half-width
-//   is <= rel_tol Q*; else one new speed at v* (1 +- h), h = half the relative v* half-width in [2%, 10%],
-//   on the side with fewer speeds, kept inside the bracket; rounded to 1 mm/s, never on an existing speed.
+//   larger of the replicas' pooled variance and the fit's residual variance, and, with replicas, at least
+//   the spread of the replicas' own crossings over sqrt(R) (t with R - 1 dof: a replica is one target at
+//   every speed, so its runs are correlated and R, not the run count, is the sample size). Converged once the
+//   Q* half-width is <= rel_tol Q*; else one new speed at v* (1 +- h), h = half the relative v* half-width in
+//   [2%, 10%], on the side with fewer speeds, kept inside the bracket; rounded to 1 mm/s, never on an
+//   existing speed.
 // - Stops (phase budget) when another speed's replicas would pass max_runs.
 SearchState search_step(const SearchSpec& spec, int replicas, const std::vector<SearchObservation>& obs,
                         double q_per_v2);
