@@ -107,3 +107,20 @@ TEST(Search, StopsAtTheBudget) {
   EXPECT_EQ(r.last.phase, "budget");
   EXPECT_EQ(r.last.runs, 6);
 }
+
+TEST(Search, CorrelatedReplicasCountAsReplicasNotRuns) {
+  // Each replica (pile) is offset by the same amount at every speed, as measured (docs/measurements.md):
+  // 4 speeds x 4 replicas are 4 independent samples, not 16. The replica rule must widen the half-width
+  // well beyond what the same runs give when read as independent (replicas = 1): the pooled estimate divides
+  // by 16 runs with 12 dof, the replicas' crossings by 4 with t(3) = 3.18, about 2.9 times wider here.
+  const SearchSpec spec{0.5, 4, 16, 0.03, 100};
+  const double offsets[] = {-0.05, -0.02, 0.02, 0.05};
+  std::vector<SearchObservation> obs;
+  for (double v : {7.6, 8.0, 8.4, 8.8})
+    for (int k = 0; k < 4; ++k) obs.push_back({v, k, true, law(v, 8.3) + offsets[k]});
+  const auto paired = search_step(spec, 4, obs, 1.0);
+  const auto independent = search_step(spec, 1, obs, 1.0);
+  ASSERT_TRUE(std::isfinite(independent.rel_halfwidth));
+  EXPECT_GT(paired.rel_halfwidth, 2.0 * independent.rel_halfwidth);
+  EXPECT_NEAR(paired.v_star_mps, independent.v_star_mps, 1e-12); // the estimate itself is the same
+}
