@@ -8,6 +8,14 @@ v=$(sed -n 's/^v_imp_mps: *//p' "$yaml")
 b=$(sed -n 's/^b: *//p' "$yaml")
 P=$(sed -n 's/^P_spin_h: *//p' "$yaml")
 k=$(sed -n 's/^replica: *//p' "$yaml")
+# The resolved scene as JSON, as the real solver echoes it (the runner checks it against the case).
+scene=$(awk -F': ' '
+  /^#/ || NF < 2 { next }
+  { k = $1; v = substr($0, length($1) + 3)
+    if (v == ".inf") v = "\"inf\""; else if (v == "-.inf") v = "\"-inf\""
+    else if (v == "auto" && (k == "k_n" || k == "dt_s")) v = "null"
+    else if (v !~ /^"/ && v !~ /^(true|false|[-+0-9.eE]+)$/) v = "\"" v "\""
+    printf "%s\"%s\": %s", (n++ ? ", " : ""), k, v }' "$yaml")
 m=$(awk -v v="$v" -v P="$P" -v k="${k:-0}" 'BEGIN {
   vs = (P == "inf" || P == ".inf") ? 8 : 7
   off = 0.02 * (((k * 37 + int(v * 1000)) % 7) - 3) / 3
@@ -15,7 +23,7 @@ m=$(awk -v v="$v" -v P="$P" -v k="${k:-0}" 'BEGIN {
   printf "%.6f", f < 0 ? 0 : f }')
 cat > "$out/result.json.tmp" <<JSON
 {"rubble_version": "fake", "physics_version": 1, "seed": 1, "replica": ${k:-0},
- "scene": {"b": $b, "v_imp_mps": $v},
+ "scene": {$scene},
  "bodies": {"N_t": 50, "N_p": 5, "M_t_kg": 8.4e12, "M_p_kg": 8.4e11, "R_t_m": 1000, "R_p_m": 464},
  "numerics": {"steps": 100, "dt_s": 0.01, "stop_reason": "t_end"},
  "outcome": {"M_tot_kg": 9.24e12, "M_LR_kg": 9e12, "M_LR_over_M_tot": $m, "n_fragments": 3},
