@@ -22,6 +22,7 @@ add_library(rubble_solver
   result_io.cpp
   solve.cpp
   xdmf.cpp
+  replica.cpp
   version.cpp
   progress.cpp
 )

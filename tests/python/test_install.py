@@ -29,7 +29,7 @@ def test_install():
     # The installed program runs from the prefix (its campaigns parse).
     dry = subprocess.run([os.path.join(PREFIX, "bin", "rubble"), "run", os.path.join(share, "campaigns/quick.yaml"),
                           "--db", os.path.join(PREFIX, "none.sqlite"), "--dry-run"], capture_output=True, text=True)
-    assert dry.returncode == 0 and "12 cases" in dry.stdout, dry.stdout + dry.stderr
+    assert dry.returncode == 0 and "96 cases" in dry.stdout, dry.stdout + dry.stderr
 
 
 def test_pip_offline():

@@ -1,0 +1,56 @@
+// Replicas as the unit of scatter (docs/analysis.md, "Replicas and intervals"): per-point means and
+// spreads, and bootstrap 95% intervals on Q*_RD per group, K and c*.
+#pragma once
+
+#include "analysis/groups.hpp"
+#include "analysis/qstar.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rubble::analysis {
+
+// One grid point of a group: the runs at one speed (its replicas).
+struct PointStats {
+  double v_imp_mps = 0;
+  int n = 0;
+  double mean = not_a_number;
+  double sd = not_a_number; // sample standard deviation; NaN for one run
+};
+// Points of a group by speed (equal to 1e-9 relative).
+std::vector<PointStats> group_points(const Group& group);
+
+struct Interval {
+  double lo = not_a_number, hi = not_a_number;
+};
+
+struct BootstrapOptions {
+  int resamples = 2000;
+  std::uint64_t seed = 20140158; // fixed: the same outcomes give the same intervals
+};
+
+struct Bootstrap {
+  int resamples = 0;
+  std::uint64_t seed = 0;
+  std::string unit;                 // what was resampled, in words
+  std::vector<Interval> vline, law; // per group, the groups' order
+  Interval K_vline, K_law, cstar_vline, cstar_law;
+};
+
+// 95% intervals by resampling the units of scatter. With replicas (>= 2 replica indices among the rows) the
+// unit is the replica: replica k is the same target (pile and orientation) at every speed and spin, so its
+// runs are correlated (a strong pile is strong everywhere) and are drawn together: each resample draws R
+// replica indices with replacement and takes every run of each (a cluster bootstrap, the spin and no-spin
+// groups drawn jointly so K keeps the pairing). A run enters as mean + sqrt(m/(m-1)) (x - mean), m the
+// replicas at its point, so that a resampled mean has the unbiased variance. Without replicas each group's
+// runs are resampled (pairs bootstrap). The percentile interval (2.5%, 97.5%) is then widened about the
+// estimate by t_(dof, 0.975)/1.96, dof = R - 1 (or runs - 2): from 4 replicas a percentile interval alone
+// covers ~85%, not 95%. Null when fewer than 90% of the resamples give a value, or dof < 1.
+Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerived& bodies,
+                            const BootstrapOptions& options = {});
+
+// The p-quantile (0..1) of values, linear interpolation between order statistics; NaN when empty.
+double quantile(std::vector<double> values, double p);
+
+} // namespace rubble::analysis
