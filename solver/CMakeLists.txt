@@ -28,7 +28,10 @@ add_library(rubble_solver
 )
 target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 # Only version.cpp sees the version, so a new commit recompiles one file, not the library.
-set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
+# The version goes through a generated header (rewritten only when it changes), not a per-file definition: a
+# definition changes the target's flags file, which recompiled the whole library after every commit.
+configure_file(git_version.hpp.in ${CMAKE_BINARY_DIR}/generated/solver/git_version.hpp @ONLY)
+target_include_directories(rubble_solver PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(rubble_solver PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX PRIVATE hdf5::hdf5 PkgConfig::XXHASH hwy::hwy)
 # Compile the SIMD kernels for every target Highway can reach on this architecture, including the scalar
