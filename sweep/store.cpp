@@ -816,9 +816,10 @@ void Store::query_readonly(const std::string& sql,
 }
 
 std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std::string& campaign) const {
-  static const std::set<std::string> kAxes{"b",     "delta_deg",  "P_spin_h",       "v_imp_mps",
-                                           "seed",  "pile_cache", "snapshot_every", "snapshot_frames",
-                                           "preset"};
+  // Grid axes, replicas (same physics, another target) and keys that do not change the physics.
+  static const std::set<std::string> kAxes{
+      "b",          "delta_deg",      "P_spin_h",        "v_imp_mps", "seed", "replica", "replica_mode",
+      "pile_cache", "snapshot_every", "snapshot_frames", "preset"};
   const std::string sql =
       "SELECT c.scene_json FROM cases c JOIN results r ON r.case_id = c.case_id" +
       std::string(campaign.empty()
