@@ -117,6 +117,22 @@ TEST(HostileSweep, AnalyzeRefusesToPoolDifferentPhysicsAndResultsShowTheKey) {
   EXPECT_NE(out.substr(0, out.find('\n')).find(",eps_n"), std::string::npos) << out;
 }
 
+TEST(HostileSweep, AnalyzePoolsTheReplicasOfOneSetting) {
+  // Replicas are other targets of the same physics (issue 10): the pooling check must not count `replica`
+  // as a physics key (it did, and the README's main job stopped at analyze).
+  Sandbox box("replicas");
+  const auto yaml = box.write("c.yaml", "name: reps\ndefaults: {N_t: 50, N_p: 5, replicas: 2}\ngrid:\n"
+                                        "  - {b: 0, P_spin_h: inf, v_imp_mps: [5, 6, 7]}\n");
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  std::string out;
+  rubble_cli("analyze --db " + quote(box.db().string()) + " --campaign reps --out " +
+                 quote((box.dir / "a").string()),
+             &out);
+  EXPECT_EQ(out.find("differ in"), std::string::npos) << out;
+}
+
 TEST(HostileSweep, ForeignResultFilesAreNotRecorded) {
   Sandbox box("foreign");
   // v 16: the fake solver writes the result of another scene (seed 999): refused, not done.
