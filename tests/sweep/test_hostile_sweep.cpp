@@ -1,6 +1,7 @@
 // Hostile input for the sweep and the results database (issue 11; docs/stability.md "Hostile input"):
 // edited campaigns, foreign result files, the runner's lock, read-only queries, imports, grid sizes.
 #include "sweep/store.hpp"
+#include "tests/sweep/sweep_cli.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -18,46 +19,13 @@ using rubble::sweep::Store;
 
 namespace {
 
-struct Sandbox {
-  fs::path dir;
-  explicit Sandbox(const std::string& name) {
-    dir = fs::temp_directory_path() / ("rubble_test_hostile_" + name + "_" + std::to_string(getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Sandbox() {
-    fs::permissions(dir, fs::perms::owner_all, fs::perm_options::add);
-    fs::remove_all(dir);
-  }
-  fs::path db() const { return dir / "r.sqlite"; }
-  fs::path write(const std::string& file, const std::string& text) const {
-    std::ofstream(dir / file, std::ios::binary) << text;
-    return dir / file;
-  }
-};
-
-std::string quote(const std::string& s) {
-  return "'" + s + "'";
-}
-
-int rubble_cli(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
-  const auto log = fs::temp_directory_path() / ("rubble_test_hostile_out_" + std::to_string(getpid()));
-  const std::string cmd =
-      env + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log.string()) + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (out) {
-    std::ifstream in(log);
-    out->assign(std::istreambuf_iterator<char>(in), {});
-  }
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+using rubble::test::count;
+using rubble::test::quote;
+using rubble::test::rubble_cli;
+using rubble::test::Sandbox;
 
 std::string fake() {
   return std::string(" --solver-cmd ") + quote(FAKE_SOLVE) + " --backoff 0.1";
-}
-
-int count(const Store& s, const std::string& sql) {
-  return std::stoi(s.query(sql).rows.at(0).at(0).value_or("0"));
 }
 
 std::string campaign_yaml(const std::string& name, const std::string& speeds, const std::string& more = "") {

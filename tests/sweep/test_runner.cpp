@@ -1,6 +1,7 @@
 // The runner end to end, through the `rubble` binary: kill -9 and resume, failures, retries, timeouts,
 // queries during a run, SIGINT, the real solver on a tiny campaign, and MPI vs local.
 #include "sweep/store.hpp"
+#include "tests/sweep/sweep_cli.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -19,36 +20,10 @@ using rubble::sweep::Store;
 
 namespace {
 
-struct Sandbox {
-  fs::path dir;
-  explicit Sandbox(const std::string& name) {
-    dir = fs::temp_directory_path() / ("rubble_test_runner_" + name + "_" + std::to_string(getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  fs::path db() const { return dir / "r.sqlite"; }
-  fs::path write(const std::string& file, const std::string& text) const {
-    std::ofstream(dir / file) << text;
-    return dir / file;
-  }
-};
-
-std::string quote(const std::string& s) {
-  return "'" + s + "'";
-}
-
-// Runs `rubble ARGS` through the shell; returns the exit code, output captured in `out`.
-int rubble_cli(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
-  const auto log = fs::temp_directory_path() / ("rubble_test_out_" + std::to_string(getpid()));
-  const std::string cmd =
-      env + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log.string()) + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (out) {
-    std::ifstream in(log);
-    out->assign(std::istreambuf_iterator<char>(in), {});
-  }
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
+using rubble::test::count;
+using rubble::test::quote;
+using rubble::test::rubble_cli;
+using rubble::test::Sandbox;
 
 // Starts `rubble ARGS` in the background (own process), output to a file; returns its pid.
 pid_t rubble_spawn(const std::vector<std::string>& args, const fs::path& log,
@@ -70,10 +45,6 @@ pid_t rubble_spawn(const std::vector<std::string>& args, const fs::path& log,
 
 std::string fake() {
   return std::string("--solver-cmd ") + quote(FAKE_SOLVE);
-}
-
-int count(const Store& s, const std::string& sql) {
-  return std::stoi(s.query(sql).rows.at(0).at(0).value_or("0"));
 }
 
 std::string campaign_yaml(const std::string& name, const std::string& speeds) {
