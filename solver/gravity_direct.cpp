@@ -54,7 +54,7 @@ double direct_compute_reference(const Vec3Array& pos, std::span<const double> ma
 double direct_compute(const Vec3Array& pos, std::span<const double> mass, double softening, Vec3Array& acc) {
   inputs_check(pos, mass, softening);
   const std::size_t n = pos.size();
-  acc.resize(n);
+  acc.resize(n); // zero-filled: the kernel adds to it
   if (n == 0) return 0.0;
   // Float coordinates relative to the bounding box's centre (gravity_simd.hpp).
   double origin[3];
@@ -73,7 +73,6 @@ double direct_compute(const Vec3Array& pos, std::span<const double> mass, double
   }
   for (std::size_t i = 0; i < n; ++i) mf[i] = static_cast<float>(mass[i]);
   std::vector<double> phi(n, 0.0);
-  acc.fill(0.0);
   const simd::Sources sources{xf.data(), yf.data(), zf.data(), mf.data(), n};
   // Each sink's sum is computed by one thread over all sources in index order: the result does not depend
   // on the thread count. Blocks of kSinkPad sinks keep each block's arrays aligned to whole vectors.
