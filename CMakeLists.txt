@@ -10,7 +10,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Off by default: the hot kernels dispatch to the CPU's best SIMD at run time (solver/simd_target.hpp), so one
+# Off by default: the hot kernels dispatch to the CPU's best SIMD at run time (solver/core/simd_target.hpp), so one
 # binary runs at full speed on every x86-64 node. -march=native binaries die on older CPUs (illegal instruction).
 option(RUBBLE_NATIVE "Tune all code for the build machine (-march=native): not portable" OFF)
 option(RUBBLE_BUILD_TESTS "Build the GoogleTest suite" ON)

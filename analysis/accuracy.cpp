@@ -1,6 +1,6 @@
 #include "analysis/accuracy.hpp"
 
-#include "solver/scene_config.hpp"
+#include "solver/scene/scene_config.hpp"
 
 #include <algorithm>
 #include <cmath>

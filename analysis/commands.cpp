@@ -4,7 +4,7 @@
 #include "analysis/figures.hpp"
 #include "analysis/outcome_table.hpp"
 #include "analysis/summary.hpp"
-#include "solver/scene_config.hpp"
+#include "solver/scene/scene_config.hpp"
 #include "sweep/campaign.hpp"
 
 #include <filesystem>

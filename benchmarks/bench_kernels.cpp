@@ -3,9 +3,9 @@
 // Counters: particle-steps/s (N per step, as a rate) and contacts per particle. Run (docs/performance.md):
 //   build/benchmarks/bench_kernels --benchmark_filter='Contacts|Neighbour|Block' --benchmark_repetitions=3
 #include "benchmarks/bench_pack.hpp"
-#include "solver/contacts.hpp"
-#include "solver/neighbours.hpp"
-#include "solver/simulation.hpp"
+#include "solver/contact/contacts.hpp"
+#include "solver/contact/neighbours.hpp"
+#include "solver/integrate/simulation.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -1,7 +1,7 @@
 // `rubble`: one program, one subcommand per job. Each part of the project registers its own subcommands.
 #include "cli/commands.hpp"
-#include "solver/simd_target.hpp"
-#include "solver/version.hpp"
+#include "solver/core/simd_target.hpp"
+#include "solver/core/version.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>

@@ -10,8 +10,8 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 set(RUBBLE_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 
-add_library(rubble_fuzz_parsers STATIC ${CMAKE_SOURCE_DIR}/solver/scene_config.cpp
-  ${CMAKE_SOURCE_DIR}/sweep/campaign.cpp ${CMAKE_SOURCE_DIR}/solver/version.cpp)
+add_library(rubble_fuzz_parsers STATIC ${CMAKE_SOURCE_DIR}/solver/scene/scene_config.cpp
+  ${CMAKE_SOURCE_DIR}/sweep/campaign.cpp ${CMAKE_SOURCE_DIR}/solver/core/version.cpp)
 target_include_directories(rubble_fuzz_parsers PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(rubble_fuzz_parsers PRIVATE RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")
 target_compile_options(rubble_fuzz_parsers PRIVATE -fsanitize=fuzzer-no-link,address,undefined)

@@ -1,7 +1,7 @@
 // libFuzzer target: the scene parser on arbitrary YAML text. Expected refusals are ConfigError (our
 // messages) and YAML::Exception (yaml-cpp's syntax errors, which scene_load turns into ConfigError); any
 // other exception, crash, hang or sanitizer report is a finding.
-#include "solver/scene_config.hpp"
+#include "solver/scene/scene_config.hpp"
 
 #include <cstddef>
 #include <cstdint>

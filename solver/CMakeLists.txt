@@ -1,36 +1,44 @@
 # The solver: soft-sphere DEM + self-gravity for one collision scene.
 add_library(rubble_solver
-  scene_config.cpp
-  atomic_file.cpp
-  hdf5_io.cpp
-  simd_target.cpp
-  gravity_simd.cpp
-  gravity_direct.cpp
-  gravity_tree.cpp
-  material.cpp
-  neighbours.cpp
-  contacts.cpp
-  simulation.cpp
-  checkpoint.cpp
-  pile_builder.cpp
-  scene_setup.cpp
-  outcome.cpp
-  outcome_clumps.cpp
-  outcome_bound.cpp
-  outcome_shape.cpp
-  outcome_provenance.cpp
-  result_io.cpp
+  # core: particle arrays, threads, SIMD dispatch, code version
+  core/simd_target.cpp
+  core/version.cpp
+  # scene: keys and presets, materials, rubble piles, the collision set-up
+  scene/scene_config.cpp
+  scene/material.cpp
+  scene/pile_builder.cpp
+  scene/replica.cpp
+  scene/scene_setup.cpp
+  # contact: neighbour lists and soft-sphere forces
+  contact/neighbours.cpp
+  contact/contacts.cpp
+  # gravity: direct sum, tree, SIMD kernels
+  gravity/gravity_simd.cpp
+  gravity/gravity_direct.cpp
+  gravity/gravity_tree.cpp
+  # integrate: the step loop, checkpoints, progress
+  integrate/simulation.cpp
+  integrate/checkpoint.cpp
+  integrate/progress.cpp
+  # outcome: remnants, bound material, shapes, provenance
+  outcome/outcome.cpp
+  outcome/outcome_clumps.cpp
+  outcome/outcome_bound.cpp
+  outcome/outcome_shape.cpp
+  outcome/outcome_provenance.cpp
+  # io: atomic files, HDF5, result.json, XDMF
+  io/atomic_file.cpp
+  io/hdf5_io.cpp
+  io/result_io.cpp
+  io/xdmf.cpp
+  # the pipeline: scene -> integrate -> outcome -> io
   solve.cpp
-  xdmf.cpp
-  replica.cpp
-  version.cpp
-  progress.cpp
 )
 target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 # Only version.cpp sees the version, so a new commit recompiles one file, not the library.
 # The version goes through a generated header (rewritten only when it changes), not a per-file definition: a
 # definition changes the target's flags file, which recompiled the whole library after every commit.
-configure_file(git_version.hpp.in ${CMAKE_BINARY_DIR}/generated/solver/git_version.hpp @ONLY)
+configure_file(core/git_version.hpp.in ${CMAKE_BINARY_DIR}/generated/solver/git_version.hpp @ONLY)
 target_include_directories(rubble_solver PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(rubble_solver PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX PRIVATE hdf5::hdf5 PkgConfig::XXHASH hwy::hwy)

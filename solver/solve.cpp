@@ -1,21 +1,21 @@
 #include "solver/solve.hpp"
 
-#include "solver/atomic_file.hpp"
-#include "solver/checkpoint.hpp"
-#include "solver/gravity.hpp"
-#include "solver/hdf5_io.hpp"
-#include "solver/material.hpp"
-#include "solver/outcome.hpp"
-#include "solver/pile_builder.hpp"
-#include "solver/progress.hpp"
-#include "solver/replica.hpp"
-#include "solver/result_io.hpp"
-#include "solver/scene_config.hpp"
-#include "solver/scene_setup.hpp"
-#include "solver/simd_target.hpp"
-#include "solver/simulation.hpp"
-#include "solver/version.hpp"
-#include "solver/xdmf.hpp"
+#include "solver/io/atomic_file.hpp"
+#include "solver/integrate/checkpoint.hpp"
+#include "solver/gravity/gravity.hpp"
+#include "solver/io/hdf5_io.hpp"
+#include "solver/scene/material.hpp"
+#include "solver/outcome/outcome.hpp"
+#include "solver/scene/pile_builder.hpp"
+#include "solver/integrate/progress.hpp"
+#include "solver/scene/replica.hpp"
+#include "solver/io/result_io.hpp"
+#include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_setup.hpp"
+#include "solver/core/simd_target.hpp"
+#include "solver/integrate/simulation.hpp"
+#include "solver/core/version.hpp"
+#include "solver/io/xdmf.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -220,7 +220,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                   n, n_t, n_p, fmt::join(effects, ", "), step.k_n, step.dt, step.limited_by, t_end,
                   s.t_end_tdyn, scene.approach.time_to_contact));
 
-  // Loop state, from a checkpoint when resuming (solver/checkpoint.hpp), else from step 0.
+  // Loop state, from a checkpoint when resuming (solver/integrate/checkpoint.hpp), else from step 0.
   SolveLoopState loop;
   const std::string scene_key = checkpoint_scene_key(s);
   const auto checkpoint_path = opt.out_dir / "checkpoint.bin";

@@ -1,9 +1,9 @@
 // One scene end to end: bodies -> piles (built or cached) -> set-up -> step loop -> outcome -> files.
 #pragma once
 
-#include "solver/pile_builder.hpp"
-#include "solver/scene_config.hpp"
-#include "solver/scene_params.hpp"
+#include "solver/scene/pile_builder.hpp"
+#include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_params.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -20,7 +20,7 @@ struct SolveOptions {
   bool progress = false;         // live progress line on stderr
   bool log = true;               // one-line summaries on stderr
   ResourceLimits limits;         // refused past them before anything is built (exit 2)
-  // Checkpoints into DIR/checkpoint.bin (solver/checkpoint.hpp) every so many steps and/or wall seconds, at
+  // Checkpoints into DIR/checkpoint.bin (solver/integrate/checkpoint.hpp) every so many steps and/or wall seconds, at
   // the next block boundary; 0: never. With resume, a matching DIR/checkpoint.bin is continued from.
   std::int64_t checkpoint_every_steps = 0;
   double checkpoint_every_s = 0;

@@ -1,6 +1,6 @@
 #include "sweep/campaign.hpp"
 
-#include "solver/replica.hpp"
+#include "solver/scene/replica.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -2,9 +2,9 @@
 // Schema: docs/sweep.md. Every error names the file, the line and the key.
 #pragma once
 
-#include "solver/scene_config.hpp"
-#include "solver/scene_params.hpp"
-#include "solver/version.hpp"
+#include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_params.hpp"
+#include "solver/core/version.hpp"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -13,7 +13,7 @@
 
 namespace rubble::sweep {
 
-// The solver's physics version (solver/version.hpp) is part of every case id, so results of an older
+// The solver's physics version (solver/core/version.hpp) is part of every case id, so results of an older
 // physics are never mistaken for new ones.
 using rubble::kPhysicsVersion;
 
@@ -70,7 +70,7 @@ struct Campaign {
 };
 
 // What a campaign may expand to: the grid is counted before it is expanded, and every case's estimated steps
-// and memory checked (solver/scene_config.hpp), so a mistyped grid is refused instead of filling memory.
+// and memory checked (solver/scene/scene_config.hpp), so a mistyped grid is refused instead of filling memory.
 struct CampaignLimits {
   double max_cases = 1e5; // `rubble run --max-cases`
   ResourceLimits resources;

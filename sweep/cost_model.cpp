@@ -1,6 +1,6 @@
 #include "sweep/cost_model.hpp"
 
-#include "solver/atomic_file.hpp"
+#include "solver/io/atomic_file.hpp"
 #include "sweep/child.hpp"
 
 #include <cstdlib>

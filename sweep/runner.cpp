@@ -1,6 +1,6 @@
 #include "sweep/runner.hpp"
 
-#include "solver/version.hpp"
+#include "solver/core/version.hpp"
 #include "sweep/cost_model.hpp"
 #include "sweep/rerun.hpp"
 #include "sweep/run_control.hpp"

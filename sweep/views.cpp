@@ -1,6 +1,6 @@
 #include "sweep/views.hpp"
 
-#include "solver/scene_config.hpp"
+#include "solver/scene/scene_config.hpp"
 #include "sweep/sqlite_db.hpp"
 
 #include <fmt/format.h>

@@ -15,7 +15,7 @@ import sqlite3
 __all__ = ["load_result", "load_snapshots", "results_frame", "Snapshots", "PARTICLE_UNITS"]
 __version__ = "0.1.0"
 
-# The per-particle datasets of final.h5 and snapshots.h5 (solver/hdf5_io.hpp) and their units.
+# The per-particle datasets of final.h5 and snapshots.h5 (solver/io/hdf5_io.hpp) and their units.
 PARTICLE_UNITS = {"position": "m", "velocity": "m/s", "spin": "rad/s", "radius": "m", "mass": "kg",
                   "body": "0 target, 1 projectile", "origin": "index in its body's pile",
                   "in_LR": "1 if in the largest remnant"}

@@ -3,7 +3,7 @@
 // `rubble analyze --accuracy` against a real results database.
 #include "analysis/accuracy.hpp"
 #include "analysis/commands.hpp"
-#include "solver/scene_config.hpp"
+#include "solver/scene/scene_config.hpp"
 #include "sweep/campaign.hpp"
 #include "sweep/store.hpp"
 

@@ -2,7 +2,7 @@
 // (RUBBLE_BINARY), capture its output, read what it wrote.
 #pragma once
 
-#include "solver/hdf5_io.hpp"
+#include "solver/io/hdf5_io.hpp"
 
 #include <cmath>
 #include <cstdlib>

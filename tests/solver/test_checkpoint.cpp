@@ -1,8 +1,8 @@
-// Checkpoint/restart of the step loop (solver/checkpoint.hpp): a run checkpointed at block k, restored into a
+// Checkpoint/restart of the step loop (solver/integrate/checkpoint.hpp): a run checkpointed at block k, restored into a
 // fresh Simulation and finished ends bit-identical to the uninterrupted run; a damaged file is refused.
-#include "solver/checkpoint.hpp"
-#include "solver/material.hpp"
-#include "solver/pile_builder.hpp"
+#include "solver/integrate/checkpoint.hpp"
+#include "solver/scene/material.hpp"
+#include "solver/scene/pile_builder.hpp"
 
 #include <cstring>
 #include <filesystem>

@@ -1,5 +1,5 @@
 // Self-gravity: softened kernel, direct summation, Barnes-Hut tree (METHOD 3).
-#include "solver/gravity.hpp"
+#include "solver/gravity/gravity.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // HDF5 particle files and atomic writes: exact round trips, corruption detection, failures leave nothing
 // behind.
-#include "solver/atomic_file.hpp"
-#include "solver/hdf5_io.hpp"
+#include "solver/io/atomic_file.hpp"
+#include "solver/io/hdf5_io.hpp"
 #include "tests/expect_contains.hpp"
 
 #include <algorithm>

@@ -1,8 +1,8 @@
 // Outcome analysis (METHOD 6) on hand-made configurations whose answer is known exactly.
-#include "solver/outcome.hpp"
-#include "solver/outcome_bound.hpp"
-#include "solver/outcome_clumps.hpp"
-#include "solver/outcome_shape.hpp"
+#include "solver/outcome/outcome.hpp"
+#include "solver/outcome/outcome_bound.hpp"
+#include "solver/outcome/outcome_clumps.hpp"
+#include "solver/outcome/outcome_shape.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -1,5 +1,5 @@
-// Replica rotations (solver/replica.hpp): proper rotations, deterministic, uniform over orientations.
-#include "solver/replica.hpp"
+// Replica rotations (solver/scene/replica.hpp): proper rotations, deterministic, uniform over orientations.
+#include "solver/scene/replica.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Scene YAML schema: errors name file, line and key; ranges; presets and overrides; round trips.
-#include "solver/scene_config.hpp"
+#include "solver/scene/scene_config.hpp"
 #include "tests/expect_contains.hpp"
 
 #include <cmath>

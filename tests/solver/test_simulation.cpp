@@ -1,9 +1,9 @@
 // The step loop on whole piles: conservation laws, the energy ledger, r-RESPA gravity kicks, health checks,
 // determinism.
-#include "solver/gravity.hpp"
-#include "solver/material.hpp"
-#include "solver/pile_builder.hpp"
-#include "solver/simulation.hpp"
+#include "solver/gravity/gravity.hpp"
+#include "solver/scene/material.hpp"
+#include "solver/scene/pile_builder.hpp"
+#include "solver/integrate/simulation.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -132,7 +132,7 @@ TEST(Simulation, NonFiniteStateStopsWithNamedError) {
 } // namespace rubble
 
 #include "benchmarks/bench_pack.hpp"
-#include "solver/parallel.hpp"
+#include "solver/core/parallel.hpp"
 
 #include <omp.h>
 

@@ -1,5 +1,5 @@
 // `rubble solve` end to end on the tiny scene: files, fields, reproducibility, refusals with exit codes.
-#include "solver/hdf5_io.hpp"
+#include "solver/io/hdf5_io.hpp"
 
 #include <array>
 #include <cstdio>

@@ -1,0 +1,64 @@
+// Soft-sphere contacts (METHOD 2): normal spring-dashpot, tangential spring with history and Coulomb cap,
+// rolling and twisting spring-dashpot-sliders.
+//
+// The kernel is compiled once per combination of effects and chosen once per run (contacts_kernel_select):
+// a scene without friction runs normal-only, one without rolling/twisting never touches their history.
+//
+// Normal force on j (minus on i), never attractive:   F_n = max(0, k_n s + C_n u_c) n
+// Tangential force on j, capped at mu_s F_n:          F_t = -k_t S - C_t u_t
+// Lever arms l_i = r_i - s/2, l_j = r_j - s/2 (l_i + l_j = |x_j - x_i|): tangential torques then conserve
+// total angular momentum exactly.
+// Energy ledger: every contact reports its stored spring energy, and the energy its dashpots and sliders
+// dissipate over the step: (work the pair does on the contact) - (change of the contact's spring energy).
+#pragma once
+
+#include "solver/scene/material.hpp"
+#include "solver/contact/neighbours.hpp"
+#include "solver/core/particles.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rubble {
+
+struct ContactEffects {
+  bool tangential = false; // mu_s > 0
+  bool rolling = false;    // mu_r > 0
+  bool twisting = false;   // mu_t > 0 (and mu_s > 0)
+  // All particles have the same mass: the damping scale sqrt(mu / mu_ref) is the same for every pair and is
+  // computed once per call (same value, bit for bit). Not an effect: names() leaves it out.
+  bool uniform_mass = false;
+  std::vector<std::string> names() const;
+};
+
+ContactEffects contact_effects_for(const ContactMaterial& m);
+// The same, with uniform_mass set from the masses. A kernel chosen with uniform_mass must only be called on
+// particles with these masses (the masses of a run never change).
+ContactEffects contact_effects_for(const ContactMaterial& m, const std::vector<double>& mass);
+
+struct ContactTotals {
+  double spring_energy = 0.0; // J, stored in all springs after this evaluation
+  double dissipated = 0.0;    // J, dissipated during this step
+  double max_overlap = 0.0;   // largest s / min(r_i, r_j)
+  std::int32_t max_i = -1, max_j = -1;
+  std::int64_t n_contacts = 0;
+};
+
+// Per-thread force/torque buffers and totals, reused between steps (one thread needs none: the kernel then
+// writes straight into the outputs).
+struct ContactWorkspace {
+  std::vector<Vec3Array> force, torque; // entry 0 unused: thread 0 accumulates into the outputs
+  std::vector<ContactTotals> partial;
+};
+
+// Computes contact forces and torques (overwritten) from the positions, masses and radii of p and the given
+// velocities and spins (the integrator passes its prediction at the force's time), advancing the per-pair
+// history by dt.
+using ContactKernel = ContactTotals (*)(const Particles& p, const Vec3Array& vel, const Vec3Array& spin,
+                                        NeighbourList&, const ContactMaterial&, double dt, ContactWorkspace&,
+                                        Vec3Array& force, Vec3Array& torque);
+
+ContactKernel contacts_kernel_select(const ContactEffects& effects);
+
+} // namespace rubble

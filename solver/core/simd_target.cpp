@@ -1,0 +1,52 @@
+#include "solver/core/simd_target.hpp"
+
+#include <cstdint>
+#include <cstdlib>
+#include <hwy/highway.h>
+#include <hwy/targets.h>
+#include <stdexcept>
+
+namespace rubble::simd {
+namespace {
+
+// Mirrors Highway's dynamic dispatch: the best target both supported by the CPU (or the forced mask) and
+// compiled in. Highway's HWY_TARGETS is the same set the kernels are compiled for (solver/CMakeLists.txt).
+std::int64_t target_best() {
+  const std::int64_t usable = hwy::SupportedTargets() & HWY_TARGETS;
+  return usable & -usable; // lowest bit = best target in Highway's numbering
+}
+
+} // namespace
+
+std::string target_name() {
+  return hwy::TargetName(target_best());
+}
+
+std::vector<std::string> targets_available() {
+  std::vector<std::string> names;
+  for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
+  return names;
+}
+
+void target_force(const std::string& name) {
+  if (name.empty()) {
+    hwy::SetSupportedTargetsForTest(0);
+    return;
+  }
+  for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) {
+    if (name == hwy::TargetName(t)) {
+      hwy::SetSupportedTargetsForTest(t);
+      return;
+    }
+  }
+  std::string available;
+  for (const std::string& t : targets_available()) available += (available.empty() ? "" : ", ") + t;
+  throw std::invalid_argument("simd: target '" + name +
+                              "' is not compiled in or not supported by this CPU (" + available + ")");
+}
+
+void target_from_environment() {
+  if (const char* name = std::getenv("RUBBLE_SIMD"); name != nullptr && *name != '\0') target_force(name);
+}
+
+} // namespace rubble::simd

@@ -1,0 +1,9 @@
+#include "solver/core/version.hpp"
+
+#include "solver/git_version.hpp" // generated (solver/CMakeLists.txt)
+
+namespace rubble {
+const char* code_version() {
+  return RUBBLE_GIT_VERSION;
+}
+} // namespace rubble

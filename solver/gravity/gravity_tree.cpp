@@ -1,0 +1,410 @@
+// Barnes-Hut octree: Morton-sorted particles, depth-first node array with skip links (stackless walk),
+// monopole + traceless quadrupole about each cell's centre of mass, and a group walk (one interaction list
+// per group of nearby particles, applied to each of them with vectorised loops).
+#include "solver/gravity/gravity.hpp"
+#include "solver/gravity/gravity_simd.hpp"
+#include "solver/core/parallel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numeric>
+#include <omp.h>
+#include <stdexcept>
+
+namespace rubble::gravity {
+namespace {
+
+constexpr int kMaxLevel = 21; // 21 bits per axis in a 63-bit Morton key
+constexpr std::int32_t kLeafAsParticles = 2;
+
+// Spread the low 21 bits of v so that bit k lands at bit 3k.
+std::uint64_t morton_spread(std::uint64_t v) {
+  v &= 0x1fffffULL;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+// Interaction list of one group in float, structure-of-arrays, coordinates relative to the group's centre
+// (gravity_simd.hpp). A view on scratch storage of fixed capacity (all particles, all nodes, the largest
+// group's sinks) kept by the Tree per thread, so that appending is a plain store and repeated walks neither
+// allocate nor page-fault.
+struct InteractionList {
+  static std::size_t storage_size(std::size_t particles, std::size_t cells, std::size_t sinks) {
+    return 4 * particles + 10 * cells + 3 * sinks;
+  }
+  float *px, *py, *pz, *pm;                               // particles (near field)
+  float *cx, *cy, *cz, *cm, *q0, *q1, *q2, *q3, *q4, *q5; // cells (far field)
+  float *sx, *sy, *sz;                                    // the group's particles (sinks), padded
+  std::size_t np = 0, nc = 0;
+  double origin[3] = {0.0, 0.0, 0.0};
+  InteractionList(float* storage, std::size_t particles, std::size_t cells, std::size_t sinks) {
+    for (auto* a : {&px, &py, &pz, &pm}) {
+      *a = storage;
+      storage += particles;
+    }
+    for (auto* a : {&cx, &cy, &cz, &cm, &q0, &q1, &q2, &q3, &q4, &q5}) {
+      *a = storage;
+      storage += cells;
+    }
+    for (auto* a : {&sx, &sy, &sz}) {
+      *a = storage;
+      storage += sinks;
+    }
+  }
+  void clear(const double centre[3]) {
+    np = nc = 0;
+    std::copy(centre, centre + 3, origin);
+  }
+  // A cell: centre of mass (double, from the walk record) and mass + quadrupole (float, 8 per node).
+  void cell_add(const double com[3], const float* mq) {
+    cx[nc] = static_cast<float>(com[0] - origin[0]);
+    cy[nc] = static_cast<float>(com[1] - origin[1]);
+    cz[nc] = static_cast<float>(com[2] - origin[2]);
+    cm[nc] = mq[0];
+    q0[nc] = mq[1];
+    q1[nc] = mq[2];
+    q2[nc] = mq[3];
+    q3[nc] = mq[4];
+    q4[nc] = mq[5];
+    q5[nc] = mq[6];
+    ++nc;
+  }
+  // Particles [b, e) of the tree-ordered arrays (one long loop per run of adjacent leaves: it vectorises).
+  void particles_add(const double* x, const double* y, const double* z, const float* m, std::int32_t b,
+                     std::int32_t e) {
+    const auto n = static_cast<std::size_t>(e - b);
+    float *lx = px + np, *ly = py + np, *lz = pz + np, *lm = pm + np;
+    const double ox = origin[0], oy = origin[1], oz = origin[2];
+    for (std::size_t k = 0; k < n; ++k) {
+      lx[k] = static_cast<float>(x[b + k] - ox);
+      ly[k] = static_cast<float>(y[b + k] - oy);
+      lz[k] = static_cast<float>(z[b + k] - oz);
+      lm[k] = m[b + k];
+    }
+    np += n;
+  }
+  // The group's particles [b, e) as sinks, converted exactly as particles_add does (so that a particle meets
+  // itself at r = 0), padded with copies of the last one.
+  std::size_t sinks_set(const double* x, const double* y, const double* z, std::int32_t b, std::int32_t e) {
+    const auto n = static_cast<std::size_t>(e - b);
+    const std::size_t padded = (n + simd::kSinkPad - 1) / simd::kSinkPad * simd::kSinkPad;
+    for (std::size_t i = 0; i < padded; ++i) {
+      const std::size_t k = static_cast<std::size_t>(b) + std::min(i, n - 1);
+      sx[i] = static_cast<float>(x[k] - origin[0]);
+      sy[i] = static_cast<float>(y[k] - origin[1]);
+      sz[i] = static_cast<float>(z[k] - origin[2]);
+    }
+    return n;
+  }
+};
+
+// Add m (3 d d^T - |d|^2 I) to a traceless quadrupole (xx, xy, xz, yy, yz, zz): a point mass at offset d.
+void quad_add_point(double q[6], double m, double dx, double dy, double dz) {
+  const double d2 = dx * dx + dy * dy + dz * dz;
+  q[0] += m * (3.0 * dx * dx - d2);
+  q[1] += m * 3.0 * dx * dy;
+  q[2] += m * 3.0 * dx * dz;
+  q[3] += m * (3.0 * dy * dy - d2);
+  q[4] += m * 3.0 * dy * dz;
+  q[5] += m * (3.0 * dz * dz - d2);
+}
+
+} // namespace
+
+std::int32_t Tree::node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],
+                              double size) {
+  const auto idx = static_cast<std::int32_t>(nodes_.size());
+  nodes_.emplace_back();
+  {
+    Node& nd = nodes_[idx];
+    std::copy(centre, centre + 3, nd.centre);
+    nd.begin = begin;
+    nd.end = end;
+    nd.leaf = end - begin <= opt_.leaf_size || level == kMaxLevel;
+  }
+  double mass = 0.0, com[3] = {0.0, 0.0, 0.0}, quad[6] = {0, 0, 0, 0, 0, 0}, bmax = 0.0;
+  if (nodes_[idx].leaf) {
+    for (std::int32_t k = begin; k < end; ++k) {
+      mass += m_[k];
+      com[0] += m_[k] * x_[k];
+      com[1] += m_[k] * y_[k];
+      com[2] += m_[k] * z_[k];
+    }
+    if (mass > 0.0) {
+      for (double& c : com) c /= mass;
+    } else {
+      std::copy(centre, centre + 3, com);
+    }
+    for (std::int32_t k = begin; k < end; ++k) {
+      const double dx = x_[k] - com[0], dy = y_[k] - com[1], dz = z_[k] - com[2];
+      quad_add_point(quad, m_[k], dx, dy, dz);
+      bmax = std::max(bmax, std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+  } else {
+    // Children: the sorted keys of this cell split by the 3 key bits of the next level.
+    const int shift = 3 * (kMaxLevel - 1 - level);
+    std::int32_t children[8];
+    int nchild = 0;
+    std::int32_t cursor = begin;
+    for (std::uint64_t oct = 0; oct < 8 && cursor < end; ++oct) {
+      const auto stop = std::partition_point(keys_.begin() + cursor, keys_.begin() + end,
+                                             [&](std::uint64_t k) { return ((k >> shift) & 7U) <= oct; });
+      const auto child_end = static_cast<std::int32_t>(stop - keys_.begin());
+      if (child_end == cursor) continue;
+      const double q = 0.25 * size;
+      const double c[3] = {centre[0] + ((oct >> 2) & 1U ? q : -q), centre[1] + ((oct >> 1) & 1U ? q : -q),
+                           centre[2] + (oct & 1U ? q : -q)};
+      children[nchild++] = node_build(cursor, child_end, level + 1, c, 0.5 * size);
+      cursor = child_end;
+    }
+    for (int c = 0; c < nchild; ++c) {
+      const Node& ch = nodes_[children[c]];
+      mass += ch.mass;
+      for (int a = 0; a < 3; ++a) com[a] += ch.mass * ch.com[a];
+    }
+    if (mass > 0.0) {
+      for (double& c : com) c /= mass;
+    } else {
+      std::copy(centre, centre + 3, com);
+    }
+    // Parallel-axis shift of each child's quadrupole to this cell's centre of mass; bmax is an upper bound.
+    for (int c = 0; c < nchild; ++c) {
+      const Node& ch = nodes_[children[c]];
+      const double dx = ch.com[0] - com[0], dy = ch.com[1] - com[1], dz = ch.com[2] - com[2];
+      for (int a = 0; a < 6; ++a) quad[a] += ch.quad[a];
+      quad_add_point(quad, ch.mass, dx, dy, dz);
+      bmax = std::max(bmax, std::sqrt(dx * dx + dy * dy + dz * dz) + ch.bmax);
+    }
+  }
+  Node& nd = nodes_[idx];
+  nd.mass = mass;
+  std::copy(com, com + 3, nd.com);
+  std::copy(quad, quad + 6, nd.quad);
+  const double offset =
+      std::sqrt((com[0] - centre[0]) * (com[0] - centre[0]) + (com[1] - centre[1]) * (com[1] - centre[1]) +
+                (com[2] - centre[2]) * (com[2] - centre[2]));
+  // Barnes-Hut with the centre-of-mass offset (robust for lopsided cells), and never closer than h beyond
+  // the farthest particle: every accepted cell's particles are outside the softening length of the group.
+  nd.open_radius = std::max(size / opt_.theta + offset, bmax + opt_.softening);
+  nd.skip = static_cast<std::int32_t>(nodes_.size());
+  nd.bmax = bmax;
+  return idx;
+}
+
+void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Options& opt) {
+  const std::size_t n = pos.size();
+  if (mass.size() != n) throw std::invalid_argument("gravity: pos and mass sizes differ");
+  if (!(opt.theta > 0.0)) throw std::invalid_argument("gravity: theta must be > 0");
+  if (opt.softening < 0.0) throw std::invalid_argument("gravity: negative softening");
+  if (opt.leaf_size < 1 || opt.group_size < 1) throw std::invalid_argument("gravity: leaf/group size < 1");
+  if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument("gravity: too many particles");
+  opt_ = opt;
+  nodes_.clear();
+  groups_.clear();
+  x_.resize(n);
+  y_.resize(n);
+  z_.resize(n);
+  m_.resize(n);
+  keys_.resize(n);
+  order_.resize(n);
+  if (n == 0) return;
+
+  double lo[3], hi[3];
+  const std::vector<double>* comp[3] = {&pos.x, &pos.y, &pos.z};
+  for (int a = 0; a < 3; ++a) {
+    const auto [mn, mx] = std::minmax_element(comp[a]->begin(), comp[a]->end());
+    lo[a] = *mn;
+    hi[a] = *mx;
+  }
+  double size = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  size = size > 0.0 ? size * (1.0 + 1e-9) : 1.0;
+  const double scale = static_cast<double>(1U << kMaxLevel) / size;
+  const auto cell_max = static_cast<double>((1U << kMaxLevel) - 1);
+
+  // Morton keys, then sort (key, index) pairs: ties broken by index, so the order is deterministic.
+  std::vector<std::pair<std::uint64_t, std::int32_t>> sorted(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double c = std::clamp(std::floor(((*comp[a])[i] - lo[a]) * scale), 0.0, cell_max);
+      key |= morton_spread(static_cast<std::uint64_t>(c)) << (2 - a);
+    }
+    sorted[i] = {key, static_cast<std::int32_t>(i)};
+  }
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(sorted[k].second);
+    keys_[k] = sorted[k].first;
+    order_[k] = sorted[k].second;
+    x_[k] = pos.x[i];
+    y_[k] = pos.y[i];
+    z_[k] = pos.z[i];
+    m_[k] = mass[i];
+  }
+
+  nodes_.reserve(2 * n / static_cast<std::size_t>(opt.leaf_size) + 16);
+  const double centre[3] = {lo[0] + 0.5 * size, lo[1] + 0.5 * size, lo[2] + 0.5 * size};
+  node_build(0, static_cast<std::int32_t>(n), 0, centre, size);
+
+  walk_nodes_.resize(nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Node& nd = nodes_[i];
+    const double reach = nd.bmax + opt.softening;
+    walk_nodes_[i] = {{nd.com[0], nd.com[1], nd.com[2]},
+                      nd.open_radius * nd.open_radius,
+                      reach * reach,
+                      nd.skip,
+                      nd.begin,
+                      nd.end,
+                      (nd.leaf ? kWalkLeaf : 0) |
+                          (nd.leaf && nd.end - nd.begin <= kLeafAsParticles ? 0 : kWalkMultipole)};
+  }
+
+  // What a cell and a particle give an interaction list in float (gravity_simd.hpp).
+  cell_mq_.resize(8 * nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    float* mq = &cell_mq_[8 * i];
+    mq[0] = static_cast<float>(nodes_[i].mass);
+    for (int a = 0; a < 6; ++a) mq[1 + a] = static_cast<float>(nodes_[i].quad[a]);
+    mq[7] = 0.0f;
+  }
+  mf_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) mf_[k] = static_cast<float>(m_[k]);
+
+  // Walk groups: the largest cells holding at most group_size particles (or leaves).
+  for (std::size_t i = 0; i < nodes_.size();) {
+    const Node& nd = nodes_[i];
+    if (nd.leaf || nd.end - nd.begin <= opt.group_size) {
+      groups_.push_back(static_cast<std::int32_t>(i));
+      i = static_cast<std::size_t>(nd.skip);
+    } else {
+      ++i;
+    }
+  }
+}
+
+double Tree::walk(Vec3Array& acc) {
+  const std::size_t n = x_.size();
+  acc.resize(n);
+  ax_.resize(n);
+  ay_.resize(n);
+  az_.resize(n);
+  phi_.resize(n);
+  if (n == 0) return 0.0;
+  const bool softened = opt_.softening > 0.0;
+  const auto h = static_cast<float>(opt_.softening);
+  const auto nnodes = static_cast<std::int32_t>(nodes_.size());
+  const auto ngroups = static_cast<std::int64_t>(groups_.size());
+  std::size_t group_max = 0;
+  for (const std::int32_t g : groups_)
+    group_max = std::max(group_max, static_cast<std::size_t>(nodes_[g].end - nodes_[g].begin));
+  const std::size_t sink_capacity = group_max + simd::kSinkPad;
+
+  const bool parallel = n >= kParallelMinParticles;
+  const std::size_t threads = parallel ? static_cast<std::size_t>(omp_get_max_threads()) : 1;
+  if (scratch_.size() < threads) scratch_.resize(threads);
+  if (walk_scratch_.size() < threads) walk_scratch_.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) {
+    scratch_[t].resize(InteractionList::storage_size(n, nodes_.size(), sink_capacity));
+    walk_scratch_[t].resize(2 * nodes_.size());
+  }
+  std::int64_t near = 0, far = 0, spline = 0;
+#pragma omp parallel if (parallel) reduction(+ : near, far, spline)
+  {
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+    InteractionList list(scratch_[thread].data(), n, nodes_.size(), sink_capacity);
+    std::int32_t* walk_ids = walk_scratch_[thread].data(); // accepted cells, then entered leaves
+#pragma omp for schedule(dynamic, 4)
+    for (std::int64_t g = 0; g < ngroups; ++g) {
+      const Node& grp = nodes_[groups_[g]];
+      double lo[3] = {x_[grp.begin], y_[grp.begin], z_[grp.begin]};
+      double hi[3] = {lo[0], lo[1], lo[2]};
+      for (std::int32_t k = grp.begin + 1; k < grp.end; ++k) {
+        lo[0] = std::min(lo[0], x_[k]);
+        hi[0] = std::max(hi[0], x_[k]);
+        lo[1] = std::min(lo[1], y_[k]);
+        hi[1] = std::max(hi[1], y_[k]);
+        lo[2] = std::min(lo[2], z_[k]);
+        hi[2] = std::max(hi[2], z_[k]);
+      }
+      const double centre[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
+      // Stackless depth-first walk: accept a cell if its centre of mass is beyond its opening radius from
+      // every point of the group's bounding box; else enter it (a leaf gives its particles). Far leaves of
+      // one or two particles come as leaves too: their exact pairs cost no more than a cell. The loop only
+      // records node indices, without branches (the far/near outcome is unpredictable, and a mispredicted
+      // branch cost more than the whole test); the list is filled from them afterwards.
+      list.clear(centre);
+      std::int32_t* cells = walk_ids;
+      std::int32_t* leaves = walk_ids + nnodes;
+      std::int32_t ncell = 0, nleaf = 0;
+      std::int64_t candidates = 0;
+      for (std::int32_t i = 0; i < nnodes;) {
+        const WalkNode& wn = walk_nodes_[i];
+        const double dx = std::max(std::max(lo[0] - wn.com[0], wn.com[0] - hi[0]), 0.0);
+        const double dy = std::max(std::max(lo[1] - wn.com[1], wn.com[1] - hi[1]), 0.0);
+        const double dz = std::max(std::max(lo[2] - wn.com[2], wn.com[2] - hi[2]), 0.0);
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const std::int32_t take_cell = static_cast<std::int32_t>(d2 > wn.open2) & wn.flags & kWalkMultipole;
+        const std::int32_t take_leaf = (1 - take_cell) & (wn.flags >> 1) & 1; // kWalkLeaf == 2
+        cells[ncell] = i;
+        ncell += take_cell;
+        leaves[nleaf] = i;
+        nleaf += take_leaf;
+        candidates += (take_leaf & static_cast<std::int32_t>(d2 <= wn.reach2)) * (wn.end - wn.begin);
+        i = (take_cell | take_leaf) != 0 ? wn.skip : i + 1;
+      }
+      for (std::int32_t c = 0; c < ncell; ++c)
+        list.cell_add(walk_nodes_[cells[c]].com, &cell_mq_[8 * static_cast<std::size_t>(cells[c])]);
+      // The group's own particles are among the leaves (each meets itself at r = 0: no force). Leaves
+      // adjacent in tree order are copied as one range.
+      std::int32_t run_begin = 0, run_end = 0;
+      for (std::int32_t l = 0; l < nleaf; ++l) {
+        const WalkNode& wn = walk_nodes_[leaves[l]];
+        if (wn.begin != run_end) {
+          list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
+          run_begin = wn.begin;
+        }
+        run_end = wn.end;
+      }
+      list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
+      if (!softened) candidates = 0;
+      const std::size_t ns = list.sinks_set(x_.data(), y_.data(), z_.data(), grp.begin, grp.end);
+      const auto members = static_cast<std::int64_t>(ns);
+      near += (static_cast<std::int64_t>(list.np) - 1) * members;
+      far += static_cast<std::int64_t>(list.nc) * members;
+      spline += (candidates - 1) * members;
+      const auto b = static_cast<std::size_t>(grp.begin);
+      std::fill_n(ax_.begin() + grp.begin, ns, 0.0);
+      std::fill_n(ay_.begin() + grp.begin, ns, 0.0);
+      std::fill_n(az_.begin() + grp.begin, ns, 0.0);
+      std::fill_n(phi_.begin() + grp.begin, ns, 0.0);
+      const simd::Sinks sinks{list.sx,        list.sy,        list.sz,        ns,
+                              ax_.data() + b, ay_.data() + b, az_.data() + b, phi_.data() + b};
+      simd::near_field(sinks, {list.px, list.py, list.pz, list.pm, list.np}, h);
+      simd::far_field(
+          sinks,
+          {list.cx, list.cy, list.cz, list.cm, list.q0, list.q1, list.q2, list.q3, list.q4, list.q5, list.nc},
+          opt_.quadrupole);
+    }
+  }
+
+  stats_ = {near, far, spline};
+  double energy = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(order_[k]);
+    acc.x[i] = G * ax_[k];
+    acc.y[i] = G * ay_[k];
+    acc.z[i] = G * az_[k];
+    energy += m_[k] * phi_[k];
+  }
+  return 0.5 * G * energy;
+}
+
+} // namespace rubble::gravity

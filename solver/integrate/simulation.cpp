@@ -1,0 +1,471 @@
+#include "solver/integrate/simulation.hpp"
+
+#include "solver/core/parallel.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <fmt/format.h>
+#include <utility>
+
+namespace rubble {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+} // namespace
+
+Simulation::Simulation(Particles particles, SimulationConfig config)
+    : p_(std::move(particles)), cfg_(std::move(config)) {
+  const std::size_t n = p_.size();
+  if (!(cfg_.dt > 0.0)) throw SolverError("simulation: time step must be positive");
+  if (cfg_.gravity_every < 1) throw SolverError("simulation: gravity_every must be >= 1");
+  double r_max = 0.0;
+  for (double r : p_.radius) r_max = std::max(r_max, r);
+  if (cfg_.skin <= 0.0) cfg_.skin = 0.2 * r_max;
+  if (cfg_.gravity.softening <= 0.0) cfg_.gravity.softening = 2.0 * r_max;
+
+  effects_ = contact_effects_for(cfg_.material, p_.mass);
+  kernel_ = contacts_kernel_select(effects_);
+  nl_.skin = cfg_.skin;
+  nl_.keep_tangential = effects_.tangential;
+  nl_.keep_rolling = effects_.rolling;
+  nl_.keep_twisting = effects_.twisting;
+
+  inv_mass_.resize(n);
+  inv_inertia_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    inv_mass_[i] = 1.0 / p_.mass[i];
+    inv_inertia_[i] = 1.0 / (0.4 * p_.mass[i] * p_.radius[i] * p_.radius[i]);
+  }
+  acc_grav_.resize(n);
+  vel_pred_ = p_.vel;
+  spin_pred_ = p_.spin;
+  const auto t0 = Clock::now();
+  neighbours_build(nl_, p_);
+  times_.neighbours += seconds_since(t0);
+  contacts_evaluate();
+  gravity_evaluate();
+}
+
+void Simulation::contacts_evaluate() {
+  const auto t0 = Clock::now();
+  last_totals_ = kernel_(p_, vel_pred_, spin_pred_, nl_, cfg_.material, cfg_.dt, ws_, force_, torque_);
+  dissipated_ += last_totals_.dissipated;
+  times_.contacts += seconds_since(t0);
+  if (last_totals_.max_overlap > max_overlap_) {
+    max_overlap_ = last_totals_.max_overlap;
+    max_overlap_step_ = step_;
+  }
+}
+
+void Simulation::gravity_evaluate() {
+  if (!cfg_.gravity_on) {
+    potential_ = 0.0;
+    return;
+  }
+  const auto t0 = Clock::now();
+  if (cfg_.gravity.method == gravity::Method::Tree) {
+    // One Tree for the whole run: its node, list and scratch storage is reused by every evaluation.
+    tree_.build(p_.pos, p_.mass, cfg_.gravity);
+    potential_ = tree_.walk(acc_grav_);
+  } else {
+    potential_ = gravity::direct_compute(p_.pos, p_.mass, cfg_.gravity.softening, acc_grav_);
+  }
+  times_.gravity += seconds_since(t0);
+}
+
+void Simulation::kick_contacts(double h) {
+  const std::size_t n = p_.size();
+  const bool spins = effects_.tangential || effects_.rolling;
+#pragma omp parallel for schedule(static) num_threads(threads_for(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = h * inv_mass_[i];
+    p_.vel.x[i] += a * force_.x[i];
+    p_.vel.y[i] += a * force_.y[i];
+    p_.vel.z[i] += a * force_.z[i];
+    if (spins) {
+      const double b = h * inv_inertia_[i];
+      p_.spin.x[i] += b * torque_.x[i];
+      p_.spin.y[i] += b * torque_.y[i];
+      p_.spin.z[i] += b * torque_.z[i];
+    }
+  }
+}
+
+// The arrays of one integrator pass, as plain pointers (the loops below are vectorised: `#pragma GCC ivdep`
+// states that the arrays do not overlap).
+struct PassArrays {
+  double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz;          // state, updated in place
+  const double *fx, *fy, *fz, *tx, *ty, *tz, *gx, *gy, *gz; // contact force, torque, gravity acceleration
+  const double *bx, *by, *bz;                               // positions at the last neighbour build
+  double *px, *py, *pz, *qx, *qy, *qz;                      // predicted velocities and spins
+  const double *inv_m, *inv_i;
+};
+
+namespace {
+
+// Rows [lo, hi) of kick_drift_predict (see there). Returns a non-finite flag and a moved-too-far flag:
+// integer OR reductions, which vectorise (floating-point sums and maxima would not, without reassociation).
+template <bool kGravity, int kKicks, bool kSpins, bool kStale>
+std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
+                                double gravity_h, double limit2) {
+  const double h = 0.5 * dt;
+  std::uint64_t bad = 0, moved = 0;
+  constexpr std::uint64_t kExp = 0x7ff0000000000000ULL;
+  auto nonfinite = [](double v) {
+    return static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(v) & kExp) == kExp);
+  };
+#pragma GCC ivdep
+  for (std::size_t i = lo; i < hi; ++i) {
+    double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i];
+    if constexpr (kGravity) {
+      vx += gravity_h * a.gx[i];
+      vy += gravity_h * a.gy[i];
+      vz += gravity_h * a.gz[i];
+    }
+    const double c = h * a.inv_m[i];
+    const double fx = a.fx[i], fy = a.fy[i], fz = a.fz[i];
+    for (int k = 0; k < kKicks; ++k) {
+      vx += c * fx;
+      vy += c * fy;
+      vz += c * fz;
+    }
+    const double x = a.x[i] + dt * vx, y = a.y[i] + dt * vy, z = a.z[i] + dt * vz;
+    a.x[i] = x;
+    a.y[i] = y;
+    a.z[i] = z;
+    a.vx[i] = vx;
+    a.vy[i] = vy;
+    a.vz[i] = vz;
+    a.px[i] = vx + c * fx;
+    a.py[i] = vy + c * fy;
+    a.pz[i] = vz + c * fz;
+    double wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
+    if constexpr (kSpins) {
+      const double b = h * a.inv_i[i];
+      const double tx = a.tx[i], ty = a.ty[i], tz = a.tz[i];
+      for (int k = 0; k < kKicks; ++k) {
+        wx += b * tx;
+        wy += b * ty;
+        wz += b * tz;
+      }
+      a.wx[i] = wx;
+      a.wy[i] = wy;
+      a.wz[i] = wz;
+      a.qx[i] = wx + b * tx;
+      a.qy[i] = wy + b * ty;
+      a.qz[i] = wz + b * tz;
+    }
+    bad |= nonfinite(x) | nonfinite(y) | nonfinite(z) | nonfinite(vx) | nonfinite(vy) | nonfinite(vz) |
+           nonfinite(wx) | nonfinite(wy) | nonfinite(wz);
+    if constexpr (kStale) {
+      const double dx = x - a.bx[i], dy = y - a.by[i], dz = z - a.bz[i];
+      moved |= static_cast<std::uint64_t>(!(dx * dx + dy * dy + dz * dz <= limit2)); // NaN counts as moved
+    }
+  }
+  return {bad != 0, moved != 0};
+}
+
+template <bool kGravity, int kKicks, bool kSpins>
+std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
+                                double gravity_h, double limit2, bool stale) {
+  return stale ? pass_rows<kGravity, kKicks, kSpins, true>(a, lo, hi, dt, gravity_h, limit2)
+               : pass_rows<kGravity, kKicks, kSpins, false>(a, lo, hi, dt, gravity_h, limit2);
+}
+
+// Rows [lo, hi) of kick_close (see there).
+template <bool kGravity, bool kSpins>
+void close_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, double gravity_h) {
+  const double h = 0.5 * dt;
+#pragma GCC ivdep
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double c = h * a.inv_m[i];
+    double vx = a.vx[i] + c * a.fx[i], vy = a.vy[i] + c * a.fy[i], vz = a.vz[i] + c * a.fz[i];
+    if constexpr (kGravity) {
+      vx += gravity_h * a.gx[i];
+      vy += gravity_h * a.gy[i];
+      vz += gravity_h * a.gz[i];
+    }
+    a.vx[i] = vx;
+    a.vy[i] = vy;
+    a.vz[i] = vz;
+    if constexpr (kSpins) {
+      const double b = h * a.inv_i[i];
+      a.wx[i] += b * a.tx[i];
+      a.wy[i] += b * a.ty[i];
+      a.wz[i] += b * a.tz[i];
+    }
+  }
+}
+
+// Runs rows(lo, hi) over [0, n) on `threads` threads, contiguous blocks in thread order; one thread runs
+// without a parallel region.
+template <class Rows>
+void rows_parallel(std::size_t n, int threads, Rows&& rows) {
+  if (threads == 1) {
+    rows(std::size_t{0}, n, 0);
+    return;
+  }
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    rows(n * t / threads, n * (t + 1) / threads, t);
+  }
+}
+
+} // namespace
+
+PassArrays Simulation::pass_arrays() {
+  PassArrays a;
+  a.x = p_.pos.x.data();
+  a.y = p_.pos.y.data();
+  a.z = p_.pos.z.data();
+  a.vx = p_.vel.x.data();
+  a.vy = p_.vel.y.data();
+  a.vz = p_.vel.z.data();
+  a.wx = p_.spin.x.data();
+  a.wy = p_.spin.y.data();
+  a.wz = p_.spin.z.data();
+  a.fx = force_.x.data();
+  a.fy = force_.y.data();
+  a.fz = force_.z.data();
+  a.tx = torque_.x.data();
+  a.ty = torque_.y.data();
+  a.tz = torque_.z.data();
+  a.gx = acc_grav_.x.data();
+  a.gy = acc_grav_.y.data();
+  a.gz = acc_grav_.z.data();
+  a.bx = nl_.built_at.x.data();
+  a.by = nl_.built_at.y.data();
+  a.bz = nl_.built_at.z.data();
+  a.px = vel_pred_.x.data();
+  a.py = vel_pred_.y.data();
+  a.pz = vel_pred_.z.data();
+  a.qx = spin_pred_.x.data();
+  a.qy = spin_pred_.y.data();
+  a.qz = spin_pred_.z.data();
+  a.inv_m = inv_mass_.data();
+  a.inv_i = inv_inertia_.data();
+  return a;
+}
+
+// One pass over the particles for everything between two contact evaluations, element by element in the
+// order separate passes would apply it (so the result is the same): a gravity kick of `gravity_h` (if
+// gravity is on and gravity_h != 0), `contact_kicks` (1 or 2) contact kicks of dt/2 with the last force (the
+// previous step's closing kick and this step's opening one), the drift by dt and the prediction of the
+// velocities at the new time (v + F/m dt/2: dashpots and friction then see velocities accurate to second
+// order, not half a step late). The same pass checks that the state is finite and whether any particle has
+// moved more than half the skin since the last neighbour build (neighbours_stale_distance2).
+Simulation::StepPass Simulation::kick_drift_predict(double gravity_h, int contact_kicks) {
+  const std::size_t n = p_.size();
+  const double dt = cfg_.dt;
+  const bool spins = effects_.tangential || effects_.rolling;
+  const bool gravity = cfg_.gravity_on && gravity_h != 0.0;
+  const bool have_built = nl_.built_at.size() == n;
+  const double limit2 = neighbours_stale_distance2(nl_);
+  const PassArrays a = pass_arrays();
+  const int threads = threads_for(n);
+  std::vector<char> bad(threads, 0), moved(threads, 0);
+  rows_parallel(n, threads, [&](std::size_t lo, std::size_t hi, int t) {
+    std::pair<bool, bool> r;
+    if (gravity) {
+      if (contact_kicks == 1)
+        r = spins ? pass_rows<true, 1, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
+                  : pass_rows<true, 1, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+      else
+        r = spins ? pass_rows<true, 2, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
+                  : pass_rows<true, 2, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+    } else {
+      if (contact_kicks == 1)
+        r = spins ? pass_rows<false, 1, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
+                  : pass_rows<false, 1, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+      else
+        r = spins ? pass_rows<false, 2, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
+                  : pass_rows<false, 2, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+    }
+    bad[t] = r.first;
+    moved[t] = r.second;
+  });
+  StepPass out;
+  out.stale = !have_built;
+  for (int t = 0; t < threads; ++t) {
+    out.finite = out.finite && !bad[t];
+    out.stale = out.stale || moved[t];
+  }
+  return out;
+}
+
+// The closing contact kick of a block's last step, then the gravity kick of `gravity_h` (if gravity is on),
+// in one pass.
+void Simulation::kick_close(double gravity_h) {
+  const std::size_t n = p_.size();
+  const double dt = cfg_.dt;
+  const bool spins = effects_.tangential || effects_.rolling;
+  const bool gravity = cfg_.gravity_on;
+  const PassArrays a = pass_arrays();
+  rows_parallel(n, threads_for(n), [&](std::size_t lo, std::size_t hi, int) {
+    if (gravity)
+      spins ? close_rows<true, true>(a, lo, hi, dt, gravity_h)
+            : close_rows<true, false>(a, lo, hi, dt, gravity_h);
+    else
+      spins ? close_rows<false, true>(a, lo, hi, dt, gravity_h)
+            : close_rows<false, false>(a, lo, hi, dt, gravity_h);
+  });
+}
+
+void Simulation::overlap_check() {
+  if (last_totals_.max_overlap > cfg_.overlap_fail) {
+    throw SolverError(fmt::format(
+        "overlap of {:.1f}% of the particle radius between particles {} and {} at step {} (t = {:.6g} s) "
+        "exceeds the {:.0f}% limit: the contacts are too soft for this impact. Raise v_max_mps (stiffer k_n) "
+        "or lower x_max_frac, and keep steps_per_contact >= 20.",
+        100.0 * last_totals_.max_overlap, last_totals_.max_i, last_totals_.max_j, step_, time_,
+        100.0 * cfg_.overlap_fail));
+  }
+  if (!warned_overlap_ && last_totals_.max_overlap > cfg_.overlap_warn) {
+    warned_overlap_ = true;
+    warnings_.push_back(fmt::format("overlap of {:.1f}% of r (particles {} and {}) at step {} (t = {:.6g} s) "
+                                    "exceeds the {:.0f}% warning level",
+                                    100.0 * last_totals_.max_overlap, last_totals_.max_i, last_totals_.max_j,
+                                    step_, time_, 100.0 * cfg_.overlap_warn));
+  }
+}
+
+// Called after the drift, before contacts spread a bad value to neighbours: the particle named is the one
+// that went bad first. The drift pass found a non-finite sum of everything; now look for where.
+void Simulation::finite_fail() {
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v[9] = {p_.pos.x[i], p_.pos.y[i],  p_.pos.z[i],  p_.vel.x[i], p_.vel.y[i],
+                         p_.vel.z[i], p_.spin.x[i], p_.spin.y[i], p_.spin.z[i]};
+    for (double x : v)
+      if (!std::isfinite(x))
+        throw SolverError(fmt::format("non-finite state of particle {} at step {} (t = {:.6g} s): position "
+                                      "({}, {}, {}), velocity ({}, {}, {})",
+                                      i, step_, time_, v[0], v[1], v[2], v[3], v[4], v[5]));
+  }
+  throw SolverError(fmt::format("non-finite state sum at step {} (t = {:.6g} s)", step_, time_));
+}
+
+// Per step: one pass over the particles (the kicks still due, drift, prediction, finite and staleness
+// checks; the previous step's closing contact kick is deferred into it), the neighbour rebuild if stale, the
+// contact kernel. The block's first pass also applies the opening gravity kick, and one more pass closes the
+// block (contact kick, gravity kick), so the state at the block's end is the same as with separate kicks.
+void Simulation::block_advance() {
+  const double dt = cfg_.dt;
+  const int n = cfg_.gravity_every;
+  const double gravity_h = 0.5 * n * dt;
+  for (int k = 0; k < n; ++k) {
+    auto t0 = Clock::now();
+    const StepPass pass = k == 0 ? kick_drift_predict(gravity_h, 1) : kick_drift_predict(0.0, 2);
+    times_.integrate += seconds_since(t0);
+    if (!pass.finite) finite_fail();
+    if (pass.stale) {
+      t0 = Clock::now();
+      neighbours_build(nl_, p_);
+      times_.neighbours += seconds_since(t0);
+    }
+    ++step_;
+    time_ += dt;
+    contacts_evaluate();
+    // A failing step reports the state at its end: apply the deferred closing kick first.
+    if (last_totals_.max_overlap > cfg_.overlap_fail) kick_contacts(0.5 * dt);
+    overlap_check();
+  }
+  gravity_evaluate();
+  const auto t0 = Clock::now();
+  kick_close(gravity_h);
+  times_.integrate += seconds_since(t0);
+}
+
+SimulationState Simulation::state() const {
+  SimulationState s;
+  s.particles = p_;
+  s.force = force_;
+  s.torque = torque_;
+  s.acc_grav = acc_grav_;
+  s.vel_pred = vel_pred_;
+  s.spin_pred = spin_pred_;
+  s.neighbours = nl_;
+  s.last_totals = last_totals_;
+  s.potential = potential_;
+  s.dissipated = dissipated_;
+  s.max_overlap = max_overlap_;
+  s.max_overlap_step = max_overlap_step_;
+  s.warned_overlap = warned_overlap_;
+  s.warnings = warnings_;
+  s.step = step_;
+  s.time = time_;
+  return s;
+}
+
+void Simulation::state_restore(SimulationState s) {
+  const std::size_t n = p_.size();
+  const auto fits = [n](const Vec3Array& a) { return a.x.size() == n && a.y.size() == n && a.z.size() == n; };
+  if (s.particles.size() != n || s.particles.mass != p_.mass || !fits(s.particles.pos) ||
+      !fits(s.particles.vel) || !fits(s.particles.spin) || !fits(s.force) || !fits(s.torque) ||
+      !fits(s.acc_grav) || !fits(s.vel_pred) || !fits(s.spin_pred) || s.neighbours.row_start.size() != n + 1)
+    throw SolverError(fmt::format("simulation: the restored state does not fit this run ({} particles)", n));
+  p_ = std::move(s.particles);
+  force_ = std::move(s.force);
+  torque_ = std::move(s.torque);
+  acc_grav_ = std::move(s.acc_grav);
+  vel_pred_ = std::move(s.vel_pred);
+  spin_pred_ = std::move(s.spin_pred);
+  // The list's settings come from this run's config; its contents from the state.
+  s.neighbours.skin = nl_.skin;
+  s.neighbours.keep_tangential = nl_.keep_tangential;
+  s.neighbours.keep_rolling = nl_.keep_rolling;
+  s.neighbours.keep_twisting = nl_.keep_twisting;
+  nl_ = std::move(s.neighbours);
+  last_totals_ = s.last_totals;
+  potential_ = s.potential;
+  dissipated_ = s.dissipated;
+  max_overlap_ = s.max_overlap;
+  max_overlap_step_ = s.max_overlap_step;
+  warned_overlap_ = s.warned_overlap;
+  warnings_ = std::move(s.warnings);
+  step_ = s.step;
+  time_ = s.time;
+}
+
+EnergyLedger Simulation::ledger() const {
+  EnergyLedger e;
+  const std::size_t n = p_.size();
+  double kin = 0.0, rot = 0.0;
+#pragma omp parallel for reduction(+ : kin, rot) schedule(static) num_threads(threads_for(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = p_.mass[i];
+    kin += 0.5 * m * (p_.vel.x[i] * p_.vel.x[i] + p_.vel.y[i] * p_.vel.y[i] + p_.vel.z[i] * p_.vel.z[i]);
+    rot += 0.5 * 0.4 * m * p_.radius[i] * p_.radius[i] *
+           (p_.spin.x[i] * p_.spin.x[i] + p_.spin.y[i] * p_.spin.y[i] + p_.spin.z[i] * p_.spin.z[i]);
+  }
+  e.kinetic = kin;
+  e.rotational = rot;
+  e.gravitational = potential_;
+  e.spring = last_totals_.spring_energy;
+  e.dissipated = dissipated_;
+  return e;
+}
+
+Vec3 Simulation::angular_momentum() const {
+  Vec3 l = Vec3::Zero();
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double m = p_.mass[i];
+    l += m * p_.pos.get(i).cross(p_.vel.get(i)) + 0.4 * m * p_.radius[i] * p_.radius[i] * p_.spin.get(i);
+  }
+  return l;
+}
+
+Vec3 Simulation::momentum() const {
+  Vec3 q = Vec3::Zero();
+  for (std::size_t i = 0; i < p_.size(); ++i) q += p_.mass[i] * p_.vel.get(i);
+  return q;
+}
+
+} // namespace rubble

@@ -1,0 +1,21 @@
+// result.json pieces (docs/result.md) and the final particle file.
+#pragma once
+
+#include "solver/outcome/outcome.hpp"
+#include "solver/core/particles.hpp"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+namespace rubble {
+
+// The "outcome" object of result.json (masses in kg, spin period in hours, null when not rotating).
+nlohmann::json outcome_to_json(const Outcome& o);
+
+// A double as JSON: a number when finite, null otherwise (JSON has no inf).
+nlohmann::json json_number(double x);
+
+// DIR/result.json, atomically, pretty-printed.
+void result_write(const std::filesystem::path& dir, const nlohmann::json& result);
+
+} // namespace rubble

@@ -1,0 +1,256 @@
+#include "solver/scene/pile_builder.hpp"
+
+#include "solver/gravity/gravity.hpp"
+#include "solver/io/hdf5_io.hpp"
+#include "solver/scene/material.hpp"
+#include "solver/integrate/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <omp.h>
+#include <random>
+#include <unordered_map>
+#include <xxhash.h>
+
+namespace rubble {
+namespace {
+
+constexpr double kCloudPacking = 0.25; // packing fraction of the initial cloud
+constexpr double kPackGuess = 0.6;     // packing fraction of the collapsed pile (METHOD 1)
+constexpr double kCollapseEps = 0.2;   // highly inelastic collapse (METHOD 1: 0.1-0.2)
+constexpr double kCollapseFriction = 0.5;
+constexpr double kRestSpeed = 2e-3; // at rest: RMS speed below this fraction of the escape speed
+
+// Random non-overlapping positions inside a sphere (random sequential addition on a hashed grid).
+Vec3Array cloud_place(int n, double r, std::uint64_t seed) {
+  // Centres fill a sphere of radius `reach` at packing kCloudPacking, well below random sequential addition's
+  // jamming limit (~0.38); if placement still stalls (tiny n), the cloud grows by 5%.
+  double reach = r * std::cbrt(n / kCloudPacking);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const double cell = 2.0 * r;
+  auto key = [cell](const Vec3& x) {
+    auto c = [cell](double v) {
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cell)) + (1 << 20));
+    };
+    return (c(x.x()) << 42) | (c(x.y()) << 21) | c(x.z());
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> grid;
+  Vec3Array pos;
+  int misses = 0;
+  while (static_cast<int>(pos.size()) < n) {
+    if (++misses > 100000) {
+      reach *= 1.05;
+      misses = 0;
+    }
+    const Vec3 x(uni(rng) * reach, uni(rng) * reach, uni(rng) * reach);
+    if (x.squaredNorm() > reach * reach) continue;
+    bool free = true;
+    const auto cx = static_cast<std::int64_t>(std::floor(x.x() / cell)),
+               cy = static_cast<std::int64_t>(std::floor(x.y() / cell)),
+               cz = static_cast<std::int64_t>(std::floor(x.z() / cell));
+    for (int dx = -1; dx <= 1 && free; ++dx)
+      for (int dy = -1; dy <= 1 && free; ++dy)
+        for (int dz = -1; dz <= 1 && free; ++dz) {
+          auto it =
+              grid.find(key(Vec3((cx + dx + 0.5) * cell, (cy + dy + 0.5) * cell, (cz + dz + 0.5) * cell)));
+          if (it == grid.end()) continue;
+          for (int j : it->second)
+            if ((pos.get(j) - x).squaredNorm() < 4.0 * r * r) {
+              free = false;
+              break;
+            }
+        }
+    if (!free) continue;
+    misses = 0;
+    grid[key(x)].push_back(static_cast<int>(pos.size()));
+    pos.push_back(x);
+  }
+  return pos;
+}
+
+void centre_and_stop(Particles& p) {
+  const double m = p.total_mass();
+  Vec3 com = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) com += p.mass[i] * p.pos.get(i);
+  com /= m;
+  for (std::size_t i = 0; i < p.size(); ++i) p.pos.set(i, p.pos.get(i) - com);
+  p.vel.fill(0.0);
+  p.spin.fill(0.0);
+}
+
+SimulationConfig build_config(const Particles& p, double v_max, double x_max_frac, double steps_per_contact,
+                              int gravity_every) {
+  const double m = p.mass[0], r = p.radius[0];
+  SimulationConfig c;
+  const double k_n = stiffness_from_speed(m, v_max, x_max_frac * r);
+  c.material =
+      material_make(k_n, 2.0 / 7.0, kCollapseEps, kCollapseEps, kCollapseFriction, 0.0, 0.0, 0.5, m, r);
+  c.dt = contact_duration(k_n, 0.5 * m) / steps_per_contact;
+  c.gravity.method = p.size() < 2000 ? gravity::Method::Direct : gravity::Method::Tree;
+  c.gravity.theta = 0.7;
+  c.gravity_every = gravity_every;
+  return c;
+}
+
+double rms_speed(const Particles& p) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) s += p.vel.get(i).squaredNorm();
+  return std::sqrt(s / static_cast<double>(p.size()));
+}
+
+} // namespace
+
+PileMeasure pile_measure(const Particles& p) {
+  PileMeasure out;
+  const double m = p.total_mass();
+  Vec3 com = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) com += p.mass[i] * p.pos.get(i);
+  com /= m;
+  // A uniform sphere of radius R has <|x|^2> = 3/5 R^2 per unit mass; each particle adds its own 3/5 r^2.
+  double second_moment = 0.0, volume = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    second_moment += p.mass[i] * ((p.pos.get(i) - com).squaredNorm() + 0.6 * p.radius[i] * p.radius[i]);
+    volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
+  }
+  out.bulk_radius = std::sqrt(5.0 / 3.0 * second_moment / m);
+  const double bulk_volume = 4.0 / 3.0 * std::numbers::pi * std::pow(out.bulk_radius, 3);
+  out.bulk_density = m / bulk_volume;
+  out.packing_fraction = volume / bulk_volume;
+  out.rms_speed = rms_speed(p);
+  out.escape_speed = std::sqrt(2.0 * gravity::G * m / out.bulk_radius);
+  return out;
+}
+
+std::string pile_key(const PileRequest& q) {
+  const nlohmann::json j = {{"n", q.n},
+                            {"particle_mass", fmt::format("{:.17g}", q.particle_mass)},
+                            {"particle_radius", fmt::format("{:.17g}", q.particle_radius)},
+                            {"bulk_radius", fmt::format("{:.17g}", q.bulk_radius)},
+                            {"seed", q.seed},
+                            {"builder_version", kBuilderVersion},
+                            {"collapse", {kCloudPacking, kCollapseEps, kCollapseFriction, kRestSpeed}}};
+  const std::string text = j.dump();
+  return fmt::format("{:016x}", XXH64(text.data(), text.size(), 0));
+}
+
+Pile pile_build(const PileRequest& q) {
+  if (q.n < 1 || !(q.particle_mass > 0) || !(q.particle_radius > 0))
+    throw std::invalid_argument("pile_build: need n >= 1 and a positive particle mass and radius");
+  const auto t0 = std::chrono::steady_clock::now();
+  if (q.threads > 0) omp_set_num_threads(q.threads);
+  Pile pile;
+  pile.key = pile_key(q);
+  Particles p;
+  p.resize(static_cast<std::size_t>(q.n));
+  p.pos = cloud_place(q.n, q.particle_radius, q.seed);
+  for (int i = 0; i < q.n; ++i) {
+    p.mass[i] = q.particle_mass;
+    p.radius[i] = q.particle_radius;
+    p.origin[i] = i;
+  }
+
+  if (q.n > 1) {
+    // Stage 1: collapse with soft, very inelastic springs sized for the infall speed.
+    const double m_tot = p.total_mass();
+    const double r_final = q.particle_radius * std::cbrt(q.n / kPackGuess);
+    const double v_infall = std::sqrt(2.0 * gravity::G * m_tot / r_final);
+    const double rho_cloud =
+        m_tot / (4.0 / 3.0 * std::numbers::pi * std::pow(q.particle_radius, 3) * q.n / kCloudPacking);
+    const double t_ff = std::sqrt(3.0 * std::numbers::pi / (32.0 * gravity::G * rho_cloud));
+    {
+      Simulation sim(p, build_config(p, 1.5 * v_infall, 0.02, 20.0, 20));
+      while (sim.time() < 8.0 * t_ff) {
+        for (int k = 0; k < 40; ++k) sim.block_advance();
+        if (sim.time() > t_ff && rms_speed(sim.particles()) < kRestSpeed * v_infall) break;
+      }
+      pile.build_steps += sim.step();
+      p = sim.particles();
+    }
+    centre_and_stop(p);
+    // Rescale to the requested bulk radius: the particle radius follows from the pack the collapse made.
+    if (q.bulk_radius > 0.0) {
+      const double lambda = q.bulk_radius / pile_measure(p).bulk_radius;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        p.pos.set(i, lambda * p.pos.get(i));
+        p.radius[i] *= lambda;
+      }
+    }
+    // Stage 2: settle at the study's stiffness (v_max 10 m/s, 1% overlap), so that a run with the default
+    // material starts in equilibrium; 150 contact durations damp the switch from the soft springs.
+    {
+      Simulation sim(p, build_config(p, 10.0, 0.01, 30.0, 10));
+      const double tau = contact_duration(sim.config().material.k_n, 0.5 * p.mass[0]);
+      while (sim.time() < 150.0 * tau) sim.block_advance();
+      pile.build_steps += sim.step();
+      p = sim.particles();
+    }
+  }
+  centre_and_stop(p);
+  pile.particles = std::move(p);
+  pile.measure = pile_measure(pile.particles);
+  pile.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return pile;
+}
+
+std::filesystem::path pile_cache_default() {
+  if (const char* env = std::getenv("RUBBLE_PILE_CACHE"); env && *env) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg)
+    return std::filesystem::path(xdg) / "rubble" / "piles";
+  if (const char* home = std::getenv("HOME"); home && *home)
+    return std::filesystem::path(home) / ".cache" / "rubble" / "piles";
+  return std::filesystem::temp_directory_path() / "rubble-piles";
+}
+
+Pile pile_obtain(const PileRequest& q, const std::filesystem::path& cache_dir) {
+  const std::string key = pile_key(q);
+  const auto file = cache_dir / fmt::format("pile-{}.h5", key);
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec)) {
+    try {
+      H5Attributes attrs;
+      Pile pile;
+      pile.particles = particles_read_h5(file, &attrs);
+      const auto it = attrs.find("key");
+      if (it == attrs.end() || std::get<std::string>(it->second) != key)
+        throw std::runtime_error("its key attribute does not match its name");
+      if (static_cast<int>(pile.particles.size()) != q.n)
+        throw std::runtime_error(fmt::format("it holds {} particles, not {}", pile.particles.size(), q.n));
+      pile.key = key;
+      pile.measure = pile_measure(pile.particles);
+      pile.from_cache = true;
+      pile.cache_file = file;
+      pile.build_steps = std::get<std::int64_t>(attrs.at("build_steps"));
+      return pile;
+    } catch (const std::exception& e) {
+      std::cerr << fmt::format("warning: cached pile {} is unusable ({}); rebuilding it\n", file.string(),
+                               e.what());
+    }
+  }
+  Pile pile = pile_build(q);
+  pile.cache_file = file;
+  try {
+    std::filesystem::create_directories(cache_dir);
+    H5Attributes attrs{{"key", key},
+                       {"builder_version", static_cast<std::int64_t>(kBuilderVersion)},
+                       {"seed", static_cast<std::int64_t>(q.seed)},
+                       {"n", static_cast<std::int64_t>(q.n)},
+                       {"build_steps", pile.build_steps},
+                       {"bulk_radius_m", pile.measure.bulk_radius},
+                       {"packing_fraction", pile.measure.packing_fraction}};
+    particles_write_h5(file, pile.particles, attrs);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(
+        fmt::format("cannot write the pile cache {} ({}): set pile_cache or RUBBLE_PILE_CACHE to a writable "
+                    "directory",
+                    file.string(), e.what()));
+  }
+  return pile;
+}
+
+} // namespace rubble

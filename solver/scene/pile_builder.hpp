@@ -1,0 +1,58 @@
+// Rubble-pile builder (METHOD 1): equal spheres placed at random in a cloud, collapsed under their own
+// gravity with highly inelastic, frictional contacts until at rest, then settled at the study's stiffness.
+// Deterministic from the seed; cached as HDF5 keyed by a hash of the build parameters (pile_obtain).
+#pragma once
+
+#include "solver/core/particles.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace rubble {
+
+// Bump when a change to the builder changes the piles it makes (part of the cache key).
+constexpr int kBuilderVersion = 2;
+
+struct PileRequest {
+  int n = 0;
+  double particle_mass = 0.0;   // kg
+  double particle_radius = 0.0; // m, before rescaling to bulk_radius
+  double bulk_radius = 0.0;     // m; > 0: rescale lengths so the measured bulk radius is exactly this
+  std::uint64_t seed = 1;
+  int threads = 0; // 0 = OpenMP default (not part of the key: piles are cached per thread count)
+};
+
+struct PileMeasure {
+  double bulk_radius = 0.0;      // radius of the uniform sphere with the pile's mass and moment of inertia
+  double bulk_density = 0.0;     // kg/m^3
+  double packing_fraction = 0.0; // particle volume / bulk volume
+  double rms_speed = 0.0;        // m/s
+  double escape_speed = 0.0;     // sqrt(2 G M / R_bulk), m/s
+};
+
+struct Pile {
+  Particles particles; // centre of mass at the origin, at rest; body = 0, origin = index
+  PileMeasure measure;
+  std::string key; // hex hash of the build parameters
+  std::int64_t build_steps = 0;
+  double build_seconds = 0.0;
+  bool from_cache = false;
+  std::filesystem::path cache_file;
+};
+
+PileMeasure pile_measure(const Particles& p);
+
+// Builds a pile (no cache).
+Pile pile_build(const PileRequest& request);
+
+// Returns the cached pile for the request, building and caching it if absent. A cache file that fails to read
+// (corrupt, truncated, wrong checksum) is reported on stderr, rebuilt and replaced, never used.
+Pile pile_obtain(const PileRequest& request, const std::filesystem::path& cache_dir);
+
+std::string pile_key(const PileRequest& request);
+
+// Default cache directory: $RUBBLE_PILE_CACHE, else $XDG_CACHE_HOME/rubble/piles, else ~/.cache/rubble/piles.
+std::filesystem::path pile_cache_default();
+
+} // namespace rubble
