@@ -1,8 +1,8 @@
 // Self-gravity kernels: tree build, tree walk (theta 0.5) and direct summation on a uniform random ball
 // shaped like the solver's bodies (R = 1000 m, h = 2 r, r = R (0.6/N)^(1/3)). Arguments: {N, threads}. Run:
 // build/benchmarks/bench_kernels --benchmark_filter=Gravity
-#include "solver/gravity/gravity.hpp"
 #include "solver/core/simd_target.hpp"
+#include "solver/gravity/gravity.hpp"
 
 #include <benchmark/benchmark.h>
 #include <cmath>

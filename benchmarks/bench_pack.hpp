@@ -10,9 +10,9 @@
 // while the pairs stay in the Verlet list.
 #pragma once
 
-#include "solver/scene/material.hpp"
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/particles.hpp"
+#include "solver/scene/material.hpp"
 
 #include <algorithm>
 #include <cmath>

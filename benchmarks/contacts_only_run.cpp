@@ -11,8 +11,8 @@
 //   so kn = k_n, kt = k_t, gamma_n = C_n / m_eff, gamma_t = C_t / m_eff, xmu = mu_s, with m_eff = m/2 (equal
 //   particles, our mu_ref) and v_n = -u_c.
 #include "benchmarks/bench_pack.hpp"
-#include "solver/io/hdf5_io.hpp"
 #include "solver/integrate/simulation.hpp"
+#include "solver/io/hdf5_io.hpp"
 
 #include <CLI/CLI.hpp>
 #include <chrono>

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   }
   CLI::App app{"rubble: rubble-pile collision campaigns (soft-sphere DEM + self-gravity)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", version_text(), "Print the version, physics version and SIMD target, then exit");
+  app.set_version_flag("--version", version_text(),
+                       "Print the version, physics version and SIMD target, then exit");
   rubble::cli::register_solver_commands(app);
   rubble::cli::register_sweep_commands(app);
   rubble::cli::register_analysis_commands(app);

@@ -4,12 +4,12 @@
 #include "analysis/commands.hpp"
 #include "analysis/figures.hpp"
 #include "cli/commands.hpp"
+#include "solver/core/version.hpp"
 #include "solver/io/atomic_file.hpp"
 #include "solver/io/hdf5_io.hpp"
 #include "solver/outcome/outcome.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/solve.hpp"
-#include "solver/core/version.hpp"
 #include "sweep/runner.hpp"
 
 #include <cmath>

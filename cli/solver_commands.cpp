@@ -1,9 +1,9 @@
 // `rubble solve` and `rubble build-pile`.
 #include "cli/commands.hpp"
-#include "solver/scene/pile_builder.hpp"
 #include "solver/integrate/progress.hpp"
-#include "solver/scene/scene_config.hpp"
 #include "solver/integrate/simulation.hpp"
+#include "solver/scene/pile_builder.hpp"
+#include "solver/scene/scene_config.hpp"
 #include "solver/solve.hpp"
 
 #include <cmath>

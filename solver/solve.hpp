@@ -20,8 +20,9 @@ struct SolveOptions {
   bool progress = false;         // live progress line on stderr
   bool log = true;               // one-line summaries on stderr
   ResourceLimits limits;         // refused past them before anything is built (exit 2)
-  // Checkpoints into DIR/checkpoint.bin (solver/integrate/checkpoint.hpp) every so many steps and/or wall seconds, at
-  // the next block boundary; 0: never. With resume, a matching DIR/checkpoint.bin is continued from.
+  // Checkpoints into DIR/checkpoint.bin (solver/integrate/checkpoint.hpp) every so many steps and/or wall
+  // seconds, at the next block boundary; 0: never. With resume, a matching DIR/checkpoint.bin is continued
+  // from.
   std::int64_t checkpoint_every_steps = 0;
   double checkpoint_every_s = 0;
   bool resume = false;

@@ -2,9 +2,9 @@
 // Schema: docs/sweep.md. Every error names the file, the line and the key.
 #pragma once
 
+#include "solver/core/version.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_params.hpp"
-#include "solver/core/version.hpp"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -70,7 +70,8 @@ struct Campaign {
 };
 
 // What a campaign may expand to: the grid is counted before it is expanded, and every case's estimated steps
-// and memory checked (solver/scene/scene_config.hpp), so a mistyped grid is refused instead of filling memory.
+// and memory checked (solver/scene/scene_config.hpp), so a mistyped grid is refused instead of filling
+// memory.
 struct CampaignLimits {
   double max_cases = 1e5; // `rubble run --max-cases`
   ResourceLimits resources;

@@ -12,9 +12,9 @@
 // dissipate over the step: (work the pair does on the contact) - (change of the contact's spring energy).
 #pragma once
 
-#include "solver/scene/material.hpp"
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/particles.hpp"
+#include "solver/scene/material.hpp"
 
 #include <cstdint>
 #include <string>

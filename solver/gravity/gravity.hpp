@@ -89,8 +89,8 @@ private:
   static constexpr std::int32_t kWalkMultipole = 1; // when far, taken as a multipole (else as particles)
   static constexpr std::int32_t kWalkLeaf = 2;
   std::vector<WalkNode> walk_nodes_;
-  std::vector<float> cell_mq_;              // per node: mass, quadrupole (6), padding, in float for the lists
-  std::vector<float> mf_;                   // particle masses in tree order, float
+  std::vector<float> cell_mq_; // per node: mass, quadrupole (6), padding, in float for the lists
+  std::vector<float> mf_;      // particle masses in tree order, float
   std::vector<std::vector<std::int32_t>> walk_scratch_; // per-thread node indices found by the walk
   std::vector<std::vector<float>> scratch_; // per-thread interaction-list storage, reused between walks
   std::int32_t node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],

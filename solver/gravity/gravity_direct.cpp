@@ -1,9 +1,9 @@
 // Direct O(N^2) summation: the method for small N (mixed precision, gravity_simd.hpp) and, in double, the
 // reference the fast kernels are tested against.
+#include "solver/core/parallel.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/gravity/gravity_kernel.hpp"
 #include "solver/gravity/gravity_simd.hpp"
-#include "solver/core/parallel.hpp"
 
 #include <algorithm>
 #include <cstddef>

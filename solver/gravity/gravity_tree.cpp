@@ -1,9 +1,9 @@
 // Barnes-Hut octree: Morton-sorted particles, depth-first node array with skip links (stackless walk),
 // monopole + traceless quadrupole about each cell's centre of mass, and a group walk (one interaction list
 // per group of nearby particles, applied to each of them with vectorised loops).
+#include "solver/core/parallel.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/gravity/gravity_simd.hpp"
-#include "solver/core/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -7,10 +7,10 @@
 #pragma once
 
 #include "solver/contact/contacts.hpp"
-#include "solver/gravity/gravity.hpp"
-#include "solver/scene/material.hpp"
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/particles.hpp"
+#include "solver/gravity/gravity.hpp"
+#include "solver/scene/material.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -46,9 +46,10 @@ struct PhaseTimes {
 };
 
 // Everything the step loop carries from one block to the next. Restoring it into a Simulation built from the
-// same particles and config continues the run bit for bit at the same thread count (solver/integrate/checkpoint.hpp
-// writes it to a file). A new piece of loop state goes here, into state()/state_restore() and into
-// checkpoint.cpp (a new section; bump kCheckpointFormat only if old files can no longer be read).
+// same particles and config continues the run bit for bit at the same thread count
+// (solver/integrate/checkpoint.hpp writes it to a file). A new piece of loop state goes here, into
+// state()/state_restore() and into checkpoint.cpp (a new section; bump kCheckpointFormat only if old files
+// can no longer be read).
 struct SimulationState {
   Particles particles;
   Vec3Array force, torque, acc_grav;        // last contact force/torque and gravity acceleration

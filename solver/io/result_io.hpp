@@ -1,8 +1,8 @@
 // result.json pieces (docs/result.md) and the final particle file.
 #pragma once
 
-#include "solver/outcome/outcome.hpp"
 #include "solver/core/particles.hpp"
+#include "solver/outcome/outcome.hpp"
 
 #include <filesystem>
 #include <nlohmann/json.hpp>

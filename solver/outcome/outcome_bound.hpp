@@ -2,8 +2,8 @@
 // relative to the remnant as a point mass, iterated until no particle joins or leaves.
 #pragma once
 
-#include "solver/gravity/gravity.hpp"
 #include "solver/core/particles.hpp"
+#include "solver/gravity/gravity.hpp"
 
 #include <cstdint>
 #include <vector>

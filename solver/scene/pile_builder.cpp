@@ -1,9 +1,9 @@
 #include "solver/scene/pile_builder.hpp"
 
 #include "solver/gravity/gravity.hpp"
+#include "solver/integrate/simulation.hpp"
 #include "solver/io/hdf5_io.hpp"
 #include "solver/scene/material.hpp"
-#include "solver/integrate/simulation.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -5,8 +5,8 @@
 // -u; the impact-parameter offset lies along +y for b > 0 (the prograde side for delta = 90).
 #pragma once
 
-#include "solver/outcome/outcome.hpp"
 #include "solver/core/particles.hpp"
+#include "solver/outcome/outcome.hpp"
 #include "solver/scene/pile_builder.hpp"
 
 namespace rubble {

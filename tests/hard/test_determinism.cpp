@@ -2,8 +2,8 @@
 // thread counts the outcome stays within a documented tolerance.
 //
 // N_t 1000 + N_p 100: the kernels go parallel only from kParallelMinParticles = 1000 particles
-// (solver/core/parallel.hpp), so a smaller scene would compare one thread with one thread. Start at 1.6 R_t so
-// the impact (v 9 m/s, b 0.5, P 3 h) happens within the short run (0.04 t_dyn = 110 s; contact at ~15 s).
+// (solver/core/parallel.hpp), so a smaller scene would compare one thread with one thread. Start at 1.6 R_t
+// so the impact (v 9 m/s, b 0.5, P 3 h) happens within the short run (0.04 t_dyn = 110 s; contact at ~15 s).
 #include "hard_cli.hpp"
 
 #include <gtest/gtest.h>

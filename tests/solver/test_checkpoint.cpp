@@ -1,5 +1,6 @@
-// Checkpoint/restart of the step loop (solver/integrate/checkpoint.hpp): a run checkpointed at block k, restored into a
-// fresh Simulation and finished ends bit-identical to the uninterrupted run; a damaged file is refused.
+// Checkpoint/restart of the step loop (solver/integrate/checkpoint.hpp): a run checkpointed at block k,
+// restored into a fresh Simulation and finished ends bit-identical to the uninterrupted run; a damaged file
+// is refused.
 #include "solver/integrate/checkpoint.hpp"
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"

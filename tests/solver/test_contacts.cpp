@@ -1,7 +1,7 @@
 // Contact physics against analytical results: restitution, peak overlap, Coulomb cap, stick and slip.
 #include "solver/contact/contacts.hpp"
-#include "solver/scene/material.hpp"
 #include "solver/integrate/simulation.hpp"
+#include "solver/scene/material.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // The mixed-precision SIMD gravity kernels on every target compiled into this binary (AVX-512, AVX2, SSE4,
 // the scalar fallback, as the CPU allows), each forced in turn, against the double reference sum.
-#include "solver/gravity/gravity.hpp"
 #include "solver/core/simd_target.hpp"
+#include "solver/gravity/gravity.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
 // Rubble-pile builder: requested size, at rest, deterministic, cached, corrupted cache rebuilt.
 #include "solver/gravity/gravity.hpp"
+#include "solver/integrate/simulation.hpp"
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
-#include "solver/integrate/simulation.hpp"
 
 #include <cmath>
 #include <filesystem>

@@ -1,10 +1,10 @@
 // Scene set-up (METHOD 5): first contact at v_imp and sin(theta) = b, spin period, sign conventions.
 #include "solver/gravity/gravity.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/integrate/simulation.hpp"
 #include "solver/outcome/outcome.hpp"
+#include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_setup.hpp"
-#include "solver/integrate/simulation.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>

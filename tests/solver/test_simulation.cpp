@@ -1,9 +1,9 @@
 // The step loop on whole piles: conservation laws, the energy ledger, r-RESPA gravity kicks, health checks,
 // determinism.
 #include "solver/gravity/gravity.hpp"
+#include "solver/integrate/simulation.hpp"
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
-#include "solver/integrate/simulation.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
