@@ -6,9 +6,11 @@
 #pragma once
 
 #include "solver/core/particles.hpp"
+#include "solver/gravity/gravity_simd.hpp"
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace rubble::gravity {
@@ -74,25 +76,19 @@ private:
   WalkStats stats_{};
   std::vector<Node> nodes_;
   std::vector<std::int32_t> order_;
-  std::vector<double> x_, y_, z_, m_;      // particles in tree order
-  std::vector<double> ax_, ay_, az_, phi_; // results in tree order
-  std::vector<std::uint64_t> keys_;        // Morton keys in tree order
-  std::vector<std::int32_t> groups_;       // nodes walked as one group
-  // What the walk reads per node, packed (56 bytes instead of the full Node) for cache use.
-  struct WalkNode {
-    double com[3];
-    double open2;  // open_radius^2
-    double reach2; // (bmax + h)^2: inside it a particle of this cell may be within h
-    std::int32_t skip, begin, end;
-    std::int32_t flags; // kWalkMultipole | kWalkLeaf
-  };
-  static constexpr std::int32_t kWalkMultipole = 1; // when far, taken as a multipole (else as particles)
-  static constexpr std::int32_t kWalkLeaf = 2;
-  std::vector<WalkNode> walk_nodes_;
-  std::vector<float> cell_mq_; // per node: mass, quadrupole (6), padding, in float for the lists
-  std::vector<float> mf_;      // particle masses in tree order, float
-  std::vector<std::vector<std::int32_t>> walk_scratch_; // per-thread node indices found by the walk
+  std::vector<double> x_, y_, z_, m_;                         // particles in tree order
+  std::vector<double> ax_, ay_, az_, phi_;                    // results in tree order
+  std::vector<std::uint64_t> keys_;                           // Morton keys in tree order
+  std::vector<std::pair<std::int32_t, std::int32_t>> groups_; // particle ranges walked as one group
+  std::vector<simd::ChildBlock> blocks_; // per internal node its children, plus one holding the root
+  std::int32_t root_block_ = 0;
+  std::vector<double> com_;         // per node: centre of mass (3), what a cell gives the lists
+  std::vector<std::int32_t> range_; // per node: begin, end (what a leaf gives the lists)
+  std::vector<float> cell_mq_;      // per node: mass, quadrupole (6), padding, in float for the lists
+  std::vector<float> mf_;           // particle masses in tree order, float
+  std::vector<std::vector<std::int32_t>> walk_scratch_; // per-thread cells, leaves and stack of the walk
   std::vector<std::vector<float>> scratch_; // per-thread interaction-list storage, reused between walks
+  void blocks_build();
   std::int32_t node_build(std::int32_t begin, std::int32_t end, int level, const double centre[3],
                           double size);
 };

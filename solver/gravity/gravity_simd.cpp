@@ -207,6 +207,65 @@ void FarField(const Sinks& sinks, const Cells& c, bool quadrupole) {
   }
 }
 
+// Lane indices of the set bits of each 8-bit mask, in ascending order: out[k] = in[kCompress[mask][k]] for k
+// < popcount(mask) packs the selected lanes to the front without branches.
+struct CompressTable {
+  std::uint8_t lane[256][kFanout];
+  constexpr CompressTable() : lane{} {
+    for (int m = 0; m < 256; ++m) {
+      int k = 0;
+      for (int b = 0; b < kFanout; ++b)
+        if ((m >> b) & 1) lane[m][k++] = static_cast<std::uint8_t>(b);
+    }
+  }
+};
+constexpr CompressTable kCompress{};
+
+HWY_INLINE std::int32_t append(std::int32_t* out, std::int32_t n, const std::int32_t* in, unsigned mask) {
+  const std::uint8_t* lane = kCompress.lane[mask];
+  for (int k = 0; k < kFanout; ++k) out[n + k] = in[lane[k]]; // writes kFanout, keeps popcount(mask)
+  return n + static_cast<std::int32_t>(__builtin_popcount(mask));
+}
+
+// Same test as a scalar walk: the distance from the box to each child's centre of mass, in double.
+WalkResult GroupWalk(const ChildBlock* blocks, std::int32_t root, const double lo[3], const double hi[3],
+                     std::int32_t* cells, std::int32_t* leaves, std::int32_t* stack) {
+  const hn::CappedTag<double, kFanout> d;
+  using VD = hn::Vec<decltype(d)>;
+  const std::size_t lanes = hn::Lanes(d);
+  const VD zero = hn::Zero(d);
+  const VD lox = hn::Set(d, lo[0]), loy = hn::Set(d, lo[1]), loz = hn::Set(d, lo[2]);
+  const VD hix = hn::Set(d, hi[0]), hiy = hn::Set(d, hi[1]), hiz = hn::Set(d, hi[2]);
+  VD candidates = zero;
+  WalkResult r;
+  std::int32_t top = 0;
+  stack[top++] = root;
+  while (top > 0) {
+    const ChildBlock& b = blocks[stack[--top]];
+    unsigned far = 0;
+    for (std::size_t v = 0; v < kFanout; v += lanes) {
+      const VD x = hn::Load(d, b.x + v), y = hn::Load(d, b.y + v), z = hn::Load(d, b.z + v);
+      const VD dx = hn::Max(hn::Max(hn::Sub(lox, x), hn::Sub(x, hix)), zero);
+      const VD dy = hn::Max(hn::Max(hn::Sub(loy, y), hn::Sub(y, hiy)), zero);
+      const VD dz = hn::Max(hn::Max(hn::Sub(loz, z), hn::Sub(z, hiz)), zero);
+      const VD d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
+      std::uint8_t bits[8] = {};
+      hn::StoreMaskBits(d, hn::Gt(d2, hn::Load(d, b.open2 + v)), bits);
+      far |= static_cast<unsigned>(bits[0]) << v;
+      candidates = hn::Add(candidates, hn::IfThenElseZero(hn::Le(d2, hn::Load(d, b.reach2 + v)),
+                                                          hn::Load(d, b.leaf_count + v)));
+    }
+    const unsigned cell = far & b.multipole_bits;
+    const unsigned leaf = ~cell & b.leaf_bits & 0xffU;
+    const unsigned open = ~far & b.internal_bits & 0xffU;
+    r.ncell = append(cells, r.ncell, b.node, cell);
+    r.nleaf = append(leaves, r.nleaf, b.node, leaf);
+    top = append(stack, top, b.block, open);
+  }
+  r.spline_candidates = hn::GetLane(hn::SumOfLanes(d, candidates));
+  return r;
+}
+
 } // namespace HWY_NAMESPACE
 } // namespace rubble::gravity::simd
 HWY_AFTER_NAMESPACE();
@@ -216,6 +275,7 @@ namespace rubble::gravity::simd {
 
 HWY_EXPORT(NearField);
 HWY_EXPORT(FarField);
+HWY_EXPORT(GroupWalk);
 
 void near_field(const Sinks& sinks, const Sources& sources, float h) {
   HWY_DYNAMIC_DISPATCH(NearField)(sinks, sources, h);
@@ -223,6 +283,11 @@ void near_field(const Sinks& sinks, const Sources& sources, float h) {
 
 void far_field(const Sinks& sinks, const Cells& cells, bool quadrupole) {
   HWY_DYNAMIC_DISPATCH(FarField)(sinks, cells, quadrupole);
+}
+
+WalkResult group_walk(const ChildBlock* blocks, std::int32_t root, const double lo[3], const double hi[3],
+                      std::int32_t* cells, std::int32_t* leaves, std::int32_t* stack) {
+  return HWY_DYNAMIC_DISPATCH(GroupWalk)(blocks, root, lo, hi, cells, leaves, stack);
 }
 
 } // namespace rubble::gravity::simd

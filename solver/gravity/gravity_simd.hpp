@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 namespace rubble::gravity::simd {
 
@@ -41,5 +42,31 @@ void near_field(const Sinks& sinks, const Sources& sources, float h);
 
 // Far-field cells (multipole expansion, Newtonian).
 void far_field(const Sinks& sinks, const Cells& cells, bool quadrupole);
+
+// The tree walk's view of one internal node: its (up to) eight children side by side, so that one group is
+// tested against all of them in a few vector operations. Unused lanes have open2 = -1 and no flags (far and
+// nothing to record).
+constexpr int kFanout = 8;
+struct alignas(64) ChildBlock {
+  double x[kFanout], y[kFanout], z[kFanout]; // centre of mass
+  double open2[kFanout];       // accepted as a cell when the group's box is farther than this (squared)
+  double reach2[kFanout];      // (bmax + h)^2: within it a particle of the child may be closer than h
+  double leaf_count[kFanout];  // particles of a leaf child (0 otherwise): the spline-candidate statistic
+  std::int32_t node[kFanout];  // the child's node index
+  std::int32_t block[kFanout]; // the child's own block if it is an internal node
+  std::uint8_t multipole_bits; // children taken as a multipole when far
+  std::uint8_t leaf_bits;      // leaf children (taken as particles when not a multipole)
+  std::uint8_t internal_bits;  // internal children (entered when near)
+};
+
+// Walk of one group (its particles inside the box [lo, hi]) from blocks[root]: far children with a multipole
+// go to cells, leaves that are near (or have no multipole) to leaves, near internal children are entered.
+// cells and leaves need room for every node plus kFanout, stack for every block plus kFanout.
+struct WalkResult {
+  std::int32_t ncell = 0, nleaf = 0;
+  double spline_candidates = 0.0; // particles in leaves reaching within h of the box
+};
+WalkResult group_walk(const ChildBlock* blocks, std::int32_t root, const double lo[3], const double hi[3],
+                      std::int32_t* cells, std::int32_t* leaves, std::int32_t* stack);
 
 } // namespace rubble::gravity::simd

@@ -197,6 +197,58 @@ std::int32_t Tree::node_build(std::int32_t begin, std::int32_t end, int level, c
   return idx;
 }
 
+// The walk's view of the tree: one block of children per internal node (the children of node i are i + 1,
+// then each one's skip until i's skip), one block holding the root, and compact per-node centres and ranges.
+void Tree::blocks_build() {
+  const auto nnodes = static_cast<std::int32_t>(nodes_.size());
+  std::vector<std::int32_t> block_of(nodes_.size(), -1);
+  std::int32_t nblocks = 0;
+  for (std::int32_t i = 0; i < nnodes; ++i)
+    if (!nodes_[i].leaf) block_of[i] = nblocks++;
+  root_block_ = nblocks;
+  blocks_.assign(static_cast<std::size_t>(nblocks) + 1, simd::ChildBlock{});
+  const auto lane_set = [&](simd::ChildBlock& b, int k, std::int32_t c) {
+    const Node& ch = nodes_[c];
+    const double reach = ch.bmax + opt_.softening;
+    const std::int32_t count = ch.end - ch.begin;
+    b.x[k] = ch.com[0];
+    b.y[k] = ch.com[1];
+    b.z[k] = ch.com[2];
+    b.open2[k] = ch.open_radius * ch.open_radius;
+    b.reach2[k] = reach * reach;
+    b.leaf_count[k] = ch.leaf ? static_cast<double>(count) : 0.0;
+    b.node[k] = c;
+    b.block[k] = block_of[c];
+    const auto bit = static_cast<std::uint8_t>(1U << k);
+    if (!(ch.leaf && count <= kLeafAsParticles)) b.multipole_bits |= bit;
+    if (ch.leaf)
+      b.leaf_bits |= bit;
+    else
+      b.internal_bits |= bit;
+  };
+  for (simd::ChildBlock& b : blocks_) {
+    for (int k = 0; k < simd::kFanout; ++k) {
+      b.open2[k] = -1.0; // an unused lane is far and records nothing
+      b.reach2[k] = -1.0;
+    }
+  }
+  for (std::int32_t i = 0; i < nnodes; ++i) {
+    if (nodes_[i].leaf) continue;
+    simd::ChildBlock& b = blocks_[static_cast<std::size_t>(block_of[i])];
+    int k = 0;
+    for (std::int32_t c = i + 1; c < nodes_[i].skip; c = nodes_[c].skip) lane_set(b, k++, c);
+  }
+  lane_set(blocks_[static_cast<std::size_t>(root_block_)], 0, 0);
+
+  com_.resize(3 * nodes_.size());
+  range_.resize(2 * nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    std::copy(nodes_[i].com, nodes_[i].com + 3, &com_[3 * i]);
+    range_[2 * i] = nodes_[i].begin;
+    range_[2 * i + 1] = nodes_[i].end;
+  }
+}
+
 void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Options& opt) {
   const std::size_t n = pos.size();
   if (mass.size() != n) throw std::invalid_argument("gravity: pos and mass sizes differ");
@@ -253,20 +305,7 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
   const double centre[3] = {lo[0] + 0.5 * size, lo[1] + 0.5 * size, lo[2] + 0.5 * size};
   node_build(0, static_cast<std::int32_t>(n), 0, centre, size);
 
-  walk_nodes_.resize(nodes_.size());
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
-    const Node& nd = nodes_[i];
-    const double reach = nd.bmax + opt.softening;
-    walk_nodes_[i] = {{nd.com[0], nd.com[1], nd.com[2]},
-                      nd.open_radius * nd.open_radius,
-                      reach * reach,
-                      nd.skip,
-                      nd.begin,
-                      nd.end,
-                      (nd.leaf ? kWalkLeaf : 0) |
-                          (nd.leaf && nd.end - nd.begin <= kLeafAsParticles ? 0 : kWalkMultipole)};
-  }
-
+  blocks_build();
   // What a cell and a particle give an interaction list in float (gravity_simd.hpp).
   cell_mq_.resize(8 * nodes_.size());
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -278,11 +317,13 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
   mf_.resize(n);
   for (std::size_t k = 0; k < n; ++k) mf_[k] = static_cast<float>(m_[k]);
 
-  // Walk groups: the largest cells holding at most group_size particles (or leaves).
+  // Walk groups: the largest cells holding at most group_size particles (or leaves). Merging runs of small
+  // adjacent cells into fuller groups was measured: their larger boxes cost more list entries (pairs/p 836 ->
+  // 1134 at N = 11000) than the fuller sink lanes and fewer walks saved (no faster).
   for (std::size_t i = 0; i < nodes_.size();) {
     const Node& nd = nodes_[i];
     if (nd.leaf || nd.end - nd.begin <= opt.group_size) {
-      groups_.push_back(static_cast<std::int32_t>(i));
+      groups_.emplace_back(nd.begin, nd.end);
       i = static_cast<std::size_t>(nd.skip);
     } else {
       ++i;
@@ -303,8 +344,8 @@ double Tree::walk(Vec3Array& acc) {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   const auto ngroups = static_cast<std::int64_t>(groups_.size());
   std::size_t group_max = 0;
-  for (const std::int32_t g : groups_)
-    group_max = std::max(group_max, static_cast<std::size_t>(nodes_[g].end - nodes_[g].begin));
+  for (const auto& [begin, end] : groups_)
+    group_max = std::max(group_max, static_cast<std::size_t>(end - begin));
   const std::size_t sink_capacity = group_max + simd::kSinkPad;
 
   const bool parallel = n >= kParallelMinParticles;
@@ -313,7 +354,7 @@ double Tree::walk(Vec3Array& acc) {
   if (walk_scratch_.size() < threads) walk_scratch_.resize(threads);
   for (std::size_t t = 0; t < threads; ++t) {
     scratch_[t].resize(InteractionList::storage_size(n, nodes_.size(), sink_capacity));
-    walk_scratch_[t].resize(2 * nodes_.size());
+    walk_scratch_[t].resize(2 * (nodes_.size() + simd::kFanout) + blocks_.size() + simd::kFanout);
   }
   std::int64_t near = 0, far = 0, spline = 0;
 #pragma omp parallel if (parallel) reduction(+ : near, far, spline)
@@ -323,10 +364,10 @@ double Tree::walk(Vec3Array& acc) {
     std::int32_t* walk_ids = walk_scratch_[thread].data(); // accepted cells, then entered leaves
 #pragma omp for schedule(dynamic, 4)
     for (std::int64_t g = 0; g < ngroups; ++g) {
-      const Node& grp = nodes_[groups_[g]];
-      double lo[3] = {x_[grp.begin], y_[grp.begin], z_[grp.begin]};
+      const auto [grp_begin, grp_end] = groups_[static_cast<std::size_t>(g)];
+      double lo[3] = {x_[grp_begin], y_[grp_begin], z_[grp_begin]};
       double hi[3] = {lo[0], lo[1], lo[2]};
-      for (std::int32_t k = grp.begin + 1; k < grp.end; ++k) {
+      for (std::int32_t k = grp_begin + 1; k < grp_end; ++k) {
         lo[0] = std::min(lo[0], x_[k]);
         hi[0] = std::max(hi[0], x_[k]);
         lo[1] = std::min(lo[1], y_[k]);
@@ -335,56 +376,44 @@ double Tree::walk(Vec3Array& acc) {
         hi[2] = std::max(hi[2], z_[k]);
       }
       const double centre[3] = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
-      // Stackless depth-first walk: accept a cell if its centre of mass is beyond its opening radius from
-      // every point of the group's bounding box; else enter it (a leaf gives its particles). Far leaves of
-      // one or two particles come as leaves too: their exact pairs cost no more than a cell. The loop only
-      // records node indices, without branches (the far/near outcome is unpredictable, and a mispredicted
-      // branch cost more than the whole test); the list is filled from them afterwards.
+      // Accept a cell if its centre of mass is beyond its opening radius from every point of the group's
+      // bounding box; else enter it (a leaf gives its particles). Far leaves of one or two particles come as
+      // leaves too: their exact pairs cost no more than a cell. The eight children of a node are tested at
+      // once (simd::group_walk); the lists are filled from the node indices it records.
       list.clear(centre);
       std::int32_t* cells = walk_ids;
-      std::int32_t* leaves = walk_ids + nnodes;
-      std::int32_t ncell = 0, nleaf = 0;
-      std::int64_t candidates = 0;
-      for (std::int32_t i = 0; i < nnodes;) {
-        const WalkNode& wn = walk_nodes_[i];
-        const double dx = std::max(std::max(lo[0] - wn.com[0], wn.com[0] - hi[0]), 0.0);
-        const double dy = std::max(std::max(lo[1] - wn.com[1], wn.com[1] - hi[1]), 0.0);
-        const double dz = std::max(std::max(lo[2] - wn.com[2], wn.com[2] - hi[2]), 0.0);
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        const std::int32_t take_cell = static_cast<std::int32_t>(d2 > wn.open2) & wn.flags & kWalkMultipole;
-        const std::int32_t take_leaf = (1 - take_cell) & (wn.flags >> 1) & 1; // kWalkLeaf == 2
-        cells[ncell] = i;
-        ncell += take_cell;
-        leaves[nleaf] = i;
-        nleaf += take_leaf;
-        candidates += (take_leaf & static_cast<std::int32_t>(d2 <= wn.reach2)) * (wn.end - wn.begin);
-        i = (take_cell | take_leaf) != 0 ? wn.skip : i + 1;
+      std::int32_t* leaves = cells + nnodes + simd::kFanout;
+      std::int32_t* stack = leaves + nnodes + simd::kFanout;
+      const simd::WalkResult found =
+          simd::group_walk(blocks_.data(), root_block_, lo, hi, cells, leaves, stack);
+      for (std::int32_t c = 0; c < found.ncell; ++c) {
+        const auto i = static_cast<std::size_t>(cells[c]);
+        list.cell_add(&com_[3 * i], &cell_mq_[8 * i]);
       }
-      for (std::int32_t c = 0; c < ncell; ++c)
-        list.cell_add(walk_nodes_[cells[c]].com, &cell_mq_[8 * static_cast<std::size_t>(cells[c])]);
       // The group's own particles are among the leaves (each meets itself at r = 0: no force). Leaves
       // adjacent in tree order are copied as one range.
       std::int32_t run_begin = 0, run_end = 0;
-      for (std::int32_t l = 0; l < nleaf; ++l) {
-        const WalkNode& wn = walk_nodes_[leaves[l]];
-        if (wn.begin != run_end) {
+      for (std::int32_t l = 0; l < found.nleaf; ++l) {
+        const std::int32_t* r = &range_[2 * static_cast<std::size_t>(leaves[l])];
+        if (r[0] != run_end) {
           list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
-          run_begin = wn.begin;
+          run_begin = r[0];
         }
-        run_end = wn.end;
+        run_end = r[1];
       }
       list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
+      auto candidates = static_cast<std::int64_t>(found.spline_candidates);
       if (!softened) candidates = 0;
-      const std::size_t ns = list.sinks_set(x_.data(), y_.data(), z_.data(), grp.begin, grp.end);
+      const std::size_t ns = list.sinks_set(x_.data(), y_.data(), z_.data(), grp_begin, grp_end);
       const auto members = static_cast<std::int64_t>(ns);
       near += (static_cast<std::int64_t>(list.np) - 1) * members;
       far += static_cast<std::int64_t>(list.nc) * members;
       spline += (candidates - 1) * members;
-      const auto b = static_cast<std::size_t>(grp.begin);
-      std::fill_n(ax_.begin() + grp.begin, ns, 0.0);
-      std::fill_n(ay_.begin() + grp.begin, ns, 0.0);
-      std::fill_n(az_.begin() + grp.begin, ns, 0.0);
-      std::fill_n(phi_.begin() + grp.begin, ns, 0.0);
+      const auto b = static_cast<std::size_t>(grp_begin);
+      std::fill_n(ax_.begin() + grp_begin, ns, 0.0);
+      std::fill_n(ay_.begin() + grp_begin, ns, 0.0);
+      std::fill_n(az_.begin() + grp_begin, ns, 0.0);
+      std::fill_n(phi_.begin() + grp_begin, ns, 0.0);
       const simd::Sinks sinks{list.sx,        list.sy,        list.sz,        ns,
                               ax_.data() + b, ay_.data() + b, az_.data() + b, phi_.data() + b};
       simd::near_field(sinks, {list.px, list.py, list.pz, list.pm, list.np}, h);
