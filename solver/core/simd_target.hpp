@@ -6,6 +6,18 @@
 #include <string>
 #include <vector>
 
+// The scalar-written hot loops (contact kernel, integrator passes) are compiled three times by g++'s function
+// multiversioning and picked by the CPU at load time: x86-64-v4 (AVX-512), v3 (AVX2 + FMA) and the baseline.
+// Without it a portable build runs them as SSE2 code (measured 1.2x slower contacts on an AVX2 EPYC than a
+// -march=native build). The pick follows the CPU, not RUBBLE_SIMD / target_force (those steer Highway's
+// gravity kernels only). FMA contraction makes results differ in the last bits between these versions, as
+// the gravity kernels' results differ between targets.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__)
+#define RUBBLE_CPU_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define RUBBLE_CPU_CLONES // a native build (or another compiler / architecture): one version
+#endif
+
 namespace rubble::simd {
 
 // Name of the target the dispatched kernels use now, e.g. "AVX3" (AVX-512), "AVX2", "SSE4", "EMU128".

@@ -1,6 +1,7 @@
 #include "solver/integrate/simulation.hpp"
 
 #include "solver/core/parallel.hpp"
+#include "solver/core/simd_target.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -112,8 +113,8 @@ namespace {
 // Rows [lo, hi) of kick_drift_predict (see there). Returns a non-finite flag and a moved-too-far flag:
 // integer OR reductions, which vectorise (floating-point sums and maxima would not, without reassociation).
 template <bool kGravity, int kKicks, bool kSpins, bool kStale>
-std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
-                                double gravity_h, double limit2) {
+RUBBLE_CPU_CLONES std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi,
+                                                  double dt, double gravity_h, double limit2) {
   const double h = 0.5 * dt;
   std::uint64_t bad = 0, moved = 0;
   constexpr std::uint64_t kExp = 0x7ff0000000000000ULL;
@@ -180,7 +181,8 @@ std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t
 
 // Rows [lo, hi) of kick_close (see there).
 template <bool kGravity, bool kSpins>
-void close_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, double gravity_h) {
+RUBBLE_CPU_CLONES void close_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
+                                  double gravity_h) {
   const double h = 0.5 * dt;
 #pragma GCC ivdep
   for (std::size_t i = lo; i < hi; ++i) {
