@@ -36,7 +36,7 @@ struct Pack {
 // Contact material of the study for particles of mass m and radius r; mu_s = 0 gives normal-only contacts.
 inline ContactMaterial pack_material(double m, double r, double mu_s) {
   const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  return material_make(k_n, 2.0 / 7.0, 0.8, 1.0, mu_s, 0.0, 0.0, 0.5, m, r);
+  return material_make({.k_n = k_n, .mu_s = mu_s, .m = m, .r = r});
 }
 
 // order = Lattice keeps the particles in lattice (x-major) order, neighbours close in memory; Random

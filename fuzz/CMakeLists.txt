@@ -10,7 +10,9 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 set(RUBBLE_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 
-add_library(rubble_fuzz_parsers STATIC ${CMAKE_SOURCE_DIR}/solver/scene/scene_config.cpp
+add_library(rubble_fuzz_parsers STATIC ${CMAKE_SOURCE_DIR}/solver/scene/scene_values.cpp
+  ${CMAKE_SOURCE_DIR}/solver/scene/scene_keys.cpp ${CMAKE_SOURCE_DIR}/solver/scene/scene_validate.cpp
+  ${CMAKE_SOURCE_DIR}/solver/scene/scene_physics.cpp
   ${CMAKE_SOURCE_DIR}/sweep/campaign.cpp ${CMAKE_SOURCE_DIR}/solver/core/version.cpp)
 target_include_directories(rubble_fuzz_parsers PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(rubble_fuzz_parsers PRIVATE RUBBLE_GIT_VERSION="${RUBBLE_GIT_VERSION}")

@@ -1,10 +1,19 @@
 # The solver: soft-sphere DEM + self-gravity for one collision scene.
+
+# The atomic file writer on its own: every file rubble writes goes through it, the analysis core included
+# (which does not link the solver).
+add_library(rubble_atomic_file io/atomic_file.cpp)
+target_include_directories(rubble_atomic_file PUBLIC ${CMAKE_SOURCE_DIR})
+
 add_library(rubble_solver
   # core: particle arrays, threads, SIMD dispatch, code version
   core/simd_target.cpp
   core/version.cpp
   # scene: keys and presets, materials, rubble piles, the collision set-up
-  scene/scene_config.cpp
+  scene/scene_values.cpp
+  scene/scene_keys.cpp
+  scene/scene_validate.cpp
+  scene/scene_physics.cpp
   scene/material.cpp
   scene/pile_builder.cpp
   scene/replica.cpp
@@ -26,9 +35,10 @@ add_library(rubble_solver
   outcome/outcome_bound.cpp
   outcome/outcome_shape.cpp
   outcome/outcome_provenance.cpp
-  # io: atomic files, HDF5, result.json, XDMF
-  io/atomic_file.cpp
+  # io: HDF5, result.json, XDMF (atomic files: rubble_atomic_file above)
+  io/hdf5_layer.cpp
   io/hdf5_io.cpp
+  io/hdf5_snapshots.cpp
   io/result_io.cpp
   io/xdmf.cpp
   # the pipeline: scene -> integrate -> outcome -> io
@@ -41,7 +51,7 @@ target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 configure_file(core/git_version.hpp.in ${CMAKE_BINARY_DIR}/generated/solver/git_version.hpp @ONLY)
 target_include_directories(rubble_solver PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(rubble_solver PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
-  OpenMP::OpenMP_CXX PRIVATE hdf5::hdf5 PkgConfig::XXHASH hwy::hwy)
+  OpenMP::OpenMP_CXX rubble_atomic_file PRIVATE hdf5::hdf5 PkgConfig::XXHASH hwy::hwy)
 # Compile the SIMD kernels for every target Highway can reach on this architecture, including the scalar
 # fallback, so tests can force each one (simd::target_force).
 target_compile_definitions(rubble_solver PRIVATE HWY_COMPILE_ALL_ATTAINABLE)

@@ -1,5 +1,6 @@
 #include "solver/solve.hpp"
 
+#include "solver/core/physics.hpp"
 #include "solver/core/simd_target.hpp"
 #include "solver/core/version.hpp"
 #include "solver/gravity/gravity.hpp"
@@ -15,6 +16,7 @@
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/replica.hpp"
 #include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_physics.hpp"
 #include "solver/scene/scene_setup.hpp"
 
 #include <chrono>
@@ -23,43 +25,18 @@
 #include <fmt/format.h>
 #include <iostream>
 #include <limits>
-#include <numbers>
 #include <omp.h>
 #include <xxhash.h>
 
 namespace rubble {
+// gravity.hpp still spells the constant out; it must be the one of physics.hpp.
+static_assert(gravity::G == physics::G);
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// The run's time step and why (Spheral's habit: every limit names itself).
-struct StepChoice {
-  double k_n = 0, tau = 0, dt = 0;
-  std::string limited_by;
-};
-
-StepChoice step_choose(const SceneParams& s, double m, double r) {
-  StepChoice c;
-  c.k_n = s.k_n ? *s.k_n : stiffness_from_speed(m, s.v_max_mps, s.x_max_frac * r);
-  c.tau = contact_duration(c.k_n, 0.5 * m);
-  if (s.dt_s) {
-    c.dt = *s.dt_s;
-    c.limited_by = "dt_s as given";
-  } else {
-    c.dt = c.tau / s.steps_per_contact;
-    c.limited_by =
-        fmt::format("contact duration tau / steps_per_contact = {:.4g} s / {}", c.tau, s.steps_per_contact);
-  }
-  if (c.dt > c.tau / 5.0)
-    throw ConfigError(fmt::format(
-        "time step {:.4g} s is above tau/5 = {:.4g} s (contact duration tau = pi sqrt(mu/k_n) = {:.4g} s for "
-        "k_n = {:.4g} kg/s^2): a contact would span fewer than 5 steps and the spring would gain energy. Set "
-        "dt_s <= {:.4g}, or steps_per_contact >= 5, or leave dt_s unset",
-        c.dt, c.tau / 5.0, c.tau, c.k_n, c.tau / 5.0));
-  return c;
 }
 
 // Scale for relative drifts: the sum of the magnitudes of the energy terms at the start.
@@ -125,6 +102,8 @@ void solve_stop_signals_install() {
 
 std::string checkpoint_scene_key(const SceneParams& params) {
   nlohmann::json j = scene_to_json(params);
+  // Output-only keys a resumed run may change. Not scene_keys_non_physics(): this list is older, and widening
+  // it would change the key of every existing checkpoint (which then would not resume).
   for (const char* output_only : {"pile_cache", "snapshot_every"}) j.erase(output_only);
   const std::string text = j.dump();
   return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
@@ -132,9 +111,8 @@ std::string checkpoint_scene_key(const SceneParams& params) {
 
 ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {
   const int n_t = s.N_t, n_p = scene_projectile_count(s);
-  const double M_t = s.density_kgm3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.R_t_m, 3);
-  const double m = M_t / n_t;
-  const double r_guess = s.R_t_m * std::cbrt(s.packing_fraction / n_t);
+  const BodiesNominal nominal = scene_bodies_nominal(s);
+  const double m = nominal.m_particle_kg, r_guess = nominal.r_particle_m;
   const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
   ScenePiles piles;
   piles.target = pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads}, cache);
@@ -174,12 +152,13 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
 
   const double R_t = target.measure.bulk_radius, R_p = projectile.measure.bulk_radius;
   const double M_p = projectile.particles.total_mass();
-  const double omega_crit = std::sqrt(gravity::G * M_t / std::pow(R_t, 3));
-  const double omega = std::isfinite(s.P_spin_h) ? 2.0 * std::numbers::pi / (s.P_spin_h * 3600.0) : 0.0;
+  const double omega_crit = physics::omega_crit(M_t, R_t);
+  const double omega = physics::omega_from_period_h(s.P_spin_h);
   // A period below break-up is allowed; scene_validate has already warned about it.
 
   const StepChoice step = step_choose(s, m, r);
-  const double t_dyn = 1.0 / std::sqrt(gravity::G * s.density_kgm3);
+  step_check(step);
+  const double t_dyn = physics::t_dyn(s.density_kgm3);
   const double t_end = s.t_end_tdyn * t_dyn;
 
   t0 = Clock::now();
@@ -197,8 +176,16 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         "(the check with the bulk radii {:.4g} m and {:.4g} m passed); set start_distance_Rt above {:.4g}",
         s.start_distance_Rt, -gap, R_t, R_p, s.start_distance_Rt + (2.0 * r - gap) / R_t));
   SimulationConfig cfg;
-  cfg.material =
-      material_make(step.k_n, s.kt_over_kn, s.eps_n, s.eps_t, s.mu_s, s.mu_r, s.mu_t, s.beta, m, r);
+  cfg.material = material_make({.k_n = step.k_n,
+                                .kt_over_kn = s.kt_over_kn,
+                                .eps_n = s.eps_n,
+                                .eps_t = s.eps_t,
+                                .mu_s = s.mu_s,
+                                .mu_r = s.mu_r,
+                                .mu_t = s.mu_t,
+                                .beta = s.beta,
+                                .m = m,
+                                .r = r});
   cfg.dt = step.dt;
   const std::size_t n = scene.particles.size();
   const bool tree = s.gravity == GravityMethod::Tree ||

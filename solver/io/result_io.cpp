@@ -6,10 +6,6 @@
 
 namespace rubble {
 
-nlohmann::json json_number(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
 nlohmann::json outcome_to_json(const Outcome& o) {
   auto arr = [](const auto& a) { return nlohmann::json(std::vector<double>(a.begin(), a.end())); };
   return {{"M_tot_kg", o.M_tot},

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "solver/core/particles.hpp"
+#include "solver/io/json_number.hpp"
 #include "solver/outcome/outcome.hpp"
 
 #include <filesystem>
@@ -11,9 +12,6 @@ namespace rubble {
 
 // The "outcome" object of result.json (masses in kg, spin period in hours, null when not rotating).
 nlohmann::json outcome_to_json(const Outcome& o);
-
-// A double as JSON: a number when finite, null otherwise (JSON has no inf).
-nlohmann::json json_number(double x);
 
 // DIR/result.json, atomically, pretty-printed.
 void result_write(const std::filesystem::path& dir, const nlohmann::json& result);

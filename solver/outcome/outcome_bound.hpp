@@ -3,14 +3,14 @@
 #pragma once
 
 #include "solver/core/particles.hpp"
-#include "solver/gravity/gravity.hpp"
+#include "solver/core/physics.hpp"
 
 #include <cstdint>
 #include <vector>
 
 namespace rubble {
 
-constexpr double kGravitationalConstant = gravity::G; // one value for the whole solver
+constexpr double kGravitationalConstant = physics::G; // solver/core/physics.hpp
 
 struct RemnantGrowth {
   std::vector<std::uint8_t> member; // per particle: 1 if in the remnant

@@ -1,10 +1,11 @@
 #include "solver/outcome/outcome_shape.hpp"
 
+#include "solver/core/physics.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <stdexcept>
 
 namespace rubble {
@@ -38,7 +39,7 @@ RemnantRotation remnant_rotation(const Particles& p, const std::vector<std::uint
   rot.omega = I.ldlt().solve(L);
   const double w = rot.omega.norm();
   rot.spin_period_h =
-      w < kSpinRateZero ? std::numeric_limits<double>::infinity() : 2.0 * std::numbers::pi / w / 3600.0;
+      w < kSpinRateZero ? std::numeric_limits<double>::infinity() : physics::period_h_from_omega(w);
 
   // Uniform ellipsoid: I_a = M (b^2 + c^2) / 5 etc., so a^2 = 5 (I_b + I_c - I_a) / (2 M). The smallest
   // moment belongs to the longest axis. Eigenvalues come back in increasing order.

@@ -44,27 +44,44 @@ struct ContactMaterial {
   double eps_n = 1, eps_t = 1;
 };
 
+// Twisting resistance is active only with mu_t > 0 and mu_s > 0: the twisting limit is proportional to mu_s
+// (METHOD 2). The contact kernel's effect flags and scene_validate's warning both follow this rule.
+inline bool material_twisting(double mu_s, double mu_t) {
+  return mu_t > 0.0 && mu_s > 0.0;
+}
+
+// The named inputs of material_make: the scene's material keys (docs/scene.md) and the particle they apply
+// to.
+struct MaterialSpec {
+  double k_n = 0;                // normal stiffness, kg/s^2
+  double kt_over_kn = 2.0 / 7.0; // tangential / normal stiffness
+  double eps_n = 0.8, eps_t = 1.0;
+  double mu_s = 0.5, mu_r = 0.0, mu_t = 0.0; // sliding, rolling, twisting friction
+  double beta = 0.5;                         // rolling shape parameter
+  double m = 0, r = 0;                       // particle mass (kg) and radius (m)
+};
+
 // Material for particles of mass m and radius r: rolling/twisting springs k_roll = k_t Rbar^2 with
 // Rbar = r/2 (reduced radius of two equal spheres), damped like the normal spring on the reduced moment of
 // inertia, so their oscillation is no faster than the tangential one and the time step covers them.
-inline ContactMaterial material_make(double k_n, double kt_over_kn, double eps_n, double eps_t, double mu_s,
-                                     double mu_r, double mu_t, double beta, double m, double r) {
+inline ContactMaterial material_make(const MaterialSpec& s) {
+  const double m = s.m, r = s.r;
   ContactMaterial c;
-  c.k_n = k_n;
-  c.k_t = kt_over_kn * k_n;
+  c.k_n = s.k_n;
+  c.k_t = s.kt_over_kn * s.k_n;
   c.mu_ref = 0.5 * m;
-  c.C_n = damping_from_restitution_clamped(eps_n, c.k_n, c.mu_ref);
-  c.C_t = damping_from_restitution(eps_t, c.k_t, c.mu_ref);
-  c.mu_s = mu_s;
-  c.mu_r = mu_r;
-  c.mu_t = mu_t;
-  c.beta = beta;
-  c.eps_n = eps_n;
-  c.eps_t = eps_t;
+  c.C_n = damping_from_restitution_clamped(s.eps_n, c.k_n, c.mu_ref);
+  c.C_t = damping_from_restitution(s.eps_t, c.k_t, c.mu_ref);
+  c.mu_s = s.mu_s;
+  c.mu_r = s.mu_r;
+  c.mu_t = s.mu_t;
+  c.beta = s.beta;
+  c.eps_n = s.eps_n;
+  c.eps_t = s.eps_t;
   const double rbar = 0.5 * r;
   c.k_roll = c.k_t * rbar * rbar;
   const double inertia_reduced = 0.5 * 0.4 * m * r * r;
-  c.C_roll = damping_from_restitution(eps_n, c.k_roll, inertia_reduced);
+  c.C_roll = damping_from_restitution(s.eps_n, c.k_roll, inertia_reduced);
   return c;
 }
 

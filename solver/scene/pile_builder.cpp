@@ -1,5 +1,6 @@
 #include "solver/scene/pile_builder.hpp"
 
+#include "solver/core/physics.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
 #include "solver/io/hdf5_io.hpp"
@@ -89,8 +90,8 @@ SimulationConfig build_config(const Particles& p, double v_max, double x_max_fra
   const double m = p.mass[0], r = p.radius[0];
   SimulationConfig c;
   const double k_n = stiffness_from_speed(m, v_max, x_max_frac * r);
-  c.material =
-      material_make(k_n, 2.0 / 7.0, kCollapseEps, kCollapseEps, kCollapseFriction, 0.0, 0.0, 0.5, m, r);
+  c.material = material_make(
+      {.k_n = k_n, .eps_n = kCollapseEps, .eps_t = kCollapseEps, .mu_s = kCollapseFriction, .m = m, .r = r});
   c.dt = contact_duration(k_n, 0.5 * m) / steps_per_contact;
   c.gravity.method = p.size() < 2000 ? gravity::Method::Direct : gravity::Method::Tree;
   c.gravity.theta = 0.7;
@@ -123,7 +124,7 @@ PileMeasure pile_measure(const Particles& p) {
   out.bulk_density = m / bulk_volume;
   out.packing_fraction = volume / bulk_volume;
   out.rms_speed = rms_speed(p);
-  out.escape_speed = std::sqrt(2.0 * gravity::G * m / out.bulk_radius);
+  out.escape_speed = std::sqrt(2.0 * physics::G * m / out.bulk_radius);
   return out;
 }
 
@@ -159,10 +160,10 @@ Pile pile_build(const PileRequest& q) {
     // Stage 1: collapse with soft, very inelastic springs sized for the infall speed.
     const double m_tot = p.total_mass();
     const double r_final = q.particle_radius * std::cbrt(q.n / kPackGuess);
-    const double v_infall = std::sqrt(2.0 * gravity::G * m_tot / r_final);
+    const double v_infall = std::sqrt(2.0 * physics::G * m_tot / r_final);
     const double rho_cloud =
         m_tot / (4.0 / 3.0 * std::numbers::pi * std::pow(q.particle_radius, 3) * q.n / kCloudPacking);
-    const double t_ff = std::sqrt(3.0 * std::numbers::pi / (32.0 * gravity::G * rho_cloud));
+    const double t_ff = std::sqrt(3.0 * std::numbers::pi / (32.0 * physics::G * rho_cloud));
     {
       Simulation sim(p, build_config(p, 1.5 * v_infall, 0.02, 20.0, 20));
       while (sim.time() < 8.0 * t_ff) {

@@ -1,12 +1,16 @@
-// Scene YAML: parse, validate, override, serialise. Schema and defaults: docs/scene.md.
+// Scene YAML: parse, validate, override, serialise. Schema and defaults: docs/scene.md. Implemented in
+// scene_values.cpp (scalar parsing, suggestions), scene_keys.cpp (the key table, presets, serialisation) and
+// scene_validate.cpp (cross-key checks, estimates, limits).
 //
 // Every error names the source (file), the line and the key, e.g.
 //   "campaigns/scenes/headon.yaml:4: unknown key 'v_imp' (did you mean 'v_imp_mps'?)".
 #pragma once
 
 #include "solver/scene/scene_params.hpp"
+#include "solver/scene/scene_physics.hpp"
 
 #include <nlohmann/json_fwd.hpp>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,6 +27,12 @@ YAML::Node yaml_load_one(const std::string& text, const std::string& source);
 
 // All keys of the schema, in documentation order.
 const std::vector<std::string>& scene_keys();
+
+// Scene keys that do not change the physics: where piles are cached, how often frames are written, and the
+// preset's name (its knobs are keys of their own). The one list: a case's id leaves them out
+// (sweep/campaign.cpp), the accuracy study does not count them as knobs (analysis/accuracy.cpp), and
+// Store::scene_keys_varying does not report them.
+const std::set<std::string>& scene_keys_non_physics();
 
 // Names of the numerical-knob presets (fast, standard, paper); their values: docs/scene.md.
 const std::vector<std::string>& scene_preset_names();
@@ -70,8 +80,7 @@ struct ResourceLimits {
 double memory_physical_bytes();
 void scene_limits_check(const SceneParams& p, const ResourceLimits& limits = {});
 
-// The projectile's particle count with N_p = -1 resolved (N_t / 10, integer division).
-int scene_projectile_count(const SceneParams& p);
+// scene_projectile_count: solver/scene/scene_physics.hpp.
 
 // Fully resolved scene as JSON (every key, canonical types; inf as the string "inf"; unset optionals as
 // null).

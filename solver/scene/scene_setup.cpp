@@ -1,6 +1,6 @@
 #include "solver/scene/scene_setup.hpp"
 
-#include "solver/gravity/gravity.hpp"
+#include "solver/core/physics.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -86,8 +86,8 @@ SceneState scene_assemble(const Pile& target, const Pile& projectile, double b, 
   const double r_contact = target.measure.bulk_radius + projectile.measure.bulk_radius;
 
   SceneState s;
-  s.approach = approach_compute(gravity::G * M, r_contact, v_imp, b, delta_deg, start_distance);
-  s.omega = std::isfinite(P_spin_h) ? 2.0 * std::numbers::pi / (P_spin_h * 3600.0) : 0.0;
+  s.approach = approach_compute(physics::G * M, r_contact, v_imp, b, delta_deg, start_distance);
+  s.omega = physics::omega_from_period_h(P_spin_h);
   const Vec3 x_t = -(M_p / M) * s.approach.r, v_t = -(M_p / M) * s.approach.v;
   const Vec3 x_p = (M_t / M) * s.approach.r, v_p = (M_t / M) * s.approach.v;
   const Vec3 w(0.0, 0.0, s.omega);

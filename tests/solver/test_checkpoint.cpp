@@ -44,7 +44,7 @@ SimulationConfig config(const Particles& p) {
   const double m = p.mass[0], r = p.radius[0];
   SimulationConfig cfg;
   const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make(k_n, 2.0 / 7.0, 0.8, 1.0, 0.5, 0.1, 0.1, 0.5, m, r);
+  cfg.material = material_make({.k_n = k_n, .mu_r = 0.1, .mu_t = 0.1, .m = m, .r = r});
   cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
   cfg.gravity.method = gravity::Method::Direct;
   cfg.gravity_every = 10;

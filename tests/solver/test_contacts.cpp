@@ -31,7 +31,7 @@ Particles two_spheres(double gap, double v_rel) {
 SimulationConfig contact_only_config(double eps_n, double mu_s, double v_max, double steps_per_contact) {
   SimulationConfig c;
   const double k_n = stiffness_from_speed(kMass, v_max, 0.01 * kRadius);
-  c.material = material_make(k_n, 2.0 / 7.0, eps_n, 1.0, mu_s, 0.0, 0.0, 0.5, kMass, kRadius);
+  c.material = material_make({.k_n = k_n, .eps_n = eps_n, .mu_s = mu_s, .m = kMass, .r = kRadius});
   c.dt = contact_duration(k_n, 0.5 * kMass) / steps_per_contact;
   c.gravity_on = false;
   return c;
@@ -152,7 +152,7 @@ TEST(Contacts, SticksBelowCapSlidesAbove) {
 }
 
 TEST(Contacts, KernelMatchesEffects) {
-  ContactMaterial m = material_make(1e8, 2.0 / 7.0, 0.8, 1.0, 0.0, 0.0, 0.0, 0.5, kMass, kRadius);
+  ContactMaterial m = material_make({.k_n = 1e8, .mu_s = 0.0, .m = kMass, .r = kRadius});
   EXPECT_EQ(contact_effects_for(m).names(), std::vector<std::string>{"normal"});
   m.mu_s = 0.5;
   EXPECT_EQ(contact_effects_for(m).names(), (std::vector<std::string>{"normal", "tangential"}));

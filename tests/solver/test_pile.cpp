@@ -48,7 +48,7 @@ TEST(Pile, StaysAtRestForOneDynamicalTime) {
   const double m = p.mass[0], r = p.radius[0];
   SimulationConfig cfg;
   const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r); // the study's material
-  cfg.material = material_make(k_n, 2.0 / 7.0, 0.8, 1.0, 0.5, 0.0, 0.0, 0.5, m, r);
+  cfg.material = material_make({.k_n = k_n, .m = m, .r = r});
   cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
   cfg.gravity.method = gravity::Method::Direct;
   cfg.gravity_every = 10;

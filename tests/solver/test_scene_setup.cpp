@@ -65,7 +65,7 @@ Contact contact_run(double b, double P_h) {
   const double m = s.particles.mass[0], r = s.particles.radius[0];
   SimulationConfig cfg;
   const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make(k_n, 2.0 / 7.0, 0.8, 1.0, 0.5, 0.0, 0.0, 0.5, m, r);
+  cfg.material = material_make({.k_n = k_n, .m = m, .r = r});
   cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
   cfg.gravity.method = gravity::Method::Direct;
   cfg.gravity_every = 1; // sample every step: the first touch is caught within one step

@@ -27,7 +27,7 @@ SimulationConfig study_config(const Particles& p, double eps_n, double mu_s, int
   const double m = p.mass[0], r = p.radius[0];
   SimulationConfig cfg;
   const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make(k_n, 2.0 / 7.0, eps_n, 1.0, mu_s, 0.0, 0.0, 0.5, m, r);
+  cfg.material = material_make({.k_n = k_n, .eps_n = eps_n, .mu_s = mu_s, .m = m, .r = r});
   cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
   cfg.gravity.method = gravity::Method::Direct;
   cfg.gravity_every = gravity_every;

@@ -1,9 +1,9 @@
+// The scene's key table and presets: every key with its range and serialisation, the presets, applying YAML
+// maps, overrides and JSON onto SceneParams, and writing them back (schema: docs/scene.md).
 #include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_values.hpp"
 
-#include <algorithm>
-#include <cctype>
-#include <charconv>
-#include <cmath>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
@@ -12,15 +12,11 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <sstream>
-#include <unistd.h>
 
 namespace rubble {
+using namespace scene_value;
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kG = 6.674e-11; // m^3 kg^-1 s^-2 (METHOD)
 
 // The numerical-knob presets, measured by the accuracy study (docs/accuracy.md): fast (5.7x cheaper than
 // the reference, bias 0.016 +- 0.035 in M_LR/M_tot at N_t 500), standard (the study's numerics), paper
@@ -41,163 +37,6 @@ const std::vector<Preset>& preset_table() {
        {{"steps_per_contact", "30"}, {"theta", "0.3"}, {"gravity_every", "5"}, {"early_stop", "false"}}},
   };
   return table;
-}
-
-// A bad value: the reason only; scene_set adds "where: key 'KEY': ".
-struct ValueError {
-  std::string reason;
-};
-
-std::string text_lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-// At most this much of a bad value is echoed in a message (a 2 MB value must not become a 2 MB message).
-constexpr std::size_t kEchoMax = 64;
-std::string excerpt(const std::string& s) {
-  if (s.size() <= kEchoMax) return s;
-  return fmt::format("{}... ({} bytes)", s.substr(0, kEchoMax - 8), s.size());
-}
-
-// How a value is shown in "got ..." messages.
-std::string node_describe(const YAML::Node& n) {
-  switch (n.Type()) {
-  case YAML::NodeType::Null:
-    return "null";
-  case YAML::NodeType::Sequence:
-    return "a sequence";
-  case YAML::NodeType::Map:
-    return "a mapping";
-  case YAML::NodeType::Scalar:
-    return (n.Tag() == "!" ? "the quoted string '" : "'") + excerpt(n.Scalar()) + "'";
-  default:
-    return "an undefined value";
-  }
-}
-
-// Quoted scalars ("9") are strings in YAML; accepting them as numbers would hide typos in generated files.
-bool node_is_plain_scalar(const YAML::Node& n) {
-  return n.IsScalar() && n.Tag() != "!";
-}
-
-std::string number_format(double x) {
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  return fmt::format("{}", x);
-}
-
-// Shortest text that parses back to the same double (std::to_chars guarantees the round trip).
-std::string number_shortest(double x) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
-
-// An interval of allowed values; lo/hi may be infinite.
-struct Interval {
-  double lo = -kInf;
-  bool lo_closed = false;
-  double hi = kInf;
-  bool hi_closed = false;
-
-  bool contains(double x) const { return (lo_closed ? x >= lo : x > lo) && (hi_closed ? x <= hi : x < hi); }
-  std::string text() const {
-    if (hi == kInf && !hi_closed) return (lo_closed ? ">= " : "> ") + number_format(lo);
-    return fmt::format("in {}{}, {}{}", lo_closed ? '[' : '(', number_format(lo), number_format(hi),
-                       hi_closed ? ']' : ')');
-  }
-};
-Interval positive() {
-  return {0.0, false, kInf, false};
-}
-Interval non_negative() {
-  return {0.0, true, kInf, false};
-}
-Interval closed(double lo, double hi) {
-  return {lo, true, hi, true};
-}
-Interval half_open(double lo, double hi) {
-  return {lo, false, hi, true};
-} // (lo, hi]
-
-// Parse a plain scalar as a double. inf spellings: inf, .inf, infinity (any case, optional sign).
-double node_real(const YAML::Node& n, bool allow_inf) {
-  if (!node_is_plain_scalar(n)) throw ValueError{"expected a number, got " + node_describe(n)};
-  std::string s = n.Scalar();
-  bool negative = false;
-  std::string body = s;
-  if (!body.empty() && (body[0] == '+' || body[0] == '-')) {
-    negative = body[0] == '-';
-    body.erase(0, 1);
-  }
-  const std::string low = text_lower(body);
-  if (low == "inf" || low == ".inf" || low == "infinity") {
-    if (!allow_inf) throw ValueError{"must be finite, got '" + excerpt(s) + "'"};
-    return negative ? -kInf : kInf;
-  }
-  if (low == "nan" || low == ".nan") throw ValueError{"must be a number, got '" + excerpt(s) + "'"};
-  if (body.empty() || !(std::isdigit(static_cast<unsigned char>(body[0])) || body[0] == '.'))
-    throw ValueError{"expected a number, got '" + excerpt(s) + "'"};
-  double x = 0.0;
-  const char* first = body.data();
-  const char* last = body.data() + body.size();
-  const auto r = std::from_chars(first, last, x);
-  // from_chars also reads "infinity" or "nan(...)": anything it accepts here that is not finite is refused.
-  if (r.ptr != last || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range))
-    throw ValueError{"expected a number, got '" + excerpt(s) + "'"};
-  if (r.ec == std::errc::result_out_of_range || !std::isfinite(x))
-    throw ValueError{"number out of range, got '" + excerpt(s) + "'"};
-  return negative ? -x : x;
-}
-
-long long node_integer(const YAML::Node& n) {
-  if (!node_is_plain_scalar(n)) throw ValueError{"expected an integer, got " + node_describe(n)};
-  const std::string s = n.Scalar();
-  const std::string body = (!s.empty() && s[0] == '+') ? s.substr(1) : s;
-  if (body.empty() || !(std::isdigit(static_cast<unsigned char>(body[0])) || (body[0] == '-' && s[0] != '+')))
-    throw ValueError{"expected an integer, got '" + excerpt(s) + "'"};
-  long long v = 0;
-  const auto r = std::from_chars(body.data(), body.data() + body.size(), v);
-  if (r.ptr != body.data() + body.size() || r.ec == std::errc::invalid_argument)
-    throw ValueError{"expected an integer, got '" + excerpt(s) + "'"};
-  if (r.ec == std::errc::result_out_of_range)
-    throw ValueError{"integer out of range, got '" + excerpt(s) + "'"};
-  return v;
-}
-
-std::uint64_t node_unsigned(const YAML::Node& n) {
-  if (!node_is_plain_scalar(n)) throw ValueError{"expected a non-negative integer, got " + node_describe(n)};
-  const std::string s = n.Scalar();
-  const std::string body = (!s.empty() && s[0] == '+') ? s.substr(1) : s;
-  if (body.empty() || !std::isdigit(static_cast<unsigned char>(body[0])))
-    throw ValueError{"expected a non-negative integer, got '" + excerpt(s) + "'"};
-  std::uint64_t v = 0;
-  const auto r = std::from_chars(body.data(), body.data() + body.size(), v);
-  if (r.ptr != body.data() + body.size() || r.ec == std::errc::invalid_argument)
-    throw ValueError{"expected a non-negative integer, got '" + excerpt(s) + "'"};
-  if (r.ec == std::errc::result_out_of_range)
-    throw ValueError{"integer out of range (max 2^64-1), got '" + excerpt(s) + "'"};
-  return v;
-}
-
-bool node_bool(const YAML::Node& n) {
-  if (node_is_plain_scalar(n)) {
-    const std::string low = text_lower(n.Scalar());
-    if (low == "true") return true;
-    if (low == "false") return false;
-  }
-  throw ValueError{"expected true or false, got " + node_describe(n)};
-}
-
-// Strings take any scalar (quoted or not); null means "".
-std::string node_string(const YAML::Node& n) {
-  if (n.IsNull()) return "";
-  if (!n.IsScalar()) throw ValueError{"expected a string, got " + node_describe(n)};
-  return n.Scalar();
-}
-
-bool node_is_auto(const YAML::Node& n) {
-  return n.IsNull() || (node_is_plain_scalar(n) && text_lower(n.Scalar()) == "auto");
 }
 
 // One key of the schema: how to set it from YAML and how to write it to JSON and YAML.
@@ -407,43 +246,9 @@ void preset_apply(SceneParams& p, const std::string& name) {
   for (const auto& [key, value] : preset->knobs) key_find(key)->set(p, YAML::Load(value));
 }
 
-std::size_t text_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// The closest key, if close enough to be a plausible typo: a small edit distance (case-insensitive) or a
-// prefix of at least 3 characters (v_imp -> v_imp_mps).
+// The closest key, if close enough to be a plausible typo (text_suggest).
 std::string key_suggest(const std::string& key) {
-  const std::string low = text_lower(key);
-  std::string best;
-  if (low.size() > kEchoMax) return best; // no key is that long; the edit distance would be slow
-  std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const auto& k : key_table()) {
-    const std::string kl = text_lower(k.name);
-    std::size_t d = text_distance(low, kl);
-    const bool prefix = low.size() >= 3 && (kl.starts_with(low) || low.starts_with(kl));
-    // A third of the shorter name may be wrong, at least one character, but never the whole key ('x' is not
-    // a typo of 'b').
-    const std::size_t limit = std::max<std::size_t>(1, std::min(low.size(), kl.size()) / 3);
-    if ((d > limit || d >= low.size()) && !prefix) continue;
-    if (prefix) d = std::min(d, limit); // a prefix counts as close as the loosest typo
-    if (d < best_d) {
-      best_d = d;
-      best = k.name;
-    }
-  }
-  return best;
+  return text_suggest(key, scene_keys());
 }
 
 ConfigError key_unknown(const std::string& where, const std::string& key) {
@@ -546,6 +351,11 @@ const std::vector<std::string>& scene_keys() {
   return keys;
 }
 
+const std::set<std::string>& scene_keys_non_physics() {
+  static const std::set<std::string> keys{"pile_cache", "snapshot_every", "snapshot_frames", "preset"};
+  return keys;
+}
+
 const std::vector<std::string>& scene_preset_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> n;
@@ -589,119 +399,6 @@ SceneParams scene_load(const std::string& path, const std::vector<std::string>& 
   entries_apply(p, entries);
   scene_validate(p);
   return p;
-}
-
-SceneEstimate scene_estimate(const SceneParams& p) {
-  SceneEstimate e;
-  const double n_t = p.N_t;
-  e.particles = n_t + scene_projectile_count(p);
-  const double M_t = 4.0 / 3.0 * std::numbers::pi * std::pow(p.R_t_m, 3) * p.density_kgm3;
-  e.m_particle_kg = M_t / n_t;
-  e.r_particle_m = p.R_t_m * std::cbrt(p.packing_fraction / n_t);
-  const double x = p.x_max_frac * e.r_particle_m;
-  e.k_n = p.k_n ? *p.k_n : e.m_particle_kg * (p.v_max_mps / x) * (p.v_max_mps / x);
-  e.tau_s = std::numbers::pi * std::sqrt(0.5 * e.m_particle_kg / e.k_n);
-  e.dt_s = p.dt_s ? *p.dt_s : e.tau_s / p.steps_per_contact;
-  e.t_end_s = p.t_end_tdyn / std::sqrt(kG * p.density_kgm3);
-  e.steps = std::ceil(e.t_end_s / e.dt_s);
-  e.memory_bytes = e.particles * kBytesPerParticle;
-  return e;
-}
-
-double memory_physical_bytes() {
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
-}
-
-void scene_limits_check(const SceneParams& p, const ResourceLimits& limits) {
-  const SceneEstimate e = scene_estimate(p);
-  const double max_memory =
-      limits.max_memory_bytes > 0 ? limits.max_memory_bytes : 0.5 * memory_physical_bytes();
-  if (max_memory > 0 && e.memory_bytes > max_memory)
-    throw ConfigError(fmt::format(
-        "scene: key 'N_t': {} particles need about {:.3g} GB ({:.0f} bytes per particle), above the limit of "
-        "{:.3g} GB (half of this machine's memory unless --max-memory-gb is given)",
-        e.particles, e.memory_bytes / 1e9, kBytesPerParticle, max_memory / 1e9));
-  // A head-on contact at v_imp overlaps v sqrt(mu / k_n) (linear spring, mu = m / 2); past the solver's 50%
-  // failure level the run would stop at first contact.
-  const double overlap_frac = p.v_imp_mps * std::sqrt(0.5 * e.m_particle_kg / e.k_n) / e.r_particle_m;
-  if (!(overlap_frac <= 0.5))
-    throw ConfigError(fmt::format(
-        "scene: key 'v_imp_mps': a contact at v_imp_mps = {:.4g} would overlap {:.3g} of the particle radius "
-        "(the run fails at 0.5): raise v_max_mps to {:.4g} (k_n then holds overlaps near x_max_frac) or set "
-        "a "
-        "stiffer k_n",
-        p.v_imp_mps, overlap_frac, p.v_imp_mps));
-  if (!(e.steps <= limits.max_steps)) {
-    const std::string key = p.dt_s ? "dt_s" : p.k_n ? "k_n" : "t_end_tdyn";
-    throw ConfigError(fmt::format(
-        "scene: key '{}': the run would take {:.3g} steps (t_end {:.4g} s / dt {:.4g} s), above the limit "
-        "of {:.3g} (--max-steps): lower t_end_tdyn, or raise dt_s / lower k_n / steps_per_contact",
-        key, e.steps, e.t_end_s, e.dt_s, limits.max_steps));
-  }
-}
-
-int scene_projectile_count(const SceneParams& p) {
-  return p.N_p == -1 ? p.N_t / 10 : p.N_p;
-}
-
-std::vector<std::string> scene_validate(const SceneParams& p) {
-  std::vector<std::string> warnings;
-  const int n_p = scene_projectile_count(p);
-  if (n_p < 1)
-    throw ConfigError(fmt::format("scene: N_p = -1 means N_t / 10, which is 0 for N_t = {}; set N_p", p.N_t));
-  // Equal particles in equal packs: R_p / R_t = (N_p / N_t)^(1/3). The projectile must start outside contact.
-  const double contact_Rt = 1.0 + std::cbrt(static_cast<double>(n_p) / p.N_t);
-  if (p.start_distance_Rt <= contact_Rt)
-    throw ConfigError(
-        fmt::format("scene: start_distance_Rt = {} is inside first contact ({:.4g} R_t for N_p/N_t "
-                    "= {}/{}); it must be larger",
-                    p.start_distance_Rt, contact_Rt, n_p, p.N_t));
-  // Each value may be in range and their combination still meaningless (1e-300 m bodies, 1e308 m/s):
-  // the derived quantities must be finite and usable, or the run would die at step 0.
-  const SceneEstimate e = scene_estimate(p);
-  const double M_t = e.m_particle_kg * p.N_t;
-  if (!std::isfinite(M_t))
-    throw ConfigError(fmt::format("scene: key 'R_t_m': the target mass 4/3 pi R_t^3 rho (R_t_m = {}, "
-                                  "density_kgm3 = {}) is not finite in double precision",
-                                  p.R_t_m, p.density_kgm3));
-  if (!std::isfinite(M_t * p.v_imp_mps * p.v_imp_mps))
-    throw ConfigError(
-        fmt::format("scene: key 'v_imp_mps': the kinetic energy at v_imp_mps = {} of a {:.3g} kg "
-                    "target is not finite in double precision",
-                    p.v_imp_mps, M_t));
-  if (!(e.m_particle_kg >= std::numeric_limits<double>::min()) ||
-      !(e.r_particle_m >= std::numeric_limits<double>::min()) || !std::isfinite(e.k_n) || !(e.k_n > 0) ||
-      !(e.tau_s > 0) || !std::isfinite(e.tau_s))
-    throw ConfigError(fmt::format(
-        "scene: key 'R_t_m': a particle of mass {:.3g} kg and radius {:.3g} m with k_n {:.3g} kg/s^2 "
-        "(contact "
-        "duration {:.3g} s) is outside double precision (R_t_m = {}, density_kgm3 = {}, N_t = {})",
-        e.m_particle_kg, e.r_particle_m, e.k_n, e.tau_s, p.R_t_m, p.density_kgm3, p.N_t));
-  if (p.early_stop && p.early_stop_check_tdyn >= p.t_end_tdyn)
-    throw ConfigError(fmt::format("scene: early_stop_check_tdyn = {} must be below t_end_tdyn = {} (no check "
-                                  "would happen before the end)",
-                                  p.early_stop_check_tdyn, p.t_end_tdyn));
-
-  // Break-up period of a strengthless uniform sphere: omega_crit = sqrt(G M / R^3) = sqrt(4 pi G rho / 3).
-  const double omega_crit = std::sqrt(4.0 * std::numbers::pi * kG * p.density_kgm3 / 3.0);
-  const double P_crit_h = 2.0 * std::numbers::pi / omega_crit / 3600.0;
-  if (p.P_spin_h < P_crit_h)
-    warnings.push_back(
-        fmt::format("P_spin_h = {} is below the break-up period {:.3g} h at {} kg/m^3: the target "
-                    "sheds mass before the impact",
-                    p.P_spin_h, P_crit_h, p.density_kgm3));
-  if (p.dt_s)
-    warnings.push_back("dt_s is set: steps_per_contact is ignored (the solver checks dt against tau)");
-  else if (p.steps_per_contact < 10)
-    warnings.push_back(fmt::format("steps_per_contact = {} resolves a contact with fewer than 10 steps",
-                                   p.steps_per_contact));
-  if (p.mu_t > 0 && p.mu_s == 0)
-    warnings.push_back("mu_t > 0 has no effect with mu_s = 0 (the twisting limit is proportional to mu_s)");
-  const long long n_total = static_cast<long long>(p.N_t) + n_p;
-  if (p.gravity == GravityMethod::Direct && n_total > 20000)
-    warnings.push_back(fmt::format("gravity = direct with {} particles costs O(N^2) per step", n_total));
-  return warnings;
 }
 
 nlohmann::json scene_to_json(const SceneParams& p) {

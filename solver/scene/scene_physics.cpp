@@ -1,0 +1,35 @@
+#include "solver/scene/scene_physics.hpp"
+
+#include "solver/scene/material.hpp"
+#include "solver/scene/scene_config.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace rubble {
+
+StepChoice step_choose(const SceneParams& s, double m, double r) {
+  StepChoice c;
+  c.k_n = s.k_n ? *s.k_n : stiffness_from_speed(m, s.v_max_mps, s.x_max_frac * r);
+  c.tau = contact_duration(c.k_n, 0.5 * m);
+  if (s.dt_s) {
+    c.dt = *s.dt_s;
+    c.limited_by = "dt_s as given";
+  } else {
+    c.dt = c.tau / s.steps_per_contact;
+    c.limited_by =
+        fmt::format("contact duration tau / steps_per_contact = {:.4g} s / {}", c.tau, s.steps_per_contact);
+  }
+  return c;
+}
+
+void step_check(const StepChoice& c) {
+  if (c.dt > c.tau / 5.0)
+    throw ConfigError(fmt::format(
+        "time step {:.4g} s is above tau/5 = {:.4g} s (contact duration tau = pi sqrt(mu/k_n) = {:.4g} s for "
+        "k_n = {:.4g} kg/s^2): a contact would span fewer than 5 steps and the spring would gain energy. Set "
+        "dt_s <= {:.4g}, or steps_per_contact >= 5, or leave dt_s unset",
+        c.dt, c.tau / 5.0, c.tau, c.k_n, c.tau / 5.0));
+}
+
+} // namespace rubble

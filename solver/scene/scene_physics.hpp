@@ -1,0 +1,53 @@
+// What a scene's keys imply before any pile exists: the nominal bodies and the time step. One rule, used by
+// the solver (with the built pile's particle), by scene_estimate (the scheduler's cost model, the resource
+// limits) and by the analysis (the study's bodies).
+#pragma once
+
+#include "solver/core/physics.hpp"
+#include "solver/scene/scene_params.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace rubble {
+
+// The projectile's particle count with N_p = -1 resolved (N_t / 10, integer division).
+inline int scene_projectile_count(const SceneParams& p) {
+  return p.N_p == -1 ? p.N_t / 10 : p.N_p;
+}
+
+// The bodies a scene asks for (METHOD 1): the target of bulk radius R_t and density rho, cut into N_t equal
+// particles of radius r = R_t (phi / N_t)^(1/3); the projectile of N_p such particles.
+struct BodiesNominal {
+  double M_t_kg = 0;        // 4/3 pi R_t^3 rho
+  double m_particle_kg = 0; // M_t / N_t
+  double r_particle_m = 0;  // R_t (phi / N_t)^(1/3), before the pile settles
+  double M_p_kg = 0;        // N_p m
+  double R_p_m = 0;         // R_t (N_p / N_t)^(1/3): equal particles in equal packs
+};
+// Inline (like physics.hpp): the analysis uses it without linking the solver.
+inline BodiesNominal scene_bodies_nominal(const SceneParams& s) {
+  BodiesNominal b;
+  const int n_t = s.N_t, n_p = scene_projectile_count(s);
+  // The pile builder's input: this exact expression, so piles (and their cache keys) stay the same.
+  b.M_t_kg = s.density_kgm3 * 4.0 / 3.0 * std::numbers::pi * std::pow(s.R_t_m, 3);
+  b.m_particle_kg = b.M_t_kg / n_t;
+  b.r_particle_m = s.R_t_m * std::cbrt(s.packing_fraction / n_t);
+  b.M_p_kg = b.m_particle_kg * n_p;
+  b.R_p_m = s.R_t_m * std::cbrt(static_cast<double>(n_p) / n_t);
+  return b;
+}
+
+// The run's time step and why (Spheral's habit: every limit names itself), for particles of mass m and
+// radius r (METHOD 2): k_n = m (v_max / x_max)^2 unless set, tau = pi sqrt(mu / k_n) with mu = m / 2,
+// dt = tau / steps_per_contact unless dt_s is set.
+struct StepChoice {
+  double k_n = 0, tau = 0, dt = 0;
+  std::string limited_by;
+};
+StepChoice step_choose(const SceneParams& s, double m, double r);
+
+// Refuses a step above tau / 5 (a contact over fewer than 5 steps gains energy): ConfigError naming the keys.
+void step_check(const StepChoice& c);
+
+} // namespace rubble
