@@ -14,7 +14,6 @@ using nlohmann::json;
 
 const std::vector<std::string> kSceneKeys{"b", "delta_deg", "P_spin_h", "v_imp_mps"};
 // Keys that do not change the physics (scene_canonical drops them too); "preset" only names knob values.
-const std::set<std::string> kIgnored{"pile_cache", "snapshot_every", "snapshot_frames", "preset"};
 // Table order of the single knobs.
 const std::vector<std::string> kKnobOrder{"reference",  "seed",   "N_t",           "steps_per_contact",
                                           "x_max_frac", "theta",  "gravity_every", "early_stop",
@@ -51,7 +50,7 @@ std::vector<std::string> keys_differing(const json& a, const json& b) {
   for (const auto& [k, v] : b.items()) keys.insert(k);
   std::vector<std::string> out;
   for (const auto& k : keys) {
-    if (kIgnored.count(k)) continue;
+    if (scene_keys_non_physics().count(k)) continue;
     const json va = a.value(k, json()), vb = b.value(k, json());
     const double na = number_of(va), nb = number_of(vb);
     const bool same = (!std::isnan(na) && !std::isnan(nb)) ? na == nb : va == vb;
@@ -97,7 +96,8 @@ std::pair<std::string, std::string> knob_of(const json& scene, const json& refer
   return {"several", assignments(scene, diff)};
 }
 
-double json_number(const json& j, const char* pointer) {
+// The number at a JSON pointer, NaN when absent or not a number.
+double json_number_at(const json& j, const char* pointer) {
   const json::json_pointer p(pointer);
   return j.contains(p) && j.at(p).is_number() ? j.at(p).get<double>() : NAN;
 }
@@ -106,18 +106,19 @@ AccuracyRow row_make(const AccuracyRun& run) {
   AccuracyRow r;
   r.case_id = run.case_id;
   r.seed = run.scene.value("seed", std::uint64_t{0});
-  r.M_LR_over_M_tot = json_number(run.result, "/outcome/M_LR_over_M_tot");
-  r.energy_drift = json_number(run.result, "/diagnostics/energy_drift_rel");
-  r.angmom_drift = json_number(run.result, "/diagnostics/angmom_drift_rel");
-  r.max_overlap = json_number(run.result, "/diagnostics/max_overlap_frac");
-  r.t_sim_tdyn = json_number(run.result, "/numerics/t_sim_s") / json_number(run.result, "/bodies/t_dyn_s");
-  const double steps = json_number(run.result, "/numerics/steps");
+  r.M_LR_over_M_tot = json_number_at(run.result, "/outcome/M_LR_over_M_tot");
+  r.energy_drift = json_number_at(run.result, "/diagnostics/energy_drift_rel");
+  r.angmom_drift = json_number_at(run.result, "/diagnostics/angmom_drift_rel");
+  r.max_overlap = json_number_at(run.result, "/diagnostics/max_overlap_frac");
+  r.t_sim_tdyn =
+      json_number_at(run.result, "/numerics/t_sim_s") / json_number_at(run.result, "/bodies/t_dyn_s");
+  const double steps = json_number_at(run.result, "/numerics/steps");
   r.steps = std::isfinite(steps) ? static_cast<std::int64_t>(steps) : 0;
-  double pile = json_number(run.result, "/timing/phases_s/pile");
+  double pile = json_number_at(run.result, "/timing/phases_s/pile");
   if (!std::isfinite(pile)) pile = 0;
-  r.wall_s = json_number(run.result, "/timing/wall_s") - pile;
+  r.wall_s = json_number_at(run.result, "/timing/wall_s") - pile;
   r.cost_s = std::isfinite(run.cpu_s) && run.cpu_s > pile ? run.cpu_s - pile : r.wall_s;
-  r.particle_steps_per_s = json_number(run.result, "/timing/particle_steps_per_s");
+  r.particle_steps_per_s = json_number_at(run.result, "/timing/particle_steps_per_s");
   return r;
 }
 

@@ -1,5 +1,7 @@
 #include "analysis/bodies.hpp"
 
+#include "solver/scene/scene_physics.hpp"
+
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
@@ -8,12 +10,12 @@
 namespace rubble::analysis {
 
 sweep::Bodies bodies_default() {
-  constexpr double R_t = 1000.0, rho = 2000.0;
+  const BodiesNominal nominal = scene_bodies_nominal(SceneParams{});
   sweep::Bodies b;
-  b.R_t_m = R_t;
-  b.M_t_kg = 4.0 / 3.0 * std::numbers::pi * R_t * R_t * R_t * rho;
-  b.M_p_kg = 0.1 * b.M_t_kg;
-  b.R_p_m = R_t * std::cbrt(0.1); // equal density: R scales with M^(1/3)
+  b.R_t_m = SceneParams{}.R_t_m;
+  b.M_t_kg = nominal.M_t_kg;
+  b.M_p_kg = nominal.M_p_kg;
+  b.R_p_m = nominal.R_p_m;
   return b;
 }
 
@@ -28,7 +30,7 @@ BodiesDerived bodies_derive(const sweep::Bodies& b) {
   d.M_tot_kg = b.M_t_kg + b.M_p_kg;
   d.mu_kg = b.M_p_kg * b.M_t_kg / d.M_tot_kg;
   d.R_C1_m = std::cbrt(3.0 * d.M_tot_kg / (4.0 * std::numbers::pi * rho_C1_kgm3));
-  d.omega_crit_rad_s = std::sqrt(G_SI * b.M_t_kg / (b.R_t_m * b.R_t_m * b.R_t_m));
+  d.omega_crit_rad_s = physics::omega_crit(b.M_t_kg, b.R_t_m);
   return d;
 }
 
@@ -38,11 +40,6 @@ double bodies_Q_R(const BodiesDerived& d, double v) {
 
 double bodies_v_for_Q_R(const BodiesDerived& d, double q) {
   return std::sqrt(2.0 * q * d.M_tot_kg / d.mu_kg);
-}
-
-double spin_omega_rad_s(double P_spin_h) {
-  if (std::isinf(P_spin_h)) return 0.0;
-  return 2.0 * std::numbers::pi / (P_spin_h * 3600.0);
 }
 
 } // namespace rubble::analysis

@@ -1,11 +1,11 @@
 // The bodies of a collision and the quantities the analysis derives from them (METHOD 1, 8).
 #pragma once
 
+#include "solver/core/physics.hpp"
 #include "sweep/store.hpp"
 
 namespace rubble::analysis {
 
-inline constexpr double G_SI = 6.674e-11;     // m^3 kg^-1 s^-2 (METHOD preamble)
 inline constexpr double rho_C1_kgm3 = 1000.0; // density of the R_C1 sphere (METHOD 8)
 
 struct BodiesDerived {
@@ -13,10 +13,11 @@ struct BodiesDerived {
   double M_tot_kg = 0;         // M_t + M_p
   double mu_kg = 0;            // M_p M_t / M_tot
   double R_C1_m = 0;           // radius of M_tot at 1000 kg/m^3
-  double omega_crit_rad_s = 0; // sqrt(G M_t / R_t^3)
+  double omega_crit_rad_s = 0; // physics::omega_crit(M_t, R_t)
 };
 
-// The study's bodies (METHOD 1): R_t = 1000 m at 2000 kg/m^3, M_p = 0.1 M_t at equal density.
+// The study's bodies (METHOD 1): the nominal bodies of the default scene (scene_bodies_nominal): R_t = 1000 m
+// at 2000 kg/m^3, M_p = 0.1 M_t at equal density.
 sweep::Bodies bodies_default();
 // Derived quantities; throws std::invalid_argument for non-positive masses or radii.
 BodiesDerived bodies_derive(const sweep::Bodies& bodies);
@@ -25,7 +26,5 @@ BodiesDerived bodies_derive(const sweep::Bodies& bodies);
 double bodies_Q_R(const BodiesDerived& d, double v_imp_mps);
 // The impact speed whose Q_R is q: the inverse of bodies_Q_R.
 double bodies_v_for_Q_R(const BodiesDerived& d, double q_J_kg);
-// omega = 2 pi / (P_h * 3600); 0 for P = inf (no spin).
-double spin_omega_rad_s(double P_spin_h);
 
 } // namespace rubble::analysis

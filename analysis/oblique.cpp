@@ -98,7 +98,7 @@ std::vector<ObliqueFit> oblique_fit_all(const std::vector<Group>& groups, const 
     } else if (const auto* ref0 = find_fit({0.0, g.key.delta_deg, std::numeric_limits<double>::infinity()});
                std::abs(g.key.delta_deg - 90.0) < 1e-6 && ref0 && std::isfinite(ref0->law.value_J_kg) &&
                std::isfinite(K_law)) {
-      const double w = spin_omega_rad_s(g.key.P_spin_h) / d.omega_crit_rad_s;
+      const double w = physics::omega_from_period_h(g.key.P_spin_h) / d.omega_crit_rad_s;
       qref = ref0->law.value_J_kg * (1.0 - K_law * w * w);
       fit.warnings.push_back(fmt::format("{}: no head-on group of this spin, reference Q* from the spin law "
                                          "Q*_norot (1 - K_law (omega/omega_crit)^2)",

@@ -98,7 +98,7 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
     SpinPoint p;
     p.key = g.key;
     p.head_on_equatorial = group_is_head_on_equatorial(g.key);
-    const double w = spin_omega_rad_s(g.key.P_spin_h) / bodies.omega_crit_rad_s;
+    const double w = physics::omega_from_period_h(g.key.P_spin_h) / bodies.omega_crit_rad_s;
     p.omega_ratio_sq = w * w;
     const auto& q0v = ref->vline;
     const auto& q0l = ref->law;

@@ -100,10 +100,6 @@ std::string or_dash(double x, const char* format = "{:.4g}") {
 
 } // namespace
 
-nlohmann::json json_number(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
 Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign,
                         const BootstrapOptions& bootstrap) {
   if (rows.empty())

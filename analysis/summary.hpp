@@ -6,6 +6,7 @@
 #include "analysis/oblique.hpp"
 #include "analysis/qstar.hpp"
 #include "analysis/spin.hpp"
+#include "solver/io/json_number.hpp"
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -40,8 +41,5 @@ Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::s
 nlohmann::json summary_to_json(const Summary& summary);
 std::string summary_to_markdown(const Summary& summary);
 std::string summary_to_terminal(const Summary& summary);
-
-// NaN and inf are not JSON: both become null.
-nlohmann::json json_number(double x);
 
 } // namespace rubble::analysis

@@ -39,7 +39,7 @@ inline std::vector<sweep::OutcomeRow> law_group(const BodiesDerived& d, double b
 
 // (omega / omega_crit)^2 of a period.
 inline double omega_ratio_sq(const BodiesDerived& d, double P) {
-  const double w = spin_omega_rad_s(P) / d.omega_crit_rad_s;
+  const double w = physics::omega_from_period_h(P) / d.omega_crit_rad_s;
   return w * w;
 }
 
