@@ -11,7 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     const rubble::sweep::Campaign c = rubble::sweep::campaign_parse(text, "fuzz.yaml");
-    for (const auto& k : c.cases) (void)rubble::sweep::case_yaml(k.scene);
+    for (const auto& k : c.cases) (void)rubble::sweep::case_yaml(k);
   } catch (const rubble::ConfigError&) {
   }
   return 0;

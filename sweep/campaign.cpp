@@ -16,7 +16,6 @@
 namespace rubble::sweep {
 namespace {
 
-const std::set<std::string> kNonPhysicsKeys{"pile_cache", "snapshot_every", "snapshot_frames", "preset"};
 const std::set<std::string> kTopKeys{"name", "description", "defaults", "grid"};
 
 std::string where(const std::string& source, const YAML::Node& node) {
@@ -216,7 +215,7 @@ Case case_make(const SceneParams& params, const std::string& origin) {
 std::string scene_canonical(const nlohmann::json& scene) {
   nlohmann::json physics = scene;
   if (physics.is_object()) {
-    for (const auto& k : kNonPhysicsKeys) physics.erase(k);
+    for (const auto& k : scene_keys_non_physics()) physics.erase(k);
     // Replica 0 is the pile as built: leaving it out keeps the ids of cases from before replicas existed.
     if (physics.contains("replica") && physics["replica"] == 0) physics.erase("replica");
   }
@@ -232,21 +231,12 @@ std::string case_id_compute(const nlohmann::json& scene) {
 }
 
 double case_cost(const SceneParams& p) {
-  constexpr double G = 6.674e-11; // m^3 kg^-1 s^-2
-  const double N_t = p.N_t;
-  const double N_p = scene_projectile_count(p);
-  const double M_t = 4.0 / 3.0 * M_PI * std::pow(p.R_t_m, 3) * p.density_kgm3;
-  const double m = M_t / N_t;
-  const double r = p.R_t_m * std::cbrt(p.packing_fraction / N_t);
-  const double k_n = p.k_n ? *p.k_n : m * std::pow(p.v_max_mps / (p.x_max_frac * r), 2);
-  const double tau = M_PI * std::sqrt(0.5 * m / k_n);
-  const double dt = p.dt_s ? *p.dt_s : tau / p.steps_per_contact;
-  const double t_end = p.t_end_tdyn / std::sqrt(G * p.density_kgm3);
-  return (N_t + N_p) * std::ceil(t_end / dt);
+  const SceneEstimate e = scene_estimate(p); // the solver's step rule (solver/scene/scene_physics.hpp)
+  return e.particles * e.steps;
 }
 
-std::string case_yaml(const nlohmann::json& scene) {
-  return scene_to_yaml(scene_from_json(scene, "case"));
+std::string case_yaml(const Case& c) {
+  return scene_to_yaml(c.params);
 }
 
 Campaign campaign_parse(const std::string& text, const std::string& source, const CampaignLimits& limits) {

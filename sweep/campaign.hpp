@@ -20,8 +20,8 @@ using rubble::kPhysicsVersion;
 // One fully resolved collision of a campaign.
 struct Case {
   std::string id;       // case_id_compute(scene): 16 hex digits
-  SceneParams params;   // defaults + block values
-  nlohmann::json scene; // scene_to_json(params)
+  SceneParams params;   // defaults + block values: the case itself
+  nlohmann::json scene; // scene_to_json(params): its canonical form (the id's input, the store's scene_json)
   double cost = 0;      // case_cost(params): particles x steps
   std::string origin;   // "file:line" of the grid block that first produced it
 };
@@ -83,17 +83,18 @@ Campaign campaign_parse(const std::string& text, const std::string& source,
                         const CampaignLimits& limits = {});
 
 // Canonical text of a resolved scene: sorted keys, numbers printed %.17g, inf as "inf", non-physics keys
-// (pile_cache, snapshot_every, preset) dropped. Reordered or reformatted input gives the same text.
+// (scene_keys_non_physics) dropped. Reordered or reformatted input gives the same text.
 std::string scene_canonical(const nlohmann::json& scene);
 
 // Case identity: XXH3-64 of the canonical scene plus kPhysicsVersion, as 16 hex digits.
 std::string case_id_compute(const nlohmann::json& scene);
 
-// Expected cost in particle-steps: (N_t + N_p) x t_end / dt, dt estimated as the solver does (METHOD 2):
-// k_n = m (v_max / x_max)^2, tau = pi sqrt(mu / k_n), mu = m / 2, dt = tau / steps_per_contact.
+// Expected cost in particle-steps: (N_t + N_p) x ceil(t_end / dt), with the nominal particle and the solver's
+// step_choose (scene_estimate, solver/scene/scene_physics.hpp).
 double case_cost(const SceneParams& p);
 
-// The scene as YAML for `rubble solve` (scene_to_yaml of the resolved scene: every key).
-std::string case_yaml(const nlohmann::json& scene);
+// The case file for `rubble solve`: scene_to_yaml(c.params), every key. Written from the params the case
+// holds (no trip through its JSON); scene_load reads it back to the same params, so the same id.
+std::string case_yaml(const Case& c);
 
 } // namespace rubble::sweep

@@ -1,6 +1,7 @@
 #include "sweep/runner.hpp"
 
 #include "solver/core/version.hpp"
+#include "solver/io/atomic_file.hpp"
 #include "sweep/cost_model.hpp"
 #include "sweep/rerun.hpp"
 #include "sweep/run_control.hpp"
@@ -123,13 +124,7 @@ int db_lock_take(const std::filesystem::path& db) {
 
 void case_prepare(const std::filesystem::path& dir, const std::string& yaml_text) {
   std::filesystem::create_directories(dir);
-  const auto tmp = dir / "case.yaml.tmp";
-  {
-    std::ofstream out(tmp);
-    out << yaml_text;
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot write", tmp.string()));
-  }
-  std::filesystem::rename(tmp, dir / "case.yaml");
+  file_write_atomic(dir / "case.yaml", yaml_text);
 }
 
 void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& out) {
@@ -326,7 +321,7 @@ std::unique_ptr<Scheduler::Job> Scheduler::next() {
     const Queued q = *it;
     queue_.erase(it);
     const Case& k = *by_id_.at(q.id);
-    auto job = std::make_unique<Job>(Job{q.id, case_yaml(k.scene), case_dir(opt_.db, q.id), q.attempt});
+    auto job = std::make_unique<Job>(Job{q.id, case_yaml(k), case_dir(opt_.db, q.id), q.attempt});
     // A solve that finished after the runner last recorded anything: its result is already there.
     const auto result = job->dir / "result.json";
     if (std::filesystem::exists(result)) {

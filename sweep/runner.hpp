@@ -1,5 +1,6 @@
 // Running a campaign: resumable scheduling of cases (longest first), retries, timeouts, progress, ETA.
-// Backends: a local pool of child processes, or MPI ranks (sweep/mpi_backend.hpp). How to run: docs/sweep.md.
+// Backends: a local pool of child processes, or MPI ranks (campaign_run_mpi in sweep/run_control.hpp,
+// implemented in sweep/mpi_backend.cpp). How to run: docs/sweep.md.
 #pragma once
 
 #include "sweep/campaign.hpp"

@@ -142,9 +142,22 @@ TEST(Campaign, CaseYamlRoundTripsToTheSameCase) {
       campaign_parse("name: a\ndefaults: {N_t: 123, eps_n: 0.75}\ngrid: [{P_spin_h: [inf, 4.5]}]\n", "a");
   for (const auto& k : c.cases) {
     SceneParams p;
-    scene_apply(p, YAML::Load(case_yaml(k.scene)), "case.yaml");
-    EXPECT_EQ(case_id_compute(scene_to_json(p)), k.id) << case_yaml(k.scene);
+    scene_apply(p, YAML::Load(case_yaml(k)), "case.yaml");
+    EXPECT_EQ(case_id_compute(scene_to_json(p)), k.id) << case_yaml(k);
   }
+}
+
+// Existing databases resume only if ids never change: these are the ids of rubble before the campaign path
+// stopped converting through JSON (aaf285b). A change here means the canonical hash input changed.
+TEST(Campaign, CaseIdsArePinned) {
+  const auto c =
+      campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75}\ngrid:\n  - {P_spin_h: [inf, 4.5], "
+                     "v_imp_mps: 6, replicas: 2}\n",
+                     "pin");
+  ASSERT_EQ(c.cases.size(), 4u);
+  const char* const expected[] = {"dd4827e51d8bea9e", "9a68a1b3bc52b729", "c5e66b864c502141",
+                                  "ea5798b1f2711344"};
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(c.cases[i].id, expected[i]) << i;
 }
 
 TEST(Campaign, ErrorsNameFileLineAndKey) {
