@@ -14,7 +14,8 @@ add_library(rubble_analysis_core
   bootstrap.cpp
 )
 target_include_directories(rubble_analysis_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+  rubble_atomic_file)
 
 add_library(rubble_analysis commands.cpp accuracy.cpp)
 target_link_libraries(rubble_analysis PUBLIC rubble_analysis_core rubble_sweep)

@@ -4,6 +4,7 @@
 #include "analysis/figures.hpp"
 #include "analysis/outcome_table.hpp"
 #include "analysis/summary.hpp"
+#include "solver/io/atomic_file.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "sweep/campaign.hpp"
 
@@ -14,16 +15,7 @@
 #include <xxhash.h>
 
 namespace rubble::analysis {
-namespace {
 namespace fs = std::filesystem;
-
-void text_write(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
-}
-
-} // namespace
 
 int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostream& err) {
   if (opt.accuracy) return accuracy_command_run(opt, out, err);
@@ -53,8 +45,8 @@ int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostre
   PlotEnvironment env;
   if (const auto scripts = plots_dir_find()) env.scripts_dir = *scripts;
   const int failed = figures_write(summary, dir, env);
-  text_write(dir / "summary.json", summary_to_json(summary).dump(2) + "\n");
-  text_write(dir / "summary.md", summary_to_markdown(summary));
+  file_write_atomic(dir / "summary.json", summary_to_json(summary).dump(2) + "\n");
+  file_write_atomic(dir / "summary.md", summary_to_markdown(summary));
   out << summary_to_terminal(summary);
   out << fmt::format("wrote {}, {}\n", (dir / "summary.json").string(), (dir / "summary.md").string());
   for (const auto& f : summary.figures) {
@@ -101,8 +93,8 @@ int accuracy_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostr
   const auto report = accuracy_compute(runs, scene_to_json(campaign.defaults));
   const fs::path dir = opt.out;
   fs::create_directories(dir);
-  text_write(dir / "accuracy.csv", accuracy_to_csv(report));
-  text_write(dir / "accuracy.md", accuracy_to_markdown(report));
+  file_write_atomic(dir / "accuracy.csv", accuracy_to_csv(report));
+  file_write_atomic(dir / "accuracy.md", accuracy_to_markdown(report));
   out << accuracy_to_terminal(report);
   out << fmt::format("wrote {}, {}\n", (dir / "accuracy.csv").string(), (dir / "accuracy.md").string());
   PlotEnvironment env;

@@ -1,5 +1,7 @@
 #include "analysis/figures.hpp"
 
+#include "solver/io/atomic_file.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -20,12 +22,6 @@ std::string num(double x) {
   if (std::isnan(x)) return "nan";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
   return fmt::format("{}", x);
-}
-
-void file_write(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
 }
 
 // Runs python on a script without a shell (no quoting issues); returns the exit status, or -1 if it could not
@@ -53,7 +49,7 @@ struct Drawer {
   void draw(const std::string& kind, const std::string& stem, const std::string& csv,
             const std::string& script, std::vector<std::string> extra = {}) {
     FigureRecord rec{kind, stem + ".png", stem + ".csv", false, ""};
-    file_write(out / rec.csv, csv);
+    file_write_atomic(out / rec.csv, csv);
     rec.written = figure_draw(env, script, out / rec.csv, out / rec.png, extra, &rec.note);
     if (!rec.written) ++failures;
     s.figures.push_back(rec);
