@@ -23,15 +23,6 @@ namespace {
 
 using sweep::Store;
 
-// The CSV header starts with exactly these names (the analysis and the README rely on it).
-const char* const kResultsSql =
-    "SELECT r.b, r.delta_deg, COALESCE(CAST(r.P_spin_h AS TEXT), 'inf') AS P_spin_h, r.v_imp_mps, "
-    "r.M_LR_over_M_tot, r.M_SLR_over_M_tot, r.n_fragments, r.M_proj_in_LR_kg, r.LR_spin_period_h, "
-    "r.LR_axis_ratio_b_over_a, r.M_t_kg, r.M_p_kg, r.N_t, r.N_p, r.energy_drift_rel, r.solve_wall_s, "
-    "r.case_id{} "
-    "FROM results r JOIN cases c ON c.case_id = r.case_id WHERE c.state = 'done' {} "
-    "ORDER BY r.b, r.delta_deg, r.P_spin_h IS NULL, r.P_spin_h, r.v_imp_mps";
-
 std::string csv_field(const std::optional<std::string>& v) {
   if (!v) return "";
   if (v->find_first_of(",\"\n") == std::string::npos) return *v;
@@ -95,25 +86,6 @@ void json_print(const Store::Table& t, std::ostream& out) {
   out << rows.dump(2) << "\n";
 }
 
-std::string campaign_filter(const std::string& campaign) {
-  return campaign.empty()
-             ? ""
-             : "AND r.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN campaigns g ON "
-               "g.campaign_id = cc.campaign_id WHERE g.name = ?1 AND cc.superseded_unix IS NULL)";
-}
-
-// Runs SQL with the optional campaign bound as ?1 (Store::query takes plain SQL, so the name is quoted here).
-std::string sql_quote(const std::string& s) {
-  std::string out = "'";
-  for (char ch : s) out += ch == '\'' ? std::string("''") : std::string(1, ch);
-  return out + "'";
-}
-
-std::string with_campaign(std::string sql, const std::string& campaign) {
-  for (std::size_t at; (at = sql.find("?1")) != std::string::npos;) sql.replace(at, 2, sql_quote(campaign));
-  return sql;
-}
-
 template <class F>
 void guarded(F&& f) {
   try {
@@ -155,14 +127,7 @@ void campaign_check(const Store& store, const std::string& db, const std::string
 void status_print(const std::string& db, const std::string& campaign) {
   auto store = Store::open(db, true);
   campaign_check(store, db, campaign);
-  const std::string filter =
-      campaign.empty() ? ""
-                       : with_campaign(" WHERE c.case_id IN (SELECT cc.case_id FROM campaign_cases cc JOIN "
-                                       "campaigns g ON g.campaign_id = cc.campaign_id WHERE g.name = ?1 AND "
-                                       "cc.superseded_unix IS NULL)",
-                                       campaign);
-  const auto counts =
-      store.query("SELECT state, COUNT(*) FROM cases c" + filter + " GROUP BY state ORDER BY state");
+  const auto counts = store.state_counts(campaign);
   std::cout << fmt::format("database {} (schema {})\n", db, store.schema_version());
   std::cout << "campaigns: ";
   for (const auto& n : store.campaign_names()) std::cout << n << " ";
@@ -172,12 +137,7 @@ void status_print(const std::string& db, const std::string& campaign) {
   std::cout << fmt::format("{} cases:", total);
   for (const auto& r : counts.rows) std::cout << fmt::format(" {} {}", *r[1], *r[0]);
   std::cout << "\n";
-  const auto runs =
-      store.query("SELECT run_id, campaign, host, pid, backend, jobs, threads_per_job, heartbeat_unix, "
-                  "end_unix, ended_how, eta_s "
-                  "FROM runs" +
-                  (campaign.empty() ? std::string() : with_campaign(" WHERE campaign = ?1", campaign)) +
-                  " ORDER BY run_id DESC LIMIT 1");
+  const auto runs = store.run_last(campaign);
   if (!runs.rows.empty()) {
     const auto& r = runs.rows[0];
     const double now = sweep::unix_time();
@@ -196,19 +156,10 @@ void status_print(const std::string& db, const std::string& campaign) {
   }
   // The cost model, refreshed from this database (and recorded for the machine): remaining work and ETA.
   const auto estimate = sweep::cost_estimate(&store);
-  const auto left = store.query("SELECT COALESCE(SUM(cost_particle_steps), 0) FROM cases c" +
-                                (filter.empty() ? std::string(" WHERE") : filter + " AND") +
-                                " c.state IN ('pending', 'running')");
-  const double left_core_s = std::stod(left.rows.at(0).at(0).value_or("0")) * estimate.seconds_per_cost;
+  const double left_core_s = store.cost_unfinished(campaign) * estimate.seconds_per_cost;
   std::cout << fmt::format("cost model: {:.3g} s per particle-step ({}); unfinished work {:.3g} core-hours\n",
                            estimate.seconds_per_cost, estimate.source, left_core_s / 3600.0);
-  const auto failures = store.query("SELECT c.case_id, c.b, c.delta_deg, COALESCE(CAST(c.P_spin_h AS TEXT), "
-                                    "'inf'), c.v_imp_mps, c.attempts, "
-                                    "(SELECT a.error FROM attempts a WHERE a.case_id = c.case_id AND "
-                                    "a.status IN ('failed', 'timeout') ORDER BY "
-                                    "a.attempt_id DESC LIMIT 1) FROM cases c" +
-                                    (filter.empty() ? std::string(" WHERE") : filter + " AND") +
-                                    " c.state = 'failed' ORDER BY c.case_id");
+  const auto failures = store.failures(campaign);
   for (const auto& f : failures.rows)
     std::cout << fmt::format(
         "failed {} (b={} delta_deg={} P_spin_h={} v_imp_mps={}) after {} attempt(s): {}\n", *f[0], *f[1],
@@ -302,13 +253,7 @@ void register_sweep_commands(CLI::App& app) {
     guarded([&] {
       auto store = Store::open(*db, true);
       campaign_check(store, *db, *campaign);
-      // Scene keys that differ between the rows (besides the grid axes) are shown, after the fixed columns:
-      // rows that differ in them are different physics.
-      std::string varying;
-      for (const auto& [key, values] : store.scene_keys_varying(*campaign))
-        varying += fmt::format(", json_extract(c.scene_json, '$.{}') AS {}", key, key);
-      const auto t = store.query(with_campaign(
-          fmt::format(fmt::runtime(kResultsSql), varying, campaign_filter(*campaign)), *campaign));
+      const auto t = store.results_table(*campaign);
       if (*format == "json")
         json_print(t, std::cout);
       else

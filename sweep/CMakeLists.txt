@@ -2,7 +2,9 @@
 add_library(rubble_sweep
   campaign.cpp
   sqlite_db.cpp
-  store.cpp
+  store_schema.cpp
+  store_lifecycle.cpp
+  store_results.cpp
   child.cpp
   run_control.cpp
   runner.cpp

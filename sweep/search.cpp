@@ -222,13 +222,11 @@ std::vector<std::vector<SearchCaseRow>> search_cases_stored(const Campaign& c, c
   std::vector<std::vector<SearchCaseRow>> out(c.searches.size());
   if (c.searches.empty()) return out;
   const std::string name = c.name;
-  std::string quoted;
-  for (char ch : name) quoted += ch == '\'' ? std::string("''") : std::string(1, ch);
   const auto table = store.query(
       "SELECT c.case_id, c.state, c.scene_json, r.M_LR_over_M_tot FROM cases c JOIN campaign_cases cc ON "
       "cc.case_id = c.case_id JOIN campaigns g ON g.campaign_id = cc.campaign_id LEFT JOIN results r ON "
-      "r.case_id = c.case_id WHERE g.name = '" +
-      quoted + "' ORDER BY c.case_id");
+      "r.case_id = c.case_id WHERE g.name = ? ORDER BY c.case_id",
+      {name});
   for (const auto& row : table.rows) {
     if (!row.at(2)) continue;
     const auto scene = nlohmann::json::parse(*row[2], nullptr, false);

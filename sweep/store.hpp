@@ -1,6 +1,10 @@
 // The results database (SQLite): campaigns, cases, attempts, results, provenance.
 // Schema, versions and migrations: docs/database.md. One writer (the runner, or `rubble import`);
 // any number of readers while a campaign runs (WAL mode).
+//
+// One class, three files by concern: store_schema.cpp (open, migrations), store_lifecycle.cpp (the runner:
+// cases, attempts, runs), store_results.cpp (imports, the analysis reads, reports, queries); their shared
+// internals are in store_sql.hpp.
 #pragma once
 
 #include <cstdint>
@@ -121,14 +125,27 @@ public:
   // Seconds of wall time per unit of cost over finished attempts (0 when none).
   double seconds_per_cost() const;
 
-  // Arbitrary SQL, for `rubble query` and the report commands: column names and rows as text
-  // (NULL as std::nullopt). On a read-only store any write is refused by SQLite.
+  // Arbitrary SQL, for tests and tools: column names and rows as text (NULL as std::nullopt). Each `?`
+  // (or `?N`) is bound to params[N - 1] as text: a value is never spliced into the SQL. On a read-only store
+  // any write is refused by SQLite.
   struct Table {
     std::vector<std::string> columns;
     std::vector<std::vector<std::optional<std::string>>> rows;
     std::vector<std::vector<int>> types; // per cell: SQLITE_INTEGER, SQLITE_FLOAT, SQLITE_TEXT, ...
   };
-  Table query(const std::string& sql) const;
+  Table query(const std::string& sql, const std::vector<std::string>& params = {}) const;
+
+  // The reports of `rubble status` and `rubble results`, for one campaign (all when empty).
+  Table state_counts(const std::string& campaign) const; // state, COUNT(*), by state
+  // The latest runner session: run_id, campaign, host, pid, backend, jobs, threads_per_job, heartbeat_unix,
+  // end_unix, ended_how, eta_s (no row when none).
+  Table run_last(const std::string& campaign) const;
+  double cost_unfinished(const std::string& campaign) const; // particle-steps of pending and running cases
+  // Failed cases: case_id, b, delta_deg, P_spin_h (inf as text), v_imp_mps, attempts, the last error.
+  Table failures(const std::string& campaign) const;
+  // One row per done case: fixed columns first (the CSV header starts with exactly these; the analysis and
+  // the README rely on it), then each key of scene_keys_varying as a column of its own.
+  Table results_table(const std::string& campaign) const;
 
   // `rubble query`: exactly one statement, and a read-only one (sqlite3_stmt_readonly, plus an authorizer
   // that refuses ATTACH, DETACH and PRAGMAs that set a value); anything else throws DbError naming why.
