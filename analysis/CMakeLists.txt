@@ -1,7 +1,8 @@
 # The analysis: outcomes -> groups -> fits (Q*_RD, K, c*, alpha/A) -> summary + figures.
-# rubble_analysis_core works on std::vector<sweep::OutcomeRow> (the store's header only, no database);
+# rubble_analysis_core works on std::vector<sweep::OutcomeRow> (the store's header only, no database; files go
+# through rubble_atomic_file);
 # rubble_analysis adds the analyze/import commands, which open the results database, and the accuracy study,
-# which reads scene keys and presets (solver/scene_config, via rubble_sweep).
+# which reads scene keys and presets (solver/scene/scene_config.hpp, via rubble_sweep).
 add_library(rubble_analysis_core
   bodies.cpp
   groups.cpp

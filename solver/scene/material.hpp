@@ -65,24 +65,22 @@ struct MaterialSpec {
 // Rbar = r/2 (reduced radius of two equal spheres), damped like the normal spring on the reduced moment of
 // inertia, so their oscillation is no faster than the tangential one and the time step covers them.
 inline ContactMaterial material_make(const MaterialSpec& s) {
-  const double m = s.m, r = s.r;
-  ContactMaterial c;
-  c.k_n = s.k_n;
-  c.k_t = s.kt_over_kn * s.k_n;
-  c.mu_ref = 0.5 * m;
-  c.C_n = damping_from_restitution_clamped(s.eps_n, c.k_n, c.mu_ref);
-  c.C_t = damping_from_restitution(s.eps_t, c.k_t, c.mu_ref);
-  c.mu_s = s.mu_s;
-  c.mu_r = s.mu_r;
-  c.mu_t = s.mu_t;
-  c.beta = s.beta;
-  c.eps_n = s.eps_n;
-  c.eps_t = s.eps_t;
-  const double rbar = 0.5 * r;
-  c.k_roll = c.k_t * rbar * rbar;
-  const double inertia_reduced = 0.5 * 0.4 * m * r * r;
-  c.C_roll = damping_from_restitution(s.eps_n, c.k_roll, inertia_reduced);
-  return c;
+  const double k_t = s.kt_over_kn * s.k_n, mu_ref = 0.5 * s.m;
+  const double rbar = 0.5 * s.r, k_roll = k_t * rbar * rbar;
+  const double inertia_reduced = 0.5 * 0.4 * s.m * s.r * s.r;
+  return {.k_n = s.k_n,
+          .k_t = k_t,
+          .C_n = damping_from_restitution_clamped(s.eps_n, s.k_n, mu_ref),
+          .C_t = damping_from_restitution(s.eps_t, k_t, mu_ref),
+          .mu_ref = mu_ref,
+          .mu_s = s.mu_s,
+          .mu_r = s.mu_r,
+          .mu_t = s.mu_t,
+          .beta = s.beta,
+          .k_roll = k_roll,
+          .C_roll = damping_from_restitution(s.eps_n, k_roll, inertia_reduced),
+          .eps_n = s.eps_n,
+          .eps_t = s.eps_t};
 }
 
 } // namespace rubble
