@@ -1,7 +1,8 @@
 # The analysis: outcomes -> groups -> fits (Q*_RD, K, c*, alpha/A) -> summary + figures.
-# rubble_analysis_core works on std::vector<sweep::OutcomeRow> (the store's header only, no database);
+# rubble_analysis_core works on std::vector<sweep::OutcomeRow> (the store's header only, no database; files go
+# through rubble_atomic_file);
 # rubble_analysis adds the analyze/import commands, which open the results database, and the accuracy study,
-# which reads scene keys and presets (solver/scene_config, via rubble_sweep).
+# which reads scene keys and presets (solver/scene/scene_config.hpp, via rubble_sweep).
 add_library(rubble_analysis_core
   bodies.cpp
   groups.cpp
@@ -14,7 +15,8 @@ add_library(rubble_analysis_core
   bootstrap.cpp
 )
 target_include_directories(rubble_analysis_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
+  rubble_atomic_file)
 
 add_library(rubble_analysis commands.cpp accuracy.cpp)
 target_link_libraries(rubble_analysis PUBLIC rubble_analysis_core rubble_sweep)
