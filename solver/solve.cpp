@@ -29,9 +29,6 @@
 #include <xxhash.h>
 
 namespace rubble {
-// gravity.hpp still spells the constant out; it must be the one of physics.hpp.
-static_assert(gravity::G == physics::G);
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

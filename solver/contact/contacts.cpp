@@ -22,7 +22,7 @@ ContactEffects contact_effects_for(const ContactMaterial& m) {
   ContactEffects e;
   e.tangential = m.mu_s > 0.0;
   e.rolling = m.mu_r > 0.0;
-  e.twisting = m.mu_t > 0.0 && m.mu_s > 0.0;
+  e.twisting = material_twisting(m.mu_s, m.mu_t);
   return e;
 }
 

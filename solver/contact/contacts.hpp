@@ -25,7 +25,7 @@ namespace rubble {
 struct ContactEffects {
   bool tangential = false; // mu_s > 0
   bool rolling = false;    // mu_r > 0
-  bool twisting = false;   // mu_t > 0 (and mu_s > 0)
+  bool twisting = false;   // material_twisting(mu_s, mu_t) (material.hpp)
   // All particles have the same mass: the damping scale sqrt(mu / mu_ref) is the same for every pair and is
   // computed once per call (same value, bit for bit). Not an effect: names() leaves it out.
   bool uniform_mass = false;

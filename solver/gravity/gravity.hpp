@@ -6,6 +6,7 @@
 #pragma once
 
 #include "solver/core/particles.hpp"
+#include "solver/core/physics.hpp"
 #include "solver/gravity/gravity_simd.hpp"
 
 #include <cstdint>
@@ -26,7 +27,7 @@ struct Options {
   int group_size = 64;    // tree walk: particles sharing one interaction list (largest cells up to this size)
 };
 
-constexpr double G = 6.674e-11; // m^3 kg^-1 s^-2
+inline constexpr double G = physics::G; // m^3 kg^-1 s^-2 (solver/core/physics.hpp)
 
 // Accelerations (overwritten into acc, resized to N) and the total potential energy (J, each pair once).
 double compute(const Vec3Array& pos, std::span<const double> mass, const Options& opt, Vec3Array& acc);
@@ -38,8 +39,9 @@ double direct_compute(const Vec3Array& pos, std::span<const double> mass, double
 double direct_compute_reference(const Vec3Array& pos, std::span<const double> mass, double softening,
                                 Vec3Array& acc);
 
-// Barnes-Hut octree with monopole + traceless quadrupole about each cell's centre of mass, kept between calls
-// so its storage is reused (and so the tree can be rebuilt less often than it is walked, METHOD 3).
+// Barnes-Hut octree with monopole + traceless quadrupole about each cell's centre of mass. A Tree object is
+// kept between calls so its storage is reused; the solver rebuilds it at each gravity evaluation (build ~8%
+// of build + walk at N = 11000), and gravity::compute builds a new one per call.
 // Deterministic: each particle's sum is accumulated by one thread in a fixed order, so the output is
 // bit-identical for the same input whatever the thread count.
 class Tree {
