@@ -4,9 +4,13 @@
 #include "solver/core/version.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <iostream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -39,6 +43,19 @@ int main(int argc, char** argv) {
   rubble::cli::register_sweep_commands(app);
   rubble::cli::register_analysis_commands(app);
   rubble::cli::register_show_commands(app);
+  // CLI11 answers `rubble frob` with "A subcommand is required", which hides the typo: name it instead. At
+  // the top level every word that is not an option must be a command (there are no positional arguments).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    const CLI::App& top = app;
+    for (const CLI::App* sub : top.get_subcommands([](const CLI::App*) { return true; }))
+      names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::cerr << fmt::format("error: unknown command '{}' (commands: {})\n", message_bounded(argv[1]),
+                               fmt::join(names, ", "));
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) { // --help, --version

@@ -108,6 +108,33 @@ double bodies_gap(const Particles& p) {
   return gap;
 }
 
+// A resumed run continues the earlier sessions' series: their frames up to the checkpoint's step are copied
+// into the new file (a stopped session may have gone past its checkpoint; the resumed run writes those frames
+// again, so none is doubled). A series that cannot be read is kept aside, the resumed frames start a new one.
+template <class Say>
+void snapshots_carry_over(const std::filesystem::path& path, std::int64_t upto_step, const Particles& now,
+                          SnapshotWriter& out, std::vector<XdmfFrame>& frames, const Say& say) {
+  try {
+    const std::size_t n = snapshots_count_h5(path);
+    Particles p = now; // the per-particle constants never change; the frames hold the rest
+    for (std::size_t i = 1; i <= n; ++i) {
+      Snapshot f = snapshot_read_h5(path, i);
+      if (f.step > upto_step) break;
+      p.pos = std::move(f.pos);
+      p.vel = std::move(f.vel);
+      p.spin = std::move(f.spin);
+      out.append(f.step, f.time_s, p);
+      frames.push_back({f.step, f.time_s});
+    }
+  } catch (const std::exception& e) {
+    const auto aside = path.parent_path() / fmt::format("snapshots.to-step-{}.h5", upto_step);
+    say(fmt::format("warning: cannot continue the snapshot series ({}); kept as {}", e.what(),
+                    aside.string()));
+    std::error_code ec;
+    std::filesystem::rename(path, aside, ec);
+  }
+}
+
 nlohmann::json ledger_to_json(const EnergyLedger& e) {
   return {{"kinetic", e.kinetic}, {"rotational", e.rotational}, {"gravitational", e.gravitational},
           {"spring", e.spring},   {"dissipated", e.dissipated}, {"total", e.total()}};
@@ -258,8 +285,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
 
   // Cadence: snapshot_every steps, else about snapshot_frames frames over t_end (a movie by default; the
   // cost, measured in docs/result.md, is a fraction of a percent of the run). Frames go to DIR/snapshots.h5
-  // (committed at the end, on failure and on a stop). A resumed run starts a new series; the earlier
-  // session's frames are kept beside it.
+  // (committed at the end, on failure and on a stop). A resumed run continues the series.
   std::int64_t snapshot_every = s.snapshot_every;
   if (snapshot_every == 0 && s.snapshot_frames > 0)
     snapshot_every = std::max<std::int64_t>(1, std::llround(t_end / step.dt / s.snapshot_frames));
@@ -274,11 +300,11 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
     t_snapshots += seconds_since(ts);
   };
   if (snapshot_every > 0) {
-    if (resumed_from_step > 0 && std::filesystem::exists(snapshots_path))
-      std::filesystem::rename(snapshots_path,
-                              opt.out_dir / fmt::format("snapshots.to-step-{}.h5", resumed_from_step));
-    snapshots = std::make_unique<SnapshotWriter>(snapshots_path);
-    if (resumed_from_step == 0) snapshot_take();
+    snapshots = std::make_unique<SnapshotWriter>(snapshots_path); // a temporary file until close()
+    if (resumed_from_step == 0)
+      snapshot_take();
+    else if (std::filesystem::exists(snapshots_path))
+      snapshots_carry_over(snapshots_path, resumed_from_step, sim.particles(), *snapshots, frames, say);
   }
 
   const bool checkpointing = opt.checkpoint_every_steps > 0 || opt.checkpoint_every_s > 0;

@@ -1,31 +1,23 @@
 #include "sweep/rerun.hpp"
 
+#include "sweep/runner.hpp"
 #include "sweep/store.hpp"
 
 #include <algorithm>
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <set>
-#include <sys/file.h>
 #include <unistd.h>
 
 namespace rubble::sweep {
 
 int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostream& out) {
   if (opt.rerun.empty() && !opt.rerun_failed) return 0;
-  // The runner's lock: resetting cases under a running campaign would hand them out twice.
-  const auto lock_path = std::filesystem::absolute(opt.db).string() + ".lock";
-  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    if (fd >= 0) ::close(fd);
-    throw std::runtime_error(fmt::format("{}: another `rubble run` is using this database; --rerun waits "
-                                         "for it to finish",
-                                         opt.db.string()));
-  }
+  // The runner's lock (on the database file itself, as the runner takes it): resetting cases under a running
+  // campaign would hand them out twice.
   struct Unlock {
     int fd;
     ~Unlock() { ::close(fd); }
-  } unlock{fd};
+  } unlock{db_lock_take(opt.db)};
 
   auto store = Store::open(opt.db);
   const auto states = store.case_statuses(c.name);

@@ -585,6 +585,14 @@ int local_run(const Campaign& c, const RunOptions& opt) {
 
 int campaign_run(const Campaign& c, const RunOptions& opt) {
   run_control_install();
+  // `--db runs/new/r.sqlite` in a fresh checkout: make the folder, as the database file itself is made.
+  if (const auto dir = std::filesystem::absolute(opt.db).parent_path(); !std::filesystem::exists(dir)) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec)
+      throw std::runtime_error(fmt::format("{}: cannot create the database's directory {}: {}",
+                                           opt.db.string(), dir.string(), ec.message()));
+  }
   if (!opt.rerun.empty() || opt.rerun_failed) {
     if (opt.backend == "mpi")
       throw std::runtime_error("--rerun and --rerun-failed work with the local backend only");

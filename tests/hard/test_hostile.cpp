@@ -3,6 +3,7 @@
 // resume bit-identically; a failed run keeps what it wrote.
 #include "hard_cli.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -48,6 +49,14 @@ TEST(Hostile, ResourceLimitsRefuseBeforeAnythingIsBuilt) {
                  dir / "max.log");
   EXPECT_EQ(r.rc, 2) << r.log;
   EXPECT_NE(r.log.find("--max-steps"), std::string::npos) << r.log;
+  // 1 kB for 55 particles: refused by the memory estimate, naming the option that sets the limit.
+  const auto m =
+      rubble_cli("solve " + quote(scene.string()) + " --set N_t=50 --set N_p=5 --max-memory-gb 1e-6 --out " +
+                     quote((dir / "o").string()),
+                 dir / "mem.log");
+  EXPECT_EQ(m.rc, 2) << m.log;
+  EXPECT_NE(m.log.find("key 'N_t'"), std::string::npos) << m.log;
+  EXPECT_NE(m.log.find("--max-memory-gb"), std::string::npos) << m.log;
 }
 
 TEST(Hostile, ExtremeFiniteValuesAreBadInputNotUnstableRuns) {
@@ -88,15 +97,21 @@ TEST(Hostile, CommandLineErrorsExitTwoWithShortMessages) {
   for (const std::string& args :
        {"solve " + scene + " --threads -3" + out, "solve " + scene + " --threads x" + out,
         "solve " + quote((dir / "missing.yaml").string()) + out, "solve " + quote(dir.string()) + out,
-        std::string("frobnicate"), "run " + scene + " --jobs 0", "run " + scene + " --threads-per-job -3"}) {
+        std::string("frob"), "run " + scene + " --jobs 0", "run " + scene + " --threads-per-job -3"}) {
     const auto r = rubble_cli(args, dir / "cli.log");
     EXPECT_EQ(r.rc, 2) << args << "\n" << r.log;
     EXPECT_EQ(r.log.rfind("error: ", 0), 0u) << args << "\n" << r.log;
     EXPECT_LT(r.log.size(), 400u) << args << "\n" << r.log; // no 300-digit ranges
   }
+  // An unknown command is named (CLI11 alone said "A subcommand is required"), with the real ones.
+  const auto frob = rubble_cli("frob --help", dir / "frob.log");
+  EXPECT_EQ(frob.rc, 2) << frob.log;
+  EXPECT_EQ(frob.log.rfind("error: unknown command 'frob' (commands: solve, ", 0), 0u) << frob.log;
+  EXPECT_EQ(std::count(frob.log.begin(), frob.log.end(), '\n'), 1) << frob.log;
   const auto v = rubble_cli("--version", dir / "v.log");
   EXPECT_EQ(v.rc, 0) << v.log;
   EXPECT_NE(v.log.find("physics version"), std::string::npos) << v.log;
+  EXPECT_NE(v.log.find("SIMD target "), std::string::npos) << v.log;
 }
 
 Particles final_state(const fs::path& out) {
@@ -175,6 +190,7 @@ TEST(Hostile, SigtermDuringTheRunSavesACheckpoint) {
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << file_read(log);
   EXPECT_TRUE(fs::exists(dir / "out" / "checkpoint.bin")) << file_read(log);
   EXPECT_NE(file_read(log).find("--resume"), std::string::npos) << file_read(log);
+  EXPECT_GE(snapshots_count_h5(dir / "out" / "snapshots.h5"), 1u); // kept, not deleted with its temporary
 }
 
 TEST(Hostile, StoppedRunKeepsItsSnapshots) {
@@ -190,6 +206,60 @@ TEST(Hostile, StoppedRunKeepsItsSnapshots) {
   ASSERT_TRUE(fs::exists(dir / "o" / "snapshots.h5")) << r.log;  // was deleted with its temporary file
   EXPECT_EQ(snapshots_count_h5(dir / "o" / "snapshots.h5"), 5u); // steps 0, 50, 100, 150, 200
   EXPECT_TRUE(fs::exists(dir / "o" / "checkpoint.bin"));
+}
+
+// Passes validation (dt = tau/5 is the normal spring's limit) but the tangential spring, as stiff as the
+// normal one and never capped by friction, is not resolved at 5 steps per contact: unstable within ~25 steps,
+// inside the target before any impact, for every seed tried (1, 2, 3).
+std::vector<std::string> unstable() {
+  return tiny({"kt_over_kn=1", "mu_s=1e9", "steps_per_contact=5", "snapshot_every=10"});
+}
+
+TEST(Hostile, FailedRunKeepsItsSnapshotsAndLastState) {
+  const auto dir = sandbox_make("failed");
+  const SolveRun r = solve_cli(dir, unstable());
+  ASSERT_EQ(r.rc, 3) << r.log;
+  EXPECT_NE(r.log.find("error: unstable run: "), std::string::npos) << r.log;
+  EXPECT_FALSE(fs::exists(r.out / "result.json"));
+  EXPECT_FALSE(fs::exists(r.out / "final.h5"));
+  // The last state, at the step the error names, and the frames written before it.
+  H5Attributes attrs;
+  const Particles last = particles_read_h5(r.out / "failed.h5", &attrs);
+  EXPECT_EQ(last.size(), 55u);
+  const auto step = std::get<std::int64_t>(attrs.at("step"));
+  EXPECT_NE(r.log.find(fmt::format("at step {} ", step)), std::string::npos) << r.log;
+  const std::size_t frames = snapshots_count_h5(r.out / "snapshots.h5");
+  ASSERT_GE(frames, 2u); // steps 0 and 10 at least
+  EXPECT_EQ(frames, static_cast<std::size_t>((step - 1) / 10 + 1)) << "one frame per 10 steps before it";
+  EXPECT_LT(rubble::snapshot_read_h5(r.out / "snapshots.h5", frames).step, step);
+}
+
+TEST(Hostile, ResumedRunContinuesTheSnapshotSeries) {
+  const auto dir = sandbox_make("series");
+  const auto sets = tiny({"seed=3", "snapshot_every=5000"});
+  const SolveRun whole = solve_cli(dir, sets, 1, "", "whole");
+  ASSERT_EQ(whole.rc, 0) << whole.log;
+  std::string args = "solve " + quote((dir / "scene.yaml").string());
+  for (const auto& s : sets) args += " --set " + quote(s);
+  args += " --set " + quote("pile_cache=" + pile_cache_dir().string()) + " --threads 1 --out " +
+          quote((dir / "parts").string()) + " --checkpoint-every 12000steps";
+  // Two stops (after the checkpoints at steps 12000 and 24000), so the series is carried over twice.
+  ASSERT_EQ(rubble_cli(args + " --halt-after-checkpoints 1", dir / "p1.log").rc, 75);
+  ASSERT_EQ(rubble_cli(args + " --resume --halt-after-checkpoints 2", dir / "p2.log").rc, 75);
+  const auto resumed = rubble_cli(args + " --resume", dir / "p3.log");
+  ASSERT_EQ(resumed.rc, 0) << resumed.log;
+  // One series, frame for frame the uninterrupted run's (steps in order, no frame twice, same bytes).
+  const fs::path a = whole.out / "snapshots.h5", b = dir / "parts" / "snapshots.h5";
+  const std::size_t n = snapshots_count_h5(a);
+  ASSERT_GE(n, 8u); // ~48500 steps at one frame per 5000
+  ASSERT_EQ(snapshots_count_h5(b), n);
+  for (std::size_t i = 1; i <= n; ++i) {
+    const auto fa = rubble::snapshot_read_h5(a, i), fb = rubble::snapshot_read_h5(b, i);
+    EXPECT_EQ(fa.step, fb.step) << "frame " << i;
+    EXPECT_TRUE(same_bytes(fa.pos, fb.pos) && same_bytes(fa.vel, fb.vel)) << "frame " << i;
+  }
+  for (const auto& e : fs::directory_iterator(dir / "parts"))
+    EXPECT_EQ(e.path().filename().string().rfind("snapshots.to-step", 0), std::string::npos) << e.path();
 }
 
 TEST(Hostile, BoundOrbitIsBadInput) {

@@ -3,6 +3,7 @@
 
 #include "sweep/store.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -42,9 +43,12 @@ inline std::string quote(const std::string& s) {
   return "'" + s + "'";
 }
 
-// Runs `rubble ARGS` through the shell; returns the exit code, output captured in `out`.
+// Runs `rubble ARGS` through the shell; returns the exit code, output captured in `out`. Each call has its
+// own log file: tests run two at once from threads (a shared one mixed their outputs).
 inline int rubble_cli(const std::string& args, std::string* out = nullptr, const std::string& env = "") {
-  const auto log = fs::temp_directory_path() / ("rubble_test_out_" + std::to_string(getpid()));
+  static std::atomic<int> calls{0};
+  const auto log = fs::temp_directory_path() /
+                   ("rubble_test_out_" + std::to_string(getpid()) + "_" + std::to_string(++calls));
   const std::string cmd =
       env + " " + quote(RUBBLE_BINARY) + " " + args + " > " + quote(log.string()) + " 2>&1";
   const int rc = std::system(cmd.c_str());
@@ -52,6 +56,7 @@ inline int rubble_cli(const std::string& args, std::string* out = nullptr, const
     std::ifstream in(log);
     out->assign(std::istreambuf_iterator<char>(in), {});
   }
+  fs::remove(log);
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 

@@ -1,15 +1,19 @@
 // Hostile input for the sweep and the results database (issue 11; docs/stability.md "Hostile input"):
 // edited campaigns, foreign result files, the runner's lock, read-only queries, imports, grid sizes.
+#include "solver/io/hdf5_io.hpp"
 #include "sweep/store.hpp"
 #include "tests/sweep/sweep_cli.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -241,4 +245,141 @@ TEST(HostileSweep, ReimportReplacesTheCampaignsRows) {
   const auto tiny = box.write("tiny.csv", header + "0,90,inf,1e-400,0.9\n");
   EXPECT_EQ(rubble_cli("import " + quote(tiny.string()) + db + " --campaign C", &out), 2);
   EXPECT_NE(out.find("out of the range of double precision"), std::string::npos) << out;
+}
+
+TEST(HostileSweep, RunCreatesTheDatabaseDirectory) {
+  Sandbox box("mkdir");
+  const auto yaml = box.write("c.yaml", campaign_yaml("mkdir", "5"));
+  const fs::path db = box.dir / "runs" / "new" / "r.sqlite"; // neither folder exists
+  std::string out;
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(db.string()) + fake(), &out,
+                       "FAKE_SLEEP=0"),
+            0)
+      << out;
+  EXPECT_EQ(count(Store::open(db, true), "SELECT COUNT(*) FROM cases WHERE state = 'done'"), 1);
+  // Where it cannot be made, the error names the folder.
+  box.write("file", "");
+  EXPECT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " +
+                           quote((box.dir / "file/x/r.sqlite").string()) + fake(),
+                       &out),
+            1);
+  EXPECT_NE(out.find("cannot create the database's directory " + (box.dir / "file/x").string()),
+            std::string::npos)
+      << out;
+}
+
+TEST(HostileSweep, RerunWaitsForTheRunnerHoldingTheDatabase) {
+  Sandbox box("rerun_lock");
+  const auto a = box.write("a.yaml", campaign_yaml("a", "5"));
+  int rc = -1;
+  run(box, a, "", &rc);
+  ASSERT_EQ(rc, 0);
+  auto s = Store::open(box.db(), true);
+  const std::string id = s.query("SELECT case_id FROM cases").rows.at(0).at(0).value();
+  // Another campaign's runner holds the database for a few seconds.
+  const auto b = box.write("b.yaml", campaign_yaml("b", "6"));
+  const std::string runner = quote(RUBBLE_BINARY) + " run " + quote(b.string()) + " --db " +
+                             quote(box.db().string()) + fake() + " > " + quote((box.dir / "b.log").string()) +
+                             " 2>&1";
+  std::thread other([&] { std::system(("FAKE_SLEEP=3 " + runner).c_str()); });
+  for (int i = 0; i < 100 && count(s, "SELECT COUNT(*) FROM cases WHERE state = 'running'") == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::string out;
+  const int rc_rerun =
+      rubble_cli("run " + quote(a.string()) + " --db " + quote(box.db().string()) + fake() + " --rerun " + id,
+                 &out, "FAKE_SLEEP=0");
+  other.join();
+  EXPECT_NE(rc_rerun, 0) << out;
+  EXPECT_NE(out.find("another `rubble run` is using this database"), std::string::npos) << out;
+  // The done case was not reset under the running campaign (the old lock was a file nobody else took).
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE case_id = '" + id + "' AND state = 'done'"), 1);
+  EXPECT_FALSE(fs::exists(box.dir / "r.sqlite.lock"));
+}
+
+namespace {
+
+// Runs the campaign with the real solver (the default --solver-cmd) and the given options.
+int run_real(const Sandbox& box, const fs::path& yaml, const std::string& extra, std::string* out) {
+  return rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -t 1 " + extra,
+                    out);
+}
+
+bool same_bytes(const rubble::Vec3Array& a, const rubble::Vec3Array& b) {
+  const auto eq = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
+  };
+  return eq(a.x, b.x) && eq(a.y, b.y) && eq(a.z, b.z);
+}
+
+nlohmann::json json_read(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+} // namespace
+
+TEST(HostileSweep, UnstableCaseIsNotRetriedAndKeepsWhatItWrote) {
+  Sandbox box("unstable");
+  // Valid, but the tangential spring (as stiff as the normal one, never capped by friction) is not resolved
+  // at 5 steps per contact: exit 3 within ~25 steps (tests/hard/test_hostile.cpp, the same scene).
+  const auto yaml = box.write(
+      "c.yaml", "name: unstable\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3, kt_over_kn: 1, mu_s: 1e9, "
+                "steps_per_contact: 5, snapshot_every: 10, pile_cache: " +
+                    (box.dir / "piles").string() + "}\ngrid:\n  - {v_imp_mps: 9}\n");
+  std::string out;
+  EXPECT_EQ(run_real(box, yaml, "--retries 2 --backoff 0.05", &out), 1) << out;
+  auto s = Store::open(box.db(), true);
+  const auto a = s.query("SELECT a.exit_code, a.error, c.state, c.case_id FROM attempts a JOIN cases c ON "
+                         "c.case_id = a.case_id");
+  ASSERT_EQ(a.rows.size(), 1u) << out; // deterministic: one attempt, not three
+  EXPECT_EQ(*a.rows[0][0], "3");
+  EXPECT_NE(a.rows[0][1]->find("unstable run"), std::string::npos) << *a.rows[0][1];
+  EXPECT_EQ(*a.rows[0][2], "failed");
+  const fs::path dir = box.dir / "r.cases" / *a.rows[0][3];
+  EXPECT_FALSE(fs::exists(dir / "result.json"));
+  EXPECT_EQ(rubble::particles_read_h5(dir / "failed.h5").size(), 55u); // the last state
+  EXPECT_GE(rubble::snapshots_count_h5(dir / "snapshots.h5"), 2u);     // steps 0 and 10 at least
+}
+
+TEST(HostileSweep, TimedOutCaseResumesFromItsCheckpointBitIdentically) {
+  Sandbox box("timeout_resume");
+  const std::string keys =
+      "N_t: 50, N_p: 5, t_end_tdyn: 1.5, seed: 3, v_imp_mps: 9, pile_cache: " + (box.dir / "piles").string();
+  // The uninterrupted run first (it also builds the piles, so no attempt is killed while building them).
+  const auto scene = box.write("scene.yaml", "{" + keys + "}\n");
+  std::string out;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(rubble_cli("solve " + quote(scene.string()) + " --threads 1 --out " +
+                           quote((box.dir / "whole").string()),
+                       &out),
+            0)
+      << out;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // A time limit of 40% of the whole run (measured now, under this machine's load): about three attempts,
+  // each killed (SIGTERM: checkpoint, exit 143) and retried from its checkpoint, the last one finishing.
+  const double timeout = std::max(0.5, 0.4 * wall);
+  const auto yaml = box.write("c.yaml", "name: limit\ndefaults: {" + keys + "}\ngrid:\n  - {b: 0}\n");
+  ASSERT_EQ(run_real(box, yaml,
+                     "--retries 20 --backoff 0.01 --checkpoint-every 2000steps --timeout " +
+                         std::to_string(timeout),
+                     &out),
+            0)
+      << out;
+  auto s = Store::open(box.db(), true);
+  const auto a = s.query("SELECT a.status, c.case_id FROM attempts a JOIN cases c ON c.case_id = a.case_id "
+                         "ORDER BY a.attempt_id");
+  ASSERT_GE(a.rows.size(), 2u) << out;
+  EXPECT_EQ(*a.rows.front()[0], "timeout") << out;
+  EXPECT_EQ(*a.rows.back()[0], "ok") << out;
+  const fs::path dir = box.dir / "r.cases" / *a.rows[0][1];
+  const auto whole = json_read(box.dir / "whole" / "result.json"), parts = json_read(dir / "result.json");
+  EXPECT_GT(parts["timing"]["resumed_from_step"].get<std::int64_t>(), 0);
+  EXPECT_EQ(parts["scene"], whole["scene"]);
+  EXPECT_EQ(parts["numerics"], whole["numerics"]);
+  EXPECT_EQ(parts["outcome"], whole["outcome"]);
+  EXPECT_EQ(parts["diagnostics"], whole["diagnostics"]);
+  const auto fa = rubble::particles_read_h5(box.dir / "whole" / "final.h5"),
+             fb = rubble::particles_read_h5(dir / "final.h5");
+  EXPECT_TRUE(same_bytes(fa.pos, fb.pos) && same_bytes(fa.vel, fb.vel) && same_bytes(fa.spin, fb.spin));
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.bin")); // done: nothing left to resume
 }
