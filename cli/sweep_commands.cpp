@@ -245,7 +245,8 @@ void register_sweep_commands(CLI::App& app) {
   run->add_flag("--dry-run", run_opt->dry_run,
                 "List the cases, which are done, and the estimated cost; run nothing");
   run->add_option("--retries", run_opt->retries,
-                  "Extra attempts for a failed case (not for bad input or timeouts)")
+                  "Extra attempts for a failed case (not for bad input, unstable runs or timeouts without a "
+                  "checkpoint)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
   run->add_option("--rerun", run_opt->rerun,

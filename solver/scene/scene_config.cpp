@@ -591,6 +591,10 @@ SceneParams scene_load(const std::string& path, const std::vector<std::string>& 
   return p;
 }
 
+// Peak resident memory per particle, pile building included (docs/stability.md, "Memory per particle"):
+// PLACEHOLDER
+constexpr double kBytesPerParticle = 4096;
+
 SceneEstimate scene_estimate(const SceneParams& p) {
   SceneEstimate e;
   const double n_t = p.N_t;

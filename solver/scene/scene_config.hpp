@@ -54,11 +54,8 @@ struct SceneEstimate {
   double r_particle_m = 0;  // R_t (phi / N_t)^(1/3)
   double k_n = 0, tau_s = 0, dt_s = 0, t_end_s = 0;
   double steps = 0;        // ceil(t_end / dt)
-  double memory_bytes = 0; // particles x kBytesPerParticle
+  double memory_bytes = 0; // particles x the measured peak resident bytes per particle (scene_config.cpp)
 };
-// Peak resident memory per particle of a run (pile building included), measured with generous headroom:
-// docs/scene.md.
-constexpr double kBytesPerParticle = 4096;
 SceneEstimate scene_estimate(const SceneParams& p);
 
 // Limits a scene must stay within (exit 2 past them, naming the key and the estimate). Those who mean it

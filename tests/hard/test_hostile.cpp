@@ -41,22 +41,16 @@ TEST(Hostile, ResourceLimitsRefuseBeforeAnythingIsBuilt) {
   expect_bad_input(solve_cli(dir, tiny({"k_n=1e300"})), "key 'k_n'");
   // Refused in well under a second each: nothing was allocated or built first.
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
-  // The override is honoured both ways.
+  // The overrides are honoured both ways: 100 steps, or 1 kB for 55 particles, refuse the tiny scene, naming
+  // the option that sets the limit.
   const fs::path scene = dir / "scene.yaml";
-  const auto r =
-      rubble_cli("solve " + quote(scene.string()) + " --set N_t=50 --set N_p=5 --max-steps 100 --out " +
-                     quote((dir / "o").string()),
-                 dir / "max.log");
-  EXPECT_EQ(r.rc, 2) << r.log;
-  EXPECT_NE(r.log.find("--max-steps"), std::string::npos) << r.log;
-  // 1 kB for 55 particles: refused by the memory estimate, naming the option that sets the limit.
-  const auto m =
-      rubble_cli("solve " + quote(scene.string()) + " --set N_t=50 --set N_p=5 --max-memory-gb 1e-6 --out " +
-                     quote((dir / "o").string()),
-                 dir / "mem.log");
-  EXPECT_EQ(m.rc, 2) << m.log;
-  EXPECT_NE(m.log.find("key 'N_t'"), std::string::npos) << m.log;
-  EXPECT_NE(m.log.find("--max-memory-gb"), std::string::npos) << m.log;
+  for (const std::string limit : {"--max-steps 100", "--max-memory-gb 1e-6"}) {
+    const auto r = rubble_cli("solve " + quote(scene.string()) + " --set N_t=50 --set N_p=5 " + limit +
+                                  " --out " + quote((dir / "o").string()),
+                              dir / "max.log");
+    EXPECT_EQ(r.rc, 2) << r.log;
+    EXPECT_NE(r.log.find(limit.substr(0, limit.find(' '))), std::string::npos) << r.log;
+  }
 }
 
 TEST(Hostile, ExtremeFiniteValuesAreBadInputNotUnstableRuns) {

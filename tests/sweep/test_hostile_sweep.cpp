@@ -271,9 +271,11 @@ TEST(HostileSweep, RunCreatesTheDatabaseDirectory) {
 TEST(HostileSweep, RerunWaitsForTheRunnerHoldingTheDatabase) {
   Sandbox box("rerun_lock");
   const auto a = box.write("a.yaml", campaign_yaml("a", "5"));
-  int rc = -1;
-  run(box, a, "", &rc);
-  ASSERT_EQ(rc, 0);
+  std::string first;
+  ASSERT_EQ(rubble_cli("run " + quote(a.string()) + " --db " + quote(box.db().string()) + fake(), &first,
+                       "FAKE_SLEEP=0"),
+            0)
+      << first;
   auto s = Store::open(box.db(), true);
   const std::string id = s.query("SELECT case_id FROM cases").rows.at(0).at(0).value();
   // Another campaign's runner holds the database for a few seconds.
@@ -359,11 +361,11 @@ TEST(HostileSweep, TimedOutCaseResumesFromItsCheckpointBitIdentically) {
   // each killed (SIGTERM: checkpoint, exit 143) and retried from its checkpoint, the last one finishing.
   const double timeout = std::max(0.5, 0.4 * wall);
   const auto yaml = box.write("c.yaml", "name: limit\ndefaults: {" + keys + "}\ngrid:\n  - {b: 0}\n");
-  ASSERT_EQ(run_real(box, yaml,
-                     "--retries 20 --backoff 0.01 --checkpoint-every 2000steps --timeout " +
-                         std::to_string(timeout),
-                     &out),
-            0)
+  ASSERT_EQ(
+      run_real(box, yaml,
+               "--retries 8 --backoff 0.01 --checkpoint-every 2000steps --timeout " + std::to_string(timeout),
+               &out),
+      0)
       << out;
   auto s = Store::open(box.db(), true);
   const auto a = s.query("SELECT a.status, c.case_id FROM attempts a JOIN cases c ON c.case_id = a.case_id "
@@ -382,4 +384,34 @@ TEST(HostileSweep, TimedOutCaseResumesFromItsCheckpointBitIdentically) {
              fb = rubble::particles_read_h5(dir / "final.h5");
   EXPECT_TRUE(same_bytes(fa.pos, fb.pos) && same_bytes(fa.vel, fb.vel) && same_bytes(fa.spin, fb.spin));
   EXPECT_FALSE(fs::exists(dir / "checkpoint.bin")); // done: nothing left to resume
+}
+
+TEST(HostileSweep, TwoRunnersStartingTogetherOnANewDatabase) {
+  // Both open a database that does not exist yet, within the same few milliseconds: the loser must meet the
+  // lock (taken before the schema is touched), never a half-made schema ("table campaigns already exists").
+  for (int round = 0; round < 3; ++round) {
+    Sandbox box("race" + std::to_string(round));
+    const auto yaml = box.write("c.yaml", campaign_yaml("race", "5"));
+    const std::string cmd =
+        quote(RUBBLE_BINARY) + " run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + fake();
+    std::string logs[2];
+    int rcs[2] = {-1, -1};
+    std::thread runners[2];
+    for (int k = 0; k < 2; ++k)
+      runners[k] = std::thread([&, k] {
+        const auto log = box.dir / ("run" + std::to_string(k) + ".log");
+        const int st = std::system(("FAKE_SLEEP=1 " + cmd + " > " + quote(log.string()) + " 2>&1").c_str());
+        rcs[k] = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+        std::ifstream in(log);
+        logs[k].assign(std::istreambuf_iterator<char>(in), {});
+      });
+    for (auto& t : runners) t.join();
+    const int winner = rcs[0] == 0 ? 0 : 1, loser = 1 - winner;
+    EXPECT_EQ(rcs[winner], 0) << logs[0] << logs[1];
+    EXPECT_NE(rcs[loser], 0) << logs[loser];
+    EXPECT_NE(logs[loser].find("another `rubble run` is using this database"), std::string::npos)
+        << logs[loser];
+    EXPECT_EQ(logs[loser].find("already exists"), std::string::npos) << logs[loser];
+    EXPECT_EQ(count(Store::open(box.db(), true), "SELECT COUNT(*) FROM attempts"), 1);
+  }
 }

@@ -219,7 +219,7 @@ TEST(Runner, TimeoutKillsTheCaseAndIsRecorded) {
   const auto t =
       s.query("SELECT a.status, a.error FROM attempts a JOIN cases c ON c.case_id = a.case_id WHERE "
               "c.v_imp_mps = 15");
-  ASSERT_EQ(t.rows.size(), 1u); // timeouts are not retried
+  ASSERT_EQ(t.rows.size(), 1u); // a timeout without a checkpoint is not retried
   EXPECT_EQ(*t.rows[0][0], "timeout");
   EXPECT_NE(t.rows[0][1]->find("timeout after 1"), std::string::npos);
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"), 1);
