@@ -592,10 +592,11 @@ SceneParams scene_load(const std::string& path, const std::vector<std::string>& 
 }
 
 // Peak resident memory per particle (docs/stability.md, "Memory per particle"): `/usr/bin/time -v rubble
-// build-pile | solve --set N_t=N --threads 1`, N_t 1000 -> 4000: the run grows by 1039 B per particle (22.8
-// -> 26.2 MB, 2 threads +0.4 MB), the pile build by 486 B (20.0 -> 21.4 MB) over a fixed 16.9 MB. 1.5x the
-// larger, for the allocator and the sizes not measured; the fixed part does not matter against a limit in GB.
-constexpr double kBytesPerParticle = 1536;
+// build-pile | solve --set N_t=N --threads 1` at N_t 1000, 4000, 16000: the run grows by 1039 then 1145 B per
+// particle (22844, 26192, 40956 KiB; 2 threads +376 KiB), the pile build by 486 then 781 B (19956, 21380,
+// 30536 KiB), over a fixed 16856 KiB. 1.5x the largest, for the allocator and larger sizes; the fixed part
+// does not matter against a limit in GB.
+constexpr double kBytesPerParticle = 1728;
 
 SceneEstimate scene_estimate(const SceneParams& p) {
   SceneEstimate e;
