@@ -11,6 +11,16 @@
 #include <unistd.h>
 
 namespace rubble {
+namespace {
+
+// Peak resident memory per particle (docs/stability.md, "Memory per particle"): `/usr/bin/time -v rubble
+// build-pile | solve --set N_t=N --threads 1` at N_t 1000, 4000, 16000: the run grows by 1039 then 1145 B per
+// particle (22844, 26192, 40956 KiB; 2 threads +376 KiB), the pile build by 486 then 781 B (19956, 21380,
+// 30536 KiB), over a fixed 16856 KiB. 1.5x the largest, for the allocator and larger sizes; the fixed part
+// does not matter against a limit in GB.
+constexpr double kBytesPerParticle = 1728;
+
+} // namespace
 
 SceneEstimate scene_estimate(const SceneParams& p) {
   SceneEstimate e;
