@@ -50,6 +50,9 @@ struct Bootstrap {
 Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerived& bodies,
                             const BootstrapOptions& options = {});
 
+// t(dof, 0.975) / 1.96: the factor that widens a 95% interval from dof degrees of freedom (NaN for dof < 1).
+double expansion(int dof);
+
 // The p-quantile (0..1) of values, linear interpolation between order statistics; NaN when empty.
 double quantile(std::vector<double> values, double p);
 

@@ -2,6 +2,7 @@
 
 #include "analysis/accuracy.hpp"
 #include "analysis/figures.hpp"
+#include "analysis/ladder.hpp"
 #include "analysis/outcome_table.hpp"
 #include "analysis/summary.hpp"
 #include "solver/scene/scene_config.hpp"
@@ -11,6 +12,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <fstream>
+#include <map>
+#include <set>
 #include <xxhash.h>
 
 namespace rubble::analysis {
@@ -23,23 +26,135 @@ void text_write(const fs::path& path, const std::string& text) {
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
 }
 
+// Outputs of one setting (or the whole campaign): summary.json, summary.md, figures. Returns failed figures.
+int summary_write(Summary& summary, const fs::path& dir, const PlotEnvironment& env) {
+  fs::create_directories(dir);
+  const int failed = figures_write(summary, dir, env);
+  text_write(dir / "summary.json", summary_to_json(summary).dump(2) + "\n");
+  text_write(dir / "summary.md", summary_to_markdown(summary));
+  return failed;
+}
+
+void figures_report(const std::vector<FigureRecord>& figures, const fs::path& dir, std::ostream& out) {
+  for (const auto& f : figures) {
+    if (f.written)
+      out << fmt::format("figure {}: {} (data {})\n", f.kind, (dir / f.png).string(), (dir / f.csv).string());
+    else
+      out << fmt::format("figure {}: not drawn: {}\n", f.kind, f.note);
+  }
+}
+
+// Cases that differ in scene keys beyond the grid axes (N_t, eps_n, ...): one analysis per setting in
+// DIR/<setting>/, never a pooled fit; DIR/summary.json lists the settings (and their groups, tagged with the
+// setting) and, when the settings differ in N_t alone, the resolution ladder with its figure.
+int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
+                     const std::map<std::string, std::set<std::string>>& varying,
+                     const std::vector<sweep::OutcomeRow>& rows, const PlotEnvironment& env,
+                     std::ostream& out, std::ostream& err) {
+  const fs::path dir = opt.out;
+  std::vector<std::string> what;
+  for (const auto& [key, values] : varying)
+    what.push_back(fmt::format("{} ({})", key, fmt::join(values, ", ")));
+  out << fmt::format("note: the finished cases{} differ in {}: each setting is analysed on its own (a pooled "
+                     "fit would mix different physics), in a sub-directory of {}\n",
+                     opt.campaign.empty() ? "" : " of campaign '" + opt.campaign + "'", fmt::join(what, "; "),
+                     dir.string());
+  std::map<std::string, std::map<std::string, std::string>> keys_by_case;
+  for (const auto& row : store.query("SELECT case_id, scene_json FROM cases WHERE state = 'done'").rows) {
+    if (!row.at(0) || !row.at(1)) continue;
+    const auto scene = nlohmann::json::parse(*row[1], nullptr, false);
+    if (!scene.is_object()) continue;
+    auto& keys = keys_by_case[*row[0]];
+    for (const auto& [k, _] : varying) keys[k] = scene.contains(k) ? scene[k].dump() : "null";
+  }
+  const auto settings = settings_split(rows, keys_by_case);
+  std::vector<Summary> summaries;
+  summaries.reserve(settings.size());
+  nlohmann::json top;
+  top["campaign"] = opt.campaign;
+  top["varying_keys"] = nlohmann::json::object();
+  for (const auto& [key, values] : varying)
+    for (const auto& v : values) top["varying_keys"][key].push_back(nlohmann::json::parse(v, nullptr, false));
+  top["settings"] = top["groups"] = top["warnings"] = top["figures"] = nlohmann::json::array();
+  int failed = 0;
+  for (const auto& setting : settings) {
+    const auto label = setting_label(setting), slug = setting_slug(setting);
+    auto summary = summary_compute(setting.rows, opt.campaign);
+    failed += summary_write(summary, dir / slug, env);
+    out << fmt::format("== {} ({} runs): {} ==\n", label, setting.rows.size(), (dir / slug).string());
+    out << summary_to_terminal(summary);
+    figures_report(summary.figures, dir / slug, out);
+    const auto j = summary_to_json(summary);
+    nlohmann::json keys = nlohmann::json::object();
+    for (const auto& [k, v] : setting.keys) keys[k] = nlohmann::json::parse(v, nullptr, false);
+    top["settings"].push_back({{"keys", keys},
+                               {"label", label},
+                               {"dir", slug},
+                               {"n_runs", setting.rows.size()},
+                               {"bodies", j["bodies"]},
+                               {"groups", j["groups"]},
+                               {"spin", j["spin"]},
+                               {"oblique", j["oblique"]},
+                               {"warnings", j["warnings"]}});
+    for (auto g : j["groups"]) {
+      g["setting"] = keys;
+      top["groups"].push_back(std::move(g));
+    }
+    for (const auto& w : summary.warnings) top["warnings"].push_back(label + ": " + w);
+    if (!j["bootstrap"].is_null()) top["bootstrap"] = j["bootstrap"];
+    summaries.push_back(std::move(summary));
+  }
+  std::string md =
+      fmt::format("# Analysis{} by setting\n\nThe cases differ in {}; each setting is analysed "
+                  "on its own:\n\n",
+                  opt.campaign.empty() ? "" : " of campaign `" + opt.campaign + "`", fmt::join(what, "; "));
+  for (const auto& setting : settings)
+    md += fmt::format("- {} ({} runs): [{}/summary.md]({}/summary.md)\n", setting_label(setting),
+                      setting.rows.size(), setting_slug(setting), setting_slug(setting));
+  md += "\n";
+  top["ladder"] = nullptr;
+  if (varying.size() == 1 && varying.count("N_t")) {
+    std::vector<std::pair<double, const Summary*>> rungs;
+    for (std::size_t i = 0; i < settings.size(); ++i) {
+      const auto it = settings[i].keys.find("N_t");
+      if (it != settings[i].keys.end()) rungs.push_back({std::stod(it->second), &summaries[i]});
+    }
+    const auto ladder = ladder_compute(rungs);
+    top["ladder"] = ladder_to_json(ladder);
+    for (const auto& w : ladder.warnings) top["warnings"].push_back("ladder: " + w);
+    const auto rec = ladder_figure_write(ladder, dir, env, opt.campaign);
+    if (!rec.written) ++failed;
+    top["figures"].push_back(
+        {{"kind", rec.kind},
+         {"png", rec.png},
+         {"csv", rec.csv},
+         {"written", rec.written},
+         {"note", rec.note.empty() ? nlohmann::json(nullptr) : nlohmann::json(rec.note)}});
+    md += ladder_to_markdown(ladder);
+    out << ladder_to_markdown(ladder);
+    figures_report({rec}, dir, out);
+  } else if (varying.count("N_t")) {
+    const std::string w = "no resolution ladder: N_t varies together with other scene keys";
+    top["warnings"].push_back(w);
+    md += w + "\n";
+  }
+  text_write(dir / "summary.json", top.dump(2) + "\n");
+  text_write(dir / "summary.md", md);
+  out << fmt::format("wrote {}, {} (and one sub-directory per setting)\n", (dir / "summary.json").string(),
+                     (dir / "summary.md").string());
+  if (failed > 0) {
+    err << fmt::format("error: {} figure(s) could not be drawn (see above); data files are written\n",
+                       failed);
+    return exit_figures_missing;
+  }
+  return 0;
+}
+
 } // namespace
 
 int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostream& err) {
   if (opt.accuracy) return accuracy_command_run(opt, out, err);
   auto store = sweep::Store::open(opt.db, true);
-  // Groups are (b, delta, P); cases that differ in any other scene key (eps_n, N_t, ...) are other physics
-  // and must not be fitted as one curve.
-  if (const auto varying = store.scene_keys_varying(opt.campaign); !varying.empty()) {
-    std::vector<std::string> what;
-    for (const auto& [key, values] : varying)
-      what.push_back(fmt::format("{} ({})", key, fmt::join(values, ", ")));
-    err << fmt::format(
-        "error: the finished cases{} differ in {}: a fit would pool different physics settings; "
-        "analyze each setting as its own campaign (`rubble results` shows these columns)\n",
-        opt.campaign.empty() ? "" : " of campaign '" + opt.campaign + "'", fmt::join(what, "; "));
-    return exit_bad_input;
-  }
   const auto rows = store.outcomes(opt.campaign);
   if (rows.empty()) {
     err << fmt::format("error: no finished outcomes in {}{} (campaigns: {})\n", opt.db,
@@ -47,22 +162,19 @@ int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostre
                        fmt::join(store.campaign_names(), ", "));
     return exit_error;
   }
-  auto summary = summary_compute(rows, opt.campaign);
   const fs::path dir = opt.out;
   fs::create_directories(dir);
   PlotEnvironment env;
   if (const auto scripts = plots_dir_find()) env.scripts_dir = *scripts;
-  const int failed = figures_write(summary, dir, env);
-  text_write(dir / "summary.json", summary_to_json(summary).dump(2) + "\n");
-  text_write(dir / "summary.md", summary_to_markdown(summary));
+  // Groups are (b, delta, P); cases that differ in any other scene key (eps_n, N_t, ...) are other physics
+  // and must not be fitted as one curve: one analysis per setting.
+  if (const auto varying = store.scene_keys_varying(opt.campaign); !varying.empty())
+    return settings_analyze(store, opt, varying, rows, env, out, err);
+  auto summary = summary_compute(rows, opt.campaign);
+  const int failed = summary_write(summary, dir, env);
   out << summary_to_terminal(summary);
   out << fmt::format("wrote {}, {}\n", (dir / "summary.json").string(), (dir / "summary.md").string());
-  for (const auto& f : summary.figures) {
-    if (f.written)
-      out << fmt::format("figure {}: {} (data {})\n", f.kind, (dir / f.png).string(), (dir / f.csv).string());
-    else
-      out << fmt::format("figure {}: not drawn: {}\n", f.kind, f.note);
-  }
+  figures_report(summary.figures, dir, out);
   if (failed > 0) {
     err << fmt::format("error: {} figure(s) could not be drawn (see above); data files are written\n",
                        failed);

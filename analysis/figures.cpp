@@ -251,4 +251,15 @@ int figures_write(Summary& summary, const fs::path& out_dir, const PlotEnvironme
   return d.failures;
 }
 
+FigureRecord ladder_figure_write(const Ladder& ladder, const fs::path& out_dir, const PlotEnvironment& env,
+                                 const std::string& title) {
+  fs::create_directories(out_dir);
+  FigureRecord rec{"ladder", "ladder.png", "ladder.csv", false, ""};
+  file_write(out_dir / rec.csv, ladder_to_csv(ladder));
+  std::vector<std::string> extra;
+  if (!title.empty()) extra = {"--title", title};
+  rec.written = figure_draw(env, "plot_ladder.py", out_dir / rec.csv, out_dir / rec.png, extra, &rec.note);
+  return rec;
+}
+
 } // namespace rubble::analysis

@@ -3,6 +3,7 @@
 // next to it, same stem.
 #pragma once
 
+#include "analysis/ladder.hpp"
 #include "analysis/summary.hpp"
 
 #include <filesystem>
@@ -34,5 +35,10 @@ bool figure_draw(const PlotEnvironment& env, const std::string& script, const st
 // Writes every figure's CSV into out_dir and draws its PNG; records each in summary.figures (written or the
 // reason not). Returns the number of figures that failed to draw (skips for lack of data do not count).
 int figures_write(Summary& summary, const std::filesystem::path& out_dir, const PlotEnvironment& env);
+
+// The resolution ladder's figure: out_dir/ladder.csv (ladder_to_csv) and out_dir/ladder.png drawn from it by
+// plot_ladder.py (Q*_RD and K against N_t^(-1/3), the rungs' intervals, the fit to N_t = inf).
+FigureRecord ladder_figure_write(const Ladder& ladder, const std::filesystem::path& out_dir,
+                                 const PlotEnvironment& env, const std::string& title = "");
 
 } // namespace rubble::analysis

@@ -1,87 +1,65 @@
-"""Resolution ladder: Q*_RD per head-on equatorial group and K against N_t, from one `rubble analyze`
-summary.json per rung, with their bootstrap 95% intervals and a weighted fit in particle size,
-Q*(N) = Q*_inf + a N^(-1/3) (r ~ N^(-1/3) at fixed R_t). Writes OUT.png, OUT.csv and OUT.md.
-Usage: plot_ladder.py OUT_STEM N1:SUMMARY1.json N2:SUMMARY2.json ... [--estimator law|vline]"""
+"""Resolution ladder: Q*_RD of each head-on equatorial spin and K against N_t^(-1/3) (particle radius over
+R_t, up to a constant), each rung with its bootstrap 95% interval, and the weighted fit
+value = limit + slope N_t^(-1/3) extrapolated to N_t = inf (x = 0) with its interval. Drawn by
+`rubble analyze` from ladder.csv (analysis/ladder.cpp, ladder_to_csv).
+Usage: plot_ladder.py DATA.csv OUT.png [--title TITLE]"""
 import argparse
-import json
 import math
 
 import plot_common as pc
 
 ap = argparse.ArgumentParser()
-ap.add_argument("out")
-ap.add_argument("rungs", nargs="+")
-ap.add_argument("--estimator", default="law", choices=["law", "vline"])
+ap.add_argument("csv")
+ap.add_argument("png")
+ap.add_argument("--title", default="")
 args = ap.parse_args()
-est = args.estimator
+
+rows = pc.rows_read(args.csv)
+panels = [("qstar_law", "Q*_RD (J/kg), universal law"), ("qstar_vline", "Q*_RD (J/kg), line (study)"),
+          ("K", "K (spin coefficient)")]
+panels = [(q, t) for q, t in panels if any(r["quantity"].startswith(q) for r in rows)]
+fig, axes = pc.plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.2), squeeze=False)
 
 
-def half(ci):
-    return None if ci is None else 0.5 * (ci[1] - ci[0])
+def finite(x):
+    return isinstance(x, float) and math.isfinite(x)
 
 
-rows = []  # (what, N, value, lo, hi)
-for rung in args.rungs:
-    n, path = rung.split(":", 1)
-    n = int(n)
-    s = json.load(open(path))
-    for g in s["groups"]:
-        if abs(g["b"]) > 1e-6 or abs(g["delta_deg"] - 90) > 1e-6:
-            continue
-        q = g[f"qstar_{est}"]
-        P = "inf" if g["P_spin_h"] is None else f"{g['P_spin_h']:g}"
-        ci = q.get("ci95") or [math.nan, math.nan]
-        rows.append((f"Q*_RD P={P} (J/kg)", n, q["value"], ci[0], ci[1]))
-    K = s["spin"][f"K_{est}"]
-    if K["value"] is not None:
-        ci = K.get("ci95") or [math.nan, math.nan]
-        rows.append(("K", n, K["value"], ci[0], ci[1]))
-
-
-def fit(points):
-    """Weighted least squares y = c + a x, x = N^(-1/3), weights 1/halfwidth^2; c and its stderr."""
-    pts = [(n ** (-1 / 3), v, 0.5 * (hi - lo)) for n, v, lo, hi in points
-           if v is not None and not math.isnan(lo) and hi > lo]
-    if len(pts) < 2:
-        return None
-    w = [1 / (h / 1.96) ** 2 for _, _, h in pts]
-    W = sum(w)
-    xb = sum(wi * x for wi, (x, _, _) in zip(w, pts)) / W
-    yb = sum(wi * y for wi, (_, y, _) in zip(w, pts)) / W
-    sxx = sum(wi * (x - xb) ** 2 for wi, (x, _, _) in zip(w, pts))
-    a = sum(wi * (x - xb) * (y - yb) for wi, (x, y, _) in zip(w, pts)) / sxx
-    c = yb - a * xb
-    var_c = 1 / W + xb ** 2 / sxx
-    chi2 = sum(wi * (y - c - a * x) ** 2 for wi, (x, y, _) in zip(w, pts))
-    return c, math.sqrt(var_c), a, chi2, len(pts)
-
-
-whats = sorted({r[0] for r in rows})
-fig, axes = pc.plt.subplots(1, len(whats), figsize=(4.2 * len(whats), 4))
-if len(whats) == 1:
-    axes = [axes]
-md = [f"| quantity ({est}) | N_t | value | 95% interval |", "|---|---|---|---|"]
-csv = ["quantity,N_t,value,ci_lo,ci_hi"]
-for ax, what in zip(axes, whats):
-    pts = sorted((r[1], r[2], r[3], r[4]) for r in rows if r[0] == what)
-    for n, v, lo, hi in pts:
-        md.append(f"| {what} | {n} | {v:.4g} | [{lo:.4g}, {hi:.4g}] |")
-        csv.append(f"{what},{n},{v},{lo},{hi}")
-    xs = [n ** (-1 / 3) for n, _, _, _ in pts]
-    ax.errorbar(xs, [v for _, v, _, _ in pts],
-                yerr=[[v - lo for _, v, lo, _ in pts], [hi - v for _, v, _, hi in pts]], fmt="o", capsize=3)
-    f = fit(pts)
-    if f:
-        c, sc, a, chi2, m = f
-        ax.plot([0] + xs, [c] + [c + a * x for x in xs], "--", color="grey",
-                label=f"fit: {c:.3g} +- {sc:.2g} at N = inf")
-        md.append(f"| {what} | inf (extrapolated, {m} rungs, chi2 {chi2:.2f}) | {c:.4g} | +- {1.96 * sc:.2g} |")
-        csv.append(f"{what},inf,{c},{c - 1.96 * sc},{c + 1.96 * sc}")
-        ax.legend(fontsize=8)
+for ax, (prefix, title) in zip(axes[0], panels):
+    sel = [r for r in rows if r["quantity"].startswith(prefix)]
+    series = {}
+    for r in sel:
+        series.setdefault((r["quantity"], r["P_spin_h"]), []).append(r)
+    xmax = 0.0
+    for i, ((quantity, period), srows) in enumerate(sorted(series.items(), key=lambda kv: str(kv[0]))):
+        colour = f"C{i}"
+        if prefix == "K":
+            label, mk = ("universal law" if quantity.endswith("law") else "line (study)"), "o"
+        else:
+            label, mk = pc.period_label(period), pc.marker(period)
+        offset = 0.002 * (i - 0.5)  # keep overlapping error bars apart
+        rungs = [r for r in srows if r["kind"] == "rung" and finite(r["value"])]
+        xs = [r["x"] + offset for r in rungs]
+        xmax = max([xmax] + xs)
+        lo = [r["value"] - r["ci_lo"] if finite(r["ci_lo"]) else 0 for r in rungs]
+        hi = [r["ci_hi"] - r["value"] if finite(r["ci_hi"]) else 0 for r in rungs]
+        ax.errorbar(xs, [r["value"] for r in rungs], yerr=[lo, hi], fmt=mk, color=colour, capsize=3,
+                    label=label)
+        for r in rungs:
+            ax.annotate(f"{r['N_t']:g}", (r["x"] + offset, r["value"]), textcoords="offset points",
+                        xytext=(4, 4), fontsize=7, color=colour)
+        lim = [r for r in srows if r["kind"] == "limit"]
+        if lim and finite(lim[0]["limit"]) and finite(lim[0]["slope"]):
+            c, a = lim[0]["limit"], lim[0]["slope"]
+            x_end = max(r["x"] for r in rungs) if rungs else 0.1
+            ax.plot([0, x_end], [c, c + a * x_end], "--", color=colour, lw=1)
+            if finite(lim[0]["limit_lo"]):
+                ax.errorbar([offset], [c], yerr=[[c - lim[0]["limit_lo"]], [lim[0]["limit_hi"] - c]], fmt="*",
+                            color=colour, ms=10, capsize=4, label=f"{label}: N_t = inf, {c:.3g}")
+    ax.set_xlim(-0.01, xmax * 1.15 + 0.01)
     ax.set_xlabel("N_t^(-1/3) (particle radius / R_t, up to a constant)")
-    ax.set_title(what, fontsize=10)
-    ax.set_xlim(left=0)
-pc.save(fig, args.out + ".png")
-open(args.out + ".md", "w").write("\n".join(md) + "\n")
-open(args.out + ".csv", "w").write("\n".join(csv) + "\n")
-print("\n".join(md))
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7)
+if args.title:
+    fig.suptitle(args.title, fontsize=10)
+pc.save(fig, args.png)

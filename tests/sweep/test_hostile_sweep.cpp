@@ -66,7 +66,7 @@ TEST(HostileSweep, EditedCampaignIsItsCurrentFile) {
   EXPECT_NE(status.find("2 cases: 2 done"), std::string::npos) << status;
 }
 
-TEST(HostileSweep, AnalyzeRefusesToPoolDifferentPhysicsAndResultsShowTheKey) {
+TEST(HostileSweep, AnalyzeNeverPoolsDifferentPhysicsAndResultsShowTheKey) {
   Sandbox box("pool");
   const auto yaml = box.write("c.yaml", "name: pool\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n"
                                         "  - {b: 0, P_spin_h: inf, v_imp_mps: [5, 6, 7], eps_n: 0.5}\n"
@@ -78,9 +78,13 @@ TEST(HostileSweep, AnalyzeRefusesToPoolDifferentPhysicsAndResultsShowTheKey) {
   EXPECT_EQ(rubble_cli("analyze --db " + quote(box.db().string()) + " --campaign pool --out " +
                            quote((box.dir / "a").string()),
                        &out),
-            2)
+            0)
       << out;
+  // Each setting on its own (issue 10: was a refusal), none of them pooled; no ladder (N_t is the same).
   EXPECT_NE(out.find("differ in eps_n (0.5, 0.8)"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(box.dir / "a" / "eps_n-0.5" / "summary.json")) << out;
+  EXPECT_TRUE(fs::exists(box.dir / "a" / "eps_n-0.8" / "summary.json")) << out;
+  EXPECT_FALSE(fs::exists(box.dir / "a" / "ladder.csv")) << out;
   ASSERT_EQ(rubble_cli("results --db " + quote(box.db().string()) + " --format csv", &out), 0);
   EXPECT_NE(out.substr(0, out.find('\n')).find(",eps_n"), std::string::npos) << out;
 }

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <gtest/gtest.h>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -344,6 +345,52 @@ TEST(Runner, SearchFindsEachGroupsThresholdResumesAndDryRunAgrees) {
   EXPECT_NE(out.find(std::to_string(n) + " cases (" + std::to_string(n) + " done, 0 pending)\n"),
             std::string::npos)
       << out;
+}
+
+TEST(Runner, AnalyzeOfALadderOverNtAnalysesEachRungAndExtrapolates) {
+  // Cases that differ in N_t are analysed per N_t (never pooled) and put on the resolution ladder (issue 10).
+  // The fake solver ignores N_t, so both rungs are the same data: the extrapolation in N^(-1/3) must be flat
+  // (slope 0) with the limit equal to the rungs' common Q*_RD.
+  Sandbox box("ladder");
+  const auto yaml =
+      box.write("l.yaml", "name: l\ndefaults: {N_p: 5, replicas: 2}\ngrid:\n"
+                          "  - {b: 0, P_spin_h: [inf, 3], N_t: [50, 60], v_imp_mps: [6, 8, 10]}\n");
+  const std::string db = quote(box.db().string());
+  std::string out;
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + db + " -j 2 --solver-cmd " +
+                           quote(FAKE_SEARCH_SOLVE),
+                       &out),
+            0)
+      << out;
+  const auto dir = box.dir / "a";
+  ASSERT_EQ(rubble_cli("analyze --db " + db + " --campaign l --out " + quote(dir.string()), &out), 0) << out;
+  EXPECT_NE(out.find("differ in N_t (50, 60)"), std::string::npos) << out;
+  for (const char* sub : {"N_t-50", "N_t-60"}) {
+    EXPECT_TRUE(fs::exists(dir / sub / "summary.json")) << sub;
+    EXPECT_TRUE(fs::exists(dir / sub / "spin_ratio.png")) << sub;
+  }
+  EXPECT_GT(fs::file_size(dir / "ladder.png"), 5000u);
+  std::ifstream in(dir / "summary.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["settings"].size(), 2u);
+  EXPECT_EQ(j["settings"][0]["keys"]["N_t"], 50);
+  EXPECT_EQ(j["settings"][0]["n_runs"], 12);
+  ASSERT_EQ(j["groups"].size(), 4u); // 2 spins x 2 rungs, each tagged with its setting
+  EXPECT_EQ(j["groups"][3]["setting"]["N_t"], 60);
+  EXPECT_FALSE(j["groups"][3]["qstar_law"]["ci95"].is_null());
+  const auto& L = j["ladder"];
+  EXPECT_EQ(L["rungs_N_t"], nlohmann::json::array({50, 60}));
+  ASSERT_EQ(L["qstar"].size(), 4u); // law and line, each spin
+  ASSERT_EQ(L["K"].size(), 2u);
+  for (const auto& s : L["qstar"]) {
+    const double q = s["points"][0]["value"];
+    // The same outcomes in another case order: equal to rounding. Two identical rungs: limit = Q* (1e-9
+    // relative: a weighted least-squares solve in x ~ 0.26 whose rounding the lever arm to x = 0 amplifies).
+    EXPECT_NEAR(s["points"][1]["value"].get<double>(), q, 1e-12 * q);
+    EXPECT_NEAR(s["extrapolation"]["value"].get<double>(), q, 1e-9 * q);
+    EXPECT_NEAR(s["extrapolation"]["slope"].get<double>(), 0, 1e-9 * q);
+    EXPECT_EQ(s["converged_from_N_t"], 50);
+  }
 }
 
 TEST(Runner, SearchKilledAndResumedProposesWhatAnUninterruptedRunWould) {
