@@ -346,6 +346,10 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
       }
       if (search) {
         SearchGroup g{k.params, replicas, *search, origin, group_label(k.params)};
+        // Other keys the block varies (N_t of a ladder, ...) tell its groups apart in `rubble status`.
+        for (std::size_t i = 0; i < keys.size(); ++i)
+          if (values[i].size() > 1 && keys[i] != "b" && keys[i] != "delta_deg" && keys[i] != "P_spin_h")
+            g.label += fmt::format(" {}={}", keys[i], values[i][index[i]].Scalar());
         g.base.v_imp_mps = search->v_lo_mps; // placeholder: each case sets its speed
         const bool known = std::any_of(c.searches.begin(), c.searches.end(), [&](const SearchGroup& o) {
           return scene_canonical(scene_to_json(o.base)) == scene_canonical(scene_to_json(g.base));

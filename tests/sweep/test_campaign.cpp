@@ -247,4 +247,10 @@ TEST(Campaign, SearchBlocksMakeGroupsNotCases) {
   EXPECT_DOUBLE_EQ(c.searches[1].spec.rel_tol, 0.05);
   EXPECT_EQ(c.searches[1].spec.max_runs, 20);
   EXPECT_EQ(c.searches[1].base.N_t, 50);
+  // A ladder: the block's other varying keys name its groups (they were indistinguishable in `status`).
+  const auto l =
+      campaign_parse("name: l\ngrid:\n  - {b: 0, N_t: [125, 250], search: {v_imp_mps: [4, 16]}}\n", "l.yaml");
+  ASSERT_EQ(l.searches.size(), 2u);
+  EXPECT_EQ(l.searches[0].label, "b=0 delta=90 P=inf N_t=125");
+  EXPECT_EQ(l.searches[1].label, "b=0 delta=90 P=inf N_t=250");
 }
