@@ -1,8 +1,8 @@
-# docs/measurements.md, "Half the runs": the fixed design of the README's main job (6 speeds per group, head-on,
-# no spin and P = 3 h) at N_t = 250 on the same 4 piles as the ladder's N_t = 250 rung (same base seed), for the
+# docs/measurements.md, "Half the runs": the fixed design of the README's main job (6 speeds per group, head-on, no
+# spin) at N_t = 250 on the same 4 piles as the ladder's N_t = 250 rung (same base seed), for the
 # comparison with the adaptive search (halfruns-search.yaml) at half the runs.
 name: halfruns-grid
-description: Fixed 6-speed grid, head-on, P inf and 3 h, N_t 250, fast, 4 replicas (pile mode)
+description: Fixed 6-speed grid, head-on, no spin, N_t 250, fast, 4 replicas (pile mode)
 defaults:
   preset: fast
   N_t: 250
@@ -13,5 +13,5 @@ defaults:
 grid:
   - b: 0
     delta_deg: 90
-    P_spin_h: [inf, 3]
+    P_spin_h: inf
     v_imp_mps: [5, 6, 7, 8, 9, 10]

@@ -43,6 +43,30 @@ inline double omega_ratio_sq(const BodiesDerived& d, double P) {
   return w * w;
 }
 
+// A head-on campaign at two spins, `replicas` runs per point, noise sigma per run plus an offset of sd
+// sigma_target per replica shared by all its runs (a stronger or weaker pile, as measured:
+// docs/measurements.md).
+inline std::vector<sweep::OutcomeRow> replica_campaign(const BodiesDerived& d, double q0, double K,
+                                                       int replicas, double sigma, std::mt19937_64& rng,
+                                                       double sigma_target = 0) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> offset;
+  for (int k = 0; k < replicas; ++k) offset.push_back(sigma_target * normal(rng));
+  std::vector<sweep::OutcomeRow> rows;
+  for (double P : {no_spin, 3.0}) {
+    const double q = q0 * (1.0 - K * omega_ratio_sq(d, P));
+    for (int k = 0; k < replicas; ++k) {
+      auto g = law_group(d, 0, 90, P, q, {0.8, 0.9, 1.0, 1.1, 1.2}, sigma, &rng);
+      for (auto& r : g) {
+        r.replica = k;
+        r.M_LR_over_M_tot += offset[k];
+      }
+      rows.insert(rows.end(), g.begin(), g.end());
+    }
+  }
+  return rows;
+}
+
 // Head-on groups for every spin plus +b and -b groups whose outcomes obey the head-on law after rescaling
 // with (alpha, A): M_LR/M_tot = (M^A_tot / M_tot) (1 - 0.5 Q^A_R / Q*_ref).
 inline std::vector<sweep::OutcomeRow> oblique_campaign(const BodiesDerived& bodies, double qstar0, double K,

@@ -122,23 +122,8 @@ namespace {
 // One rung: head-on no spin and P = 3 h, Q*_norot(N) = q_inf (1 - 2 N^(-1/3)), K(N) = 0.3 + 2 N^(-1/3),
 // 4 replicas, per-run noise 0.01 and a per-replica offset of sd 0.01.
 std::vector<sweep::OutcomeRow> rung_rows(const BodiesDerived& d, double N, std::mt19937_64& rng) {
-  const double x = std::pow(N, -1.0 / 3.0), q0 = 4.0 * (1 - 2 * x), K = 0.3 + 2 * x;
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::vector<sweep::OutcomeRow> rows;
-  double offset[4];
-  for (double& o : offset) o = 0.01 * normal(rng);
-  for (double P : {no_spin, 3.0}) {
-    const double q = q0 * (1 - K * omega_ratio_sq(d, P));
-    for (int k = 0; k < 4; ++k) {
-      auto g = law_group(d, 0, 90, P, q, {0.8, 0.9, 1.0, 1.1, 1.2}, 0.01, &rng);
-      for (auto& r : g) {
-        r.replica = k;
-        r.M_LR_over_M_tot += offset[k];
-      }
-      rows.insert(rows.end(), g.begin(), g.end());
-    }
-  }
-  return rows;
+  const double x = std::pow(N, -1.0 / 3.0);
+  return replica_campaign(d, 4.0 * (1 - 2 * x), 0.3 + 2 * x, 4, 0.01, rng, 0.01);
 }
 
 } // namespace
