@@ -29,9 +29,12 @@ for ax, (prefix, title) in zip(axes[0], panels):
     sel = [r for r in rows if r["quantity"].startswith(prefix)]
     series = {}
     for r in sel:
-        series.setdefault((r["quantity"], r["P_spin_h"]), []).append(r)
+        # P_spin_h is NaN for K (NaN != NaN: key on its text).
+        series.setdefault((r["quantity"], str(r["P_spin_h"])), []).append(r)
     xmax = 0.0
-    for i, ((quantity, period), srows) in enumerate(sorted(series.items(), key=lambda kv: str(kv[0]))):
+    span = []  # the rungs' intervals and the limits: the y range (a limit's interval may run far off it)
+    for i, ((quantity, _), srows) in enumerate(sorted(series.items(), key=lambda kv: str(kv[0]))):
+        period = srows[0]["P_spin_h"]
         colour = f"C{i}"
         if prefix == "K":
             label, mk = ("universal law" if quantity.endswith("law") else "line (study)"), "o"
@@ -45,6 +48,7 @@ for ax, (prefix, title) in zip(axes[0], panels):
         hi = [r["ci_hi"] - r["value"] if finite(r["ci_hi"]) else 0 for r in rungs]
         ax.errorbar(xs, [r["value"] for r in rungs], yerr=[lo, hi], fmt=mk, color=colour, capsize=3,
                     label=label)
+        span += [r["value"] - d for r, d in zip(rungs, lo)] + [r["value"] + d for r, d in zip(rungs, hi)]
         for r in rungs:
             ax.annotate(f"{r['N_t']:g}", (r["x"] + offset, r["value"]), textcoords="offset points",
                         xytext=(4, 4), fontsize=7, color=colour)
@@ -53,10 +57,16 @@ for ax, (prefix, title) in zip(axes[0], panels):
             c, a = lim[0]["limit"], lim[0]["slope"]
             x_end = max(r["x"] for r in rungs) if rungs else 0.1
             ax.plot([0, x_end], [c, c + a * x_end], "--", color=colour, lw=1)
+            span.append(c)
             if finite(lim[0]["limit_lo"]):
-                ax.errorbar([offset], [c], yerr=[[c - lim[0]["limit_lo"]], [lim[0]["limit_hi"] - c]], fmt="*",
-                            color=colour, ms=10, capsize=4, label=f"{label}: N_t = inf, {c:.3g}")
+                lo_c, hi_c = lim[0]["limit_lo"], lim[0]["limit_hi"]
+                ax.errorbar([offset], [c], yerr=[[c - lo_c], [hi_c - c]], fmt="*", color=colour, ms=10, capsize=4,
+                            label=f"{label}: N_t = inf, {c:.3g} [{lo_c:.3g}, {hi_c:.3g}]")
     ax.set_xlim(-0.01, xmax * 1.15 + 0.01)
+    if span:
+        lo_y, hi_y = min(span), max(span)
+        pad = 0.35 * (hi_y - lo_y) + 1e-9
+        ax.set_ylim(lo_y - pad, hi_y + pad)  # a wider limit interval runs off the axes (its numbers: legend)
     ax.set_xlabel("N_t^(-1/3) (particle radius / R_t, up to a constant)")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7)
