@@ -191,8 +191,10 @@ Ladder ladder_compute(const std::vector<std::pair<double, const Summary*>>& rung
     series.fit = extrapolate_inverse_cbrt(N, v, ci);
     const double c = series.fit.limit;
     for (auto& r : series.rungs) r.holds_limit = std::isfinite(c) && r.ci95.lo <= c && c <= r.ci95.hi;
-    // Walk down from the largest rung while the rungs hold the limit.
+    // Walk down from the largest rung while the rungs hold the limit (a rung without this quantity, e.g. no
+    // spinning group at that N_t, says nothing either way).
     for (std::size_t i = series.rungs.size(); i-- > 0;) {
+      if (!std::isfinite(series.rungs[i].value)) continue;
       if (!series.rungs[i].holds_limit) break;
       series.converged_from_N_t = series.rungs[i].N_t;
     }

@@ -65,7 +65,7 @@ struct LadderSeries {
   Extrapolation fit;
   // The smallest N_t from which every rung's ci95 holds the extrapolated limit: "converged within the
   // intervals" (as weak as the intervals are wide: read with the half-widths). NaN when the largest rung's
-  // does not, or there is no limit.
+  // does not, or there is no limit. Rungs without a value (the quantity is missing there) are skipped.
   double converged_from_N_t = not_a_number;
 };
 

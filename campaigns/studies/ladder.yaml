@@ -18,3 +18,9 @@ grid:
     P_spin_h: [inf, 3]
     N_t: [125, 250, 500]
     search: {target: 0.5, v_imp_mps: [5, 13], rel_tol: 0.03, max_runs: 20}
+  # A fourth rung, no spin only (the budget): the opening design, 12 runs (~250 CPU-s with 3 new piles).
+  - b: 0
+    delta_deg: 90
+    P_spin_h: inf
+    N_t: 1000
+    search: {target: 0.5, v_imp_mps: [5, 13], rel_tol: 0.03, max_runs: 12}

@@ -176,6 +176,21 @@ TEST(Ladder, QstarAndKAgainstNFromSyntheticRungs) {
   }
   // K = 0.3 + 2 N^(-1/3) is 0.62 at N = 250 against 0.3 in the limit: the smallest rung cannot hold it.
   EXPECT_FALSE(K.rungs[0].holds_limit);
+  // A larger rung with no spin only (the study's budget case) has no K: it leaves K's fit and convergence as
+  // they were, and Q* at P = 3 h has no value there.
+  auto rows = rung_rows(d, 4000, rng);
+  std::erase_if(rows, [](const sweep::OutcomeRow& r) { return !std::isinf(r.P_spin_h); });
+  const auto extra = summary_compute(rows, "ladder", {400, 7});
+  rungs.push_back({4000, &extra});
+  const auto L2 = ladder_compute(rungs);
+  ASSERT_EQ(L2.series.size(), 6u);
+  EXPECT_TRUE(std::isnan(L2.series[0].rungs.back().value)); // Q* P = 3 h at N = 4000
+  EXPECT_TRUE(std::isfinite(L2.series[1].rungs.back().value));
+  EXPECT_EQ(L2.series[1].fit.n_rungs, 5u);
+  EXPECT_EQ(L2.series[4].fit.n_rungs, 4u);
+  EXPECT_EQ(L2.series[4].fit.limit, K.fit.limit);
+  const double c1 = L2.series[4].converged_from_N_t, c0 = K.converged_from_N_t;
+  EXPECT_TRUE(c1 == c0 || (std::isnan(c1) && std::isnan(c0))) << c1 << " vs " << c0;
   // Reports: JSON fields, the figure's CSV (4 rungs + 1 limit row per series).
   const auto j = ladder_to_json(L);
   EXPECT_EQ(j["rungs_N_t"].size(), 4u);
