@@ -84,10 +84,8 @@ private:
   std::vector<std::pair<std::int32_t, std::int32_t>> groups_; // particle ranges walked as one group
   std::vector<simd::ChildBlock> blocks_; // per internal node its children, plus one holding the root
   std::int32_t root_block_ = 0;
-  std::vector<double> com_;         // per node: centre of mass (3), what a cell gives the lists
-  std::vector<std::int32_t> range_; // per node: begin, end (what a leaf gives the lists)
-  std::vector<float> cell_mq_;      // per node: mass, quadrupole (6), padding, in float for the lists
-  std::vector<float> mf_;           // particle masses in tree order, float
+  std::vector<float> cell_mq_; // per node: mass, quadrupole (6), padding, in float for the lists
+  std::vector<float> mf_;      // particle masses in tree order, float
   std::vector<std::vector<std::int32_t>> walk_scratch_; // per-thread cells, leaves and stack of the walk
   std::vector<std::vector<float>> scratch_; // per-thread interaction-list storage, reused between walks
   void blocks_build();

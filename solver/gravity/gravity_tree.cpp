@@ -198,7 +198,7 @@ std::int32_t Tree::node_build(std::int32_t begin, std::int32_t end, int level, c
 }
 
 // The walk's view of the tree: one block of children per internal node (the children of node i are i + 1,
-// then each one's skip until i's skip), one block holding the root, and compact per-node centres and ranges.
+// then each one's skip until i's skip) and one block holding the root.
 void Tree::blocks_build() {
   const auto nnodes = static_cast<std::int32_t>(nodes_.size());
   std::vector<std::int32_t> block_of(nodes_.size(), -1);
@@ -239,14 +239,6 @@ void Tree::blocks_build() {
     for (std::int32_t c = i + 1; c < nodes_[i].skip; c = nodes_[c].skip) lane_set(b, k++, c);
   }
   lane_set(blocks_[static_cast<std::size_t>(root_block_)], 0, 0);
-
-  com_.resize(3 * nodes_.size());
-  range_.resize(2 * nodes_.size());
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
-    std::copy(nodes_[i].com, nodes_[i].com + 3, &com_[3 * i]);
-    range_[2 * i] = nodes_[i].begin;
-    range_[2 * i + 1] = nodes_[i].end;
-  }
 }
 
 void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Options& opt) {
@@ -361,7 +353,7 @@ double Tree::walk(Vec3Array& acc) {
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     InteractionList list(scratch_[thread].data(), n, nodes_.size(), sink_capacity);
-    std::int32_t* walk_ids = walk_scratch_[thread].data(); // accepted cells, then entered leaves
+    std::int32_t* walk_ids = walk_scratch_[thread].data(); // accepted cells, entered leaves, stack
 #pragma omp for schedule(dynamic, 4)
     for (std::int64_t g = 0; g < ngroups; ++g) {
       const auto [grp_begin, grp_end] = groups_[static_cast<std::size_t>(g)];
@@ -388,18 +380,18 @@ double Tree::walk(Vec3Array& acc) {
           simd::group_walk(blocks_.data(), root_block_, lo, hi, cells, leaves, stack);
       for (std::int32_t c = 0; c < found.ncell; ++c) {
         const auto i = static_cast<std::size_t>(cells[c]);
-        list.cell_add(&com_[3 * i], &cell_mq_[8 * i]);
+        list.cell_add(nodes_[i].com, &cell_mq_[8 * i]);
       }
       // The group's own particles are among the leaves (each meets itself at r = 0: no force). Leaves
       // adjacent in tree order are copied as one range.
       std::int32_t run_begin = 0, run_end = 0;
       for (std::int32_t l = 0; l < found.nleaf; ++l) {
-        const std::int32_t* r = &range_[2 * static_cast<std::size_t>(leaves[l])];
-        if (r[0] != run_end) {
+        const Node& leaf = nodes_[static_cast<std::size_t>(leaves[l])];
+        if (leaf.begin != run_end) {
           list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
-          run_begin = r[0];
+          run_begin = leaf.begin;
         }
-        run_end = r[1];
+        run_end = leaf.end;
       }
       list.particles_add(x_.data(), y_.data(), z_.data(), mf_.data(), run_begin, run_end);
       auto candidates = static_cast<std::int64_t>(found.spline_candidates);
