@@ -27,7 +27,7 @@ def main():
                     help="distances from the centre of mass, in target radii")
     args = ap.parse_args()
     result = json.loads((args.run_dir / "result.json").read_text())
-    r_t = float(result["scene"]["R_t_m"]) if "R_t_m" in result.get("scene", {}) else 1000.0
+    r_t = float(result["scene"]["R_t_m"])  # result.json always records it
     with h5py.File(args.run_dir / "snapshots.h5", "r") as f:
         m = f["mass"][:]
         total = m.sum()
