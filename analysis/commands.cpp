@@ -55,15 +55,9 @@ int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
                      "fit would mix different physics), in a sub-directory of {}\n",
                      opt.campaign.empty() ? "" : " of campaign '" + opt.campaign + "'", fmt::join(what, "; "),
                      dir.string());
-  std::map<std::string, std::map<std::string, std::string>> keys_by_case;
-  for (const auto& row : store.query("SELECT case_id, scene_json FROM cases WHERE state = 'done'").rows) {
-    if (!row.at(0) || !row.at(1)) continue;
-    const auto scene = nlohmann::json::parse(*row[1], nullptr, false);
-    if (!scene.is_object()) continue;
-    auto& keys = keys_by_case[*row[0]];
-    for (const auto& [k, _] : varying) keys[k] = scene.contains(k) ? scene[k].dump() : "null";
-  }
-  const auto settings = settings_split(rows, keys_by_case);
+  std::set<std::string> keys;
+  for (const auto& [k, _] : varying) keys.insert(k);
+  const auto settings = settings_split(rows, store.scene_keys_of_cases(opt.campaign, keys));
   std::vector<Summary> summaries;
   summaries.reserve(settings.size());
   nlohmann::json top;

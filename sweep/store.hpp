@@ -158,6 +158,9 @@ public:
   // Scene keys other than the grid axes (b, delta_deg, P_spin_h, v_imp_mps) and the seed whose values differ
   // among the done cases of a campaign (all when empty): key -> its distinct values, as JSON text.
   std::map<std::string, std::set<std::string>> scene_keys_varying(const std::string& campaign = "") const;
+  // For the same cases: case id -> the value of each of `keys` in its scene (JSON text, "null" when absent).
+  std::map<std::string, std::map<std::string, std::string>>
+  scene_keys_of_cases(const std::string& campaign, const std::set<std::string>& keys) const;
 
   // `rubble import`: the rows a campaign imported from `source` (a resolved path) are replaced by `rows`, in
   // one transaction. Case ids are content ids: "import-" + XXH3 of the file's hash and the row's values.

@@ -333,6 +333,28 @@ void Store::query_readonly(const std::string& sql,
   }
 }
 
+namespace {
+
+// The scene of each done case of a campaign (all when empty): fn(case_id, scene as a JSON object).
+template <class Fn>
+void done_scenes_each(sqlite3* db, const std::string& campaign, const Fn& fn) {
+  const std::string sql =
+      "SELECT c.case_id, c.scene_json FROM cases c JOIN results r ON r.case_id = c.case_id" +
+      std::string(campaign.empty()
+                      ? " WHERE c.state = 'done'"
+                      : " JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
+                        "g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ? AND "
+                        "cc.superseded_unix IS NULL");
+  Stmt s(db, sql);
+  if (!campaign.empty()) s.bind(1, campaign);
+  while (s.step()) {
+    const auto scene = nlohmann::json::parse(s.is_null(1) ? "{}" : s.text(1), nullptr, false);
+    if (scene.is_object()) fn(s.text(0), scene);
+  }
+}
+
+} // namespace
+
 std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std::string& campaign) const {
   // Grid axes, the seed and replicas (same physics, another target) vary by design; add the keys that do not
   // change the physics (scene_keys_non_physics).
@@ -341,26 +363,25 @@ std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std
     keys.insert(scene_keys_non_physics().begin(), scene_keys_non_physics().end());
     return keys;
   }();
-  const std::string sql =
-      "SELECT c.scene_json FROM cases c JOIN results r ON r.case_id = c.case_id" +
-      std::string(campaign.empty()
-                      ? " WHERE c.state = 'done'"
-                      : " JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
-                        "g.campaign_id = cc.campaign_id WHERE c.state = 'done' AND g.name = ? AND "
-                        "cc.superseded_unix IS NULL");
-  Stmt s(impl_->db, sql);
-  if (!campaign.empty()) s.bind(1, campaign);
   std::map<std::string, std::set<std::string>> values;
-  while (s.step()) {
-    const auto scene = nlohmann::json::parse(s.is_null(0) ? "{}" : s.text(0), nullptr, false);
-    if (!scene.is_object()) continue;
+  done_scenes_each(impl_->db, campaign, [&](const std::string&, const nlohmann::json& scene) {
     for (const auto& [k, v] : scene.items())
       if (!kAxes.count(k)) values[k].insert(v.dump());
-  }
+  });
   std::map<std::string, std::set<std::string>> varying;
   for (auto& [k, v] : values)
     if (v.size() > 1) varying[k] = std::move(v);
   return varying;
+}
+
+std::map<std::string, std::map<std::string, std::string>>
+Store::scene_keys_of_cases(const std::string& campaign, const std::set<std::string>& keys) const {
+  std::map<std::string, std::map<std::string, std::string>> out;
+  done_scenes_each(impl_->db, campaign, [&](const std::string& case_id, const nlohmann::json& scene) {
+    auto& values = out[case_id];
+    for (const auto& k : keys) values[k] = scene.contains(k) ? scene[k].dump() : "null";
+  });
+  return out;
 }
 
 } // namespace rubble::sweep
