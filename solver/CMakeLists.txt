@@ -27,6 +27,7 @@ add_library(rubble_solver
   gravity/gravity_tree.cpp
   # integrate: the step loop, checkpoints, progress
   integrate/simulation.cpp
+  integrate/far_debris.cpp
   integrate/checkpoint.cpp
   integrate/progress.cpp
   # outcome: remnants, bound material, shapes, provenance

@@ -111,7 +111,24 @@ void snapshots_carry_over(const std::filesystem::path& path, std::int64_t upto_s
 
 nlohmann::json ledger_to_json(const EnergyLedger& e) {
   return {{"kinetic", e.kinetic}, {"rotational", e.rotational}, {"gravitational", e.gravitational},
-          {"spring", e.spring},   {"dissipated", e.dissipated}, {"total", e.total()}};
+          {"spring", e.spring},   {"dissipated", e.dissipated}, {"retirement", e.retirement},
+          {"total", e.total()}};
+}
+
+// Far-flung debris (far_debris.hpp): the distance, how many were retired, and each check that retired any.
+nlohmann::json retirement_to_json(const FarDebris& d, double R_t) {
+  nlohmann::json step = nlohmann::json::array(), time = nlohmann::json::array(),
+                 count = nlohmann::json::array();
+  for (const RetireEvent& e : d.events()) {
+    step.push_back(e.step);
+    time.push_back(e.time);
+    count.push_back(e.count);
+  }
+  return {{"beyond_Rt", d.distance() / R_t},
+          {"retired", d.retired_count()},
+          {"event_step", step},
+          {"event_time_s", time},
+          {"event_count", count}};
 }
 
 } // namespace
@@ -218,6 +235,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   cfg.gravity.theta = s.theta;
   cfg.gravity_every = s.gravity_every;
   cfg.skin = s.skin_frac * r;
+  cfg.retire_beyond = s.retire_beyond_Rt * R_t;
   Simulation sim(std::move(scene.particles), cfg);
   const double t_setup = seconds_since(t0);
 
@@ -226,6 +244,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   effects.push_back(tree ? "gravity:tree" : "gravity:direct");
   if (s.gravity_every > 1) effects.push_back(fmt::format("gravity_every:{}", s.gravity_every));
   if (s.early_stop) effects.push_back("early_stop");
+  if (s.retire_beyond_Rt > 0.0) effects.push_back("retire_debris");
   say(fmt::format("scene: N={} ({}+{}), effects [{}], k_n={:.3g} kg/s^2, dt={:.4g} s ({}), t_end={:.4g} s "
                   "({} t_dyn), first contact at t={:.1f} s",
                   n, n_t, n_p, fmt::join(effects, ", "), step.k_n, step.dt, step.limited_by, t_end,
@@ -417,6 +436,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         {"gravity_every", s.gravity_every},
         {"simd_target", simd::target_name()},
         {"neighbour_builds", sim.neighbour_builds()},
+        {"retirement", retirement_to_json(sim.debris(), R_t)},
         {"stop_reason", stop_reason}}},
       {"outcome", outcome_to_json(outcome)},
       {"diagnostics",

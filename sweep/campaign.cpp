@@ -216,8 +216,10 @@ std::string scene_canonical(const nlohmann::json& scene) {
   nlohmann::json physics = scene;
   if (physics.is_object()) {
     for (const auto& k : scene_keys_non_physics()) physics.erase(k);
-    // Replica 0 is the pile as built: leaving it out keeps the ids of cases from before replicas existed.
-    if (physics.contains("replica") && physics["replica"] == 0) physics.erase("replica");
+    // Keys added after cases existed, left out at the value that means "off" so that those cases keep their
+    // ids: replica 0 is the pile as built; retire_beyond_Rt 0 retires nothing.
+    for (const char* key : {"replica", "retire_beyond_Rt"})
+      if (physics.contains(key) && physics[key] == 0) physics.erase(key);
   }
   std::string out;
   canonical_write(physics, out);

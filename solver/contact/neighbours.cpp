@@ -28,31 +28,34 @@ struct CellGrid {
   std::vector<std::int32_t> order; // particle indices sorted by cell
   std::vector<std::int64_t> cx, cy, cz;
 
-  void build(const Particles& p, double cell_size) {
+  void build(const Particles& p, double cell_size, std::span<const std::uint8_t> skip) {
     const std::size_t n = p.size();
     size = cell_size;
     cx.resize(n);
     cy.resize(n);
     cz.resize(n);
-    std::vector<std::pair<std::uint64_t, std::int32_t>> sorted(n);
+    std::vector<std::pair<std::uint64_t, std::int32_t>> sorted;
+    sorted.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
       cx[i] = static_cast<std::int64_t>(std::floor(p.pos.x[i] / size));
       cy[i] = static_cast<std::int64_t>(std::floor(p.pos.y[i] / size));
       cz[i] = static_cast<std::int64_t>(std::floor(p.pos.z[i] / size));
-      sorted[i] = {cell_key(cx[i], cy[i], cz[i]), static_cast<std::int32_t>(i)};
+      if (skip.empty() || !skip[i])
+        sorted.push_back({cell_key(cx[i], cy[i], cz[i]), static_cast<std::int32_t>(i)});
     }
     std::sort(sorted.begin(), sorted.end());
     keys.clear();
     start.clear();
-    order.resize(n);
-    for (std::size_t s = 0; s < n; ++s) {
+    const std::size_t m = sorted.size();
+    order.resize(m);
+    for (std::size_t s = 0; s < m; ++s) {
       order[s] = sorted[s].second;
       if (s == 0 || sorted[s].first != sorted[s - 1].first) {
         keys.push_back(sorted[s].first);
         start.push_back(static_cast<std::int32_t>(s));
       }
     }
-    start.push_back(static_cast<std::int32_t>(n));
+    start.push_back(static_cast<std::int32_t>(m));
   }
 
   // Slot range [first, last) of a cell, empty if absent.
@@ -97,13 +100,13 @@ void history_carry(const NeighbourList& old_nl, NeighbourList& nl, std::size_t n
 
 } // namespace
 
-void neighbours_build(NeighbourList& nl, const Particles& p) {
+void neighbours_build(NeighbourList& nl, const Particles& p, std::span<const std::uint8_t> skip) {
   const std::size_t n = p.size();
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
   const double reach = 2.0 * r_max + nl.skin;
   CellGrid grid;
-  grid.build(p, reach);
+  grid.build(p, reach, skip);
 
   // Each thread fills the rows of a contiguous block of particles; blocks are concatenated in order, so the
   // list (and everything computed from it) does not depend on scheduling.
@@ -119,6 +122,10 @@ void neighbours_build(NeighbourList& nl, const Particles& p) {
     std::vector<std::int32_t> row;
     for (std::size_t i = lo; i < hi; ++i) {
       row.clear();
+      if (!skip.empty() && skip[i]) {
+        counts.push_back(0);
+        continue;
+      }
       const double xi = p.pos.x[i], yi = p.pos.y[i], zi = p.pos.z[i], ri = p.radius[i];
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)

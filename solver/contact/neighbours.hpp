@@ -9,6 +9,7 @@
 #include "solver/core/particles.hpp"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace rubble {
@@ -37,7 +38,9 @@ struct NeighbourList {
 };
 
 // Builds the pair list (all pairs with surface gap < skin), carrying the history of surviving pairs.
-void neighbours_build(NeighbourList& nl, const Particles& p);
+// Particles flagged in `skip` (retired debris, solver/integrate/far_debris.hpp) are left out: empty rows,
+// nobody's partner. An empty span skips nothing.
+void neighbours_build(NeighbourList& nl, const Particles& p, std::span<const std::uint8_t> skip = {});
 
 // The rebuild criterion: the list is stale once any particle has moved more than skin / 2 since the last
 // build (nl.built_at), i.e. once its squared displacement exceeds this. The integrator's pass applies it.

@@ -215,6 +215,19 @@ void checkpoint_write(const std::filesystem::path& path, const RunCheckpoint& c)
   w.put("sim.last_totals.i", totals_i, 3);
   w.put("sim.potential", s.potential);
   w.put("sim.dissipated", s.dissipated);
+  w.put("sim.retirement_energy", s.retirement_energy);
+  w.put("sim.retired", s.retired);
+  std::vector<std::int64_t> event_step;
+  std::vector<double> event_time;
+  std::vector<std::int32_t> event_count;
+  for (const RetireEvent& e : s.retire_events) {
+    event_step.push_back(e.step);
+    event_time.push_back(e.time);
+    event_count.push_back(e.count);
+  }
+  w.put("sim.retire_events.step", event_step);
+  w.put("sim.retire_events.time", event_time);
+  w.put("sim.retire_events.count", event_count);
   w.put("sim.max_overlap", s.max_overlap);
   w.put("sim.max_overlap_step", s.max_overlap_step);
   w.put("sim.warned_overlap", static_cast<std::int64_t>(s.warned_overlap));
@@ -292,6 +305,17 @@ RunCheckpoint checkpoint_read(const std::filesystem::path& path) {
                    ti[2]};
   s.potential = r.one<double>("sim.potential");
   s.dissipated = r.one<double>("sim.dissipated");
+  if (r.has("sim.retired")) { // absent in checkpoints from before debris retirement: nothing retired
+    s.retirement_energy = r.one<double>("sim.retirement_energy");
+    s.retired = r.vec<std::uint8_t>("sim.retired");
+    if (!s.retired.empty() && s.retired.size() != n) r.fail("retired flags do not match the particles");
+    const auto step = r.vec<std::int64_t>("sim.retire_events.step");
+    const auto time = r.vec<double>("sim.retire_events.time");
+    const auto count = r.vec<std::int32_t>("sim.retire_events.count");
+    if (time.size() != step.size() || count.size() != step.size())
+      r.fail("retirement events of different lengths");
+    for (std::size_t k = 0; k < step.size(); ++k) s.retire_events.push_back({step[k], time[k], count[k]});
+  }
   s.max_overlap = r.one<double>("sim.max_overlap");
   s.max_overlap_step = r.one<std::int64_t>("sim.max_overlap_step");
   s.warned_overlap = r.one<std::int64_t>("sim.warned_overlap") != 0;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fmt/format.h>
+#include <limits>
 #include <utility>
 
 namespace rubble {
@@ -46,8 +47,10 @@ Simulation::Simulation(Particles particles, SimulationConfig config)
   acc_grav_.resize(n);
   vel_pred_ = p_.vel;
   spin_pred_ = p_.spin;
+  if (cfg_.retire_beyond > 0.0) debris_ = FarDebris(cfg_.retire_beyond, n);
+  stale_limits_set();
   const auto t0 = Clock::now();
-  neighbours_build(nl_, p_);
+  neighbours_build(nl_, p_, debris_.retired());
   times_.neighbours += seconds_since(t0);
   contacts_evaluate();
   gravity_evaluate();
@@ -70,7 +73,9 @@ void Simulation::gravity_evaluate() {
     return;
   }
   const auto t0 = Clock::now();
-  if (cfg_.gravity.method == gravity::Method::Tree) {
+  if (debris_.retired_count() > 0) {
+    potential_ = debris_.gravity(p_, cfg_.gravity, tree_, acc_grav_);
+  } else if (cfg_.gravity.method == gravity::Method::Tree) {
     // One Tree for the whole run: its node, list and scratch storage is reused by every evaluation.
     tree_.build(p_.pos, p_.mass, cfg_.gravity);
     potential_ = tree_.walk(acc_grav_);
@@ -104,7 +109,8 @@ struct PassArrays {
   double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz;          // state, updated in place
   const double *fx, *fy, *fz, *tx, *ty, *tz, *gx, *gy, *gz; // contact force, torque, gravity acceleration
   const double *bx, *by, *bz;                               // positions at the last neighbour build
-  double *px, *py, *pz, *qx, *qy, *qz;                      // predicted velocities and spins
+  const double* limit2;                // per particle: squared displacement that makes the list stale
+  double *px, *py, *pz, *qx, *qy, *qz; // predicted velocities and spins
   const double *inv_m, *inv_i;
 };
 
@@ -114,7 +120,7 @@ namespace {
 // integer OR reductions, which vectorise (floating-point sums and maxima would not, without reassociation).
 template <bool kGravity, int kKicks, bool kSpins, bool kStale>
 RUBBLE_CPU_CLONES std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi,
-                                                  double dt, double gravity_h, double limit2) {
+                                                  double dt, double gravity_h) {
   const double h = 0.5 * dt;
   std::uint64_t bad = 0, moved = 0;
   constexpr std::uint64_t kExp = 0x7ff0000000000000ULL;
@@ -166,7 +172,8 @@ RUBBLE_CPU_CLONES std::pair<bool, bool> pass_rows(const PassArrays& a, std::size
            nonfinite(wx) | nonfinite(wy) | nonfinite(wz);
     if constexpr (kStale) {
       const double dx = x - a.bx[i], dy = y - a.by[i], dz = z - a.bz[i];
-      moved |= static_cast<std::uint64_t>(!(dx * dx + dy * dy + dz * dz <= limit2)); // NaN counts as moved
+      // NaN counts as moved.
+      moved |= static_cast<std::uint64_t>(!(dx * dx + dy * dy + dz * dz <= a.limit2[i]));
     }
   }
   return {bad != 0, moved != 0};
@@ -174,9 +181,9 @@ RUBBLE_CPU_CLONES std::pair<bool, bool> pass_rows(const PassArrays& a, std::size
 
 template <bool kGravity, int kKicks, bool kSpins>
 std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
-                                double gravity_h, double limit2, bool stale) {
-  return stale ? pass_rows<kGravity, kKicks, kSpins, true>(a, lo, hi, dt, gravity_h, limit2)
-               : pass_rows<kGravity, kKicks, kSpins, false>(a, lo, hi, dt, gravity_h, limit2);
+                                double gravity_h, bool stale) {
+  return stale ? pass_rows<kGravity, kKicks, kSpins, true>(a, lo, hi, dt, gravity_h)
+               : pass_rows<kGravity, kKicks, kSpins, false>(a, lo, hi, dt, gravity_h);
 }
 
 // Rows [lo, hi) of kick_close (see there).
@@ -245,6 +252,7 @@ PassArrays Simulation::pass_arrays() {
   a.bx = nl_.built_at.x.data();
   a.by = nl_.built_at.y.data();
   a.bz = nl_.built_at.z.data();
+  a.limit2 = stale_limit2_.data();
   a.px = vel_pred_.x.data();
   a.py = vel_pred_.y.data();
   a.pz = vel_pred_.z.data();
@@ -269,7 +277,6 @@ Simulation::StepPass Simulation::kick_drift_predict(double gravity_h, int contac
   const bool spins = effects_.tangential || effects_.rolling;
   const bool gravity = cfg_.gravity_on && gravity_h != 0.0;
   const bool have_built = nl_.built_at.size() == n;
-  const double limit2 = neighbours_stale_distance2(nl_);
   const PassArrays a = pass_arrays();
   const int threads = threads_for(n);
   std::vector<char> bad(threads, 0), moved(threads, 0);
@@ -277,18 +284,18 @@ Simulation::StepPass Simulation::kick_drift_predict(double gravity_h, int contac
     std::pair<bool, bool> r;
     if (gravity) {
       if (contact_kicks == 1)
-        r = spins ? pass_rows<true, 1, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
-                  : pass_rows<true, 1, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+        r = spins ? pass_rows<true, 1, true>(a, lo, hi, dt, gravity_h, have_built)
+                  : pass_rows<true, 1, false>(a, lo, hi, dt, gravity_h, have_built);
       else
-        r = spins ? pass_rows<true, 2, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
-                  : pass_rows<true, 2, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+        r = spins ? pass_rows<true, 2, true>(a, lo, hi, dt, gravity_h, have_built)
+                  : pass_rows<true, 2, false>(a, lo, hi, dt, gravity_h, have_built);
     } else {
       if (contact_kicks == 1)
-        r = spins ? pass_rows<false, 1, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
-                  : pass_rows<false, 1, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+        r = spins ? pass_rows<false, 1, true>(a, lo, hi, dt, gravity_h, have_built)
+                  : pass_rows<false, 1, false>(a, lo, hi, dt, gravity_h, have_built);
       else
-        r = spins ? pass_rows<false, 2, true>(a, lo, hi, dt, gravity_h, limit2, have_built)
-                  : pass_rows<false, 2, false>(a, lo, hi, dt, gravity_h, limit2, have_built);
+        r = spins ? pass_rows<false, 2, true>(a, lo, hi, dt, gravity_h, have_built)
+                  : pass_rows<false, 2, false>(a, lo, hi, dt, gravity_h, have_built);
     }
     bad[t] = r.first;
     moved[t] = r.second;
@@ -369,7 +376,7 @@ void Simulation::block_advance() {
     if (!pass.finite) finite_fail();
     if (pass.stale) {
       t0 = Clock::now();
-      neighbours_build(nl_, p_);
+      neighbours_build(nl_, p_, debris_.retired());
       times_.neighbours += seconds_since(t0);
     }
     ++step_;
@@ -380,9 +387,36 @@ void Simulation::block_advance() {
     overlap_check();
   }
   gravity_evaluate();
+  if (debris_.enabled()) debris_retire();
   const auto t0 = Clock::now();
   kick_close(gravity_h);
   times_.integrate += seconds_since(t0);
+}
+
+// At a block's end, between the gravity evaluation and the closing kick: retires escaped debris
+// (far_debris.hpp), then rebuilds the neighbour list without it and evaluates gravity again, so the closing
+// kick and the next block see the new split. The ledger keeps the potential the split moved out of the sum.
+void Simulation::debris_retire() {
+  const auto t0 = Clock::now();
+  const double potential_before = potential_;
+  const std::size_t retired = debris_.retire(p_, vel_pred_, force_, nl_, step_, time_);
+  times_.gravity += seconds_since(t0);
+  if (retired == 0) return;
+  stale_limits_set();
+  const auto t1 = Clock::now();
+  neighbours_build(nl_, p_, debris_.retired());
+  times_.neighbours += seconds_since(t1);
+  gravity_evaluate();
+  retirement_energy_ += potential_before - potential_;
+}
+
+void Simulation::stale_limits_set() {
+  const std::size_t n = p_.size();
+  const double limit2 = neighbours_stale_distance2(nl_);
+  stale_limit2_.assign(n, limit2);
+  const auto& retired = debris_.retired();
+  for (std::size_t i = 0; i < retired.size(); ++i)
+    if (retired[i]) stale_limit2_[i] = std::numeric_limits<double>::infinity();
 }
 
 SimulationState Simulation::state() const {
@@ -397,6 +431,9 @@ SimulationState Simulation::state() const {
   s.last_totals = last_totals_;
   s.potential = potential_;
   s.dissipated = dissipated_;
+  s.retirement_energy = retirement_energy_;
+  s.retired = debris_.retired();
+  s.retire_events = debris_.events();
   s.max_overlap = max_overlap_;
   s.max_overlap_step = max_overlap_step_;
   s.warned_overlap = warned_overlap_;
@@ -408,10 +445,12 @@ SimulationState Simulation::state() const {
 
 void Simulation::state_restore(SimulationState s) {
   const std::size_t n = p_.size();
+  if (s.retired.empty()) s.retired.assign(debris_.retired().size(), 0); // saved before retirement existed
   const auto fits = [n](const Vec3Array& a) { return a.x.size() == n && a.y.size() == n && a.z.size() == n; };
   if (s.particles.size() != n || s.particles.mass != p_.mass || !fits(s.particles.pos) ||
       !fits(s.particles.vel) || !fits(s.particles.spin) || !fits(s.force) || !fits(s.torque) ||
-      !fits(s.acc_grav) || !fits(s.vel_pred) || !fits(s.spin_pred) || s.neighbours.row_start.size() != n + 1)
+      !fits(s.acc_grav) || !fits(s.vel_pred) || !fits(s.spin_pred) ||
+      s.neighbours.row_start.size() != n + 1 || s.retired.size() != debris_.retired().size())
     throw SolverError(fmt::format("simulation: the restored state does not fit this run ({} particles)", n));
   p_ = std::move(s.particles);
   force_ = std::move(s.force);
@@ -428,6 +467,9 @@ void Simulation::state_restore(SimulationState s) {
   last_totals_ = s.last_totals;
   potential_ = s.potential;
   dissipated_ = s.dissipated;
+  retirement_energy_ = s.retirement_energy;
+  debris_.restore(std::move(s.retired), std::move(s.retire_events));
+  stale_limits_set();
   max_overlap_ = s.max_overlap;
   max_overlap_step_ = s.max_overlap_step;
   warned_overlap_ = s.warned_overlap;
@@ -452,6 +494,7 @@ EnergyLedger Simulation::ledger() const {
   e.gravitational = potential_;
   e.spring = last_totals_.spring_energy;
   e.dissipated = dissipated_;
+  e.retirement = retirement_energy_;
   return e;
 }
 

@@ -10,6 +10,7 @@
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/particles.hpp"
 #include "solver/gravity/gravity.hpp"
+#include "solver/integrate/far_debris.hpp"
 #include "solver/scene/material.hpp"
 
 #include <chrono>
@@ -34,11 +35,15 @@ struct SimulationConfig {
   int gravity_every = 1;
   double skin = 0.0;                              // m; 0 = 0.2 r_max
   double overlap_warn = 0.05, overlap_fail = 0.5; // fractions of r
+  double retire_beyond = 0.0;                     // m; escaped debris beyond this is retired (0: never)
 };
 
 struct EnergyLedger {
   double kinetic = 0, rotational = 0, gravitational = 0, spring = 0, dissipated = 0;
-  double total() const { return kinetic + rotational + gravitational + spring + dissipated; }
+  // The potential energy the retirements took out of the gravity sum (far_debris.hpp): the sum's value just
+  // before each retirement minus its value just after, so the total stays continuous.
+  double retirement = 0;
+  double total() const { return kinetic + rotational + gravitational + spring + dissipated + retirement; }
 };
 
 struct PhaseTimes {
@@ -57,6 +62,9 @@ struct SimulationState {
   NeighbourList neighbours;                 // pairs, contact history, positions at the last build
   ContactTotals last_totals;                // of the last contact evaluation (spring energy, overlap)
   double potential = 0.0, dissipated = 0.0; // ledger accumulators
+  double retirement_energy = 0.0;
+  std::vector<std::uint8_t> retired; // far_debris.hpp: one flag per particle, empty when retirement is off
+  std::vector<RetireEvent> retire_events;
   double max_overlap = 0.0;
   std::int64_t max_overlap_step = 0;
   bool warned_overlap = false;
@@ -88,6 +96,7 @@ public:
   const std::vector<std::string>& warnings() const { return warnings_; }
   const PhaseTimes& times() const { return times_; }
   std::int64_t neighbour_builds() const { return nl_.builds; }
+  const FarDebris& debris() const { return debris_; }
   double last_overlap() const { return last_totals_.max_overlap; }
 
   // Checkpoint/restart (block boundaries only). state_restore throws SolverError when the state does not
@@ -107,6 +116,8 @@ private:
   PassArrays pass_arrays();
   void kick_close(double gravity_h);
   void overlap_check();
+  void debris_retire();
+  void stale_limits_set();
   [[noreturn]] void finite_fail();
 
   Particles p_;
@@ -119,7 +130,9 @@ private:
   gravity::Tree tree_;
   Vec3Array vel_pred_, spin_pred_; // velocities predicted at the force evaluation time (second order)
   std::vector<double> inv_mass_, inv_inertia_;
-  double potential_ = 0.0, dissipated_ = 0.0;
+  double potential_ = 0.0, dissipated_ = 0.0, retirement_energy_ = 0.0;
+  FarDebris debris_;
+  std::vector<double> stale_limit2_; // per particle: neighbours_stale_distance2, infinite when retired
   ContactTotals last_totals_;
   double max_overlap_ = 0.0;
   std::int64_t max_overlap_step_ = 0;

@@ -212,6 +212,8 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_int("gravity_every", &P::gravity_every, 1));
     // Neighbour search
     t.push_back(key_real("skin_frac", &P::skin_frac, non_negative()));
+    // Far-flung debris
+    t.push_back(key_real("retire_beyond_Rt", &P::retire_beyond_Rt, non_negative()));
     // Stop rule
     t.push_back(key_real("t_end_tdyn", &P::t_end_tdyn, positive()));
     t.push_back(key_bool("early_stop", &P::early_stop));

@@ -51,6 +51,10 @@ struct SceneParams {
   // Neighbour search
   double skin_frac = 0.2; // Verlet skin / r
 
+  // Far-flung debris (solver/integrate/far_debris.hpp): escaped particles beyond this many target radii from
+  // the active mass leave the contact search and the pairwise gravity sum. 0 = never.
+  double retire_beyond_Rt = 0.0;
+
   // Stop rule
   double t_end_tdyn = 3.0;       // t_dyn = 1 / sqrt(G rho_t)
   bool early_stop = false;       // stop once the outcome has converged (docs/scene.md states the criterion)

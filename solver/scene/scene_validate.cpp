@@ -105,6 +105,12 @@ std::vector<std::string> scene_validate(const SceneParams& p) {
         "(contact "
         "duration {:.3g} s) is outside double precision (R_t_m = {}, density_kgm3 = {}, N_t = {})",
         e.m_particle_kg, e.r_particle_m, e.k_n, e.tau_s, p.R_t_m, p.density_kgm3, p.N_t));
+  // Inside ~2 R_t the two-body escape test is not to be trusted: the active mass is far from a point there.
+  if (p.retire_beyond_Rt > 0.0 && p.retire_beyond_Rt < 2.0)
+    throw ConfigError(
+        fmt::format("scene: key 'retire_beyond_Rt': {} is too close to the remnant for the escape "
+                    "test; use 0 (never retire) or >= 2",
+                    p.retire_beyond_Rt));
   if (p.early_stop && p.early_stop_check_tdyn >= p.t_end_tdyn)
     throw ConfigError(fmt::format("scene: early_stop_check_tdyn = {} must be below t_end_tdyn = {} (no check "
                                   "would happen before the end)",

@@ -308,6 +308,13 @@ TEST_F(SceneConfigTest, ValidateCrossKeyErrorsAndWarnings) {
   s.P_spin_h = 3.0;
   EXPECT_TRUE(scene_validate(s).empty());
 
+  // Debris retirement: off (0) or far enough out for the two-body escape test.
+  SceneParams f;
+  f.retire_beyond_Rt = 1.5;
+  EXPECT_THROW(scene_validate(f), ConfigError);
+  f.retire_beyond_Rt = 3.0;
+  EXPECT_TRUE(scene_validate(f).empty());
+
   SceneParams d;
   d.dt_s = 1e-3;
   ASSERT_EQ(scene_validate(d).size(), 1u);

@@ -1,6 +1,7 @@
 // `rubble solve` end to end on the tiny scene: files, fields, reproducibility, refusals with exit codes.
 #include "solver/io/hdf5_io.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -72,6 +73,30 @@ TEST(SolveCli, WritesResultAndFinalState) {
   // No temporary files left behind.
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().rfind('.', 0), std::string::npos);
+}
+
+TEST(SolveCli, RetiredDebrisIsRecorded) {
+  // A shattering impact (40 m/s on the tiny pile) throws debris far past 2 R_t within the run's 0.3 t_dyn.
+  const fs::path out = scratch("retire");
+  const CliRun r = rubble(
+      "solve " + kTiny + cache_opt() +
+      " --set v_imp_mps=40 --set v_max_mps=40 --set retire_beyond_Rt=2 --threads 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = result_of(out);
+  const auto& ret = j["numerics"]["retirement"];
+  EXPECT_EQ(ret["beyond_Rt"], 2.0);
+  const int retired = ret["retired"];
+  EXPECT_GT(retired, 0);
+  EXPECT_LT(retired, 55);
+  int sum = 0;
+  for (const auto& c : ret["event_count"]) sum += c.get<int>();
+  EXPECT_EQ(sum, retired);
+  EXPECT_EQ(ret["event_time_s"].size(), ret["event_count"].size());
+  EXPECT_NE(std::find(j["effects"].begin(), j["effects"].end(), "retire_debris"), j["effects"].end());
+  EXPECT_NE(j["diagnostics"]["energy_ledger_J"]["end"]["retirement"].get<double>(), 0.0);
+  // The ledger, with the retirement term, still closes within the hard cases' bound (kEnergyTol = 5e-3 in
+  // tests/hard/test_hard_cases.cpp; this run measured 4e-4).
+  EXPECT_LT(j["diagnostics"]["energy_drift_rel"].get<double>(), 5e-3);
 }
 
 TEST(SolveCli, SameInputSameOutcome) {

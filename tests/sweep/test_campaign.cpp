@@ -193,6 +193,16 @@ TEST(Campaign, ErrorsNameFileLineAndKey) {
 
 // ---- Replicas and search blocks (docs/sweep.md) ----
 
+TEST(Campaign, RetirementOffKeepsTheIdAndOnChangesIt) {
+  const auto id = [](const std::string& extra) {
+    return campaign_parse("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6" + extra + "}\n", "r.yaml").cases.at(0).id;
+  };
+  // retire_beyond_Rt 0 is what every case before the key meant: same id. Any other value is other physics.
+  EXPECT_EQ(id(""), id(", retire_beyond_Rt: 0"));
+  EXPECT_NE(id(""), id(", retire_beyond_Rt: 3"));
+  EXPECT_NE(id(", retire_beyond_Rt: 3"), id(", retire_beyond_Rt: 5"));
+}
+
 TEST(Campaign, ReplicasMultiplyEveryPointAndReplicaZeroKeepsItsId) {
   const std::string plain = "name: r\ngrid:\n  - {b: 0, v_imp_mps: [6, 8]}\n";
   const auto one = campaign_parse(plain, "r.yaml");
