@@ -416,6 +416,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         {"theta", s.theta},
         {"gravity_every", s.gravity_every},
         {"simd_target", simd::target_name()},
+        {"cpu_target", simd::cpu_target_name()},
         {"neighbour_builds", sim.neighbour_builds()},
         {"stop_reason", stop_reason}}},
       {"outcome", outcome_to_json(outcome)},

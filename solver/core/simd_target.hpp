@@ -6,16 +6,17 @@
 #include <string>
 #include <vector>
 
-// The scalar-written hot loops (contact kernel, integrator passes) are compiled three times by g++'s function
-// multiversioning and picked by the CPU at load time: x86-64-v4 (AVX-512), v3 (AVX2 + FMA) and the baseline.
-// Without it a portable build runs them as SSE2 code (measured 1.2x slower contacts on an AVX2 EPYC than a
-// -march=native build). The pick follows the CPU, not RUBBLE_SIMD / target_force (those steer Highway's
-// gravity kernels only). FMA contraction makes results differ in the last bits between these versions, as
-// the gravity kernels' results differ between targets.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__)
-#define RUBBLE_CPU_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+// The scalar-written hot loops (contact kernel, integrator passes) are compiled once per CPU level
+// (solver/core/cpu_levels.hpp: x86-64-v4 = AVX-512, x86-64-v3 = AVX2 + FMA, and the baseline) and called
+// through RUBBLE_CPU_DISPATCH with the level cpu_level() gives. Without it a portable build runs them as SSE2
+// code (measured 1.2x slower contacts on an AVX2 EPYC than a -march=native build). The level follows the
+// gravity kernels' Highway target, so RUBBLE_SIMD / target_force steer both: AVX3 -> x86-64-v4, AVX2 ->
+// x86-64-v3, anything below -> the baseline. FMA contraction makes results differ in the last bits between
+// levels, as the gravity kernels' results differ between targets.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define RUBBLE_CPU_LEVELS 1
 #else
-#define RUBBLE_CPU_CLONES // a native build (or another compiler / architecture): one version
+#define RUBBLE_CPU_LEVELS 0 // another compiler or architecture: the baseline version only
 #endif
 
 namespace rubble::simd {
@@ -34,4 +35,22 @@ void target_force(const std::string& name);
 // an unknown name is an std::invalid_argument naming the available ones.
 void target_from_environment();
 
+// The CPU level of the scalar hot loops (see RUBBLE_CPU_LEVELS): the best level at or below the dispatched
+// Highway target that the CPU supports. Computed once, again after each target_force.
+enum class CpuLevel { Baseline, V3, V4 };
+CpuLevel cpu_level();
+
+// Its name, as result.json records it: "x86-64-v4", "x86-64-v3" or "baseline".
+std::string cpu_level_name(CpuLevel level);
+inline std::string cpu_target_name() {
+  return cpu_level_name(cpu_level());
+}
+
 } // namespace rubble::simd
+
+// RUBBLE_CPU_DISPATCH(level, f<...>(args)) calls cpu_v4::f, cpu_v3::f or cpu_base::f (the versions
+// solver/core/cpu_levels.hpp compiles) for the level; an expression, usable in return and ?: .
+#define RUBBLE_CPU_DISPATCH(level, ...)                                                                        \
+  ((level) == ::rubble::simd::CpuLevel::V4   ? cpu_v4::__VA_ARGS__                                           \
+   : (level) == ::rubble::simd::CpuLevel::V3 ? cpu_v3::__VA_ARGS__                                           \
+                                             : cpu_base::__VA_ARGS__)

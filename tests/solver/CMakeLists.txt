@@ -10,3 +10,4 @@ rubble_add_test(test_scene_setup SOURCES test_scene_setup.cpp LIBS rubble_solver
 rubble_add_test(test_replica SOURCES test_replica.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_solve_cli SOURCES test_solve_cli.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_checkpoint SOURCES test_checkpoint.cpp LIBS rubble_solver LABELS solver)
+rubble_add_test(test_cpu_targets SOURCES test_cpu_targets.cpp LIBS rubble_solver LABELS solver)

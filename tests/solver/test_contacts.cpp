@@ -1,5 +1,6 @@
 // Contact physics against analytical results: restitution, peak overlap, Coulomb cap, stick and slip.
 #include "solver/contact/contacts.hpp"
+#include "solver/core/simd_target.hpp"
 #include "solver/integrate/simulation.hpp"
 #include "solver/scene/material.hpp"
 
@@ -49,7 +50,15 @@ Bounce head_on(double eps_n, double v) {
   return {(p.vel.x[1] - p.vel.x[0]) / v, sim.max_overlap()};
 }
 
-TEST(Contacts, RestitutionMatchesRequest) {
+// Every contact test runs once per compiled SIMD target the CPU supports (the contact kernel's CPU level
+// follows it: solver/core/simd_target.hpp), so each version of the kernel meets the analytical results.
+class Contacts : public ::testing::TestWithParam<std::string> {
+protected:
+  void SetUp() override { simd::target_force(GetParam()); }
+  void TearDown() override { simd::target_force(""); }
+};
+
+TEST_P(Contacts, RestitutionMatchesRequest) {
   for (double eps : {0.2, 0.5, 0.8, 1.0}) {
     const Bounce b = head_on(eps, 10.0);
     // 2%: the tolerance; with 30 steps per contact the leapfrog's damping error is well inside it.
@@ -57,7 +66,7 @@ TEST(Contacts, RestitutionMatchesRequest) {
   }
 }
 
-TEST(Contacts, PeakOverlapAtDesignSpeed) {
+TEST_P(Contacts, PeakOverlapAtDesignSpeed) {
   // k_n = m (v_max / x_max)^2 brings a particle of mass m to rest against a wall at overlap x_max; two equal
   // spheres (reduced mass m/2) at relative speed v_max peak at x_max / sqrt(2) without damping.
   const Bounce b = head_on(1.0, 10.0);
@@ -66,7 +75,7 @@ TEST(Contacts, PeakOverlapAtDesignSpeed) {
   EXPECT_LT(head_on(0.5, 10.0).max_overlap_frac, b.max_overlap_frac);
 }
 
-TEST(Contacts, ElasticBounceConservesEnergy) {
+TEST_P(Contacts, ElasticBounceConservesEnergy) {
   Simulation sim(two_spheres(0.5, 10.0), contact_only_config(1.0, 0.0, 10.0, 30));
   const double e0 = sim.ledger().total();
   double worst = 0.0;
@@ -79,7 +88,7 @@ TEST(Contacts, ElasticBounceConservesEnergy) {
   EXPECT_LT(std::abs(sim.ledger().total() - e0) / e0, 1e-3);
 }
 
-TEST(Contacts, DampedBounceLedgerCloses) {
+TEST_P(Contacts, DampedBounceLedgerCloses) {
   Simulation sim(two_spheres(0.5, 10.0), contact_only_config(0.5, 0.5, 10.0, 30));
   const double e0 = sim.ledger().total();
   const double tau = contact_duration(sim.config().material.k_n, 0.5 * kMass);
@@ -133,14 +142,14 @@ Push push_test(double push_over_cap) {
   return out;
 }
 
-TEST(Contacts, FrictionNeverExceedsCoulombCap) {
+TEST_P(Contacts, FrictionNeverExceedsCoulombCap) {
   for (double ratio : {0.5, 0.95, 1.5, 3.0}) {
     // Round-off only: the cap is applied exactly.
     EXPECT_LE(push_test(ratio).max_ratio, 1.0 + 1e-12) << "push / cap = " << ratio;
   }
 }
 
-TEST(Contacts, SticksBelowCapSlidesAbove) {
+TEST_P(Contacts, SticksBelowCapSlidesAbove) {
   const double t_total = kPushSteps * contact_only_config(0.5, 0.5, 10.0, 30).dt;
   const double a_slide = (2.0 - 1.0) * 0.5 * 1e-2; // (push - mu_s F_N) / m for push = 2 x cap
   // Below the cap the contact holds: the undamped tangential spring (eps_t = 1) answers the suddenly applied
@@ -151,7 +160,7 @@ TEST(Contacts, SticksBelowCapSlidesAbove) {
   EXPECT_NEAR(push_test(2.0).slide_speed, a_slide * t_total, 0.02 * a_slide * t_total);
 }
 
-TEST(Contacts, KernelMatchesEffects) {
+TEST_P(Contacts, KernelMatchesEffects) {
   ContactMaterial m = material_make({.k_n = 1e8, .mu_s = 0.0, .m = kMass, .r = kRadius});
   EXPECT_EQ(contact_effects_for(m).names(), std::vector<std::string>{"normal"});
   m.mu_s = 0.5;
@@ -161,6 +170,9 @@ TEST(Contacts, KernelMatchesEffects) {
   EXPECT_EQ(contact_effects_for(m).names(),
             (std::vector<std::string>{"normal", "tangential", "rolling", "twisting"}));
 }
+
+INSTANTIATE_TEST_SUITE_P(Targets, Contacts, ::testing::ValuesIn(simd::targets_available()),
+                         [](const auto& info) { return info.param; });
 
 } // namespace
 } // namespace rubble

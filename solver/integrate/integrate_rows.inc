@@ -1,0 +1,89 @@
+// The integrator's passes, compiled once per CPU level (solver/core/cpu_levels.hpp, included by
+// simulation.cpp inside its anonymous namespace). No includes and no include guard: included three times.
+
+// Rows [lo, hi) of kick_drift_predict (see there). Returns a non-finite flag and a moved-too-far flag:
+// integer OR reductions, which vectorise (floating-point sums and maxima would not, without reassociation).
+template <bool kGravity, int kKicks, bool kSpins, bool kStale>
+std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, double gravity_h,
+                                double limit2) {
+  const double h = 0.5 * dt;
+  std::uint64_t bad = 0, moved = 0;
+  constexpr std::uint64_t kExp = 0x7ff0000000000000ULL;
+  auto nonfinite = [](double v) {
+    return static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(v) & kExp) == kExp);
+  };
+#pragma GCC ivdep
+  for (std::size_t i = lo; i < hi; ++i) {
+    double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i];
+    if constexpr (kGravity) {
+      vx += gravity_h * a.gx[i];
+      vy += gravity_h * a.gy[i];
+      vz += gravity_h * a.gz[i];
+    }
+    const double c = h * a.inv_m[i];
+    const double fx = a.fx[i], fy = a.fy[i], fz = a.fz[i];
+    for (int k = 0; k < kKicks; ++k) {
+      vx += c * fx;
+      vy += c * fy;
+      vz += c * fz;
+    }
+    const double x = a.x[i] + dt * vx, y = a.y[i] + dt * vy, z = a.z[i] + dt * vz;
+    a.x[i] = x;
+    a.y[i] = y;
+    a.z[i] = z;
+    a.vx[i] = vx;
+    a.vy[i] = vy;
+    a.vz[i] = vz;
+    a.px[i] = vx + c * fx;
+    a.py[i] = vy + c * fy;
+    a.pz[i] = vz + c * fz;
+    double wx = a.wx[i], wy = a.wy[i], wz = a.wz[i];
+    if constexpr (kSpins) {
+      const double b = h * a.inv_i[i];
+      const double tx = a.tx[i], ty = a.ty[i], tz = a.tz[i];
+      for (int k = 0; k < kKicks; ++k) {
+        wx += b * tx;
+        wy += b * ty;
+        wz += b * tz;
+      }
+      a.wx[i] = wx;
+      a.wy[i] = wy;
+      a.wz[i] = wz;
+      a.qx[i] = wx + b * tx;
+      a.qy[i] = wy + b * ty;
+      a.qz[i] = wz + b * tz;
+    }
+    bad |= nonfinite(x) | nonfinite(y) | nonfinite(z) | nonfinite(vx) | nonfinite(vy) | nonfinite(vz) |
+           nonfinite(wx) | nonfinite(wy) | nonfinite(wz);
+    if constexpr (kStale) {
+      const double dx = x - a.bx[i], dy = y - a.by[i], dz = z - a.bz[i];
+      moved |= static_cast<std::uint64_t>(!(dx * dx + dy * dy + dz * dz <= limit2)); // NaN counts as moved
+    }
+  }
+  return {bad != 0, moved != 0};
+}
+
+// Rows [lo, hi) of kick_close (see there).
+template <bool kGravity, bool kSpins>
+void close_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, double gravity_h) {
+  const double h = 0.5 * dt;
+#pragma GCC ivdep
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double c = h * a.inv_m[i];
+    double vx = a.vx[i] + c * a.fx[i], vy = a.vy[i] + c * a.fy[i], vz = a.vz[i] + c * a.fz[i];
+    if constexpr (kGravity) {
+      vx += gravity_h * a.gx[i];
+      vy += gravity_h * a.gy[i];
+      vz += gravity_h * a.gz[i];
+    }
+    a.vx[i] = vx;
+    a.vy[i] = vy;
+    a.vz[i] = vz;
+    if constexpr (kSpins) {
+      const double b = h * a.inv_i[i];
+      a.wx[i] += b * a.tx[i];
+      a.wy[i] += b * a.ty[i];
+      a.wz[i] += b * a.tz[i];
+    }
+  }
+}
