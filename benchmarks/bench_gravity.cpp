@@ -16,6 +16,7 @@ namespace {
 const bool simd_chosen = [] {
   rubble::simd::target_from_environment();
   benchmark::AddCustomContext("simd_target", rubble::simd::target_name());
+  benchmark::AddCustomContext("cpu_target", rubble::simd::cpu_target_name());
   return true;
 }();
 
@@ -122,11 +123,11 @@ void BM_GravityDirect(benchmark::State& state) {
 }
 
 BENCHMARK(BM_GravityTreeBuild)
-    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->ArgsProduct({{550, 1100, 2200, 4400, 11000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_GravityTreeWalk)
-    ->ArgsProduct({{1100, 2200, 4400, 11000, 100000}, {1, 2}})
+    ->ArgsProduct({{550, 1100, 2200, 4400, 11000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_GravityTreeWalkTheta)->DenseRange(3, 9, 2)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -139,7 +140,7 @@ BENCHMARK(BM_GravityDirectReference)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_GravityDirect)
-    ->ArgsProduct({{1100, 2200, 4400, 11000}, {1, 2}})
+    ->ArgsProduct({{550, 1100, 2200, 4400, 11000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -25,6 +25,7 @@ add_library(rubble_solver
   gravity/gravity_simd.cpp
   gravity/gravity_direct.cpp
   gravity/gravity_tree.cpp
+  gravity/gravity_cost.cpp
   # integrate: the step loop, checkpoints, progress
   integrate/simulation.cpp
   integrate/checkpoint.cpp

@@ -4,11 +4,13 @@
 #include "solver/core/simd_target.hpp"
 #include "solver/core/version.hpp"
 #include "solver/gravity/gravity.hpp"
+#include "solver/gravity/gravity_cost.hpp"
 #include "solver/integrate/checkpoint.hpp"
 #include "solver/integrate/progress.hpp"
 #include "solver/integrate/simulation.hpp"
 #include "solver/io/atomic_file.hpp"
 #include "solver/io/hdf5_io.hpp"
+#include "solver/io/json_number.hpp"
 #include "solver/io/result_io.hpp"
 #include "solver/io/xdmf.hpp"
 #include "solver/outcome/outcome.hpp"
@@ -109,6 +111,18 @@ void snapshots_carry_over(const std::filesystem::path& path, std::int64_t upto_s
   }
 }
 
+// How `gravity: auto` chose (result.json numerics.gravity_choice): the rule, the N below which it uses direct
+// summation, and the cost model's one-thread estimates for this N (null when the rule is not the model).
+nlohmann::json gravity_choice_to_json(GravityMethod method, const gravity::MethodChoice& c, std::size_t n) {
+  if (method != GravityMethod::Auto) return {{"rule", "scene"}};
+  nlohmann::json j{{"rule", c.rule}, {"direct_below", c.direct_below}};
+  const gravity::CostModel m = gravity::gravity_cost_model(simd::target_name());
+  const bool model = c.rule == "cost_model";
+  j["cost_direct_s"] = model ? json_number(gravity::gravity_cost_direct_s(n, m)) : nlohmann::json(nullptr);
+  j["cost_tree_s"] = model ? json_number(gravity::gravity_cost_tree_s(n, m)) : nlohmann::json(nullptr);
+  return j;
+}
+
 nlohmann::json ledger_to_json(const EnergyLedger& e) {
   return {{"kinetic", e.kinetic}, {"rotational", e.rotational}, {"gravitational", e.gravitational},
           {"spring", e.spring},   {"dissipated", e.dissipated}, {"total", e.total()}};
@@ -129,6 +143,8 @@ std::string checkpoint_scene_key(const SceneParams& params) {
   // Output-only keys a resumed run may change. Not scene_keys_non_physics(): this list is older, and widening
   // it would change the key of every existing checkpoint (which then would not resume).
   for (const char* output_only : {"pile_cache", "snapshot_every"}) j.erase(output_only);
+  // The cost model's -1 replaced the default 2000 (as in scene_canonical): checkpoints from before resume.
+  if (j["gravity_direct_below"] == -1) j["gravity_direct_below"] = 2000;
   const std::string text = j.dump();
   return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
 }
@@ -212,8 +228,10 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                                 .r = r});
   cfg.dt = step.dt;
   const std::size_t n = scene.particles.size();
-  const bool tree = s.gravity == GravityMethod::Tree ||
-                    (s.gravity == GravityMethod::Auto && static_cast<int>(n) >= s.gravity_direct_below);
+  // auto: an explicit gravity_direct_below wins, else the cost model of the dispatched target (deterministic).
+  const gravity::MethodChoice choice = gravity::gravity_method_choose(n, s.gravity_direct_below, simd::target_name());
+  const bool tree =
+      s.gravity == GravityMethod::Tree || (s.gravity == GravityMethod::Auto && choice.method == gravity::Method::Tree);
   cfg.gravity.method = tree ? gravity::Method::Tree : gravity::Method::Direct;
   cfg.gravity.theta = s.theta;
   cfg.gravity_every = s.gravity_every;
@@ -413,6 +431,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         {"t_sim_s", sim.time()},
         {"t_contact_s", scene.approach.time_to_contact},
         {"gravity_method", tree ? "tree" : "direct"},
+        {"gravity_choice", gravity_choice_to_json(s.gravity, choice, n)},
         {"theta", s.theta},
         {"gravity_every", s.gravity_every},
         {"simd_target", simd::target_name()},

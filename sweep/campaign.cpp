@@ -218,6 +218,11 @@ std::string scene_canonical(const nlohmann::json& scene) {
     for (const auto& k : scene_keys_non_physics()) physics.erase(k);
     // Replica 0 is the pile as built: leaving it out keeps the ids of cases from before replicas existed.
     if (physics.contains("replica") && physics["replica"] == 0) physics.erase("replica");
+    // The default gravity_direct_below (-1, the cost model: gravity_cost.hpp) replaced a fixed 2000: hashing
+    // it as 2000 keeps the ids of the cases from before. It chooses differently from 2000 only between the
+    // dispatched target's crossover and 2000 particles (the two methods agree to the tree's force error).
+    if (physics.contains("gravity_direct_below") && physics["gravity_direct_below"] == -1)
+      physics["gravity_direct_below"] = 2000;
   }
   std::string out;
   canonical_write(physics, out);

@@ -207,7 +207,15 @@ const std::vector<KeyDef>& key_table() {
                  },
                  [](const SceneParams& p) { return nlohmann::json(gravity_name(p.gravity)); },
                  [](const SceneParams& p) { return std::string(gravity_name(p.gravity)); }});
-    t.push_back(key_int("gravity_direct_below", &P::gravity_direct_below, 0));
+    t.push_back({"gravity_direct_below",
+                 [](SceneParams& p, const YAML::Node& n) {
+                   const long long v = node_integer(n);
+                   if (v != -1 && (v < 0 || v > std::numeric_limits<int>::max()))
+                     throw ValueError{fmt::format("must be >= 0 or -1 (the cost model), got {}", v)};
+                   p.gravity_direct_below = static_cast<int>(v);
+                 },
+                 [](const SceneParams& p) { return nlohmann::json(p.gravity_direct_below); },
+                 [](const SceneParams& p) { return std::to_string(p.gravity_direct_below); }});
     t.push_back(key_real("theta", &P::theta, half_open(0.0, 1.5)));
     t.push_back(key_int("gravity_every", &P::gravity_every, 1));
     // Neighbour search

@@ -1,5 +1,6 @@
 // Self-gravity: softened kernel, direct summation, Barnes-Hut tree (METHOD 3).
 #include "solver/gravity/gravity.hpp"
+#include "solver/gravity/gravity_cost.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <numbers>
 #include <omp.h>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace {
@@ -363,3 +365,59 @@ TEST(GravityTree, EdgeCases) {
 }
 
 } // namespace
+
+// The choice between direct summation and the tree (gravity: auto): a pure function of N, the scene key and
+// the dispatched target.
+TEST(GravityCost, ExplicitDirectBelowWins) {
+  for (const char* target : {"AVX2", "SSE4", "SCALAR", "AVX3"}) {
+    auto c = gravity::gravity_method_choose(1000, 500, target);
+    EXPECT_EQ(c.method, gravity::Method::Tree) << target;
+    EXPECT_EQ(c.rule, "gravity_direct_below");
+    EXPECT_EQ(c.direct_below, 500u);
+    EXPECT_EQ(gravity::gravity_method_choose(1999, 2000, target).method, gravity::Method::Direct) << target;
+    EXPECT_EQ(gravity::gravity_method_choose(2000, 2000, target).method, gravity::Method::Tree) << target;
+    EXPECT_EQ(gravity::gravity_method_choose(10, 0, target).method, gravity::Method::Tree) << target;
+  }
+}
+
+TEST(GravityCost, ModelCrossoversArePinned) {
+  // From the constants measured on an AVX2 EPYC (gravity_cost.cpp); a change of constants changes which
+  // method runs near the crossover, so it is a conscious change of this test.
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("AVX2")), 1811u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SSE4")), 944u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SSSE3")), 944u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SCALAR")), 597u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("EMU128")), 597u);
+  // Not measured: the former fixed rule.
+  for (const char* target : {"AVX3", "AVX3_DL", "AVX3_ZEN4", "NEON"}) {
+    const auto c = gravity::gravity_method_choose(1999, -1, target);
+    EXPECT_EQ(c.rule, "fixed_2000") << target;
+    EXPECT_EQ(c.direct_below, 2000u) << target;
+    EXPECT_EQ(c.method, gravity::Method::Direct) << target;
+    EXPECT_EQ(gravity::gravity_method_choose(2000, -1, target).method, gravity::Method::Tree) << target;
+  }
+}
+
+TEST(GravityCost, ModelChoosesTheCheaperMethodOnce) {
+  for (const char* target : {"AVX2", "SSE4", "SCALAR"}) {
+    const auto m = gravity::gravity_cost_model(target);
+    const std::size_t x = gravity::gravity_cost_crossover(m);
+    // Direct below the crossover, the tree from it on, and the costs cross only there.
+    for (std::size_t n : {std::size_t{2}, std::size_t{100}, x / 2, x - 1})
+      EXPECT_LE(gravity::gravity_cost_direct_s(n, m), gravity::gravity_cost_tree_s(n, m)) << target << n;
+    for (std::size_t n : {x, 2 * x, std::size_t{11000}, std::size_t{1000000}})
+      EXPECT_GT(gravity::gravity_cost_direct_s(n, m), gravity::gravity_cost_tree_s(n, m)) << target << n;
+    auto c = gravity::gravity_method_choose(x - 1, -1, target);
+    EXPECT_EQ(c.method, gravity::Method::Direct);
+    EXPECT_EQ(c.rule, "cost_model");
+    EXPECT_EQ(gravity::gravity_method_choose(x, -1, target).method, gravity::Method::Tree);
+    // The measured points the constants come from (medians, docs/gravity.md): within 15% of each.
+    if (std::string(target) == "AVX2") {
+      EXPECT_NEAR(gravity::gravity_cost_direct_s(2200, m), 3.45e-3, 0.15 * 3.45e-3);
+      EXPECT_NEAR(gravity::gravity_cost_tree_s(2200, m), 3.09e-3, 0.15 * 3.09e-3);
+      EXPECT_NEAR(gravity::gravity_cost_tree_s(4400, m), 9.05e-3, 0.15 * 9.05e-3);
+    }
+  }
+  // The reference scene (N = 1100) keeps direct summation on AVX2, as with the fixed 2000.
+  EXPECT_EQ(gravity::gravity_method_choose(1100, -1, "AVX2").method, gravity::Method::Direct);
+}

@@ -160,6 +160,22 @@ TEST(Campaign, CaseIdsArePinned) {
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(c.cases[i].id, expected[i]) << i;
 }
 
+TEST(Campaign, GravityDirectBelowDefaultKeepsIds) {
+  // The default gravity_direct_below (-1: the cost model) hashes as the former default 2000, so cases from
+  // before keep their ids (CaseIdsArePinned); another explicit value is another case.
+  const auto id_of = [](const std::string& extra) {
+    return campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75" + extra +
+                              "}\ngrid:\n  - {P_spin_h: [inf], v_imp_mps: 6}\n",
+                          "pin")
+        .cases.at(0)
+        .id;
+  };
+  EXPECT_EQ(id_of(""), "dd4827e51d8bea9e");
+  EXPECT_EQ(id_of(", gravity_direct_below: 2000"), id_of(""));
+  EXPECT_EQ(id_of(", gravity_direct_below: -1"), id_of(""));
+  EXPECT_NE(id_of(", gravity_direct_below: 1500"), id_of(""));
+}
+
 TEST(Campaign, ErrorsNameFileLineAndKey) {
   // Syntax error: the line of the bad token.
   auto e = error_of("name: x\ngrid:\n  - {b: [0, 1}\n");
