@@ -55,6 +55,10 @@ void BM_ContactsNormalOnly(benchmark::State& state) {
 void BM_ContactsTangentialRandomOrder(benchmark::State& state) {
   contacts_bench(state, 0.5, PackOrder::Random);
 }
+// Particles sorted along a Morton curve: what re-sorting at neighbour-list rebuilds would give.
+void BM_ContactsTangentialMortonOrder(benchmark::State& state) {
+  contacts_bench(state, 0.5, PackOrder::Morton);
+}
 
 // A full rebuild of the Verlet list (cell hashing, pair search, history carried over).
 void BM_NeighbourBuild(benchmark::State& state) {
@@ -121,6 +125,10 @@ BENCHMARK(BM_ContactsNormalOnly)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_ContactsTangentialRandomOrder)
+    ->ArgsProduct({{1100, 11000, 100000}, {1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ContactsTangentialMortonOrder)
     ->ArgsProduct({{1100, 11000, 100000}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

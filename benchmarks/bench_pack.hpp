@@ -25,7 +25,7 @@
 
 namespace rubble::bench {
 
-enum class PackOrder { Lattice, Random };
+enum class PackOrder { Lattice, Random, Morton };
 
 struct Pack {
   Particles particles;
@@ -40,7 +40,9 @@ inline ContactMaterial pack_material(double m, double r, double mu_s) {
 }
 
 // order = Lattice keeps the particles in lattice (x-major) order, neighbours close in memory; Random
-// shuffles them, as a pile from the collapse builder comes (its particles start at random places).
+// shuffles them, as a pile from the collapse builder comes (its particles start at random places); Morton
+// sorts them along a Z-order curve over cells of half the cube edge (what a re-sort at neighbour-list
+// rebuilds would give).
 inline Pack pack_make(std::size_t n, PackOrder order = PackOrder::Lattice, std::uint64_t seed = 1,
                       double mu_s = 0.5) {
   const double R_t = 1000.0, rho = 2000.0;
@@ -71,6 +73,28 @@ inline Pack pack_make(std::size_t n, PackOrder order = PackOrder::Lattice, std::
   std::sort(idx.begin(), idx.end());
   std::mt19937_64 rng(seed);
   if (order == PackOrder::Random) std::shuffle(idx.begin(), idx.end(), rng);
+  if (order == PackOrder::Morton) {
+    // Sites lie on a grid of a / 2: interleave the bits of their grid coordinates (offset to >= 0).
+    auto spread = [](std::uint64_t v) { // 21 bits -> every third of 63
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffULL;
+      v = (v | v << 16) & 0x1f0000ff0000ffULL;
+      v = (v | v << 8) & 0x100f00f00f00f00fULL;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+      v = (v | v << 2) & 0x1249249249249249ULL;
+      return v;
+    };
+    auto key = [&](std::size_t s) {
+      std::uint64_t k = 0;
+      for (int c = 0; c < 3; ++c)
+        k |= spread(static_cast<std::uint64_t>(std::lround(sites[s][c] / (0.5 * a)) + 2 * half + 2)) << c;
+      return k;
+    };
+    std::sort(idx.begin(), idx.end(), [&](std::size_t u, std::size_t v) {
+      const std::uint64_t ku = key(u), kv = key(v);
+      return ku < kv || (ku == kv && u < v);
+    });
+  }
 
   std::uniform_real_distribution<double> u(-jitter, jitter);
   std::normal_distribution<double> g(0.0, 0.01); // m/s: slow random motion, so dashpots and friction work

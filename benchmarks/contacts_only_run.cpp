@@ -44,6 +44,32 @@ Pack pack_from_pile(const std::string& path, double mu_s) {
   return pack;
 }
 
+// Turns the outer layer of the ball (particles within one diameter of the outermost centre) into a
+// confining shell: at rest, mass x 1e12 (so forces cannot move them: < 1e-20 m over a run), inertia alike.
+// Both codes integrate every particle as before; the shell holds the pack at its volume, so the contacts
+// stay closed through the run instead of the pack dispersing. Returns the number of shell particles.
+std::size_t pack_confine(Pack& pack) {
+  rubble::Particles& p = pack.particles;
+  const std::size_t n = p.size();
+  rubble::Vec3 c = rubble::Vec3::Zero();
+  for (std::size_t i = 0; i < n; ++i) c += p.pos.get(i);
+  c /= static_cast<double>(n);
+  double r_max = 0.0, d = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    r_max = std::max(r_max, (p.pos.get(i) - c).norm());
+    d = std::max(d, 2.0 * p.radius[i]);
+  }
+  std::size_t shell = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((p.pos.get(i) - c).norm() <= r_max - d) continue;
+    p.mass[i] *= 1e12;
+    p.vel.set(i, rubble::Vec3::Zero());
+    p.spin.set(i, rubble::Vec3::Zero());
+    ++shell;
+  }
+  return shell;
+}
+
 void lammps_write(const std::string& prefix, const Pack& pack, double skin) {
   const rubble::Particles& p = pack.particles;
   const std::size_t n = p.size();
@@ -98,7 +124,10 @@ int main(int argc, char** argv) {
   app.add_option("--pile", pile, "Use this pile HDF5 file (from the pile cache) instead of the lattice")
       ->check(CLI::ExistingFile);
   app.add_option("--write-lammps", lammps_prefix, "Write PREFIX.data and PREFIX.vars for LAMMPS");
-  bool frozen = false;
+  bool frozen = false, confine = false;
+  app.add_flag("--confine", confine,
+               "Hold the pack with a shell of immovable particles (its outer layer, one diameter thick, "
+               "mass x 1e12, at rest), so the contacts stay closed; both codes get the same pack");
   app.add_flag("--static", frozen,
                "Positions and velocities frozen: contact forces (and history) evaluated every step on the "
                "packed configuration, no integration (LAMMPS: the same input without fix nve/sphere)");
@@ -111,6 +140,7 @@ int main(int argc, char** argv) {
                                                                           : rubble::bench::PackOrder::Lattice,
                                                         1, mu_s)
                              : pack_from_pile(pile, mu_s);
+    const std::size_t shell = confine ? pack_confine(pack) : 0;
     rubble::SimulationConfig cfg;
     cfg.material = pack.material;
     cfg.dt = pack.dt;
@@ -157,7 +187,8 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const rubble::PhaseTimes& t = sim.times();
-    std::cout << fmt::format("N {}\nsteps {}\nthreads {}\ndt_s {:.6g}\n", count, steps, threads, cfg.dt);
+    std::cout << fmt::format("N {}\nsteps {}\nthreads {}\ndt_s {:.6g}\nshell {}\n", count, steps, threads,
+                             cfg.dt, shell);
     std::cout << fmt::format("contacts_per_particle_start {:.4f}\ncontacts_per_particle_end {:.4f}\n",
                              contacts_start, rubble::bench::pack_contacts_per_particle(sim.particles()));
     std::cout << fmt::format("neighbour_builds {}\nmax_overlap_frac {:.4g}\n", sim.neighbour_builds(),

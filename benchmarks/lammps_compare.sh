@@ -8,8 +8,11 @@
 # loop time x its "% CPU use") are printed too, since on a loaded machine wall time also counts other jobs.
 # The speedup on the last line is the wall-time ratio, as asked; the CPU ratio is in the table. Each N is repeated REPS times alternating the two codes;
 # the table quotes medians. Two modes: static (positions frozen: contact forces and history only, the
-# packed state; LAMMPS without its integrator fix) and dynamic (full steps: the unconfined pack relaxes
-# within ~100 steps and disperses, both codes alike). The last line is `speedup_vs_lammps N=<n> <LAMMPS wall / ours>`.
+# packed state; LAMMPS without its integrator fix) and dynamic (full steps of the same pack held by a shell:
+# its outer layer, one diameter thick, made immovable (mass x 1e12, at rest; contacts_only_run --confine),
+# so the contacts stay closed through the run in both codes: contacts per particle at start and end are in
+# the table; before the shell, the unconfined pack dispersed within ~100 steps and the mode measured free
+# flight). The last line is `speedup_vs_lammps N=<n> <LAMMPS wall / ours>`.
 #
 # Usage: benchmarks/lammps_compare.sh [--quick] [--reps R] [--style hooke|granular]
 #   --quick: N = 1100 only, 2000 steps, one repetition (well under a minute).
@@ -53,16 +56,16 @@ work="$(mktemp -d /tmp/lammps-compare.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 
 for mode in static dynamic; do
-  flag=""
+  flag="--confine"
   [[ $mode == static ]] && flag="--static"
   for idx in "${!sizes[@]}"; do
     n=${sizes[$idx]}; s=${steps[$idx]}
-    "$ours" --n "$n" --steps 1 --write-lammps "$work/pack$n" > /dev/null
+    "$ours" --n "$n" --steps 1 $flag --write-lammps "$work/pack${n}_$mode" > /dev/null
     for ((k = 1; k <= reps; ++k)); do
       # Alternate which code runs first, so a slow spell on this shared machine does not favour one side.
       run_ours() { "$ours" --n "$n" --steps "$s" --threads 1 $flag > "$work/ours_${mode}_${n}_$k.txt"; }
       run_lammps() {
-        (cd "$work" && lmp -in "$here/benchmarks/lammps/in.contacts" -var prefix "pack$n" -var style "$style" \
+        (cd "$work" && lmp -in "$here/benchmarks/lammps/in.contacts" -var prefix "pack${n}_$mode" -var style "$style" \
           -var steps "$s" -var mode "$mode" -log none -screen "lammps_${mode}_${n}_$k.txt" -nocite > /dev/null)
       }
       if ((k % 2)); then run_ours; run_lammps; else run_lammps; run_ours; fi
@@ -89,8 +92,8 @@ def lammps(path):
     return loop, float(thermo[-1][2]), builds, loop * cpu_use, (float(thermo[0][3]), float(thermo[-1][3]))
 
 print(f"LAMMPS ({style}) vs rubble, contacts only, 1 thread each, medians of {reps}")
-print("static: frozen packed configuration, contact forces + history only; dynamic: full steps (the pack relaxes "
-      "and disperses)")
+print("static: frozen packed configuration, contact forces + history only; dynamic: full steps, the pack held by "
+      "a shell of immovable particles (its outer layer), so its contacts stay closed")
 print("| mode | N | steps | rubble wall s | LAMMPS wall s | rubble CPU s | LAMMPS CPU s | rubble Mpart-steps/s (CPU) "
       "| LAMMPS Mpart-steps/s (CPU) | builds rubble/LAMMPS | contacts/p start->end rubble; LAMMPS "
       "| KE_end rubble/LAMMPS | speedup wall | speedup CPU |")

@@ -228,10 +228,12 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                                 .r = r});
   cfg.dt = step.dt;
   const std::size_t n = scene.particles.size();
-  // auto: an explicit gravity_direct_below wins, else the cost model of the dispatched target (deterministic).
-  const gravity::MethodChoice choice = gravity::gravity_method_choose(n, s.gravity_direct_below, simd::target_name());
-  const bool tree =
-      s.gravity == GravityMethod::Tree || (s.gravity == GravityMethod::Auto && choice.method == gravity::Method::Tree);
+  // auto: an explicit gravity_direct_below wins, else the cost model of the dispatched target
+  // (deterministic).
+  const gravity::MethodChoice choice =
+      gravity::gravity_method_choose(n, s.gravity_direct_below, simd::target_name());
+  const bool tree = s.gravity == GravityMethod::Tree ||
+                    (s.gravity == GravityMethod::Auto && choice.method == gravity::Method::Tree);
   cfg.gravity.method = tree ? gravity::Method::Tree : gravity::Method::Direct;
   cfg.gravity.theta = s.theta;
   cfg.gravity_every = s.gravity_every;

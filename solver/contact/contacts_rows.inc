@@ -6,9 +6,9 @@
 // The sliding contact is written out in components: Eigen's 3-vectors (a 2-wide packet plus a scalar) cost
 // shuffles and stack round trips here (stores of halves reloaded as a packet defeat store forwarding).
 template <bool kTangential, bool kRolling, bool kTwisting, bool kUniformMass>
-void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec3Array& vel, const Vec3Array& spin,
-                   NeighbourList& nl, const KernelConstants& c, double uniform_dscale, Vec3Array& f, Vec3Array& tq,
-                   ContactTotals& out) {
+void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec3Array& vel,
+                   const Vec3Array& spin, NeighbourList& nl, const KernelConstants& c, double uniform_dscale,
+                   Vec3Array& f, Vec3Array& tq, ContactTotals& out) {
   constexpr bool kTorque = kTangential || kRolling;
   // Totals in a local (the force stores cannot alias it), stored back at the end.
   ContactTotals tot = out;

@@ -45,9 +45,12 @@ CpuLevel cpu_level() {
 
 std::string cpu_level_name(CpuLevel level) {
   switch (level) {
-  case CpuLevel::V4: return "x86-64-v4";
-  case CpuLevel::V3: return "x86-64-v3";
-  case CpuLevel::Baseline: break;
+  case CpuLevel::V4:
+    return "x86-64-v4";
+  case CpuLevel::V3:
+    return "x86-64-v3";
+  case CpuLevel::Baseline:
+    break;
   }
   return "baseline";
 }
@@ -64,7 +67,8 @@ std::vector<std::string> targets_available() {
 
 void target_force(const std::string& name) {
   cpu_level_cached.store(-1, std::memory_order_relaxed);
-  hwy::SetSupportedTargetsForTest(0); // back to the CPU's targets, so that one forced target can follow another
+  hwy::SetSupportedTargetsForTest(
+      0); // back to the CPU's targets, so that one forced target can follow another
   if (name.empty()) return;
   for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) {
     if (name == hwy::TargetName(t)) {

@@ -50,7 +50,7 @@ inline std::string cpu_target_name() {
 
 // RUBBLE_CPU_DISPATCH(level, f<...>(args)) calls cpu_v4::f, cpu_v3::f or cpu_base::f (the versions
 // solver/core/cpu_levels.hpp compiles) for the level; an expression, usable in return and ?: .
-#define RUBBLE_CPU_DISPATCH(level, ...)                                                                        \
+#define RUBBLE_CPU_DISPATCH(level, ...)                                                                      \
   ((level) == ::rubble::simd::CpuLevel::V4   ? cpu_v4::__VA_ARGS__                                           \
    : (level) == ::rubble::simd::CpuLevel::V3 ? cpu_v3::__VA_ARGS__                                           \
                                              : cpu_base::__VA_ARGS__)

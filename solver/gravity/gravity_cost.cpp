@@ -13,11 +13,10 @@ CostModel gravity_cost_model(const std::string& simd_target) {
   if (simd_target == "AVX2") return {"AVX2", 7.372e-10, 1.035e-3, 1.4283, 0};
   if (simd_target == "SSE4" || simd_target == "SSSE3" || simd_target == "SSE2")
     return {"SSE4", 2.079e-9, 2.011e-3, 1.4275, 0};
-  if (simd_target == "SCALAR" || simd_target == "EMU128")
-    return {"SCALAR", 7.508e-9, 5.713e-3, 1.4705, 0};
-  // AVX-512 (AVX3, AVX3_DL, AVX3_ZEN4, AVX3_SPR) and other architectures: not measured. The AVX-512 direct sum
-  // gains about twice what the tree gains over AVX2 (docs/performance.md), so its crossover lies above AVX2's;
-  // the former fixed 2000 stays until it is measured.
+  if (simd_target == "SCALAR" || simd_target == "EMU128") return {"SCALAR", 7.508e-9, 5.713e-3, 1.4705, 0};
+  // AVX-512 (AVX3, AVX3_DL, AVX3_ZEN4, AVX3_SPR) and other architectures: not measured. The AVX-512 direct
+  // sum gains about twice what the tree gains over AVX2 (docs/performance.md), so its crossover lies above
+  // AVX2's; the former fixed 2000 stays until it is measured.
   return {simd_target, 0, 0, 0, 2000};
 }
 

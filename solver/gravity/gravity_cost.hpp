@@ -1,7 +1,7 @@
 // Which gravity method a run uses when the scene leaves it to the solver (`gravity: auto`): a deterministic
 // cost model per dispatched SIMD target, never a timing taken at run time, so a scene gives the same method
-// (and the same results) on every run at a fixed target. docs/gravity.md ("Choosing direct or tree") gives the
-// measurements behind the constants.
+// (and the same results) on every run at a fixed target. docs/gravity.md ("Choosing direct or tree") gives
+// the measurements behind the constants.
 #pragma once
 
 #include "solver/gravity/gravity.hpp"
@@ -18,11 +18,11 @@ namespace rubble::gravity {
 // A target without measured constants (fixed_direct_below > 0) keeps the former fixed rule: direct below
 // fixed_direct_below particles.
 struct CostModel {
-  std::string target;              // the Highway target name the constants were measured on
-  double direct_s_per_pair = 0;    // s
-  double tree_s_at_1000 = 0;       // s
-  double tree_exponent = 0;        // < 2
-  int fixed_direct_below = 0;      // > 0: no measured constants, direct below this N
+  std::string target;           // the Highway target name the constants were measured on
+  double direct_s_per_pair = 0; // s
+  double tree_s_at_1000 = 0;    // s
+  double tree_exponent = 0;     // < 2
+  int fixed_direct_below = 0;   // > 0: no measured constants, direct below this N
 };
 
 // The model for a Highway target name (simd::target_name(): "AVX2", "SSE4", "SCALAR", ...). AVX-512 targets
@@ -38,7 +38,7 @@ std::size_t gravity_cost_crossover(const CostModel& m);
 
 struct MethodChoice {
   Method method = Method::Direct;
-  std::string rule;          // "cost_model", "fixed_2000" (an unmeasured target) or "gravity_direct_below"
+  std::string rule;             // "cost_model", "fixed_2000" (an unmeasured target) or "gravity_direct_below"
   std::size_t direct_below = 0; // the N below which this rule uses direct summation
 };
 

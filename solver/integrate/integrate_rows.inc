@@ -4,8 +4,8 @@
 // Rows [lo, hi) of kick_drift_predict (see there). Returns a non-finite flag and a moved-too-far flag:
 // integer OR reductions, which vectorise (floating-point sums and maxima would not, without reassociation).
 template <bool kGravity, int kKicks, bool kSpins, bool kStale>
-std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, double gravity_h,
-                                double limit2) {
+std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
+                                double gravity_h, double limit2) {
   const double h = 0.5 * dt;
   std::uint64_t bad = 0, moved = 0;
   constexpr std::uint64_t kExp = 0x7ff0000000000000ULL;

@@ -118,8 +118,10 @@ template <bool kGravity, int kKicks, bool kSpins>
 std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
                                 double gravity_h, double limit2, bool stale) {
   const simd::CpuLevel l = simd::cpu_level();
-  return stale ? RUBBLE_CPU_DISPATCH(l, pass_rows<kGravity, kKicks, kSpins, true>(a, lo, hi, dt, gravity_h, limit2))
-               : RUBBLE_CPU_DISPATCH(l, pass_rows<kGravity, kKicks, kSpins, false>(a, lo, hi, dt, gravity_h, limit2));
+  return stale ? RUBBLE_CPU_DISPATCH(
+                     l, pass_rows<kGravity, kKicks, kSpins, true>(a, lo, hi, dt, gravity_h, limit2))
+               : RUBBLE_CPU_DISPATCH(
+                     l, pass_rows<kGravity, kKicks, kSpins, false>(a, lo, hi, dt, gravity_h, limit2));
 }
 
 template <bool kGravity, bool kSpins>

@@ -44,7 +44,8 @@ struct SceneParams {
 
   // Gravity (METHOD 3)
   GravityMethod gravity = GravityMethod::Auto; // auto: direct below gravity_direct_below particles
-  int gravity_direct_below = -1; // -1: the cost model's crossover for the dispatched target (gravity_cost.hpp)
+  int gravity_direct_below =
+      -1; // -1: the cost model's crossover for the dispatched target (gravity_cost.hpp)
   double theta = 0.5;
   int gravity_every = 10; // gravity recomputed every n contact steps (r-RESPA kicks)
 

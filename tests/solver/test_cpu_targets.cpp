@@ -65,21 +65,23 @@ PackRun run_pack(int blocks) {
     ContactWorkspace ws;
     Vec3Array f, tq;
     const ContactKernel k = contacts_kernel_select(contact_effects_for(pack.material, pack.particles.mass));
-    const ContactTotals tot = k(pack.particles, pack.particles.vel, pack.particles.spin, nl, pack.material,
-                                pack.dt, ws, f, tq);
+    const ContactTotals tot =
+        k(pack.particles, pack.particles.vel, pack.particles.spin, nl, pack.material, pack.dt, ws, f, tq);
     r.totals_energy = tot.spring_energy;
-    for (const auto* a : {&f.x, &f.y, &f.z, &tq.x, &tq.y, &tq.z}) r.force.insert(r.force.end(), a->begin(), a->end());
+    for (const auto* a : {&f.x, &f.y, &f.z, &tq.x, &tq.y, &tq.z})
+      r.force.insert(r.force.end(), a->begin(), a->end());
   }
   for (int b = 0; b < blocks; ++b) sim.block_advance();
   const Particles& p = sim.particles();
-  for (const auto* a : {&p.pos.x, &p.pos.y, &p.pos.z, &p.vel.x, &p.vel.y, &p.vel.z, &p.spin.x, &p.spin.y,
-                        &p.spin.z})
+  for (const auto* a :
+       {&p.pos.x, &p.pos.y, &p.pos.z, &p.vel.x, &p.vel.y, &p.vel.z, &p.spin.x, &p.spin.y, &p.spin.z})
     r.state.insert(r.state.end(), a->begin(), a->end());
   return r;
 }
 
 // Largest |a - b| over each of the runs' quantities, relative to the largest |a| of that quantity.
-double rel_diff(const std::vector<double>& a, const std::vector<double>& b, std::size_t begin, std::size_t end) {
+double rel_diff(const std::vector<double>& a, const std::vector<double>& b, std::size_t begin,
+                std::size_t end) {
   double d = 0.0, scale = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
     d = std::max(d, std::abs(a[i] - b[i]));
