@@ -28,7 +28,7 @@ while [[ $# -gt 0 ]]; do
     --quick) quick=1; shift ;;
     --reps) reps="$2"; shift 2 ;;
     --style) style="$2"; shift 2 ;;
-    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,19p "$0"; exit 0 ;;
     *) echo "unknown argument: $1" >&2; exit 2 ;;
   esac
 done
