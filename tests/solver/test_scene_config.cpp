@@ -178,7 +178,7 @@ TEST_F(SceneConfigTest, Ranges) {
       {"x_max_frac", "0.5", "in (0, 0.5)", "0.01"},
       {"steps_per_contact", "0", "> 0", "1"},
       {"dt_s", "-1", "> 0", "0.001"},
-      {"gravity_direct_below", "-2", ">= 0 or -1", "-1"},
+      {"gravity_direct_below", "-2", ">= 0 or -1 (the cost model)", "-1"},
       {"theta", "0", "in (0, 1.5]", "1.5"},
       {"theta", "1.6", "in (0, 1.5]", "0.01"},
       {"gravity_every", "0", ">= 1", "1"},
