@@ -11,3 +11,4 @@ rubble_add_test(test_replica SOURCES test_replica.cpp LIBS rubble_solver LABELS 
 rubble_add_test(test_solve_cli SOURCES test_solve_cli.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_checkpoint SOURCES test_checkpoint.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_far_debris SOURCES test_far_debris.cpp LIBS rubble_solver LABELS solver)
+rubble_add_test(test_cpu_targets SOURCES test_cpu_targets.cpp LIBS rubble_solver LABELS solver)
