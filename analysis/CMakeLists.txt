@@ -24,7 +24,7 @@ target_link_libraries(rubble_analysis PUBLIC rubble_analysis_core rubble_sweep)
 
 # The matplotlib scripts: found at run time next to the source, or under the install prefix.
 set(RUBBLE_PLOT_SCRIPTS plots/plot_outcomes.py plots/plot_provenance.py plots/plot_universal.py
-  plots/plot_chi2.py plots/plot_spin.py plots/plot_ladder.py plots/plot_accuracy.py plots/plot_common.py plots/plot_show.py
+  plots/plot_chi2.py plots/plot_oblique_qstar.py plots/plot_spin.py plots/plot_ladder.py plots/plot_accuracy.py plots/plot_common.py plots/plot_show.py
   plots/report_html.py)
 target_compile_definitions(rubble_analysis_core PRIVATE
   RUBBLE_PLOTS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots"

@@ -80,8 +80,56 @@ Interval expand(const Interval& i, double estimate, double factor) {
           estimate + factor * std::max(0.0, i.hi - estimate)};
 }
 
+namespace {
+
+// One oblique geometry's values over the resamples.
+struct ObliqueSamples {
+  std::vector<double> free_alpha, free_A, con_alpha, con_A, ratio_mean;
+  std::vector<std::vector<double>> q_law, q_vline, ratio_law, ratio_vline; // per group of the full fit
+};
+
+bool same_geometry(const ObliqueFit& a, const ObliqueFit& b) {
+  return std::abs(a.abs_b - b.abs_b) <= 1e-6 && std::abs(a.delta_deg - b.delta_deg) <= 1e-6;
+}
+
+void oblique_record(const std::vector<ObliqueFit>& full, const std::vector<ObliqueFit>& resampled,
+                    std::vector<ObliqueSamples>& samples) {
+  for (std::size_t k = 0; k < full.size(); ++k) {
+    auto& s = samples[k];
+    const ObliqueFit* r = nullptr;
+    for (const auto& f : resampled)
+      if (same_geometry(f, full[k])) r = &f;
+    s.free_alpha.push_back(r ? r->free.alpha : not_a_number);
+    s.free_A.push_back(r ? r->free.A : not_a_number);
+    s.con_alpha.push_back(r ? r->constrained.alpha : not_a_number);
+    s.con_A.push_back(r ? r->constrained.A : not_a_number);
+    s.ratio_mean.push_back(r ? r->ratio_law_mean : not_a_number);
+    s.q_law.resize(full[k].per_group.size());
+    s.q_vline.resize(full[k].per_group.size());
+    s.ratio_law.resize(full[k].per_group.size());
+    s.ratio_vline.resize(full[k].per_group.size());
+    for (std::size_t gi = 0; gi < full[k].per_group.size(); ++gi) {
+      const ObliqueGroupQstar* q = nullptr;
+      if (r)
+        for (const auto& x : r->per_group)
+          if (group_key_equal(x.key, full[k].per_group[gi].key)) q = &x;
+      s.q_law[gi].push_back(q ? q->qstar_law : not_a_number);
+      s.q_vline[gi].push_back(q ? q->qstar_vline : not_a_number);
+      s.ratio_law[gi].push_back(q ? q->ratio_law : not_a_number);
+      s.ratio_vline[gi].push_back(q ? q->ratio_vline : not_a_number);
+    }
+  }
+}
+
+Interval clip(const Interval& i, double lo, double hi) {
+  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return i;
+  return {std::clamp(i.lo, lo, hi), std::clamp(i.hi, lo, hi)};
+}
+
+} // namespace
+
 Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerived& bodies,
-                            const BootstrapOptions& opt) {
+                            const BootstrapOptions& opt, std::vector<ObliqueFit>* oblique) {
   Bootstrap b;
   b.resamples = opt.resamples;
   b.seed = opt.seed;
@@ -104,9 +152,11 @@ Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerive
   std::vector<std::vector<double>> vline(G), law(G);
   std::vector<double> K_vline, K_law, c_vline, c_law;
   std::vector<std::size_t> drawn(R);
+  std::vector<ObliqueSamples> oblique_samples(oblique ? oblique->size() : 0);
   for (int r = 0; r < opt.resamples; ++r) {
     for (auto& d : drawn) d = rng() % std::max<std::size_t>(R, 1);
     std::vector<GroupFit> fits;
+    std::vector<Group> samples_of(oblique ? G : 0); // the resampled groups, for the oblique refits
     for (std::size_t gi = 0; gi < G; ++gi) {
       const Group& g = groups[gi];
       Group s;
@@ -137,8 +187,13 @@ Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerive
       fits.push_back(group_fit(s, bodies));
       vline[gi].push_back(fits.back().vline.value_J_kg);
       law[gi].push_back(fits.back().law.value_J_kg);
+      if (oblique) samples_of[gi] = std::move(s);
     }
     const SpinFit spin = spin_fit(fits, bodies);
+    if (oblique && !oblique->empty()) {
+      oblique_record(*oblique, oblique_fit_all(samples_of, fits, spin.K_law.value, bodies, true),
+                     oblique_samples);
+    }
     K_vline.push_back(spin.K_vline.value);
     K_law.push_back(spin.K_law.value);
     c_vline.push_back(spin.cstar_vline.value);
@@ -163,6 +218,26 @@ Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerive
   b.K_law = expand(interval_of(K_law, opt.resamples), spin.K_law.value, f_spin);
   b.cstar_vline = expand(interval_of(c_vline, opt.resamples), spin.cstar_vline.value, f_spin);
   b.cstar_law = expand(interval_of(c_law, opt.resamples), spin.cstar_law.value, f_spin);
+  for (std::size_t k = 0; oblique && k < oblique->size(); ++k) {
+    auto& o = (*oblique)[k];
+    const auto& smp = oblique_samples[k];
+    const auto ci = [&](const std::vector<double>& v, double estimate) {
+      return expand(interval_of(v, opt.resamples), estimate, f_spin);
+    };
+    o.free.alpha_ci95 = clip(ci(smp.free_alpha, o.free.alpha), 0.0, 1.0);
+    o.free.A_ci95 = clip(ci(smp.free_A, o.free.A), 0.0, 1.0);
+    o.constrained.alpha_ci95 = clip(ci(smp.con_alpha, o.constrained.alpha), o.alpha_geom, 1.0);
+    o.constrained.A_ci95 = clip(ci(smp.con_A, o.constrained.A), 0.0, 1.0);
+    o.spread = oblique_spread(smp.free_alpha, smp.free_A);
+    o.ratio_law_mean_ci95 = ci(smp.ratio_mean, o.ratio_law_mean);
+    for (std::size_t gi = 0; gi < o.per_group.size(); ++gi) {
+      auto& q = o.per_group[gi];
+      q.qstar_law_ci95 = ci(smp.q_law[gi], q.qstar_law);
+      q.qstar_vline_ci95 = ci(smp.q_vline[gi], q.qstar_vline);
+      q.ratio_law_ci95 = ci(smp.ratio_law[gi], q.ratio_law);
+      q.ratio_vline_ci95 = ci(smp.ratio_vline[gi], q.ratio_vline);
+    }
+  }
   return b;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "analysis/groups.hpp"
+#include "analysis/oblique.hpp"
 #include "analysis/qstar.hpp"
 
 #include <cstdint>
@@ -20,10 +21,6 @@ struct PointStats {
 };
 // Points of a group by speed (equal to 1e-9 relative).
 std::vector<PointStats> group_points(const Group& group);
-
-struct Interval {
-  double lo = not_a_number, hi = not_a_number;
-};
 
 struct BootstrapOptions {
   int resamples = 2000;
@@ -47,8 +44,15 @@ struct Bootstrap {
 // runs are resampled (pairs bootstrap). The percentile interval (2.5%, 97.5%) is then widened about the
 // estimate by t_(dof, 0.975)/1.96, dof = R - 1 (or runs - 2): from 4 replicas a percentile interval alone
 // covers ~85%, not 95%. Null when fewer than 90% of the resamples give a value, or dof < 1.
+//
+// oblique (optional): the full-data oblique fits (oblique_fit_all of the same groups). Every resample then
+// refits them too (oblique_fit_all, light), the head-on reference Q* refitted from the same resampled
+// replicas, so its uncertainty and its correlation with the oblique points (the same targets) carry into
+// (alpha, A); filled in: free and constrained alpha_ci95 / A_ci95 (widened like the rest, then clipped to the
+// fit's box), spread (the free minima's correlation and principal axes), and recipe 2's per-group Q* and
+// ratio intervals and ratio_law_mean_ci95.
 Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerived& bodies,
-                            const BootstrapOptions& options = {});
+                            const BootstrapOptions& options = {}, std::vector<ObliqueFit>* oblique = nullptr);
 
 // t(dof, 0.975) / 1.96: the factor that widens a 95% interval from dof degrees of freedom (NaN for dof < 1).
 double expansion(int dof);

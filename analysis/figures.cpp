@@ -171,9 +171,46 @@ void chi2_figures(Drawer& d) {
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = 0; j < n; ++j)
         csv += fmt::format("{},{},{}\n", num(o.map.axis[i]), num(o.map.axis[j]), num(o.map.chi2[i * n + j]));
-    d.draw("chi2_map", stem, csv, "plot_chi2.py",
-           {"--alpha-geom", num(o.alpha_geom), "--free", num(o.free.alpha), num(o.free.A), "--constrained",
-            num(o.constrained.alpha), num(o.constrained.A), "--title", fmt::format("|b| = {:g}", o.abs_b)});
+    // The minima's bootstrap 95% intervals as error bars, the valley (chi^2_min + 5.99 s^2) as a contour.
+    const auto ci = [](const ObliqueBest& b) {
+      return std::vector<std::string>{num(b.alpha_ci95.lo), num(b.alpha_ci95.hi), num(b.A_ci95.lo),
+                                      num(b.A_ci95.hi)};
+    };
+    std::vector<std::string> args{"--alpha-geom",
+                                  num(o.alpha_geom),
+                                  "--free",
+                                  num(o.free.alpha),
+                                  num(o.free.A),
+                                  "--constrained",
+                                  num(o.constrained.alpha),
+                                  num(o.constrained.A),
+                                  "--title",
+                                  fmt::format("|b| = {:g}", o.abs_b)};
+    args.push_back("--free-ci");
+    for (auto& x : ci(o.free)) args.push_back(x);
+    args.push_back("--constrained-ci");
+    for (auto& x : ci(o.constrained)) args.push_back(x);
+    args.insert(args.end(), {"--level", num(o.free.chi2 + o.valley.delta_chi2)});
+    d.draw("chi2_map", stem, csv, "plot_chi2.py", args);
+  }
+}
+
+// Recipe 2: each oblique group's own Q*_RD over the head-on one, with the bootstrap intervals.
+void oblique_qstar_figures(Drawer& d) {
+  for (const auto& o : d.s.oblique) {
+    const auto stem = fmt::format("oblique_qstar_absb{:.2f}_d{:g}", o.abs_b, o.delta_deg);
+    if (o.per_group.empty()) continue;
+    std::string csv = "b,P_spin_h,qstar_law,qstar_law_lo,qstar_law_hi,qstar_ref_law,ratio_law,ratio_law_lo,"
+                      "ratio_law_hi,ratio_vline,ratio_vline_lo,ratio_vline_hi\n";
+    for (const auto& q : o.per_group)
+      csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", num(q.key.b), num(q.key.P_spin_h),
+                         num(q.qstar_law), num(q.qstar_law_ci95.lo), num(q.qstar_law_ci95.hi),
+                         num(q.qstar_ref_law), num(q.ratio_law), num(q.ratio_law_ci95.lo),
+                         num(q.ratio_law_ci95.hi), num(q.ratio_vline), num(q.ratio_vline_ci95.lo),
+                         num(q.ratio_vline_ci95.hi));
+    d.draw("oblique_qstar", stem, csv, "plot_oblique_qstar.py",
+           {"--mean", num(o.ratio_law_mean), num(o.ratio_law_mean_ci95.lo), num(o.ratio_law_mean_ci95.hi),
+            "--title", fmt::format("|b| = {:g}: Q*_RD per group / head-on (recipe 2)", o.abs_b)});
   }
 }
 
@@ -243,6 +280,7 @@ int figures_write(Summary& summary, const fs::path& out_dir, const PlotEnvironme
   provenance_figures(d);
   universal_figures(d);
   chi2_figures(d);
+  oblique_qstar_figures(d);
   spin_figure(d);
   return d.failures;
 }

@@ -11,6 +11,11 @@ namespace rubble::analysis {
 
 inline constexpr double not_a_number = std::numeric_limits<double>::quiet_NaN();
 
+// A 95% interval [lo, hi]; both NaN when there is none.
+struct Interval {
+  double lo = not_a_number, hi = not_a_number;
+};
+
 struct QstarFit {
   double value_J_kg = not_a_number;     // NaN when the estimator has no answer (see warning)
   double std_error_J_kg = not_a_number; // NaN when there are no residual degrees of freedom

@@ -7,6 +7,14 @@
 namespace rubble::analysis {
 namespace {
 
+// The two oblique recipes' labels (summary.json, summary.md; docs/analysis.md "Oblique").
+constexpr const char* kRecipeMethod =
+    "METHOD 8: one (alpha, A) per |b| (+b and -b, all spins) by chi^2 against the head-on group's law Q* of "
+    "the same spin, fixed";
+constexpr const char* kRecipePerGroup =
+    "per-group Q* (the study's way): each oblique group's own Q*_RD (plain Q_R), over the head-on Q*_RD of "
+    "the same delta and spin";
+
 bool bodies_equal(const sweep::Bodies& a, const sweep::Bodies& b) {
   const auto close = [](double x, double y) {
     return std::abs(x - y) <= 1e-9 * std::max(std::abs(x), std::abs(y));
@@ -69,7 +77,58 @@ nlohmann::json K_json(const KFit& k, const Interval& ci) {
 }
 
 nlohmann::json best_json(const ObliqueBest& b) {
-  return {{"alpha", json_number(b.alpha)}, {"A", json_number(b.A)}, {"chi2", json_number(b.chi2)}};
+  return {
+      {"alpha", json_number(b.alpha)},
+      {"A", json_number(b.A)},
+      {"chi2", json_number(b.chi2)},
+      {"ci95", {{"alpha", interval_json(b.alpha_ci95)}, {"A", interval_json(b.A_ci95)}}},
+      {"profile_ci95", {{"alpha", interval_json(b.alpha_profile95)}, {"A", interval_json(b.A_profile95)}}},
+      {"rms_residual", json_number(b.rms_residual)}};
+}
+
+nlohmann::json value_ci_json(double value, const Interval& ci) {
+  return {{"value", json_number(value)}, {"ci95", interval_json(ci)}};
+}
+
+nlohmann::json degeneracy_json(const ObliqueFit& o) {
+  const auto& sp = o.spread;
+  const auto& v = o.valley;
+  return {{"bootstrap_free",
+           {{"n", sp.n},
+            {"corr_alpha_A", json_number(sp.corr_alpha_A)},
+            {"sd_alpha", json_number(sp.sd_alpha)},
+            {"sd_A", json_number(sp.sd_A)},
+            {"major_slope_dA_dalpha", json_number(sp.major_slope_dA_dalpha)},
+            {"sd_major", json_number(sp.sd_major)},
+            {"sd_minor", json_number(sp.sd_minor)}}},
+          {"chi2_valley",
+           {{"delta_chi2", json_number(v.delta_chi2)},
+            {"s2", json_number(v.s2)},
+            {"n_nodes", v.n_nodes},
+            {"alpha_range", interval_json(v.alpha)},
+            {"A_range", interval_json(v.A)},
+            {"slope_dA_dalpha", json_number(v.slope_dA_dalpha)},
+            {"length", json_number(v.length)},
+            {"width", json_number(v.width)},
+            {"touches_box", v.touches_box}}}};
+}
+
+nlohmann::json per_group_json(const ObliqueFit& o) {
+  nlohmann::json groups = nlohmann::json::array();
+  for (const auto& q : o.per_group)
+    groups.push_back({{"b", q.key.b},
+                      {"P_spin_h", json_number(q.key.P_spin_h)},
+                      {"n_runs", q.n_runs},
+                      {"qstar_law", value_ci_json(q.qstar_law, q.qstar_law_ci95)},
+                      {"qstar_vline", value_ci_json(q.qstar_vline, q.qstar_vline_ci95)},
+                      {"qstar_ref_law", json_number(q.qstar_ref_law)},
+                      {"qstar_ref_vline", json_number(q.qstar_ref_vline)},
+                      {"ratio_law", value_ci_json(q.ratio_law, q.ratio_law_ci95)},
+                      {"ratio_vline", value_ci_json(q.ratio_vline, q.ratio_vline_ci95)}});
+  return {{"recipe", kRecipePerGroup},
+          {"groups", groups},
+          {"ratio_law_mean", value_ci_json(o.ratio_law_mean, o.ratio_law_mean_ci95)},
+          {"rms_residual", json_number(o.per_group_rms_residual)}};
 }
 
 // "1.234e+03 +- 5.6e+01", "-" for missing, a trailing "*" for flagged estimates.
@@ -98,7 +157,63 @@ std::string or_dash(double x, const char* format = "{:.4g}") {
   return std::isfinite(x) ? fmt::format(fmt::runtime(format), x) : "-";
 }
 
+// Whether x lies in [lo, hi]; null without an interval.
+nlohmann::json holds_json(double x, const Interval& i) {
+  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return nullptr;
+  return i.lo <= x && x <= i.hi;
+}
+
+nlohmann::json measured_json(double value, const Interval& ci, double published) {
+  return {{"value", json_number(value)},
+          {"ci95", interval_json(ci)},
+          {"published_in_ci95", holds_json(published, ci)}};
+}
+
 } // namespace
+
+bool published_applies(const std::string& campaign) {
+  return campaign.rfind(kPublished.campaign_prefix, 0) == 0;
+}
+
+nlohmann::json published_json(const Summary& s) {
+  if (!published_applies(s.campaign)) return nullptr;
+  const auto& p = kPublished;
+  nlohmann::json groups = nlohmann::json::array();
+  for (std::size_t gi = 0; gi < s.fits.size(); ++gi) {
+    const auto& f = s.fits[gi];
+    groups.push_back({{"b", f.key.b},
+                      {"delta_deg", f.key.delta_deg},
+                      {"P_spin_h", json_number(f.key.P_spin_h)},
+                      {"n_runs", f.n},
+                      {"qstar_law", value_ci_json(f.law.value_J_kg, at(s.bootstrap.law, gi))},
+                      {"qstar_vline", value_ci_json(f.vline.value_J_kg, at(s.bootstrap.vline, gi))}});
+  }
+  nlohmann::json oblique = nlohmann::json::array();
+  for (const auto& [abs_b, alpha, A] : p.oblique) {
+    nlohmann::json o{{"abs_b", abs_b}, {"alpha", alpha}, {"A", A}, {"measured_constrained", nullptr}};
+    for (const auto& f : s.oblique)
+      if (std::abs(f.abs_b - abs_b) < 1e-6 && std::abs(f.delta_deg - 90.0) < 1e-6)
+        o["measured_constrained"] = {
+            {"alpha", measured_json(f.constrained.alpha, f.constrained.alpha_ci95, alpha)},
+            {"A", measured_json(f.constrained.A, f.constrained.A_ci95, A)}};
+    oblique.push_back(o);
+  }
+  return {{"study", p.study},
+          {"why", fmt::format("campaign name starts with '{}'", p.campaign_prefix)},
+          {"K",
+           {{"published", p.K},
+            {"law", measured_json(s.spin.K_law.value, s.bootstrap.K_law, p.K)},
+            {"vline", measured_json(s.spin.K_vline.value, s.bootstrap.K_vline, p.K)}}},
+          {"cstar",
+           {{"published", p.cstar},
+            {"law", measured_json(s.spin.cstar_law.value, s.bootstrap.cstar_law, p.cstar)},
+            {"vline", measured_json(s.spin.cstar_vline.value, s.bootstrap.cstar_vline, p.cstar)}}},
+          {"oblique", oblique},
+          {"qstar_per_group", groups},
+          {"note",
+           "METHOD.md gives the study's K, c* and (alpha, A), not its per-group Q*_RD: this campaign's "
+           "Q*_RD per group is listed with its interval, without a published value beside it"}};
+}
 
 Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign,
                         const BootstrapOptions& bootstrap) {
@@ -129,10 +244,10 @@ Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::s
   }
   for (const auto& g : s.groups) s.points.push_back(group_points(g));
   s.spin = spin_fit(s.fits, s.bodies);
-  s.bootstrap = bootstrap_compute(s.groups, s.bodies, bootstrap);
+  s.oblique = oblique_fit_all(s.groups, s.fits, s.spin.K_law.value, s.bodies);
+  s.bootstrap = bootstrap_compute(s.groups, s.bodies, bootstrap, &s.oblique);
   if (!s.spin.K_vline.warning.empty()) s.warnings.push_back("K (line): " + s.spin.K_vline.warning);
   if (!s.spin.K_law.warning.empty()) s.warnings.push_back("K (law): " + s.spin.K_law.warning);
-  s.oblique = oblique_fit_all(s.groups, s.fits, s.spin.K_law.value, s.bodies);
   for (const auto& o : s.oblique)
     for (const auto& w : o.warnings) s.warnings.push_back("oblique: " + w);
   return s;
@@ -192,9 +307,13 @@ nlohmann::json summary_to_json(const Summary& s) {
                             {"delta_deg", o.delta_deg},
                             {"alpha_geom", json_number(o.alpha_geom)},
                             {"n_points", o.n_points},
+                            {"recipe", kRecipeMethod},
                             {"free", best_json(o.free)},
                             {"constrained", best_json(o.constrained)},
+                            {"degeneracy", degeneracy_json(o)},
+                            {"per_group_qstar", per_group_json(o)},
                             {"warnings", o.warnings}});
+  if (const auto pub = published_json(s); !pub.is_null()) j["published"] = pub;
   j["bootstrap"] = {{"resamples", s.bootstrap.resamples},
                     {"seed", s.bootstrap.seed},
                     {"unit", s.bootstrap.unit},
@@ -263,17 +382,81 @@ std::string summary_to_markdown(const Summary& s) {
                         P_label(p.key.P_spin_h), p.omega_ratio_sq, value_pm(p.ratio_vline, p.ratio_vline_err),
                         value_pm(p.ratio_law, p.ratio_law_err), p.head_on_equatorial ? "yes" : "no");
   }
-  md +=
-      "\n## Oblique impacts\n\nchi^2 = sum_i (M_LR,i/M^A_tot - (1 - 0.5 Q^A_R,i/Q*_ref(P_i)))^2, unit "
-      "weights.\n\n"
-      "| abs b | delta (deg) | points | alpha_geom | free alpha | free A | free chi^2 | constrained alpha | "
-      "constrained A | constrained chi^2 |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md += "\n## Oblique impacts\n\n**Recipe 1 (" + std::string(kRecipeMethod) +
+        ").** chi^2 = sum_i (M_LR,i/M^A_tot - (1 - 0.5 Q^A_R,i/Q*_ref(P_i)))^2, unit weights. [lo, hi]: "
+        "bootstrap 95% interval (replicas resampled jointly for the head-on reference and the oblique "
+        "points); profile: chi^2_min + 3.84 s^2, s^2 = chi^2_min(free)/(n - 2).\n\n"
+        "| abs b | delta (deg) | points | alpha_geom | fit | alpha [95%] | alpha profile | A [95%] | A "
+        "profile | "
+        "chi^2 | rms residual |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& o : s.oblique)
-    md += fmt::format("| {:g} | {:g} | {} | {} | {} | {} | {} | {} | {} | {} |\n", o.abs_b, o.delta_deg,
-                      o.n_points, or_dash(o.alpha_geom, "{:.4f}"), or_dash(o.free.alpha, "{:.4f}"),
-                      or_dash(o.free.A, "{:.4f}"), or_dash(o.free.chi2, "{:.3g}"),
-                      or_dash(o.constrained.alpha, "{:.4f}"), or_dash(o.constrained.A, "{:.4f}"),
-                      or_dash(o.constrained.chi2, "{:.3g}"));
+    for (const auto& [label, b] : {std::pair<const char*, const ObliqueBest*>{"free", &o.free},
+                                   std::pair<const char*, const ObliqueBest*>{"constrained", &o.constrained}})
+      md += fmt::format("| {:g} | {:g} | {} | {} | {} | {}{} | {} | {}{} | {} | {} | {} |\n", o.abs_b,
+                        o.delta_deg, o.n_points, or_dash(o.alpha_geom, "{:.4f}"), label,
+                        or_dash(b->alpha, "{:.4f}"), ci_text(b->alpha_ci95), ci_text(b->alpha_profile95),
+                        or_dash(b->A, "{:.4f}"), ci_text(b->A_ci95), ci_text(b->A_profile95),
+                        or_dash(b->chi2, "{:.3g}"), or_dash(b->rms_residual, "{:.3f}"));
+  if (!s.oblique.empty())
+    md += "\n*Degeneracy* (free fit): over the bootstrap's minima, corr(alpha, A), the sds and the major "
+          "axis (slope dA/dalpha, sd along / across); on the chi^2 map, the region below chi^2_min + 5.99 "
+          "s^2: its alpha and A extent, direction, length and width (`edge`: it reaches the map's edge).\n\n"
+          "| abs b | corr | sd alpha | sd A | major slope | sd major / minor | valley alpha | valley A | "
+          "valley slope | length / width |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& o : s.oblique)
+    md += fmt::format("| {:g} | {} | {} | {} | {} | {} / {} | {} | {} | {} | {} / {}{} |\n", o.abs_b,
+                      or_dash(o.spread.corr_alpha_A, "{:.3f}"), or_dash(o.spread.sd_alpha, "{:.3f}"),
+                      or_dash(o.spread.sd_A, "{:.3f}"), or_dash(o.spread.major_slope_dA_dalpha, "{:.3f}"),
+                      or_dash(o.spread.sd_major, "{:.3f}"), or_dash(o.spread.sd_minor, "{:.3f}"),
+                      ci_text(o.valley.alpha), ci_text(o.valley.A),
+                      or_dash(o.valley.slope_dA_dalpha, "{:.3f}"), or_dash(o.valley.length, "{:.3f}"),
+                      or_dash(o.valley.width, "{:.3f}"), o.valley.touches_box ? " (edge)" : "");
+  if (!s.oblique.empty())
+    md +=
+        "\n**Recipe 2 (" + std::string(kRecipePerGroup) +
+        ").** Intervals: the same replica bootstrap. rms residual: the groups' own law fits, n - groups "
+        "dof (recipe 1's free fit: n - 2).\n\n"
+        "| b | delta (deg) | P_spin (h) | runs | Q* law (own) [95%] | Q* line (own) [95%] | Q* law head-on | "
+        "ratio law [95%] | ratio line [95%] |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& o : s.oblique) {
+    for (const auto& q : o.per_group)
+      md += fmt::format("| {:g} | {:g} | {} | {} | {}{} | {}{} | {} | {}{} | {}{} |\n", q.key.b,
+                        q.key.delta_deg, P_label(q.key.P_spin_h), q.n_runs, or_dash(q.qstar_law),
+                        ci_text(q.qstar_law_ci95), or_dash(q.qstar_vline), ci_text(q.qstar_vline_ci95),
+                        or_dash(q.qstar_ref_law), or_dash(q.ratio_law, "{:.3f}"), ci_text(q.ratio_law_ci95),
+                        or_dash(q.ratio_vline, "{:.3f}"), ci_text(q.ratio_vline_ci95));
+    md += fmt::format("| abs b {:g} | | | | geometric mean ratio (law) {}{} | | | rms residual {} (recipe 1 "
+                      "free: {}) | |\n",
+                      o.abs_b, or_dash(o.ratio_law_mean, "{:.3f}"), ci_text(o.ratio_law_mean_ci95),
+                      or_dash(o.per_group_rms_residual, "{:.3f}"), or_dash(o.free.rms_residual, "{:.3f}"));
+  }
+  if (const auto pub = published_json(s); !pub.is_null()) {
+    const auto row = [](const char* what, double published, const nlohmann::json& m) {
+      const auto& ci = m["ci95"];
+      return fmt::format(
+          "| {} | {:g} | {} | {} | {} |\n", what, published,
+          m["value"].is_number() ? fmt::format("{:.4g}", m["value"].get<double>()) : "-",
+          ci.is_array() ? fmt::format("[{:.4g}, {:.4g}]", ci[0].get<double>(), ci[1].get<double>()) : "-",
+          m["published_in_ci95"].is_boolean() ? (m["published_in_ci95"].get<bool>() ? "yes" : "no") : "-");
+    };
+    md +=
+        "\n## The published study (" + pub["study"].get<std::string>() + ")\n\n" +
+        pub["why"].get<std::string>() +
+        ". This campaign's numbers with their bootstrap 95% intervals beside the published ones.\n\n"
+        "| quantity | published | this campaign | 95% interval | published inside |\n|---|---|---|---|---|\n";
+    md += row("K (line, the study's estimator)", kPublished.K, pub["K"]["vline"]);
+    md += row("K (universal law)", kPublished.K, pub["K"]["law"]);
+    md += row("c* (line)", kPublished.cstar, pub["cstar"]["vline"]);
+    md += row("c* (law)", kPublished.cstar, pub["cstar"]["law"]);
+    for (const auto& o : pub["oblique"])
+      if (!o["measured_constrained"].is_null()) {
+        md += row(fmt::format("alpha, |b| = {:g} (constrained)", o["abs_b"].get<double>()).c_str(),
+                  o["alpha"].get<double>(), o["measured_constrained"]["alpha"]);
+        md += row(fmt::format("A, |b| = {:g} (constrained)", o["abs_b"].get<double>()).c_str(),
+                  o["A"].get<double>(), o["measured_constrained"]["A"]);
+      }
+    md += "\nQ*_RD per group: the table above (" + pub["note"].get<std::string>() + ").\n";
+  }
   if (!s.figures.empty()) {
     md += "\n## Figures\n\n";
     for (const auto& f : s.figures)
@@ -316,6 +499,17 @@ std::string summary_to_terminal(const Summary& s) {
         o.abs_b, o.delta_deg, or_dash(o.alpha_geom, "{:.3f}"), or_dash(o.free.alpha, "{:.3f}"),
         or_dash(o.free.A, "{:.3f}"), or_dash(o.free.chi2, "{:.3g}"), or_dash(o.constrained.alpha, "{:.3f}"),
         or_dash(o.constrained.A, "{:.3f}"), or_dash(o.constrained.chi2, "{:.3g}"));
+  for (const auto& o : s.oblique) {
+    t += fmt::format("  |b|={:g}: 95% free alpha{} A{} (corr {}), constrained alpha{} A{}; per-group Q* "
+                     "ratio (law, geometric mean) {}{}\n",
+                     o.abs_b, ci_text(o.free.alpha_ci95), ci_text(o.free.A_ci95),
+                     or_dash(o.spread.corr_alpha_A, "{:.2f}"), ci_text(o.constrained.alpha_ci95),
+                     ci_text(o.constrained.A_ci95), or_dash(o.ratio_law_mean, "{:.3f}"),
+                     ci_text(o.ratio_law_mean_ci95));
+  }
+  if (published_applies(s.campaign))
+    t += fmt::format("published ({}): K = {:g}, c* = {:g} (summary.md compares)\n", kPublished.study,
+                     kPublished.K, kPublished.cstar);
   if (!s.warnings.empty())
     t += fmt::format("{} warning(s) (* = extrapolated), see summary.md\n", s.warnings.size());
   return t;

@@ -38,6 +38,28 @@ struct Summary {
 Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign = "",
                         const BootstrapOptions& bootstrap = {});
 
+// The published study that a campaign reproduces (METHOD 8): chosen by the campaign's name. A campaign
+// named ballouz2014* gets a `published` block in summary.json and a section in summary.md: this campaign's
+// K, c* (both estimators), constrained (alpha, A) and Q*_RD per group, with their 95% intervals and whether
+// the published value lies inside.
+struct PublishedOblique {
+  double abs_b, alpha, A;
+};
+struct PublishedStudy {
+  const char* campaign_prefix;
+  const char* study;
+  double K, cstar;
+  PublishedOblique oblique[2];
+};
+inline constexpr PublishedStudy kPublished{"ballouz2014",
+                                           "Ballouz et al. 2014, as given in METHOD.md section 8",
+                                           0.3814,
+                                           4.83,
+                                           {{0.5, 0.85, 0.94}, {0.7, 0.745, 0.845}}};
+bool published_applies(const std::string& campaign);
+// The block, or null when the campaign is not a reproduction.
+nlohmann::json published_json(const Summary& summary);
+
 nlohmann::json summary_to_json(const Summary& summary);
 std::string summary_to_markdown(const Summary& summary);
 std::string summary_to_terminal(const Summary& summary);

@@ -99,4 +99,46 @@ inline std::vector<sweep::OutcomeRow> oblique_campaign(const BodiesDerived& bodi
   return rows;
 }
 
+// An oblique campaign with replicas, no spin: the head-on group (law with qstar0, 5 speeds) and the +b and -b
+// groups rescaled with (alpha, A) as in oblique_campaign (4 energies each), `replicas` targets at every
+// point; noise sigma per run plus an offset of sd sigma_target per replica shared by all its runs, head-on
+// and oblique alike (the same pile is stronger or weaker everywhere).
+inline std::vector<sweep::OutcomeRow> oblique_replica_campaign(const BodiesDerived& bodies, double qstar0,
+                                                               double abs_b, double alpha, double A,
+                                                               int replicas, double sigma,
+                                                               double sigma_target, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> offset;
+  for (int k = 0; k < replicas; ++k) offset.push_back(sigma_target * normal(rng));
+  std::vector<sweep::OutcomeRow> rows;
+  const double M_A_tot = alpha * bodies.bodies.M_p_kg + A * bodies.bodies.M_t_kg;
+  for (int k = 0; k < replicas; ++k) {
+    auto head_on = law_group(bodies, 0, 90, no_spin, qstar0, {0.7, 0.85, 1.0, 1.15, 1.3}, sigma, &rng);
+    for (auto& r : head_on) {
+      r.replica = k;
+      r.M_LR_over_M_tot += offset[k];
+    }
+    rows.insert(rows.end(), head_on.begin(), head_on.end());
+    for (double sign : {+1.0, -1.0}) {
+      const std::vector<double> xs =
+          sign > 0 ? std::vector<double>{0.3, 0.7, 1.1, 1.5} : std::vector<double>{0.5, 0.9, 1.3, 1.7};
+      for (double x : xs) {
+        ObliquePoint p{sign * abs_b, no_spin, 1.0, 0.0, qstar0};
+        p.v_imp_mps = std::sqrt(x / oblique_rescale(p, bodies, alpha, A).x);
+        sweep::OutcomeRow r;
+        r.b = p.b;
+        r.delta_deg = 90;
+        r.P_spin_h = no_spin;
+        r.v_imp_mps = p.v_imp_mps;
+        r.M_LR_over_M_tot = M_A_tot / bodies.M_tot_kg * (1.0 - 0.5 * x) + sigma * normal(rng) + offset[k];
+        r.bodies = bodies.bodies;
+        r.replica = k;
+        r.case_id = "synthetic";
+        rows.push_back(r);
+      }
+    }
+  }
+  return rows;
+}
+
 } // namespace rubble::analysis::test

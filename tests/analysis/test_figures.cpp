@@ -86,8 +86,8 @@ public:
 
 void Figures::check_EveryPngWrittenAndNonEmpty() {
   EXPECT_EQ(failures_, 0);
-  // outcomes: 2 geometries (b = 0, +-0.7: 3), provenance 1, universal 2, chi2 1, spin 1.
-  EXPECT_EQ(summary_->figures.size(), 3u + 1u + 2u + 1u + 1u);
+  // outcomes: 2 geometries (b = 0, +-0.7: 3), provenance 1, universal 2, chi2 1, oblique_qstar 1, spin 1.
+  EXPECT_EQ(summary_->figures.size(), 3u + 1u + 2u + 1u + 1u + 1u);
   for (const auto& f : summary_->figures) {
     EXPECT_TRUE(f.written) << f.kind << ": " << f.note;
     ASSERT_TRUE(fs::exists(out_ / f.png)) << f.png;
