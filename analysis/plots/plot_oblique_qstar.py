@@ -38,6 +38,7 @@ if not math.isnan(mean):
     if not (math.isnan(lo) or math.isnan(hi)):
         ax.axhspan(lo, hi, color="C1", alpha=0.15, label=f"95% [{lo:.3f}, {hi:.3f}]")
 ax.axhline(1.0, color="k", linewidth=0.8)
+ax.set_xlim(-1, 1)
 ax.set_xlabel("impact parameter b")
 ax.set_ylabel("Q*_RD (oblique group) / Q*_RD (head-on, same spin)")
 ax.set_title(args.title, fontsize=9)
