@@ -1,6 +1,11 @@
 # The study's grid (METHOD 7): 120 collisions of a 1,000-particle rubble-pile target with a
 # 100-particle projectile (equal particles, M_p = 0.1 M_t), the study's material (METHOD 2).
 # Schema: docs/sweep.md. Each grid block expands to the Cartesian product of its lists.
+# Budget (docs/measurements.md section 5, measured on 2 of its cases): no preset = the `standard` knobs to 3 t_dyn,
+# 150-170 CPU-s per run -> ~5.3 CPU-hours for the 120 runs, ~2.7 h wall on 2 idle cores (`--jobs 2`). One pile, no
+# replicas: its intervals leave out the pile-to-pile scatter; campaigns/ballouz2014-search.yaml adds replicas
+# and the search (<= ~4 CPU-hours). `rubble analyze --campaign ballouz2014-lowres` sets its K, c*, (alpha, A)
+# and Q*_RD per group beside the study's published values (docs/analysis.md).
 name: ballouz2014-lowres
 description: Ballouz et al. 2014 grid - 120 runs, N_t 1000, N_p 100 (low resolution)
 defaults:
