@@ -1,12 +1,9 @@
-# docs/measurements.md section 6: oblique-intervals.yaml plus the same groups at P = 3 h (its 90 no-spin cases
-# are the same cases: run in the same database they count as done). With two spins recipe 1 (2 parameters per
-# |b|) and recipe 2 (one Q* per group) can be told apart.
-# Head-on and
-# b = +-0.5 (equatorial), no spin, N_t 300, fast preset, 6 replicas each its own pile (the same 6 targets in
-# every group, so the head-on reference and the oblique points are resampled together). 5 speeds per group:
-# the head-on ones around its Q*_RD at this N (~3 J/kg, v* ~ 8-9 m/s); the oblique ones where a probe at
-# b = 0.5 gave M_LR/M_tot 0.78 at 6 m/s and 0.01 at 22 m/s (head-on 13 m/s: 0.12), i.e. 6-16 m/s keeps the
-# outcomes in the law's range (0.1-0.8) instead of the study's 5-20 m/s.
+# docs/measurements.md section 6: campaigns/studies/oblique-intervals.yaml plus the same three groups at
+# P = 3 h ((omega/omega_crit)^2 ~ 0.6). Its 90 no-spin cases are the same cases (same case ids): run in the
+# same database they count as done, so this adds 90 runs. Head-on and b = +-0.5 (equatorial), N_t 300, fast
+# preset, 6 replicas each its own pile (the same 6 targets in every group and spin, so the head-on references
+# and the oblique points are resampled together); head-on 5-13 m/s, oblique 6-16 m/s. With two spins recipe 1
+# (2 parameters per |b| for all spins) and recipe 2 (one Q* per group) can be told apart.
 name: oblique-intervals-spin
 description: Oblique (alpha, A) with intervals - b 0, +-0.5, no spin and P 3 h, N_t 300, fast, 6 replicas (own piles)
 defaults:
