@@ -86,6 +86,7 @@ int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
                                {"spin", j["spin"]},
                                {"oblique", j["oblique"]},
                                {"warnings", j["warnings"]}});
+    if (j.contains("published")) top["settings"].back()["published"] = j["published"];
     for (auto g : j["groups"]) {
       g["setting"] = keys;
       top["groups"].push_back(std::move(g));
