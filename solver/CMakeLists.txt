@@ -35,6 +35,7 @@ add_library(rubble_solver
   outcome/outcome_bound.cpp
   outcome/outcome_shape.cpp
   outcome/outcome_provenance.cpp
+  outcome/outcome_seeds.cpp
   # io: HDF5, result.json, XDMF (atomic files: rubble_atomic_file above)
   io/hdf5_layer.cpp
   io/hdf5_io.cpp

@@ -4,7 +4,7 @@
 namespace rubble {
 
 // Bump when a change alters the physics a scene produces (the sweep then treats old results as other cases).
-constexpr int kPhysicsVersion = 1;
+constexpr int kPhysicsVersion = 2;
 
 // git describe --always --dirty of the build.
 const char* code_version();

@@ -3,26 +3,12 @@
 #include "solver/outcome/outcome_bound.hpp"
 #include "solver/outcome/outcome_clumps.hpp"
 #include "solver/outcome/outcome_provenance.hpp"
+#include "solver/outcome/outcome_seeds.hpp"
 #include "solver/outcome/outcome_shape.hpp"
 
 #include <optional>
 
 namespace rubble {
-namespace {
-
-// Mask of the heaviest clump among the particles in `mask`; nullopt if the mask is empty.
-std::optional<std::vector<std::uint8_t>> clump_heaviest_mask(const std::vector<ParticlePair>& pairs,
-                                                             const Particles& p,
-                                                             const std::vector<std::uint8_t>& mask) {
-  const Clumps clumps = clumps_label(pairs, p.mass, mask);
-  const int best = clumps.heaviest();
-  if (best < 0) return std::nullopt;
-  std::vector<std::uint8_t> seed(p.size(), 0);
-  for (std::size_t i = 0; i < p.size(); ++i) seed[i] = clumps.label[i] == best;
-  return seed;
-}
-
-} // namespace
 
 Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const OutcomeOptions& opt) {
   const std::size_t n = p.size();
@@ -38,15 +24,16 @@ Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const 
   const std::vector<ParticlePair> pairs = touching_pairs_find(p.pos, p.radius, opt.touch_tolerance);
   std::vector<std::uint8_t> left(n, 1);
 
-  // Largest remnant: heaviest clump plus everything bound to it; then the same procedure on what it left.
-  // In a super-catastrophic outcome the second one can end up heavier (a small clump gathering much loose
-  // bound material): the heavier of the two grown remnants is the LR.
-  RemnantGrowth first = remnant_grow(p, *clump_heaviest_mask(pairs, p, left), left, opt.max_bound_iterations);
+  // Largest remnant: the heaviest of the remnants grown by the bound test from the seed candidates (every
+  // clump heavier than half the heaviest, outcome_seeds.hpp); then the same procedure on what it left. The
+  // second one can still end up heavier (its seeds are the clumps left over): the heavier of the two is the
+  // LR.
+  RemnantGrowth first = *remnant_grow_best(p, pairs, left, opt.max_bound_iterations);
   for (std::size_t i = 0; i < n; ++i)
     if (first.member[i]) left[i] = 0;
   std::optional<RemnantGrowth> second;
-  if (const auto seed = clump_heaviest_mask(pairs, p, left)) {
-    second = remnant_grow(p, *seed, left, opt.max_bound_iterations);
+  if (auto grown = remnant_grow_best(p, pairs, left, opt.max_bound_iterations)) {
+    second = std::move(grown);
     for (std::size_t i = 0; i < n; ++i)
       if (second->member[i]) left[i] = 0;
   }

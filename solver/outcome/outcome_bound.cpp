@@ -5,12 +5,16 @@
 namespace rubble {
 
 RemnantGrowth remnant_grow(const Particles& p, const std::vector<std::uint8_t>& seed,
-                           const std::vector<std::uint8_t>& candidate, int max_iterations) {
+                           const std::vector<std::uint8_t>& candidate, int max_iterations,
+                           const std::vector<std::uint8_t>* initial) {
   const std::size_t n = p.size();
-  if (seed.size() != n || candidate.size() != n)
+  if (seed.size() != n || candidate.size() != n || (initial && initial->size() != n))
     throw std::invalid_argument("remnant_grow: masks and particles differ in size");
   RemnantGrowth g;
   g.member = seed;
+  if (initial)
+    for (std::size_t i = 0; i < n; ++i)
+      if ((*initial)[i] && candidate[i]) g.member[i] = 1;
 
   // Indices of the particles whose membership can change.
   std::vector<std::size_t> tested;

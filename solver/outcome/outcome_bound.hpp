@@ -23,7 +23,9 @@ struct RemnantGrowth {
 // the remnant without i. It is bound when E = 0.5 mu v^2 - G m M' / d <= 0 with mu = m M' / (m + M'),
 // v = |v_i - V'|, d = |x_i - X'|. All candidates of one pass are judged against the same remnant (the one
 // from the previous pass), so the result does not depend on particle order.
+// `initial` (optional) adds particles to the first pass's remnant that, unlike the seed, may leave again.
 RemnantGrowth remnant_grow(const Particles& p, const std::vector<std::uint8_t>& seed,
-                           const std::vector<std::uint8_t>& candidate, int max_iterations);
+                           const std::vector<std::uint8_t>& candidate, int max_iterations,
+                           const std::vector<std::uint8_t>* initial = nullptr);
 
 } // namespace rubble

@@ -2,6 +2,7 @@
 #include "solver/outcome/outcome.hpp"
 #include "solver/outcome/outcome_bound.hpp"
 #include "solver/outcome/outcome_clumps.hpp"
+#include "solver/outcome/outcome_seeds.hpp"
 #include "solver/outcome/outcome_shape.hpp"
 
 #include <Eigen/Geometry>
@@ -10,6 +11,7 @@
 #include <ctime>
 #include <gtest/gtest.h>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <set>
 
@@ -521,6 +523,180 @@ TEST(OutcomeOrder, HeavierGrownRemnantIsTheLR) {
   EXPECT_EQ(o.in_LR[0], 0);
   EXPECT_EQ(o.in_LR[3], 1);
   EXPECT_EQ(o.n_fragments, 2);
+}
+
+} // namespace
+} // namespace rubble
+
+namespace rubble {
+namespace {
+
+// Largest-remnant seed (docs/outcome.md, "Largest remnant"): a loose bound swarm whose largest clumps are
+// tied pairs. Portable generator (splitmix64), so the configuration is the same on every platform.
+class SplitMix {
+public:
+  explicit SplitMix(std::uint64_t seed) : state_(seed) {}
+  double uniform() {
+    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+  Vec3 direction() {
+    const double z = 2.0 * uniform() - 1.0, phi = 2.0 * std::numbers::pi * uniform();
+    const double s = std::sqrt(1.0 - z * z);
+    return {s * std::cos(phi), s * std::sin(phi), z};
+  }
+
+private:
+  std::uint64_t state_;
+};
+
+// n_loose non-touching grains (centres >= 2.5 r apart) uniformly in a ball of radius 12 r, random velocities
+// up to 0.7 times the swarm's escape speed; then up to n_pairs of them get a touching partner moving with
+// them.
+Particles swarm_make(std::uint64_t seed, int n_loose = 40, int n_pairs = 12) {
+  SplitMix rng(seed);
+  const double r = 1.0, m = 1e6, Rs = 12.0 * r;
+  Particles p;
+  auto add = [&](const Vec3& x, const Vec3& v) {
+    p.pos.push_back(x);
+    p.vel.push_back(v);
+    p.spin.push_back(Vec3::Zero());
+    p.mass.push_back(m);
+    p.radius.push_back(r);
+    p.body.push_back(static_cast<std::int32_t>(Body::Projectile)); // no provenance needed
+    p.origin.push_back(static_cast<std::int32_t>(p.origin.size()));
+  };
+  auto clear_of = [&](const Vec3& x, double d_min, std::size_t skip) {
+    for (std::size_t j = 0; j < p.size(); ++j)
+      if (j != skip && (p.pos.get(j) - x).norm() <= d_min) return false;
+    return true;
+  };
+  for (int tries = 0; static_cast<int>(p.size()) < n_loose && tries < 100000; ++tries) {
+    const double radial = Rs * std::cbrt(rng.uniform()); // one draw per statement: a fixed order
+    const Vec3 x = radial * rng.direction();
+    if (clear_of(x, 2.5 * r, p.size())) add(x, Vec3::Zero());
+  }
+  const double v_esc = std::sqrt(2.0 * kG * m * n_loose / Rs);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double speed = 0.7 * v_esc * std::cbrt(rng.uniform());
+    p.vel.set(i, speed * rng.direction());
+  }
+  const std::size_t loose = p.size();
+  for (int k = 0; k < n_pairs; ++k) {
+    const std::size_t i = static_cast<std::size_t>(rng.uniform() * static_cast<double>(loose));
+    const Vec3 x = p.pos.get(i) + 2.01 * r * rng.direction();
+    if (clear_of(x, 2.1 * r, i)) add(x, p.vel.get(i));
+  }
+  return p;
+}
+
+// Physics version 1's rule, for comparison: seed = the heaviest clump (ties: lowest index), grown; the same
+// on the rest; the heavier of the two. Returns the LR's particle count.
+int lr_count_by_lowest_index_seed(const Particles& p) {
+  const auto pairs = touching_pairs_find(p.pos, p.radius, 0.01);
+  std::vector<std::uint8_t> left(p.size(), 1), seed(p.size());
+  auto grow = [&] {
+    const Clumps c = clumps_label(pairs, p.mass, left);
+    for (std::size_t i = 0; i < p.size(); ++i) seed[i] = c.label[i] == c.heaviest();
+    const RemnantGrowth g = remnant_grow(p, seed, left, 100);
+    int count = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (g.member[i]) {
+        left[i] = 0;
+        ++count;
+      }
+    return count;
+  };
+  const int first = grow();
+  return std::max(first, grow());
+}
+
+Particles particles_permuted(const Particles& p, const std::vector<std::size_t>& perm) {
+  Particles q;
+  q.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::size_t j = perm[i];
+    q.pos.set(i, p.pos.get(j));
+    q.vel.set(i, p.vel.get(j));
+    q.spin.set(i, p.spin.get(j));
+    q.mass[i] = p.mass[j];
+    q.radius[i] = p.radius[j];
+    q.body[i] = p.body[j];
+    q.origin[i] = p.origin[j];
+  }
+  return q;
+}
+
+TEST(OutcomeSeed, LooseSwarmIsOneRemnantWhicheverPairIsFirst) {
+  // 40 loose grains plus 11 touching partners: pairs and one triple (two partners on one grain) are the
+  // largest clumps. The whole swarm is bound (grown from the core seed or most pairs, everything joins), but
+  // the triple, the old rule's seed, grows to 4 grains only, and what it takes leaves the rest too thin for
+  // the second remnant: the old rule gives 4 of 51.
+  const Particles p = swarm_make(3);
+  ASSERT_EQ(p.size(), 51u);
+  const Clumps clumps = clumps_label(touching_pairs_find(p.pos, p.radius, 0.01), p.mass,
+                                     std::vector<std::uint8_t>(p.size(), 1));
+  ASSERT_DOUBLE_EQ(clumps.mass[clumps.heaviest()], 3 * p.mass[0]); // a triple is the largest clump
+  EXPECT_EQ(lr_count_by_lowest_index_seed(p), 4);
+  const Outcome o = outcome_compute(p, TargetOrigins{});
+  EXPECT_EQ(o.n_LR, 51);
+  EXPECT_DOUBLE_EQ(o.M_LR_over_M_tot, 1.0);
+  EXPECT_EQ(o.n_fragments, 1);
+}
+
+TEST(OutcomeSeed, RemnantIsInvariantUnderPermutation) {
+  // The defect of the lowest-index rule: the same end state in another particle order gave another LR. Over
+  // 40 swarms and 6 random orders each, the LR holds the same particles; the old rule's count changes with
+  // the order for some of them (so the test can tell the rules apart).
+  std::mt19937_64 rng(17);
+  int old_rule_changed = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const Particles p = swarm_make(seed);
+    const Outcome o = outcome_compute(p, TargetOrigins{});
+    const int old_count = lr_count_by_lowest_index_seed(p);
+    bool old_changed = false;
+    for (int k = 0; k < 6; ++k) {
+      std::vector<std::size_t> perm(p.size());
+      std::iota(perm.begin(), perm.end(), std::size_t{0});
+      std::shuffle(perm.begin(), perm.end(), rng);
+      const Particles q = particles_permuted(p, perm);
+      const Outcome oq = outcome_compute(q, TargetOrigins{});
+      ASSERT_EQ(oq.n_LR, o.n_LR) << "swarm " << seed << " order " << k;
+      EXPECT_EQ(oq.M_LR, o.M_LR) << "swarm " << seed;
+      EXPECT_EQ(oq.n_SLR, o.n_SLR) << "swarm " << seed;
+      for (std::size_t i = 0; i < q.size(); ++i) ASSERT_EQ(oq.in_LR[i], o.in_LR[perm[i]]) << seed << " " << i;
+      old_changed = old_changed || lr_count_by_lowest_index_seed(q) != old_count;
+    }
+    old_rule_changed += old_changed;
+  }
+  EXPECT_GT(old_rule_changed, 0);
+}
+
+TEST(OutcomeSeed, DispersedStateGrowsAtMostTheCapFromTheDensestGrains) {
+  // 30 single grains crowded at rest (3 r apart) and 100 lone grains far apart and flying apart: every
+  // particle is its own clump, all tied. Only kSeedCandidatesMax are grown, the ones in the crowd; the crowd
+  // is the LR.
+  Particles p;
+  for (int k = 0; k < 100; ++k) particle_add(p, Vec3(1e5 * (k + 1), 0, 0), Vec3(k + 1.0, 0, 0));
+  std::vector<std::size_t> crowd;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 6; ++j) {
+      crowd.push_back(p.size());
+      particle_add(p, Vec3(3 * kRadius * i, 3 * kRadius * j, 0), Vec3::Zero());
+    }
+  const std::vector<std::uint8_t> all(p.size(), 1);
+  const Clumps clumps = clumps_label(touching_pairs_find(p.pos, p.radius, 0.01), p.mass, all);
+  ASSERT_EQ(clumps.count(), 130);
+  std::vector<double> phi;
+  const std::vector<int> candidates = remnant_seed_candidates(p, clumps, all, phi);
+  ASSERT_EQ(static_cast<int>(candidates.size()), kSeedCandidatesMax);
+  for (const int c : candidates) EXPECT_GE(c, 100) << "a lone grain was chosen as a seed";
+  const Outcome o = outcome_compute(p, origins_of(p));
+  EXPECT_EQ(o.n_LR, 30);
+  for (std::size_t i : crowd) EXPECT_TRUE(o.in_LR[i]);
 }
 
 } // namespace

@@ -155,8 +155,10 @@ TEST(Campaign, CaseIdsArePinned) {
                      "v_imp_mps: 6, replicas: 2}\n",
                      "pin");
   ASSERT_EQ(c.cases.size(), 4u);
-  const char* const expected[] = {"dd4827e51d8bea9e", "9a68a1b3bc52b729", "c5e66b864c502141",
-                                  "ea5798b1f2711344"};
+  // Physics version 2 (the largest-remnant seed, docs/outcome.md): every id changed with it, as it must. At
+  // version 1 they were dd4827e51d8bea9e, 9a68a1b3bc52b729, c5e66b864c502141, ea5798b1f2711344.
+  const char* const expected[] = {"b762b6dab8af7aa2", "3f34c0def95fc2b5", "261c926909951cf6",
+                                  "d90ed5698c2935b9"};
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(c.cases[i].id, expected[i]) << i;
 }
 
