@@ -1,7 +1,9 @@
 """Usage: python3 scripts/lr_seed_check.py DB_STEM.cases   (run folders of a campaign, each with result.json
-and final.h5). docs/measurements.md, section 4: the solver's largest remnant (seed = heaviest touching clump,
-ties by lowest index) against the LR grown by the same bound test (docs/outcome.md) from the densest particle
-and its 10 nearest neighbours; lists the runs where they differ by more than 0.05 in M_LR/M_tot."""
+and final.h5). docs/measurements.md, sections 3a and 4b: the solver's largest remnant (docs/outcome.md; physics
+version 1: seed = heaviest touching clump, ties by lowest index) against the LR grown by the same bound test
+from the densest particle and its 10 nearest neighbours; lists the runs where they differ by more than 0.05 in
+M_LR/M_tot. The check keeps all 11 seed grains by force, so in a nearly dispersed end state its answer can be
+its own seed (e.g. 11 of 137 grains = 0.080) where the solver's core seed lets 10 of them leave."""
 import glob, json, os, sys
 
 import h5py
