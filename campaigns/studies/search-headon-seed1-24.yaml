@@ -1,8 +1,8 @@
 # docs/measurements.md, "Two adaptive searches": the head-on no-spin threshold searched at N_t = 400 with
 # 24 replicas (own pile each, randomly turned) from base seed 1. Run once per seed; the two Q*_RD intervals must
-# overlap and be <= 5% half-width (met with 24 piles, measured). One pile moves Q* by ~10% (measured, docs/measurements.md
-# section 2), times t(15) / sqrt(16) = 0.53 gives ~5.3%, at the goal; 4 piles gave 7-18%. Opening 6, 9, 12 m/s (48 runs),
-# then one speed (16 runs) per refinement until the search's half-width is <= 5% (rel_tol) or 8 speeds.
+# overlap and be <= 5% half-width: met with 24 piles (docs/measurements.md section 2). One pile moves Q* by
+# ~10%, times t(23) / sqrt(24) = 0.42 gives ~4.2%. Opening 6, 9, 12 m/s (72 runs), then one speed (24 runs) per
+# refinement until the search's half-width is <= 5% (rel_tol) or 8 speeds.
 name: search-headon-seed1-24
 description: Adaptive Q* search, head-on no spin, N_t 400, fast, 24 replicas, base seed 1
 defaults:
