@@ -52,6 +52,10 @@ grid:
   - {b: 0, delta_deg: 90, P_spin_h: [inf, 3], v_imp_mps: 9, early_stop: true}
   - {b: 0.7, delta_deg: 90, P_spin_h: 3, v_imp_mps: 20, early_stop: true}
   - {b: 0, delta_deg: 0, P_spin_h: 3, v_imp_mps: 8, early_stop: true}
+  # Far-flung debris retired beyond 3 or 5 R_t (docs/solver.md; off in the reference).
+  - {b: 0, delta_deg: 90, P_spin_h: [inf, 3], v_imp_mps: 9, retire_beyond_Rt: [3, 5]}
+  - {b: 0.7, delta_deg: 90, P_spin_h: 3, v_imp_mps: 20, retire_beyond_Rt: [3, 5]}
+  - {b: 0, delta_deg: 0, P_spin_h: 3, v_imp_mps: 8, retire_beyond_Rt: [3, 5]}
   # Presets and candidates for `fast`: several knobs at once (the analysis names a case after the preset it
   # matches).
   - {b: 0, delta_deg: 90, P_spin_h: [inf, 3], v_imp_mps: 9, preset: fast}

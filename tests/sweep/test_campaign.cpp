@@ -172,7 +172,7 @@ TEST(Campaign, GravityDirectBelowDefaultKeepsIds) {
         .cases.at(0)
         .id;
   };
-  EXPECT_EQ(id_of(""), "dd4827e51d8bea9e");
+  EXPECT_EQ(id_of(""), "b762b6dab8af7aa2"); // CaseIdsArePinned's first case (physics version 2)
   EXPECT_EQ(id_of(", gravity_direct_below: 2000"), id_of(""));
   EXPECT_EQ(id_of(", gravity_direct_below: -1"), id_of(""));
   EXPECT_NE(id_of(", gravity_direct_below: 1500"), id_of(""));
