@@ -148,27 +148,49 @@ double FarDebris::gravity(const Particles& p, const gravity::Options& opt, gravi
     potential = gravity::direct_compute(pos_active_, mass_active_, opt.softening, acc_active_);
   }
 
-  // The active monopole acting on each retired particle, and its reaction spread over the active mass.
-  double M_a = 0.0;
-  Vec3 X_a = Vec3::Zero();
+  // Retired against active, the pair sum expanded to second order in the active grains' offsets y from
+  // their centre of mass X (the dipole term vanishes there): with phi(r) = -G / |r| and S = sum m y y^T,
+  //   U_i = m_i [M phi(r_i) + S : grad grad phi(r_i) / 2],   r_i = x_i - X.
+  // Each force is minus the gradient of that one potential, X and S moving with the active grains, so
+  // momentum, angular momentum and energy stay conserved: the retired grain feels the monopole and the active
+  // mass's quadrupole; the active grains feel the reaction as a uniform acceleration plus the retired cloud's
+  // tidal field -T y, T = sum_i m_i grad grad phi(r_i).
+  double M = 0.0;
+  Vec3 X = Vec3::Zero();
   for (std::size_t k = 0; k < na; ++k) {
-    M_a += mass_active_[k];
-    X_a += mass_active_[k] * pos_active_.get(k);
+    M += mass_active_[k];
+    X += mass_active_[k] * pos_active_.get(k);
   }
-  X_a /= M_a;
+  X /= M;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < na; ++k) {
+    const Vec3 y = pos_active_.get(k) - X;
+    S.noalias() += mass_active_[k] * y * y.transpose();
+  }
+  const double G = gravity::G, trace_S = S.trace();
   Vec3 pull_total = Vec3::Zero(); // sum of m_i a_i over the retired particles
+  Eigen::Matrix3d T = Eigen::Matrix3d::Zero();
   acc.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!retired_[i]) continue;
-    const Vec3 d = p.pos.get(i) - X_a;
-    const double r = d.norm();
-    const Vec3 a_i = -gravity::G * M_a / (r * r * r) * d;
+    const Vec3 r = p.pos.get(i) - X;
+    const double r2 = r.squaredNorm(), inv_r = 1.0 / std::sqrt(r2), inv_r3 = inv_r / r2, inv_r5 = inv_r3 / r2;
+    const Vec3 Sr = S * r;
+    const double rSr = r.dot(Sr);
+    // grad phi, grad grad phi, and S contracted with the third derivative of phi.
+    const Vec3 grad = G * inv_r3 * r;
+    const Eigen::Matrix3d hess =
+        G * (inv_r3 * Eigen::Matrix3d::Identity() - 3.0 * inv_r5 * r * r.transpose());
+    const Vec3 third = -G * (3.0 * inv_r5 * (trace_S * r + 2.0 * Sr) - 15.0 * inv_r5 / r2 * rSr * r);
+    const Vec3 a_i = -(M * grad + 0.5 * third);
     acc.set(i, a_i);
     pull_total += p.mass[i] * a_i;
-    potential -= gravity::G * M_a * p.mass[i] / r;
+    T.noalias() += p.mass[i] * hess;
+    potential += p.mass[i] * (-G * M * inv_r + 0.5 * G * (trace_S * inv_r3 - 3.0 * rSr * inv_r5));
   }
-  const Vec3 reaction = -pull_total / M_a;
-  for (std::size_t k = 0; k < na; ++k) acc.set(active_[k], acc_active_.get(k) + reaction);
+  const Vec3 reaction = -pull_total / M;
+  for (std::size_t k = 0; k < na; ++k)
+    acc.set(active_[k], acc_active_.get(k) + reaction - T * (pos_active_.get(k) - X));
   return potential;
 }
 

@@ -1,8 +1,9 @@
 // Far-flung debris pays nothing (docs/solver.md, "Retiring escaped debris"): a particle that has escaped for
 // good is retired from the contact search and from the particle-particle gravity sum. A retired particle
-// still moves, under the monopole of the active particles (their total mass at their centre of mass), and
-// the active particles feel the equal and opposite reaction as a uniform acceleration, so momentum and
-// angular momentum stay exact and the energy of the modified system is conserved. Retired particles do not
+// still moves, in the field of the active particles expanded about their centre of mass (monopole and
+// quadrupole), and the active particles feel the reaction: a uniform acceleration plus the retired cloud's
+// tidal field. Both come from one potential, so momentum and angular momentum stay exact and the energy of the
+// modified system is conserved. Retired particles do not
 // attract one another: once receding and unbound beyond the retirement distance, their mutual pull cannot
 // bring them back into the outcome.
 //

@@ -165,6 +165,64 @@ TEST(FarDebris, ConservationLawsHoldWithRetiredParticles) {
   EXPECT_LT(std::abs(sim.ledger().total() - e0.total()) / (e0.kinetic + e0.rotational), 1e-3);
 }
 
+TEST(FarDebris, FarFieldForcesMatchTheDirectSum) {
+  // The pile active, the five probes (3.5 R out) retired: each side's far-field forces against the exact
+  // pair sums. Measured here: retired accelerations within 1.0-1.7e-3 of exact (3.3-6.4e-3 with the monopole
+  // alone, so the 3e-3 bound needs the quadrupole term); the pile's mean pull (the uniform reaction) within
+  // 2.3e-3; the tidal part (pull minus its mean) with an rms error of 0.57 of itself (1.0 without the tidal
+  // term: the bound 0.7 needs it). The tidal error is large because the probes are only 2.5 R from the pile's
+  // near edge, where the next order of the expansion is ~(3/2) y/d ~ 0.4 of the first.
+  const Particles p = scene();
+  const std::size_t n = p.size();
+  std::vector<std::uint8_t> flags(n);
+  for (std::size_t i = 0; i < n; ++i) flags[i] = i >= A;
+  FarDebris debris(3.0 * kR, n);
+  debris.restore(flags, {});
+  gravity::Options opt;
+  opt.method = gravity::Method::Direct;
+  opt.softening = 2.0 * p.radius[0];
+  gravity::Tree tree;
+  Vec3Array acc;
+  debris.gravity(p, opt, tree, acc);
+  // Exact: Newton between retired and active (no pair is closer than the softening length).
+  const auto pull = [&](std::size_t on, std::size_t from) {
+    const Vec3 d = p.pos.get(from) - p.pos.get(on);
+    return Vec3(gravity::G * p.mass[from] / std::pow(d.norm(), 3) * d);
+  };
+  for (std::size_t i = A; i <= E; ++i) {
+    Vec3 exact = Vec3::Zero();
+    for (std::size_t j = 0; j < A; ++j) exact += pull(i, j);
+    EXPECT_LT((acc.get(i) - exact).norm(), 3e-3 * exact.norm()) << "retired " << i;
+  }
+  Vec3Array pos_active;
+  pos_active.resize(A);
+  std::vector<double> mass_active(p.mass.begin(), p.mass.begin() + A);
+  for (std::size_t j = 0; j < A; ++j) pos_active.set(j, p.pos.get(j));
+  Vec3Array acc_active;
+  gravity::direct_compute(pos_active, mass_active, opt.softening, acc_active);
+  // The tidal part: the pull minus its mass-weighted mean over the pile.
+  std::vector<Vec3> exact(A, Vec3::Zero()), modelled(A);
+  Vec3 mean_exact = Vec3::Zero(), mean_modelled = Vec3::Zero();
+  double mass = 0.0;
+  for (std::size_t j = 0; j < A; ++j) {
+    for (std::size_t i = A; i <= E; ++i) exact[j] += pull(j, i);
+    modelled[j] = acc.get(j) - acc_active.get(j);
+    mean_exact += p.mass[j] * exact[j];
+    mean_modelled += p.mass[j] * modelled[j];
+    mass += p.mass[j];
+  }
+  mean_exact /= mass;
+  mean_modelled /= mass;
+  EXPECT_LT((mean_modelled - mean_exact).norm(), 3e-3 * mean_exact.norm());
+  double err2 = 0.0, tide2 = 0.0;
+  for (std::size_t j = 0; j < A; ++j) {
+    const Vec3 tide = exact[j] - mean_exact;
+    err2 += (modelled[j] - mean_modelled - tide).squaredNorm();
+    tide2 += tide.squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(err2 / tide2), 0.7) << "rms";
+}
+
 TEST(FarDebris, NeighbourListLeavesSkippedParticlesOut) {
   Particles p = scene();
   NeighbourList all, some;
