@@ -9,24 +9,29 @@ namespace rubble {
 namespace {
 
 // Mass, centre of mass and mean velocity of a set of particles, in index order (deterministic).
+// Built by add() for each member, then finish().
 struct Frame {
   double mass = 0.0;
   Vec3 centre = Vec3::Zero(), velocity = Vec3::Zero();
+
+  void add(const Particles& p, const Vec3Array& vel, std::size_t i) {
+    mass += p.mass[i];
+    centre += p.mass[i] * p.pos.get(i);
+    velocity += p.mass[i] * vel.get(i);
+  }
+  void finish() {
+    if (mass <= 0.0) return;
+    centre /= mass;
+    velocity /= mass;
+  }
 };
 
 template <class InSet>
 Frame frame_of(const Particles& p, const Vec3Array& vel, InSet in_set) {
   Frame f;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!in_set(i)) continue;
-    f.mass += p.mass[i];
-    f.centre += p.mass[i] * p.pos.get(i);
-    f.velocity += p.mass[i] * vel.get(i);
-  }
-  if (f.mass > 0.0) {
-    f.centre /= f.mass;
-    f.velocity /= f.mass;
-  }
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (in_set(i)) f.add(p, vel, i);
+  f.finish();
   return f;
 }
 
@@ -70,16 +75,9 @@ std::vector<Frame> remnant_frames(const Particles& p, const Vec3Array& vel, cons
     }
   for (std::size_t i = 0; i < p.size(); ++i) {
     const int c = clumps.label[i];
-    if (c < 0 || frame_of_clump[c] < 0) continue;
-    Frame& f = frames[frame_of_clump[c]];
-    f.mass += p.mass[i];
-    f.centre += p.mass[i] * p.pos.get(i);
-    f.velocity += p.mass[i] * vel.get(i);
+    if (c >= 0 && frame_of_clump[c] >= 0) frames[frame_of_clump[c]].add(p, vel, i);
   }
-  for (Frame& f : frames) {
-    f.centre /= f.mass;
-    f.velocity /= f.mass;
-  }
+  for (Frame& f : frames) f.finish();
   return frames;
 }
 
