@@ -11,6 +11,7 @@
 #pragma once
 
 #include "solver/contact/neighbours.hpp"
+#include "solver/core/morton.hpp"
 #include "solver/core/particles.hpp"
 #include "solver/scene/material.hpp"
 
@@ -75,19 +76,11 @@ inline Pack pack_make(std::size_t n, PackOrder order = PackOrder::Lattice, std::
   if (order == PackOrder::Random) std::shuffle(idx.begin(), idx.end(), rng);
   if (order == PackOrder::Morton) {
     // Sites lie on a grid of a / 2: interleave the bits of their grid coordinates (offset to >= 0).
-    auto spread = [](std::uint64_t v) { // 21 bits -> every third of 63
-      v &= 0x1fffff;
-      v = (v | v << 32) & 0x1f00000000ffffULL;
-      v = (v | v << 16) & 0x1f0000ff0000ffULL;
-      v = (v | v << 8) & 0x100f00f00f00f00fULL;
-      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-      v = (v | v << 2) & 0x1249249249249249ULL;
-      return v;
-    };
     auto key = [&](std::size_t s) {
       std::uint64_t k = 0;
       for (int c = 0; c < 3; ++c)
-        k |= spread(static_cast<std::uint64_t>(std::lround(sites[s][c] / (0.5 * a)) + 2 * half + 2)) << c;
+        k |= morton_spread(static_cast<std::uint64_t>(std::lround(sites[s][c] / (0.5 * a)) + 2 * half + 2))
+             << c;
       return k;
     };
     std::sort(idx.begin(), idx.end(), [&](std::size_t u, std::size_t v) {

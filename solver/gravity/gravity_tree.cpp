@@ -1,6 +1,7 @@
 // Barnes-Hut octree: Morton-sorted particles, depth-first node array with skip links (stackless walk),
 // monopole + traceless quadrupole about each cell's centre of mass, and a group walk (one interaction list
 // per group of nearby particles, applied to each of them with vectorised loops).
+#include "solver/core/morton.hpp"
 #include "solver/core/parallel.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/gravity/gravity_simd.hpp"
@@ -18,17 +19,6 @@ namespace {
 
 constexpr int kMaxLevel = 21; // 21 bits per axis in a 63-bit Morton key
 constexpr std::int32_t kLeafAsParticles = 2;
-
-// Spread the low 21 bits of v so that bit k lands at bit 3k.
-std::uint64_t morton_spread(std::uint64_t v) {
-  v &= 0x1fffffULL;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
 
 // Interaction list of one group in float, structure-of-arrays, coordinates relative to the group's centre
 // (gravity_simd.hpp). A view on scratch storage of fixed capacity (all particles, all nodes, the largest
