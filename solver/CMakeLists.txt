@@ -18,6 +18,7 @@ add_library(rubble_solver
   scene/pile_builder.cpp
   scene/replica.cpp
   scene/scene_setup.cpp
+  scene/spin_relax.cpp
   # contact: neighbour lists and soft-sphere forces
   contact/neighbours.cpp
   contact/contacts.cpp

@@ -20,6 +20,7 @@
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_physics.hpp"
 #include "solver/scene/scene_setup.hpp"
+#include "solver/scene/spin_relax.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -28,6 +29,7 @@
 #include <iostream>
 #include <limits>
 #include <omp.h>
+#include <optional>
 #include <xxhash.h>
 
 namespace rubble {
@@ -145,6 +147,28 @@ nlohmann::json retirement_to_json(const FarDebris& d, double R_t) {
           {"event_count", count}};
 }
 
+// Relax-while-spinning (spin_relax.hpp): null when the target was spun up rigidly at t = 0. Each round is the
+// body's state at the end of one correction interval, before its rotation was restored.
+nlohmann::json spin_relax_to_json(const std::optional<SpinRelaxReport>& r, const SceneParams& s) {
+  if (!r) return nullptr;
+  auto round_json = [](const SpinRelaxRound& x) {
+    return nlohmann::json{{"t_s", x.t_s},
+                          {"period_h", json_number(x.period_h)},
+                          {"c_over_a", x.c_over_a},
+                          {"b_over_a", x.b_over_a}};
+  };
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const auto& x : r->rounds) rounds.push_back(round_json(x));
+  return {{"t_tdyn", s.spin_relax_tdyn},
+          {"round_tdyn", s.spin_relax_round_tdyn},
+          {"t_s", r->t_relax_s},
+          {"steps", r->steps},
+          {"shed", r->shed},
+          {"settled", r->settled},
+          {"start", round_json(r->start)},
+          {"rounds", rounds}};
+}
+
 } // namespace
 
 void solve_stop_signals_install() {
@@ -160,6 +184,11 @@ std::string checkpoint_scene_key(const SceneParams& params) {
   // Output-only keys a resumed run may change. Not scene_keys_non_physics(): this list is older, and widening
   // it would change the key of every existing checkpoint (which then would not resume).
   for (const char* output_only : {"pile_cache", "snapshot_every"}) j.erase(output_only);
+  // Keys added later, left out at "off" so that checkpoints from before resume.
+  if (j["spin_relax_tdyn"] == 0) {
+    j.erase("spin_relax_tdyn");
+    j.erase("spin_relax_round_tdyn");
+  }
   // The cost model's -1 replaced the default 2000 (as in scene_canonical): checkpoints from before resume.
   if (j["gravity_direct_below"] == -1) j["gravity_direct_below"] = 2000;
   const std::string text = j.dump();
@@ -219,19 +248,6 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   const double t_end = s.t_end_tdyn * t_dyn;
 
   t0 = Clock::now();
-  SceneState scene;
-  try {
-    scene = scene_assemble(target, projectile, s.b, s.delta_deg, s.P_spin_h, s.v_imp_mps,
-                           s.start_distance_Rt * R_t);
-  } catch (const std::invalid_argument& e) { // a bound orbit that never reaches the start: the scene's fault
-    throw ConfigError(fmt::format("scene: key 'v_imp_mps': {}", e.what()));
-  }
-  // scene_validate checked the start distance against the requested bulk radii; outer grains reach further.
-  if (const double gap = bodies_gap(scene.particles); !(gap > 0.0))
-    throw ConfigError(fmt::format(
-        "scene: key 'start_distance_Rt': at {} R_t the piles' outer grains overlap by {:.4g} m at the start "
-        "(the check with the bulk radii {:.4g} m and {:.4g} m passed); set start_distance_Rt above {:.4g}",
-        s.start_distance_Rt, -gap, R_t, R_p, s.start_distance_Rt + (2.0 * r - gap) / R_t));
   SimulationConfig cfg;
   cfg.material = material_make({.k_n = step.k_n,
                                 .kt_over_kn = s.kt_over_kn,
@@ -244,20 +260,64 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                                 .m = m,
                                 .r = r});
   cfg.dt = step.dt;
-  const std::size_t n = scene.particles.size();
+  const std::size_t n = static_cast<std::size_t>(n_t) + static_cast<std::size_t>(n_p);
   // auto: an explicit gravity_direct_below wins, else the cost model of the dispatched target
   // (deterministic).
-  const gravity::MethodChoice choice =
-      gravity::gravity_method_choose(n, s.gravity_direct_below, simd::target_name());
-  const bool tree = s.gravity == GravityMethod::Tree ||
-                    (s.gravity == GravityMethod::Auto && choice.method == gravity::Method::Tree);
+  auto gravity_choose = [&](std::size_t count) {
+    return gravity::gravity_method_choose(count, s.gravity_direct_below, simd::target_name());
+  };
+  auto tree_for = [&](const gravity::MethodChoice& c) {
+    return s.gravity == GravityMethod::Tree ||
+           (s.gravity == GravityMethod::Auto && c.method == gravity::Method::Tree);
+  };
+  const gravity::MethodChoice choice = gravity_choose(n);
+  const bool tree = tree_for(choice);
   cfg.gravity.method = tree ? gravity::Method::Tree : gravity::Method::Direct;
   cfg.gravity.theta = s.theta;
   cfg.gravity_every = s.gravity_every;
   cfg.skin = s.skin_frac * r;
   cfg.retire_beyond = s.retire_beyond_Rt * R_t;
+  // Relax-while-spinning (spin_relax.hpp): the target alone, spinning, before the collision; its gravity is
+  // chosen for its own size.
+  std::optional<SpinRelaxReport> relax;
+  if (s.spin_relax_tdyn > 0.0 && omega > 0.0) {
+    SimulationConfig relax_cfg = cfg;
+    relax_cfg.gravity.method =
+        tree_for(gravity_choose(n_t)) ? gravity::Method::Tree : gravity::Method::Direct;
+    relax = target_spin_relax(piles.target.particles, omega, R_t, s.spin_relax_tdyn * t_dyn,
+                              s.spin_relax_round_tdyn * t_dyn, relax_cfg);
+    const SpinRelaxRound& last = relax->rounds.back();
+    say(fmt::format("spin relaxation: {} t_dyn in {} rounds, {} steps in {:.1f} s; before the last "
+                    "restore P = {:.3f} h, c/a = {:.3f} (rigid start: c/a = {:.3f}); {} particles shed",
+                    s.spin_relax_tdyn, relax->rounds.size(), relax->steps, relax->seconds, last.period_h,
+                    last.c_over_a, relax->start.c_over_a, relax->shed));
+    if (!relax->settled)
+      warnings.push_back(fmt::format(
+          "spin_relax_tdyn: the target did not settle at P_spin_h = {}: its last round changed c/a from "
+          "{:.3f} "
+          "to {:.3f} and slowed it to P = {:.3f} h; at this spin the pile keeps spreading (beyond its spin "
+          "limit, docs/measurements.md 4c)",
+          s.P_spin_h,
+          relax->rounds.size() > 1 ? relax->rounds[relax->rounds.size() - 2].c_over_a : relax->start.c_over_a,
+          last.c_over_a, last.period_h));
+  }
+
+  SceneState scene;
+  try {
+    scene = scene_assemble(target, projectile, s.b, s.delta_deg, s.P_spin_h, s.v_imp_mps,
+                           s.start_distance_Rt * R_t, /*target_carries_spin=*/relax.has_value());
+  } catch (const std::invalid_argument& e) { // a bound orbit that never reaches the start: the scene's fault
+    throw ConfigError(fmt::format("scene: key 'v_imp_mps': {}", e.what()));
+  }
+  // scene_validate checked the start distance against the requested bulk radii; outer grains reach further.
+  if (const double gap = bodies_gap(scene.particles); !(gap > 0.0))
+    throw ConfigError(fmt::format(
+        "scene: key 'start_distance_Rt': at {} R_t the piles' outer grains overlap by {:.4g} m at the start "
+        "(the check with the bulk radii {:.4g} m and {:.4g} m passed); set start_distance_Rt above {:.4g}",
+        s.start_distance_Rt, -gap, R_t, R_p, s.start_distance_Rt + (2.0 * r - gap) / R_t));
   Simulation sim(std::move(scene.particles), cfg);
-  const double t_setup = seconds_since(t0);
+  const double t_spin_relax = relax ? relax->seconds : 0.0;
+  const double t_setup = seconds_since(t0) - t_spin_relax;
 
   std::vector<std::string> effects = sim.effects().names();
   if (omega > 0.0) effects.push_back("spin");
@@ -265,6 +325,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   if (s.gravity_every > 1) effects.push_back(fmt::format("gravity_every:{}", s.gravity_every));
   if (s.early_stop) effects.push_back("early_stop");
   if (s.retire_beyond_Rt > 0.0) effects.push_back("retire_debris");
+  if (relax) effects.push_back("spin_relax");
   say(fmt::format("scene: N={} ({}+{}), effects [{}], k_n={:.3g} kg/s^2, dt={:.4g} s ({}), t_end={:.4g} s "
                   "({} t_dyn), first contact at t={:.1f} s",
                   n, n_t, n_p, fmt::join(effects, ", "), step.k_n, step.dt, step.limited_by, t_end,
@@ -459,6 +520,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         {"cpu_target", simd::cpu_target_name()},
         {"neighbour_builds", sim.neighbour_builds()},
         {"retirement", retirement_to_json(sim.debris(), R_t)},
+        {"spin_relax", spin_relax_to_json(relax, s)},
         {"stop_reason", stop_reason}}},
       {"outcome", outcome_to_json(outcome)},
       {"diagnostics",
@@ -490,6 +552,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                       {"phases_s",
                        {{"pile", t_pile},
                         {"setup", t_setup},
+                        {"spin_relax", t_spin_relax},
                         {"neighbours", pt.neighbours},
                         {"contacts", pt.contacts},
                         {"gravity", pt.gravity},

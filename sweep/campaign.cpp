@@ -217,9 +217,14 @@ std::string scene_canonical(const nlohmann::json& scene) {
   if (physics.is_object()) {
     for (const auto& k : scene_keys_non_physics()) physics.erase(k);
     // Keys added after cases existed, left out at the value that means "off" so that those cases keep their
-    // ids: replica 0 is the pile as built; retire_beyond_Rt 0 retires nothing.
-    for (const char* key : {"replica", "retire_beyond_Rt"})
+    // ids: replica 0 is the pile as built; retire_beyond_Rt 0 retires nothing; spin_relax_tdyn 0 spins the
+    // settled pile up rigidly. Without spin the relaxation does nothing, so its keys are left out too.
+    for (const char* key : {"replica", "retire_beyond_Rt", "spin_relax_tdyn"})
       if (physics.contains(key) && physics[key] == 0) physics.erase(key);
+    if (!physics.contains("spin_relax_tdyn") || physics.value("P_spin_h", nlohmann::json()) == "inf") {
+      physics.erase("spin_relax_tdyn");
+      physics.erase("spin_relax_round_tdyn");
+    }
     // The default gravity_direct_below (-1, the cost model: gravity_cost.hpp) replaced a fixed 2000: hashing
     // it as 2000 keeps the ids of the cases from before. It chooses differently from 2000 only between the
     // dispatched target's crossover and 2000 particles (the two methods agree to the tree's force error).

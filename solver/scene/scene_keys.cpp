@@ -222,6 +222,9 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_real("skin_frac", &P::skin_frac, non_negative()));
     // Far-flung debris
     t.push_back(key_real("retire_beyond_Rt", &P::retire_beyond_Rt, non_negative()));
+    // Spin set-up
+    t.push_back(key_real("spin_relax_tdyn", &P::spin_relax_tdyn, non_negative()));
+    t.push_back(key_real("spin_relax_round_tdyn", &P::spin_relax_round_tdyn, positive()));
     // Stop rule
     t.push_back(key_real("t_end_tdyn", &P::t_end_tdyn, positive()));
     t.push_back(key_bool("early_stop", &P::early_stop));

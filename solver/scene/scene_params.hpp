@@ -56,6 +56,12 @@ struct SceneParams {
   // the active mass leave the contact search and the pairwise gravity sum. 0 = never.
   double retire_beyond_Rt = 0.0;
 
+  // Relax-while-spinning (solver/scene/spin_relax.hpp): a spinning target is first integrated alone for this
+  // many t_dyn, its rotation restored to P_spin_h every spin_relax_round_tdyn, before the collision. 0 = the
+  // settled pile is given rigid rotation at t = 0. No effect without spin.
+  double spin_relax_tdyn = 0.0;
+  double spin_relax_round_tdyn = 0.5;
+
   // Stop rule
   double t_end_tdyn = 3.0;       // t_dyn = 1 / sqrt(G rho_t)
   bool early_stop = false;       // stop once the outcome has converged (docs/scene.md states the criterion)

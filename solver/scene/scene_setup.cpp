@@ -79,7 +79,7 @@ Approach approach_compute(double gm, double r_contact, double v_imp, double b, d
 }
 
 SceneState scene_assemble(const Pile& target, const Pile& projectile, double b, double delta_deg,
-                          double P_spin_h, double v_imp, double start_distance) {
+                          double P_spin_h, double v_imp, double start_distance, bool target_carries_spin) {
   const Particles& pt = target.particles;
   const Particles& pp = projectile.particles;
   const double M_t = pt.total_mass(), M_p = pp.total_mass(), M = M_t + M_p;
@@ -98,9 +98,13 @@ SceneState scene_assemble(const Pile& target, const Pile& projectile, double b, 
   for (std::size_t i = 0; i < nt; ++i) {
     const Vec3 x = pt.pos.get(i);
     p.pos.set(i, x + x_t);
-    // Rigid rotation: every particle moves with w x r and turns with w (no shear at start).
-    p.vel.set(i, v_t + w.cross(x));
-    p.spin.set(i, w);
+    if (target_carries_spin) {
+      p.vel.set(i, v_t + pt.vel.get(i));
+      p.spin.set(i, pt.spin.get(i));
+    } else { // rigid rotation: every particle moves with w x r and turns with w (no shear at start)
+      p.vel.set(i, v_t + w.cross(x));
+      p.spin.set(i, w);
+    }
     p.mass[i] = pt.mass[i];
     p.radius[i] = pt.radius[i];
     p.body[i] = static_cast<std::int32_t>(Body::Target);

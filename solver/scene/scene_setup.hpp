@@ -30,7 +30,10 @@ struct SceneState {
   double omega = 0.0; // target spin rate, rad/s (0 for P = inf)
 };
 
+// target_carries_spin: the target pile's own velocities and spins are its rotation (relaxed while spinning,
+// spin_relax.hpp); otherwise the pile is at rest and is given rigid rotation at 2 pi / P_spin_h about +z.
 SceneState scene_assemble(const Pile& target, const Pile& projectile, double b, double delta_deg,
-                          double P_spin_h, double v_imp, double start_distance);
+                          double P_spin_h, double v_imp, double start_distance,
+                          bool target_carries_spin = false);
 
 } // namespace rubble

@@ -111,6 +111,11 @@ std::vector<std::string> scene_validate(const SceneParams& p) {
         fmt::format("scene: key 'retire_beyond_Rt': {} is too close to the remnant for the escape "
                     "test; use 0 (never retire) or >= 2",
                     p.retire_beyond_Rt));
+  if (p.spin_relax_tdyn > 0.0 && p.spin_relax_round_tdyn > p.spin_relax_tdyn)
+    throw ConfigError(
+        fmt::format("scene: key 'spin_relax_round_tdyn': {} is longer than spin_relax_tdyn = {} "
+                    "(the spin would never be restored before the collision)",
+                    p.spin_relax_round_tdyn, p.spin_relax_tdyn));
   if (p.early_stop && p.early_stop_check_tdyn >= p.t_end_tdyn)
     throw ConfigError(fmt::format("scene: early_stop_check_tdyn = {} must be below t_end_tdyn = {} (no check "
                                   "would happen before the end)",

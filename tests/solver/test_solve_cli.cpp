@@ -1,5 +1,6 @@
 // `rubble solve` end to end on the tiny scene: files, fields, reproducibility, refusals with exit codes.
 #include "solver/io/hdf5_io.hpp"
+#include "tests/expect_contains.hpp"
 
 #include <algorithm>
 #include <array>
@@ -97,6 +98,36 @@ TEST(SolveCli, RetiredDebrisIsRecorded) {
   // The ledger, with the retirement term, still closes within the hard cases' bound (kEnergyTol = 5e-3 in
   // tests/hard/test_hard_cases.cpp; this run measured 4e-4).
   EXPECT_LT(j["diagnostics"]["energy_drift_rel"].get<double>(), 5e-3);
+}
+
+TEST(SolveCli, SpinRelaxationIsRecorded) {
+  // P = 3 h is beyond the tiny pile's spin limit (docs/measurements.md 4c): it relaxes in two rounds, does
+  // not settle, and the run says so.
+  const fs::path out = scratch("spin-relax");
+  const CliRun r =
+      rubble("solve " + kTiny + cache_opt() +
+             " --set P_spin_h=3 --set spin_relax_tdyn=0.2 --set spin_relax_round_tdyn=0.1 --threads 1 "
+             "--out " +
+             out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = result_of(out);
+  const auto& relax = j["numerics"]["spin_relax"];
+  ASSERT_TRUE(relax.is_object()) << relax;
+  EXPECT_EQ(relax["rounds"].size(), 2u);
+  EXPECT_GT(relax["steps"].get<int>(), 0);
+  EXPECT_NEAR(relax["start"]["period_h"].get<double>(), 3.0, 1e-9);
+  EXPECT_NE(std::find(j["effects"].begin(), j["effects"].end(), "spin_relax"), j["effects"].end());
+  EXPECT_GT(j["timing"]["phases_s"]["spin_relax"].get<double>(), 0.0);
+  if (!relax["settled"].get<bool>()) {
+    EXPECT_CONTAINS(j["diagnostics"]["warnings"].dump(), "did not settle");
+  }
+  // A rigid spin-up records no relaxation.
+  const fs::path rigid = scratch("spin-rigid");
+  ASSERT_EQ(
+      rubble("solve " + kTiny + cache_opt() + " --set P_spin_h=3 --threads 1 --quiet --out " + rigid.string())
+          .code,
+      0);
+  EXPECT_TRUE(result_of(rigid)["numerics"]["spin_relax"].is_null());
 }
 
 TEST(SolveCli, SameInputSameOutcome) {

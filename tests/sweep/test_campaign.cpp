@@ -221,6 +221,19 @@ TEST(Campaign, RetirementOffKeepsTheIdAndOnChangesIt) {
   EXPECT_NE(id(", retire_beyond_Rt: 3"), id(", retire_beyond_Rt: 5"));
 }
 
+TEST(Campaign, SpinRelaxationOffOrWithoutSpinKeepsTheId) {
+  const auto id = [](const std::string& extra) {
+    return campaign_parse("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6" + extra + "}\n", "r.yaml").cases.at(0).id;
+  };
+  // Off (0) is the rigid spin-up every earlier case had; without spin there is nothing to relax.
+  EXPECT_EQ(id(", P_spin_h: 3"), id(", P_spin_h: 3, spin_relax_tdyn: 0"));
+  EXPECT_EQ(id(", P_spin_h: 3"), id(", P_spin_h: 3, spin_relax_tdyn: 0, spin_relax_round_tdyn: 0.25"));
+  EXPECT_EQ(id(""), id(", spin_relax_tdyn: 2"));
+  EXPECT_NE(id(", P_spin_h: 3"), id(", P_spin_h: 3, spin_relax_tdyn: 2"));
+  EXPECT_NE(id(", P_spin_h: 3, spin_relax_tdyn: 2"),
+            id(", P_spin_h: 3, spin_relax_tdyn: 2, spin_relax_round_tdyn: 0.25"));
+}
+
 TEST(Campaign, ReplicasMultiplyEveryPointAndReplicaZeroKeepsItsId) {
   const std::string plain = "name: r\ngrid:\n  - {b: 0, v_imp_mps: [6, 8]}\n";
   const auto one = campaign_parse(plain, "r.yaml");
