@@ -244,7 +244,7 @@ std::string case_id_compute(const nlohmann::json& scene) {
 
 double case_cost(const SceneParams& p) {
   const SceneEstimate e = scene_estimate(p); // the solver's step rule (solver/scene/scene_physics.hpp)
-  return e.particles * e.steps;
+  return e.particles * e.steps + e.relax_particle_steps;
 }
 
 std::string case_yaml(const Case& c) {

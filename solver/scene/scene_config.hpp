@@ -63,7 +63,8 @@ struct SceneEstimate {
   double m_particle_kg = 0; // M_t / N_t
   double r_particle_m = 0;  // R_t (phi / N_t)^(1/3)
   double k_n = 0, tau_s = 0, dt_s = 0, t_end_s = 0;
-  double steps = 0;        // ceil(t_end / dt)
+  double steps = 0;                // ceil(t_end / dt)
+  double relax_particle_steps = 0; // the spin relaxation's N_t x ceil(t_relax / dt) (0 when off or no spin)
   double memory_bytes = 0; // particles x the measured peak resident bytes per particle (scene_validate.cpp)
 };
 SceneEstimate scene_estimate(const SceneParams& p);

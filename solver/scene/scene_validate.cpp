@@ -35,6 +35,8 @@ SceneEstimate scene_estimate(const SceneParams& p) {
   e.dt_s = step.dt;
   e.t_end_s = p.t_end_tdyn * physics::t_dyn(p.density_kgm3);
   e.steps = std::ceil(e.t_end_s / e.dt_s);
+  if (p.spin_relax_tdyn > 0.0 && std::isfinite(p.P_spin_h))
+    e.relax_particle_steps = n_t * std::ceil(p.spin_relax_tdyn * physics::t_dyn(p.density_kgm3) / e.dt_s);
   e.memory_bytes = e.particles * kBytesPerParticle;
   return e;
 }

@@ -14,3 +14,6 @@ foreach(t reader xdmf show report install)
   set_tests_properties(python_${t} PROPERTIES FIXTURES_REQUIRED python_case ENVIRONMENT "${PY_ENV}"
     LABELS python SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+# scripts/spin_limit.py's formulas against closed forms: no fixture needed.
+add_test(NAME python_spin_limit COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_spin_limit.py)
+set_tests_properties(python_spin_limit PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)

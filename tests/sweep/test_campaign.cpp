@@ -135,6 +135,13 @@ TEST(Campaign, CostModelMatchesTheStudyTimeStep) {
   SceneParams q = p;
   q.N_p = 2000;
   EXPECT_NEAR(case_cost(q) - case_cost(p), 1000 * steps, 1e-6 * case_cost(p));
+  // A spin relaxation of 2 t_dyn integrates the target alone for 2/3 of the run's 3 t_dyn: N_t x 2/3 steps.
+  // Without spin there is no relaxation, so no cost.
+  SceneParams r = p;
+  r.spin_relax_tdyn = 2.0;
+  EXPECT_EQ(case_cost(r), case_cost(p));
+  r.P_spin_h = 3.0;
+  EXPECT_NEAR(case_cost(r) - case_cost(p), 10000 * steps * 2.0 / 3.0, 1e-6 * case_cost(p));
 }
 
 TEST(Campaign, CaseYamlRoundTripsToTheSameCase) {
