@@ -53,17 +53,18 @@ def main():
     ap.add_argument("--tdyn", type=float, default=3.0, help="relaxation time, t_dyn (restores every 0.5)")
     ap.add_argument("--density", type=float, default=2000.0)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--pile-collapse-mu-s", type=float, default=0.5, help="the builder's collapse friction")
     ap.add_argument("--out", default="out/spin-limit")
     args = ap.parse_args()
     rows = []
     for P in args.periods:
-        out = os.path.join(args.out, f"N{args.N_t}-s{args.seed}-P{P:g}")
+        out = os.path.join(args.out, f"N{args.N_t}-s{args.seed}-mu{args.pile_collapse_mu_s:g}-P{P:g}")
         if not os.path.exists(os.path.join(out, "result.json")):
             cmd = [args.rubble, "solve", "campaigns/scenes/headon.yaml", "--quiet", "--threads", str(args.threads),
                    "--out", out]
             for kv in (f"N_t={args.N_t}", f"seed={args.seed}", f"P_spin_h={P:g}", f"density_kgm3={args.density:g}",
                        f"spin_relax_tdyn={args.tdyn:g}", "spin_relax_round_tdyn=0.5", "start_distance_Rt=100",
-                       "t_end_tdyn=0.01", "snapshot_frames=0"):
+                       "t_end_tdyn=0.01", "snapshot_frames=0", f"pile_collapse_mu_s={args.pile_collapse_mu_s:g}"):
                 cmd += ["--set", kv]
             subprocess.run(cmd, check=True)
         res = json.load(open(os.path.join(out, "result.json")))
@@ -74,7 +75,7 @@ def main():
         rows.append((P, omega2, relax["settled"], start["c_over_a"], last["c_over_a"], last["b_over_a"],
                      last["period_h"], friction_angle_needed(omega2, start["b_over_a"], start["c_over_a"]),
                      friction_angle_needed(omega2, last["b_over_a"], last["c_over_a"])))
-    print(f"N_t = {args.N_t}, seed {args.seed}, relaxed {args.tdyn:g} t_dyn (spin restored every 0.5 t_dyn), "
+    print(f"N_t = {args.N_t}, seed {args.seed}, collapse friction {args.pile_collapse_mu_s:g}, relaxed {args.tdyn:g} t_dyn (spin restored every 0.5 t_dyn), "
           f"rho = {args.density:g} kg/m^3")
     print("| P (h) | Omega^2 = w^2/(pi G rho) | settled | c/a start -> end | b/a end | P before last restore (h) "
           "| phi needed, start shape (deg) | phi needed, end shape (deg) |")

@@ -185,6 +185,7 @@ std::string checkpoint_scene_key(const SceneParams& params) {
   // it would change the key of every existing checkpoint (which then would not resume).
   for (const char* output_only : {"pile_cache", "snapshot_every"}) j.erase(output_only);
   // Keys added later, left out at "off" so that checkpoints from before resume.
+  if (j["pile_collapse_mu_s"] == kCollapseFriction) j.erase("pile_collapse_mu_s");
   if (j["spin_relax_tdyn"] == 0) {
     j.erase("spin_relax_tdyn");
     j.erase("spin_relax_round_tdyn");
@@ -201,9 +202,10 @@ ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {
   const double m = nominal.m_particle_kg, r_guess = nominal.r_particle_m;
   const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
   ScenePiles piles;
-  piles.target = pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads}, cache);
-  piles.projectile =
-      pile_obtain({n_p, m, piles.target.particles.radius[0], 0.0, s.seed + 1000003, threads}, cache);
+  piles.target = pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads, s.pile_collapse_mu_s}, cache);
+  piles.projectile = pile_obtain(
+      {n_p, m, piles.target.particles.radius[0], 0.0, s.seed + 1000003, threads, s.pile_collapse_mu_s},
+      cache);
   return piles;
 }
 

@@ -1,5 +1,6 @@
 #include "sweep/campaign.hpp"
 
+#include "solver/scene/pile_builder.hpp"
 #include "solver/scene/replica.hpp"
 
 #include <algorithm>
@@ -221,6 +222,9 @@ std::string scene_canonical(const nlohmann::json& scene) {
     // settled pile up rigidly. Without spin the relaxation does nothing, so its keys are left out too.
     for (const char* key : {"replica", "retire_beyond_Rt", "spin_relax_tdyn"})
       if (physics.contains(key) && physics[key] == 0) physics.erase(key);
+    // The builder's default collapse friction is what every earlier pile had.
+    if (physics.contains("pile_collapse_mu_s") && physics["pile_collapse_mu_s"] == kCollapseFriction)
+      physics.erase("pile_collapse_mu_s");
     if (!physics.contains("spin_relax_tdyn") || physics.value("P_spin_h", nlohmann::json()) == "inf") {
       physics.erase("spin_relax_tdyn");
       physics.erase("spin_relax_round_tdyn");

@@ -14,6 +14,9 @@ namespace rubble {
 // Bump when a change to the builder changes the piles it makes (part of the cache key).
 constexpr int kBuilderVersion = 2;
 
+// The collapse's default static friction (METHOD 1: "friction on").
+constexpr double kCollapseFriction = 0.5;
+
 struct PileRequest {
   int n = 0;
   double particle_mass = 0.0;   // kg
@@ -21,6 +24,9 @@ struct PileRequest {
   double bulk_radius = 0.0;     // m; > 0: rescale lengths so the measured bulk radius is exactly this
   std::uint64_t seed = 1;
   int threads = 0; // 0 = OpenMP default (not part of the key: piles are cached per thread count)
+  // Static friction of the collapse and settle stages (the run's material applies only from t = 0). Lower
+  // packs denser and stronger (scene key pile_collapse_mu_s; docs/measurements.md 4d).
+  double collapse_friction = kCollapseFriction;
 };
 
 struct PileMeasure {

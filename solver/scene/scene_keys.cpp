@@ -222,7 +222,8 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_real("skin_frac", &P::skin_frac, non_negative()));
     // Far-flung debris
     t.push_back(key_real("retire_beyond_Rt", &P::retire_beyond_Rt, non_negative()));
-    // Spin set-up
+    // Pile preparation and spin set-up
+    t.push_back(key_real("pile_collapse_mu_s", &P::pile_collapse_mu_s, non_negative()));
     t.push_back(key_real("spin_relax_tdyn", &P::spin_relax_tdyn, non_negative()));
     t.push_back(key_real("spin_relax_round_tdyn", &P::spin_relax_round_tdyn, positive()));
     // Stop rule

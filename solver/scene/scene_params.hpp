@@ -56,6 +56,9 @@ struct SceneParams {
   // the active mass leave the contact search and the pairwise gravity sum. 0 = never.
   double retire_beyond_Rt = 0.0;
 
+  // Pile preparation (solver/scene/pile_builder.hpp): static friction of the collapse that builds both piles.
+  double pile_collapse_mu_s = 0.5;
+
   // Relax-while-spinning (solver/scene/spin_relax.hpp): a spinning target is first integrated alone for this
   // many t_dyn, its rotation restored to P_spin_h every spin_relax_round_tdyn, before the collision. 0 = the
   // settled pile is given rigid rotation at t = 0. No effect without spin.

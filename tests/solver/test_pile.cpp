@@ -72,6 +72,20 @@ TEST(Pile, DeterministicFromSeed) {
   EXPECT_NE(pile_key(small_request(8)), pile_key(small_request(7)));
 }
 
+TEST(Pile, AFrictionlessCollapsePacksDenser) {
+  // Friction holds a collapsing pack open (random loose packing); without it the grains slide into a denser
+  // random pack. Measured at N = 300, seed 7: 0.599 with the default 0.5, 0.651 without (bound: 0.02, under
+  // half the difference). The key differs; the default's is unchanged.
+  PileRequest q = small_request();
+  q.collapse_friction = 0.0;
+  const Pile dense = pile_build(q);
+  EXPECT_GT(dense.measure.packing_fraction, small_pile().measure.packing_fraction + 0.02);
+  EXPECT_NE(pile_key(q), pile_key(small_request()));
+  PileRequest d = small_request();
+  d.collapse_friction = kCollapseFriction;
+  EXPECT_EQ(pile_key(d), pile_key(small_request()));
+}
+
 TEST(Pile, CachedAndCorruptCacheRebuilt) {
   const auto dir = std::filesystem::temp_directory_path() / "rubble-test-pile-cache";
   std::filesystem::remove_all(dir);

@@ -241,6 +241,14 @@ TEST(Campaign, SpinRelaxationOffOrWithoutSpinKeepsTheId) {
             id(", P_spin_h: 3, spin_relax_tdyn: 2, spin_relax_round_tdyn: 0.25"));
 }
 
+TEST(Campaign, DefaultCollapseFrictionKeepsTheId) {
+  const auto id = [](const std::string& extra) {
+    return campaign_parse("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6" + extra + "}\n", "r.yaml").cases.at(0).id;
+  };
+  EXPECT_EQ(id(""), id(", pile_collapse_mu_s: 0.5"));
+  EXPECT_NE(id(""), id(", pile_collapse_mu_s: 0"));
+}
+
 TEST(Campaign, ReplicasMultiplyEveryPointAndReplicaZeroKeepsItsId) {
   const std::string plain = "name: r\ngrid:\n  - {b: 0, v_imp_mps: [6, 8]}\n";
   const auto one = campaign_parse(plain, "r.yaml");
