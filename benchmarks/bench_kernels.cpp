@@ -5,6 +5,8 @@
 #include "benchmarks/bench_pack.hpp"
 #include "solver/contact/contacts.hpp"
 #include "solver/contact/neighbours.hpp"
+#include "solver/core/simd_target.hpp"
+#include "solver/gravity/gravity_cost.hpp"
 #include "solver/integrate/simulation.hpp"
 
 #include <benchmark/benchmark.h>
@@ -78,7 +80,8 @@ void BM_NeighbourBuild(benchmark::State& state) {
 
 // Simulation::block_advance: 10 contact steps per block (kicks, drift, staleness check and rebuilds,
 // contacts, health checks), gravity off or once per block; time per step = reported time / 10. Gravity as the
-// solver chooses by default: direct below 2000 particles, tree (theta 0.5) above. The pack evolves over the
+// solver chooses by default: the cost model's choice for the dispatched target (gravity_cost.hpp), tree at
+// theta 0.5. The pack evolves over the
 // iterations (it relaxes and, without gravity, slowly expands), as a real run does.
 void block_bench(benchmark::State& state, bool gravity_on) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
@@ -89,7 +92,7 @@ void block_bench(benchmark::State& state, bool gravity_on) {
   cfg.dt = pack.dt;
   cfg.gravity_on = gravity_on;
   cfg.gravity_every = 10;
-  cfg.gravity.method = n < 2000 ? rubble::gravity::Method::Direct : rubble::gravity::Method::Tree;
+  cfg.gravity.method = rubble::gravity::gravity_method_choose(n, -1, rubble::simd::target_name()).method;
   rubble::Simulation sim(std::move(pack.particles), cfg);
   // Phase times and builds since the start of the timed loop (the constructor's first build excluded).
   const rubble::PhaseTimes t0 = sim.times();
