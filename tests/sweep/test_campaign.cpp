@@ -218,10 +218,14 @@ TEST(Campaign, ErrorsNameFileLineAndKey) {
 
 // ---- Replicas and search blocks (docs/sweep.md) ----
 
+// The case id of a one-point campaign at b = 0, 6 m/s plus the given grid keys (", key: value, ...").
+namespace {
+std::string id(const std::string& extra) {
+  return campaign_parse("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6" + extra + "}\n", "r.yaml").cases.at(0).id;
+}
+} // namespace
+
 TEST(Campaign, RetirementOffKeepsTheIdAndOnChangesIt) {
-  const auto id = [](const std::string& extra) {
-    return campaign_parse("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6" + extra + "}\n", "r.yaml").cases.at(0).id;
-  };
   // retire_beyond_Rt 0 is what every case before the key meant: same id. Any other value is other physics.
   EXPECT_EQ(id(""), id(", retire_beyond_Rt: 0"));
   EXPECT_NE(id(""), id(", retire_beyond_Rt: 3"));
@@ -229,9 +233,6 @@ TEST(Campaign, RetirementOffKeepsTheIdAndOnChangesIt) {
 }
 
 TEST(Campaign, SpinRelaxationOffOrWithoutSpinKeepsTheId) {
-  const auto id = [](const std::string& extra) {
-    return campaign_parse("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6" + extra + "}\n", "r.yaml").cases.at(0).id;
-  };
   // Off (0) is the rigid spin-up every earlier case had; without spin there is nothing to relax.
   EXPECT_EQ(id(", P_spin_h: 3"), id(", P_spin_h: 3, spin_relax_tdyn: 0"));
   EXPECT_EQ(id(", P_spin_h: 3"), id(", P_spin_h: 3, spin_relax_tdyn: 0, spin_relax_round_tdyn: 0.25"));
@@ -242,9 +243,6 @@ TEST(Campaign, SpinRelaxationOffOrWithoutSpinKeepsTheId) {
 }
 
 TEST(Campaign, DefaultCollapseFrictionKeepsTheId) {
-  const auto id = [](const std::string& extra) {
-    return campaign_parse("name: r\ngrid:\n  - {b: 0, v_imp_mps: 6" + extra + "}\n", "r.yaml").cases.at(0).id;
-  };
   EXPECT_EQ(id(""), id(", pile_collapse_mu_s: 0.5"));
   EXPECT_NE(id(""), id(", pile_collapse_mu_s: 0"));
 }
