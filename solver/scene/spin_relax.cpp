@@ -84,14 +84,16 @@ SpinRelaxReport target_spin_relax(Particles& target, double omega, double bulk_r
 
   cfg.retire_beyond = 0.0; // the target alone: nothing to retire
   Simulation sim(target, cfg);
-  for (double t_next = round_s;; t_next += round_s) {
-    const double t_stop = std::min(t_next, t_relax_s);
+  // Round k ends at k round_s, the last at t_relax_s (counted, not summed: a sum of round_s could fall an ulp
+  // short of t_relax_s and add an empty round).
+  const auto rounds = static_cast<int>(std::ceil(t_relax_s / round_s * (1.0 - 1e-12)));
+  for (int k = 1; k <= rounds; ++k) {
+    const double t_stop = k == rounds ? t_relax_s : k * round_s;
     while (sim.time() < t_stop) sim.block_advance();
     Particles& p = sim.particles_mutable();
     const std::vector<std::uint8_t> member = body_members(p, bulk_radius);
     report.rounds.push_back(round_measure(p, member, sim.time()));
     rotation_restore(p, member, omega);
-    if (t_stop >= t_relax_s) break;
   }
   const SpinRelaxRound& last = report.rounds.back();
   const SpinRelaxRound& before =
