@@ -147,10 +147,11 @@ nlohmann::json retirement_to_json(const FarDebris& d, double R_t) {
           {"event_count", count}};
 }
 
-// Relax-while-spinning (spin_relax.hpp): null when the target was spun up rigidly at t = 0. Each round is the
-// body's state at the end of one correction interval, before its rotation was restored.
+// Relax-while-spinning (spin_relax.hpp): {"t_tdyn": 0} when no relaxation ran (the target was spun up rigidly
+// at t = 0, or does not spin). Each round is the body's state at the end of one correction interval, before its
+// rotation was restored.
 nlohmann::json spin_relax_to_json(const std::optional<SpinRelaxReport>& r, const SceneParams& s) {
-  if (!r) return nullptr;
+  if (!r) return {{"t_tdyn", 0.0}};
   auto round_json = [](const SpinRelaxRound& x) {
     return nlohmann::json{{"t_s", x.t_s},
                           {"period_h", json_number(x.period_h)},

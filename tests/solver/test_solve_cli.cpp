@@ -127,7 +127,7 @@ TEST(SolveCli, SpinRelaxationIsRecorded) {
       rubble("solve " + kTiny + cache_opt() + " --set P_spin_h=3 --threads 1 --quiet --out " + rigid.string())
           .code,
       0);
-  EXPECT_TRUE(result_of(rigid)["numerics"]["spin_relax"].is_null());
+  EXPECT_EQ(result_of(rigid)["numerics"]["spin_relax"], nlohmann::json({{"t_tdyn", 0.0}}));
 }
 
 TEST(SolveCli, SameInputSameOutcome) {
