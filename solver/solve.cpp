@@ -148,8 +148,8 @@ nlohmann::json retirement_to_json(const FarDebris& d, double R_t) {
 }
 
 // Relax-while-spinning (spin_relax.hpp): {"t_tdyn": 0} when no relaxation ran (the target was spun up rigidly
-// at t = 0, or does not spin). Each round is the body's state at the end of one correction interval, before its
-// rotation was restored.
+// at t = 0, or does not spin). Each round is the body's state at the end of one correction interval, before
+// its rotation was restored.
 nlohmann::json spin_relax_to_json(const std::optional<SpinRelaxReport>& r, const SceneParams& s) {
   if (!r) return {{"t_tdyn", 0.0}};
   auto round_json = [](const SpinRelaxRound& x) {
@@ -185,14 +185,7 @@ std::string checkpoint_scene_key(const SceneParams& params) {
   // Output-only keys a resumed run may change. Not scene_keys_non_physics(): this list is older, and widening
   // it would change the key of every existing checkpoint (which then would not resume).
   for (const char* output_only : {"pile_cache", "snapshot_every"}) j.erase(output_only);
-  // Keys added later, left out at "off" so that checkpoints from before resume.
-  if (j["pile_collapse_mu_s"] == kCollapseFriction) j.erase("pile_collapse_mu_s");
-  if (j["spin_relax_tdyn"] == 0) {
-    j.erase("spin_relax_tdyn");
-    j.erase("spin_relax_round_tdyn");
-  }
-  // The cost model's -1 replaced the default 2000 (as in scene_canonical): checkpoints from before resume.
-  if (j["gravity_direct_below"] == -1) j["gravity_direct_below"] = 2000;
+  scene_json_as_before(j); // keys added later: checkpoints from before resume
   const std::string text = j.dump();
   return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
 }
@@ -300,9 +293,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
           "{:.3f} "
           "to {:.3f} and slowed it to P = {:.3f} h; at this spin the pile keeps spreading (beyond its spin "
           "limit, docs/measurements.md 4c)",
-          s.P_spin_h,
-          relax->rounds.size() > 1 ? relax->rounds[relax->rounds.size() - 2].c_over_a : relax->start.c_over_a,
-          last.c_over_a, last.period_h));
+          s.P_spin_h, relax->before_last().c_over_a, last.c_over_a, last.period_h));
   }
 
   SceneState scene;

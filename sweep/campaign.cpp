@@ -1,6 +1,5 @@
 #include "sweep/campaign.hpp"
 
-#include "solver/scene/pile_builder.hpp"
 #include "solver/scene/replica.hpp"
 
 #include <algorithm>
@@ -217,23 +216,17 @@ std::string scene_canonical(const nlohmann::json& scene) {
   nlohmann::json physics = scene;
   if (physics.is_object()) {
     for (const auto& k : scene_keys_non_physics()) physics.erase(k);
-    // Keys added after cases existed, left out at the value that means "off" so that those cases keep their
-    // ids: replica 0 is the pile as built; retire_beyond_Rt 0 retires nothing; spin_relax_tdyn 0 spins the
-    // settled pile up rigidly. Without spin the relaxation does nothing, so its keys are left out too.
-    for (const char* key : {"replica", "retire_beyond_Rt", "spin_relax_tdyn"})
+    // Keys added after cases existed (scene_json_as_before: the cost model's -1 hashed as 2000, which it
+    // chooses differently from only between the dispatched target's crossover and 2000 particles; the
+    // default collapse friction; no spin relaxation). Case ids also leave out replica 0 (the pile as built)
+    // and retire_beyond_Rt 0 (retires nothing), and the relaxation without spin, where it does nothing.
+    scene_json_as_before(physics);
+    for (const char* key : {"replica", "retire_beyond_Rt"})
       if (physics.contains(key) && physics[key] == 0) physics.erase(key);
-    // The builder's default collapse friction is what every earlier pile had.
-    if (physics.contains("pile_collapse_mu_s") && physics["pile_collapse_mu_s"] == kCollapseFriction)
-      physics.erase("pile_collapse_mu_s");
-    if (!physics.contains("spin_relax_tdyn") || physics.value("P_spin_h", nlohmann::json()) == "inf") {
+    if (physics.value("P_spin_h", nlohmann::json()) == "inf") {
       physics.erase("spin_relax_tdyn");
       physics.erase("spin_relax_round_tdyn");
     }
-    // The default gravity_direct_below (-1, the cost model: gravity_cost.hpp) replaced a fixed 2000: hashing
-    // it as 2000 keeps the ids of the cases from before. It chooses differently from 2000 only between the
-    // dispatched target's crossover and 2000 particles (the two methods agree to the tree's force error).
-    if (physics.contains("gravity_direct_below") && physics["gravity_direct_below"] == -1)
-      physics["gravity_direct_below"] = 2000;
   }
   std::string out;
   canonical_write(physics, out);

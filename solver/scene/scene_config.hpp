@@ -84,6 +84,12 @@ void scene_limits_check(const SceneParams& p, const ResourceLimits& limits = {})
 // null).
 nlohmann::json scene_to_json(const SceneParams& p);
 
+// Hashing a scene (case ids, checkpoint keys): keys added after hashes existed are left out at the value
+// that means "as before", so that earlier cases keep their ids and earlier checkpoints resume. The cost
+// model's gravity_direct_below -1 is hashed as the 2000 it replaced; the builder's default collapse friction
+// and an unused spin relaxation are left out.
+void scene_json_as_before(nlohmann::json& j);
+
 // Inverse of scene_to_json: defaults, then the preset, then every key present (values checked as in YAML;
 // a number key takes a JSON number or the string "inf"). Errors name `source`.
 SceneParams scene_from_json(const nlohmann::json& j, const std::string& source = "json");

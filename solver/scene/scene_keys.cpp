@@ -1,5 +1,6 @@
 // The scene's key table and presets: every key with its range and serialisation, the presets, applying YAML
 // maps, overrides and JSON onto SceneParams, and writing them back (schema: docs/scene.md).
+#include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_values.hpp"
 
@@ -419,6 +420,16 @@ nlohmann::json scene_to_json(const SceneParams& p) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& def : key_table()) j[def.name] = def.to_json(p);
   return j;
+}
+
+void scene_json_as_before(nlohmann::json& j) {
+  if (j.contains("gravity_direct_below") && j["gravity_direct_below"] == -1) j["gravity_direct_below"] = 2000;
+  if (j.contains("pile_collapse_mu_s") && j["pile_collapse_mu_s"] == kCollapseFriction)
+    j.erase("pile_collapse_mu_s");
+  if (!j.contains("spin_relax_tdyn") || j["spin_relax_tdyn"] == 0) {
+    j.erase("spin_relax_tdyn");
+    j.erase("spin_relax_round_tdyn");
+  }
 }
 
 SceneParams scene_from_json(const nlohmann::json& j, const std::string& source) {

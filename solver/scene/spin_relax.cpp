@@ -96,9 +96,7 @@ SpinRelaxReport target_spin_relax(Particles& target, double omega, double bulk_r
     rotation_restore(p, member, omega);
   }
   const SpinRelaxRound& last = report.rounds.back();
-  const SpinRelaxRound& before =
-      report.rounds.size() > 1 ? report.rounds[report.rounds.size() - 2] : report.start;
-  report.settled = std::abs(last.c_over_a - before.c_over_a) < kSettledShape &&
+  report.settled = std::abs(last.c_over_a - report.before_last().c_over_a) < kSettledShape &&
                    std::abs(last.period_h / report.start.period_h - 1.0) < kSettledPeriod;
   report.steps = sim.step();
   target = sim.particles();

@@ -35,6 +35,9 @@ struct SpinRelaxReport {
   // body is near an equilibrium at this spin. Not settled: beyond the pile's spin limit, it keeps spreading
   // each time its spin is restored (docs/measurements.md, 4c).
   bool settled = false;
+
+  // The state the last round started from: the round before it, or the rigid start when there is one round.
+  const SpinRelaxRound& before_last() const { return rounds.size() > 1 ? rounds[rounds.size() - 2] : start; }
   std::int64_t steps = 0;
   double seconds = 0.0; // wall time
 };
