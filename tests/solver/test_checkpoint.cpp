@@ -4,6 +4,7 @@
 #include "solver/integrate/checkpoint.hpp"
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
+#include "tests/solver/study_config.hpp"
 
 #include <cstring>
 #include <filesystem>
@@ -41,14 +42,7 @@ Particles scene() {
 }
 
 SimulationConfig config(const Particles& p) {
-  const double m = p.mass[0], r = p.radius[0];
-  SimulationConfig cfg;
-  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make({.k_n = k_n, .mu_r = 0.1, .mu_t = 0.1, .m = m, .r = r});
-  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
-  cfg.gravity.method = gravity::Method::Direct;
-  cfg.gravity_every = 10;
-  return cfg;
+  return study_step_config(p, {.mu_r = 0.1, .mu_t = 0.1}, 10);
 }
 
 bool same_bytes(const std::vector<double>& a, const std::vector<double>& b) {

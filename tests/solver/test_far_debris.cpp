@@ -5,6 +5,7 @@
 #include "solver/integrate/simulation.hpp"
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
+#include "tests/solver/study_config.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -61,13 +62,7 @@ Particles scene() {
 }
 
 SimulationConfig config(const Particles& p, double retire_beyond) {
-  const double m = p.mass[0], r = p.radius[0];
-  SimulationConfig cfg;
-  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make({.k_n = k_n, .eps_n = 0.8, .mu_s = 0.5, .m = m, .r = r});
-  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
-  cfg.gravity.method = gravity::Method::Direct;
-  cfg.gravity_every = 5;
+  SimulationConfig cfg = study_step_config(p, {.eps_n = 0.8, .mu_s = 0.5}, 5);
   cfg.retire_beyond = retire_beyond;
   return cfg;
 }

@@ -3,6 +3,7 @@
 #include "solver/integrate/simulation.hpp"
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
+#include "tests/solver/study_config.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -45,14 +46,7 @@ TEST(Pile, BulkRadiusAndDensityAsRequested) {
 TEST(Pile, StaysAtRestForOneDynamicalTime) {
   const Pile& pile = small_pile();
   const Particles& p = pile.particles;
-  const double m = p.mass[0], r = p.radius[0];
-  SimulationConfig cfg;
-  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r); // the study's material
-  cfg.material = material_make({.k_n = k_n, .m = m, .r = r});
-  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
-  cfg.gravity.method = gravity::Method::Direct;
-  cfg.gravity_every = 10;
-  Simulation sim(p, cfg);
+  Simulation sim(p, study_step_config(p, {}, 10)); // the study's material
   const double t_dyn = 1.0 / std::sqrt(gravity::G * 2000.0);
   while (sim.time() < t_dyn) sim.block_advance();
   const PileMeasure after = pile_measure(sim.particles());

@@ -5,6 +5,7 @@
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_setup.hpp"
+#include "tests/solver/study_config.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -62,13 +63,8 @@ Contact contact_run(double b, double P_h) {
   const Bodies& bd = bodies();
   SceneState s =
       scene_assemble(bd.target, bd.projectile, b, 90.0, P_h, 9.0, 4.0 * bd.target.measure.bulk_radius);
-  const double m = s.particles.mass[0], r = s.particles.radius[0];
-  SimulationConfig cfg;
-  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make({.k_n = k_n, .m = m, .r = r});
-  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
-  cfg.gravity.method = gravity::Method::Direct;
-  cfg.gravity_every = 1; // sample every step: the first touch is caught within one step
+  // Gravity every step: the first touch is caught within one step.
+  const SimulationConfig cfg = study_step_config(s.particles, {}, 1);
   const std::size_t nt = bd.target.particles.size();
   const double M = s.particles.total_mass();
   Simulation sim(std::move(s.particles), cfg);

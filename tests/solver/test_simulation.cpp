@@ -4,6 +4,7 @@
 #include "solver/integrate/simulation.hpp"
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
+#include "tests/solver/study_config.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -24,14 +25,7 @@ const Pile& pile() {
 }
 
 SimulationConfig study_config(const Particles& p, double eps_n, double mu_s, int gravity_every = 1) {
-  const double m = p.mass[0], r = p.radius[0];
-  SimulationConfig cfg;
-  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make({.k_n = k_n, .eps_n = eps_n, .mu_s = mu_s, .m = m, .r = r});
-  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
-  cfg.gravity.method = gravity::Method::Direct;
-  cfg.gravity_every = gravity_every;
-  return cfg;
+  return study_step_config(p, {.eps_n = eps_n, .mu_s = mu_s}, gravity_every);
 }
 
 // The pile spinning rigidly about +z at a period of 4 h.

@@ -7,6 +7,7 @@
 #include "solver/scene/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/spin_relax.hpp"
+#include "tests/solver/study_config.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -29,14 +30,7 @@ const Pile& pile() {
 // The scenes' default material and step (METHOD 2, 4: eps_n 0.8, eps_t 1, mu_s 0.5; k_n from v_max = 10 m/s
 // at 1% overlap, 30 steps per contact, gravity every 10 steps.
 SimulationConfig config(const Particles& p) {
-  const double m = p.mass[0], r = p.radius[0];
-  SimulationConfig cfg;
-  const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  cfg.material = material_make({.k_n = k_n, .eps_n = 0.8, .eps_t = 1.0, .mu_s = 0.5, .m = m, .r = r});
-  cfg.dt = contact_duration(k_n, 0.5 * m) / 30.0;
-  cfg.gravity.method = gravity::Method::Direct;
-  cfg.gravity_every = 10;
-  return cfg;
+  return study_step_config(p, {.eps_n = 0.8, .eps_t = 1.0, .mu_s = 0.5}, 10);
 }
 
 // P = 3 h: (omega / omega_crit)^2 = 0.6 at 2000 kg/m^3, the study's fastest spin.
