@@ -6,11 +6,13 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
+#include <tuple>
 
 namespace rubble::sweep {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kMinStepFromVstar = 0.04; // a refining speed's least relative distance from v*
 
 // Two-sided 95% Student t quantile (0.975) for dof degrees of freedom.
 double t975(int dof) {
@@ -154,55 +156,74 @@ SearchState search_step(const SearchSpec& spec, int replicas, const std::vector<
     s.rel_halfwidth = t975(dof) * se_z / z_star;
   }
   // Replica k is the same target at every speed, and a pile is stronger or weaker at all of them
-  // (docs/measurements.md): the runs are not independent, and the R replicas are. Each replica's own
-  // crossing (same speeds, same regression) gives R values of z*; their spread over sqrt(R) bounds the
-  // uncertainty from below when it is the larger.
+  // (docs/measurements.md, section 1): the runs are not independent, the R replicas are. Model each pile
+  // as a shift: one slope shared by all replicas (fitted within replicas) and an offset per replica, which
+  // gives R crossings z*_k. Their spread over sqrt(R), plus the shared slope's own error carried to the mean
+  // crossing, bounds the uncertainty from below when it is the larger. (A slope per replica, fitted to its
+  // few runs close to v*, measured mostly run noise: docs/measurements.md, section 2.)
   if (replicas >= 2 && slope < 0) {
-    std::vector<double> z_k;
-    for (int k = 0; k < replicas; ++k) {
-      double w = 0, zs = 0, fs = 0;
-      std::vector<std::pair<double, double>> pts_k;
-      for (const auto& o : obs)
-        if (o.replica == k && o.finished && std::isfinite(o.M_LR))
-          for (const auto& p : near)
-            if (speed_round(o.v_imp_mps) == p.v_imp_mps) pts_k.push_back({p.v_imp_mps * p.v_imp_mps, o.M_LR});
-      for (const auto& [z, f] : pts_k) {
-        w += 1;
-        zs += z;
-        fs += f;
-      }
-      if (pts_k.size() < 2) continue;
-      double szz = 0, szf = 0;
-      for (const auto& [z, f] : pts_k) {
-        szz += (z - zs / w) * (z - zs / w);
-        szf += (z - zs / w) * (f - fs / w);
-      }
-      if (!(szz > 0) || !(szf < 0)) continue;
-      const double c1 = szf / szz;
-      z_k.push_back(zs / w + (t - fs / w) / c1);
+    struct Sums {
+      int n = 0;
+      double z = 0, f = 0;
+    };
+    std::vector<Sums> per(replicas);
+    std::vector<std::tuple<int, double, double>> runs; // replica, z, M_LR
+    for (const auto& o : obs) {
+      if (o.replica < 0 || o.replica >= replicas || !o.finished || !std::isfinite(o.M_LR)) continue;
+      for (const auto& p : near)
+        if (speed_round(o.v_imp_mps) == p.v_imp_mps) {
+          const double z = p.v_imp_mps * p.v_imp_mps;
+          runs.emplace_back(o.replica, z, o.M_LR);
+          per[o.replica].n += 1;
+          per[o.replica].z += z;
+          per[o.replica].f += o.M_LR;
+        }
     }
-    if (z_k.size() >= 2) {
+    const bool every_replica = std::all_of(per.begin(), per.end(), [](const Sums& pk) { return pk.n > 0; });
+    double szz = 0, szf = 0;
+    for (const auto& [k, z, f] : runs) {
+      const double dz = z - per[k].z / per[k].n;
+      szz += dz * dz;
+      szf += dz * (f - per[k].f / per[k].n);
+    }
+    if (every_replica && szz > 0 && szf < 0) {
+      const double c1 = szf / szz;
+      double res_ss = 0;
+      for (const auto& [k, z, f] : runs) {
+        const double r = f - per[k].f / per[k].n - c1 * (z - per[k].z / per[k].n);
+        res_ss += r * r;
+      }
+      const int res_dof = static_cast<int>(runs.size()) - replicas - 1;
+      std::vector<double> z_k;
+      double dm_dc = 0; // d(mean crossing)/d(slope)
+      for (const auto& pk : per) {
+        z_k.push_back(pk.z / pk.n + (t - pk.f / pk.n) / c1);
+        dm_dc -= (t - pk.f / pk.n) / (c1 * c1) / replicas;
+      }
       double m = 0, ss = 0;
       for (double z : z_k) m += z;
-      m /= static_cast<double>(z_k.size());
+      m /= replicas;
       for (double z : z_k) ss += (z - m) * (z - m);
-      const double se_cluster = std::sqrt(ss / static_cast<double>(z_k.size() - 1) / z_k.size());
-      const double rel = t975(static_cast<int>(z_k.size()) - 1) * se_cluster / z_star;
+      double var = ss / (replicas - 1) / replicas;
+      if (res_dof > 0) var += dm_dc * dm_dc * (res_ss / res_dof) / szz;
+      const double rel = t975(replicas - 1) * std::sqrt(var) / z_star;
       if (!(rel <= s.rel_halfwidth)) s.rel_halfwidth = rel;
     } else {
-      s.rel_halfwidth = std::numeric_limits<double>::infinity(); // not yet one crossing per replica
+      s.rel_halfwidth =
+          std::numeric_limits<double>::infinity(); // not yet a run of every replica, or no slope
     }
   }
   if (s.rel_halfwidth <= spec.rel_tol) {
     s.phase = waiting ? "waiting" : "converged";
     return s;
   }
-  const double h = std::clamp(0.5 * s.rel_halfwidth, 0.02, 0.1); // Q* ~ v^2: half the relative width in v
+  // Q* ~ v^2: h is half the relative width in v, and at least 4% so that the speeds near v* keep a lever
+  // arm for the slope (speeds crowded within 1-2% of v* measured run noise, not the slope).
+  const double h = std::clamp(0.5 * s.rel_halfwidth, kMinStepFromVstar, 0.1);
   int n_above = 0, n_below = 0;
   for (const auto& p : near) (p.v_imp_mps > s.v_star_mps ? n_above : n_below) += 1;
   double v_next = s.v_star_mps * (n_above < n_below ? 1 + h : 1 - h);
-  const double span = b.v_imp_mps - a.v_imp_mps;
-  v_next = std::clamp(v_next, a.v_imp_mps + 0.1 * span, b.v_imp_mps - 0.1 * span);
+  v_next = std::clamp(v_next, pts.front().v_imp_mps, pts.back().v_imp_mps); // bracketing extends the range
   propose({v_next}, "refining");
   return s;
 }

@@ -46,11 +46,12 @@ struct SearchState {
 //   of the replica means on v^2 (linear in Q_R, the universal law's form with a free intercept) over the 4
 //   speeds nearest the bracket; v* where it crosses the target, its 95% half-width (t quantile) from the
 //   larger of the replicas' pooled variance and the fit's residual variance, and, with replicas, at least
-//   the spread of the replicas' own crossings over sqrt(R) (t with R - 1 dof: a replica is one target at
-//   every speed, so its runs are correlated and R, not the run count, is the sample size). Converged once the
-//   Q* half-width is <= rel_tol Q*; else one new speed at v* (1 +- h), h = half the relative v* half-width in
-//   [2%, 10%], on the side with fewer speeds, kept inside the bracket; rounded to 1 mm/s, never on an
-//   existing speed.
+//   that of the replicas' own crossings (one slope shared by all replicas, an offset per replica: a pile is
+//   a shift at every speed), their spread over sqrt(R) plus the shared slope's error (t with R - 1 dof: a
+//   replica is one target at every speed, so its runs are correlated and R, not the run count, is the sample
+//   size). Converged once the Q* half-width is <= rel_tol Q*; else one new speed at v* (1 +- h), h = half
+//   the relative v* half-width in [4%, 10%], on the side with fewer speeds, within the speeds run so far;
+//   rounded to 1 mm/s, never on an existing speed.
 // - Stops (phase budget) when another speed's replicas would pass max_runs.
 SearchState search_step(const SearchSpec& spec, int replicas, const std::vector<SearchObservation>& obs,
                         double q_per_v2);

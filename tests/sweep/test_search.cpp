@@ -22,16 +22,29 @@ struct Run {
   int rounds = 0;
 };
 
-// Drives the search to its end, answering every proposal at once: f(v) + Gaussian noise of sigma.
-Run search_drive(const SearchSpec& spec, int replicas, double v_star, double sigma, std::uint64_t seed) {
+// Drives the search to its end, answering every proposal at once: f(v) + Gaussian noise of sigma per run,
+// plus, when pile_sigma > 0, a shift per replica drawn once (a pile stronger or weaker at every speed).
+// Every refining proposal is checked to keep its distance from the v* it was made at.
+Run search_drive(const SearchSpec& spec, int replicas, double v_star, double sigma, std::uint64_t seed,
+                 double pile_sigma = 0) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> shift(replicas, 0.0);
+  if (pile_sigma > 0)
+    for (double& s : shift) s = pile_sigma * noise(rng);
   Run r;
   for (; r.rounds < 100; ++r.rounds) {
     r.last = search_step(spec, replicas, r.obs, 1.0);
     if (r.last.next_speeds.empty()) break;
+    if (r.last.phase == "refining")
+      for (double v : r.last.next_speeds) {
+        // 4% from v*, less the 1 mm/s rounding and its nudges off existing speeds; or a range end
+        const bool at_end = v <= r.last.points.front().v_imp_mps || v >= r.last.points.back().v_imp_mps;
+        EXPECT_TRUE(at_end || std::abs(v / r.last.v_star_mps - 1) >= 0.039) << v << " " << r.last.v_star_mps;
+      }
     for (double v : r.last.next_speeds)
-      for (int k = 0; k < replicas; ++k) r.obs.push_back({v, k, true, law(v, v_star) + sigma * noise(rng)});
+      for (int k = 0; k < replicas; ++k)
+        r.obs.push_back({v, k, true, law(v, v_star) + shift[k] + sigma * noise(rng)});
   }
   return r;
 }
@@ -123,4 +136,25 @@ TEST(Search, CorrelatedReplicasCountAsReplicasNotRuns) {
   ASSERT_TRUE(std::isfinite(independent.rel_halfwidth));
   EXPECT_GT(paired.rel_halfwidth, 2.0 * independent.rel_halfwidth);
   EXPECT_NEAR(paired.v_star_mps, independent.v_star_mps, 1e-12); // the estimate itself is the same
+}
+
+TEST(Search, PileShiftsAreMeasuredWithOneSharedSlope) {
+  // The measured noise structure at N_t = 400 (docs/measurements.md, section 2): piles shifted by sd ~0.04
+  // at every speed, runs scattered by ~0.015 around their pile. 16 replicas, budget 160. The pile floor of
+  // the half-width is t(15) sd_z / sqrt(16), ~4% here, below the 6% asked: most searches must converge
+  // (197 of 200 do), the stated 95% intervals must still cover the true Q* in >= 85% of them (187 do;
+  // below 85% would be a broken interval), and every refining speed keeps 4% from v* (search_drive).
+  const SearchSpec spec{0.5, 6, 12, 0.06, 160};
+  const double v_star = 9.2, q_true = v_star * v_star;
+  int covered = 0, converged = 0;
+  const int n = 200;
+  for (int i = 0; i < n; ++i) {
+    const auto r = search_drive(spec, 16, v_star, 0.015, 5000 + i, 0.04);
+    EXPECT_LE(r.last.runs, spec.max_runs);
+    ASSERT_TRUE(std::isfinite(r.last.qstar_J_kg)) << i;
+    converged += r.last.phase == "converged";
+    covered += std::abs(r.last.qstar_J_kg - q_true) <= r.last.rel_halfwidth * r.last.qstar_J_kg;
+  }
+  EXPECT_GE(covered, 0.85 * n) << covered;
+  EXPECT_GE(converged, 0.8 * n) << converged;
 }
