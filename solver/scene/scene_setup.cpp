@@ -1,5 +1,6 @@
 #include "solver/scene/scene_setup.hpp"
 
+#include "solver/core/morton.hpp"
 #include "solver/core/physics.hpp"
 
 #include <cmath>
@@ -95,23 +96,29 @@ SceneState scene_assemble(const Pile& target, const Pile& projectile, double b, 
   Particles& p = s.particles;
   const std::size_t nt = pt.size(), np = pp.size();
   p.resize(nt + np);
-  for (std::size_t i = 0; i < nt; ++i) {
+  // Each body's particles enter the run in Morton order of their place in the pile, not in the builder's
+  // random order: neighbours in space are neighbours in memory, which the contact kernel's partner loads
+  // and the direct sum's groups of sinks profit from. `origin` keeps the pile index.
+  const std::vector<std::int32_t> target_order = morton_order(pt.pos),
+                                  projectile_order = morton_order(pp.pos);
+  for (std::size_t k = 0; k < nt; ++k) {
+    const auto i = static_cast<std::size_t>(target_order[k]);
     const Vec3 x = pt.pos.get(i);
-    p.pos.set(i, x + x_t);
+    p.pos.set(k, x + x_t);
     if (target_carries_spin) {
-      p.vel.set(i, v_t + pt.vel.get(i));
-      p.spin.set(i, pt.spin.get(i));
+      p.vel.set(k, v_t + pt.vel.get(i));
+      p.spin.set(k, pt.spin.get(i));
     } else { // rigid rotation: every particle moves with w x r and turns with w (no shear at start)
-      p.vel.set(i, v_t + w.cross(x));
-      p.spin.set(i, w);
+      p.vel.set(k, v_t + w.cross(x));
+      p.spin.set(k, w);
     }
-    p.mass[i] = pt.mass[i];
-    p.radius[i] = pt.radius[i];
-    p.body[i] = static_cast<std::int32_t>(Body::Target);
-    p.origin[i] = static_cast<std::int32_t>(i);
+    p.mass[k] = pt.mass[i];
+    p.radius[k] = pt.radius[i];
+    p.body[k] = static_cast<std::int32_t>(Body::Target);
+    p.origin[k] = static_cast<std::int32_t>(i);
   }
-  for (std::size_t i = 0; i < np; ++i) {
-    const std::size_t k = nt + i;
+  for (std::size_t q = 0; q < np; ++q) {
+    const std::size_t k = nt + q, i = static_cast<std::size_t>(projectile_order[q]);
     p.pos.set(k, pp.pos.get(i) + x_p);
     p.vel.set(k, v_p);
     p.mass[k] = pp.mass[i];

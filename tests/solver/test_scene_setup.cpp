@@ -7,6 +7,7 @@
 #include "solver/scene/scene_setup.hpp"
 #include "tests/solver/study_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <numbers>
@@ -107,6 +108,46 @@ TEST(Scene, PositiveBHitsProgradeSide) {
   EXPECT_GT(c.first_touch.x(), 0.0); // facing the projectile, which comes from +x
 }
 
+TEST(Scene, ParticlesEnterInSpaceFillingOrderKeepingTheirPileIndex) {
+  // Each body's particles are laid out along a Morton curve (memory locality for the kernels), and particle k
+  // is still its pile's particle origin[k]: same place (plus the body's offset), mass, radius, and with the
+  // rigid rotation's velocity at that place (to round-off: the body's offset is recovered from particle 0,
+  // so 1e-12 of the ~4000 m coordinates and ~1 m/s speeds).
+  const Bodies& bd = bodies();
+  const SceneState s = scene_assemble(bd.target, bd.projectile, 0.0, 90.0, 4.5, 9.0, 4000.0);
+  const Particles& p = s.particles;
+  const std::size_t nt = bd.target.particles.size(), np = bd.projectile.particles.size();
+  ASSERT_EQ(p.size(), nt + np);
+  const Vec3 x_t = p.pos.get(0) - bd.target.particles.pos.get(p.origin[0]);
+  const Vec3 v_t = p.vel.get(0) - Vec3(0, 0, s.omega).cross(bd.target.particles.pos.get(p.origin[0]));
+  std::vector<int> seen(nt, 0);
+  double step_sorted = 0, step_pile = 0; // mean distance between consecutive particles in memory
+  for (std::size_t k = 0; k < nt; ++k) {
+    const auto o = static_cast<std::size_t>(p.origin[k]);
+    ASSERT_LT(o, nt);
+    ++seen[o];
+    const Vec3 x = bd.target.particles.pos.get(o);
+    EXPECT_LT((p.pos.get(k) - (x + x_t)).norm(), 4e-9) << k;
+    EXPECT_LT((p.vel.get(k) - (v_t + Vec3(0, 0, s.omega).cross(x))).norm(), 1e-12) << k;
+    EXPECT_EQ(p.mass[k], bd.target.particles.mass[o]);
+    EXPECT_EQ(p.radius[k], bd.target.particles.radius[o]);
+    if (k > 0) {
+      step_sorted += (p.pos.get(k) - p.pos.get(k - 1)).norm();
+      step_pile += (bd.target.particles.pos.get(k) - bd.target.particles.pos.get(k - 1)).norm();
+    }
+  }
+  EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; })); // a permutation
+  // The builder's order is random (mean step ~ the body's radius: measured 1.04 R); a Z curve through 200
+  // grains of diameter 0.29 R steps a grain or so at a time, with longer jumps between octants (0.40 R). At
+  // least 2x shorter; the ratio grows as N^(1/3).
+  EXPECT_LT(step_sorted, step_pile / 2);
+  for (std::size_t q = 0; q < np; ++q) {
+    const std::size_t k = nt + q;
+    EXPECT_EQ(p.body[k], static_cast<std::int32_t>(Body::Projectile));
+    EXPECT_EQ(p.mass[k], bd.projectile.particles.mass[p.origin[k]]);
+  }
+}
+
 TEST(Scene, TargetSpinsAtRequestedPeriod) {
   const Bodies& bd = bodies();
   const SceneState s = scene_assemble(bd.target, bd.projectile, 0.0, 90.0, 4.5, 9.0, 4000.0);
@@ -120,7 +161,7 @@ TEST(Scene, TargetSpinsAtRequestedPeriod) {
     t.spin.set(i, s.particles.spin.get(i));
     t.mass[i] = s.particles.mass[i];
     t.radius[i] = s.particles.radius[i];
-    t.origin[i] = static_cast<std::int32_t>(i);
+    t.origin[i] = s.particles.origin[i];
   }
   const Outcome o = outcome_compute(t, s.origins);
   EXPECT_NEAR(o.LR_spin_period_h, 4.5, 4.5e-9);
