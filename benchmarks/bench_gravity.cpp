@@ -1,6 +1,7 @@
 // Self-gravity kernels: tree build, tree walk (theta 0.5) and direct summation on a uniform random ball
 // shaped like the solver's bodies (R = 1000 m, h = 2 r, r = R (0.6/N)^(1/3)). Arguments: {N, threads}. Run:
 // build/benchmarks/bench_kernels --benchmark_filter=Gravity
+#include "solver/core/morton.hpp"
 #include "solver/core/simd_target.hpp"
 #include "solver/gravity/gravity.hpp"
 
@@ -122,6 +123,23 @@ void BM_GravityDirect(benchmark::State& state) {
       benchmark::Counter(n * (n - 1.0), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The same ball in Morton order, as a run's particles come since scene_assemble sorts them: each vector of
+// sinks is a compact group, so fewer sources fall within the softening length of some lane (the spline pass).
+void BM_GravityDirectMortonOrder(benchmark::State& state) {
+  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
+  BenchBall sorted = b;
+  const std::vector<std::int32_t> order = rubble::morton_order(b.pos);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    sorted.pos.set(k, b.pos.get(static_cast<std::size_t>(order[k])));
+  const ThreadScope threads(static_cast<int>(state.range(1)));
+  Vec3Array acc;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gravity::direct_compute(sorted.pos, sorted.mass, sorted.opt.softening, acc));
+  const double n = static_cast<double>(sorted.pos.size());
+  state.counters["pairs/s"] =
+      benchmark::Counter(n * (n - 1.0), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 BENCHMARK(BM_GravityTreeBuild)
     ->ArgsProduct({{550, 1100, 2200, 4400, 11000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
@@ -141,6 +159,10 @@ BENCHMARK(BM_GravityDirectReference)
     ->UseRealTime();
 BENCHMARK(BM_GravityDirect)
     ->ArgsProduct({{550, 1100, 2200, 4400, 11000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_GravityDirectMortonOrder)
+    ->ArgsProduct({{1100, 11000}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
