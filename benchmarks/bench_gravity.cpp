@@ -91,16 +91,22 @@ void BM_GravityTreeWalkTheta(benchmark::State& state) {
   walk_measure(state, b);
 }
 
-// The double-precision direct sum the mixed-precision kernels are tested against, for scale.
-void BM_GravityDirectReference(benchmark::State& state) {
-  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
+// Calls of a direct sum (direct_compute or its double reference) on b, with N (N - 1) pairs per call as the
+// pairs/s counter; threads from the benchmark's second argument.
+template <class DirectSum>
+void direct_measure(benchmark::State& state, const BenchBall& b, DirectSum sum) {
   const ThreadScope threads(static_cast<int>(state.range(1)));
   Vec3Array acc;
-  for (auto _ : state)
-    benchmark::DoNotOptimize(gravity::direct_compute_reference(b.pos, b.mass, b.opt.softening, acc));
+  for (auto _ : state) benchmark::DoNotOptimize(sum(b.pos, b.mass, b.opt.softening, acc));
   const double n = static_cast<double>(b.pos.size());
   state.counters["pairs/s"] =
       benchmark::Counter(n * (n - 1.0), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The double-precision direct sum the mixed-precision kernels are tested against, for scale.
+void BM_GravityDirectReference(benchmark::State& state) {
+  direct_measure(state, bench_ball(static_cast<std::size_t>(state.range(0))),
+                 gravity::direct_compute_reference);
 }
 
 // Cost against group size (particles sharing one interaction list) and leaf size: N = 11000, one thread,
@@ -114,13 +120,7 @@ void BM_GravityTreeWalkGroup(benchmark::State& state) {
 }
 
 void BM_GravityDirect(benchmark::State& state) {
-  const BenchBall b = bench_ball(static_cast<std::size_t>(state.range(0)));
-  const ThreadScope threads(static_cast<int>(state.range(1)));
-  Vec3Array acc;
-  for (auto _ : state) benchmark::DoNotOptimize(gravity::direct_compute(b.pos, b.mass, b.opt.softening, acc));
-  const double n = static_cast<double>(b.pos.size());
-  state.counters["pairs/s"] =
-      benchmark::Counter(n * (n - 1.0), benchmark::Counter::kIsIterationInvariantRate);
+  direct_measure(state, bench_ball(static_cast<std::size_t>(state.range(0))), gravity::direct_compute);
 }
 
 // The same ball in Morton order, as a run's particles come since scene_assemble sorts them: each vector of
@@ -131,13 +131,7 @@ void BM_GravityDirectMortonOrder(benchmark::State& state) {
   const std::vector<std::int32_t> order = rubble::morton_order(b.pos);
   for (std::size_t k = 0; k < order.size(); ++k)
     sorted.pos.set(k, b.pos.get(static_cast<std::size_t>(order[k])));
-  const ThreadScope threads(static_cast<int>(state.range(1)));
-  Vec3Array acc;
-  for (auto _ : state)
-    benchmark::DoNotOptimize(gravity::direct_compute(sorted.pos, sorted.mass, sorted.opt.softening, acc));
-  const double n = static_cast<double>(sorted.pos.size());
-  state.counters["pairs/s"] =
-      benchmark::Counter(n * (n - 1.0), benchmark::Counter::kIsIterationInvariantRate);
+  direct_measure(state, sorted, gravity::direct_compute);
 }
 
 BENCHMARK(BM_GravityTreeBuild)

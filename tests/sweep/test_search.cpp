@@ -49,6 +49,24 @@ Run search_drive(const SearchSpec& spec, int replicas, double v_star, double sig
   return r;
 }
 
+// n seeded searches (seeds seed0, seed0 + 1, ...): how many converged and how many stated 95% half-widths
+// cover the true Q* = v_star^2; each must end within its budget with a finite estimate.
+struct Coverage {
+  int converged = 0, covered = 0;
+};
+Coverage searches_cover(const SearchSpec& spec, int replicas, double v_star, double sigma, double pile_sigma,
+                        std::uint64_t seed0, int n) {
+  Coverage c;
+  for (int i = 0; i < n; ++i) {
+    const auto r = search_drive(spec, replicas, v_star, sigma, seed0 + i, pile_sigma);
+    EXPECT_LE(r.last.runs, spec.max_runs);
+    EXPECT_TRUE(std::isfinite(r.last.qstar_J_kg)) << i;
+    c.converged += r.last.phase == "converged";
+    c.covered += std::abs(r.last.qstar_J_kg - v_star * v_star) <= r.last.rel_halfwidth * r.last.qstar_J_kg;
+  }
+  return c;
+}
+
 } // namespace
 
 TEST(Search, StartsWithTheRangeEndsAndMiddle) {
@@ -98,20 +116,10 @@ TEST(Search, NoisySearchesStopWithinBudgetAndTheirIntervalsCoverTheTruth) {
   // Over 200 seeded searches: the stated 95% half-width must cover the true Q* in >= 85% (t intervals from
   // a handful of degrees of freedom, and a stopping rule that looks at them, cover a little less than
   // nominal; below 85% would be a broken interval) and each search ends within its budget.
-  const SearchSpec spec{0.5, 4, 16, 0.05, 40};
-  const double v_star = 8.3, q_true = v_star * v_star;
-  int covered = 0, converged = 0;
   const int n = 200;
-  for (int i = 0; i < n; ++i) {
-    const auto r = search_drive(spec, 4, v_star, 0.03, 1000 + i);
-    EXPECT_LE(r.last.runs, spec.max_runs);
-    ASSERT_TRUE(std::isfinite(r.last.qstar_J_kg)) << i;
-    converged += r.last.phase == "converged";
-    const double half = r.last.rel_halfwidth * r.last.qstar_J_kg;
-    covered += std::abs(r.last.qstar_J_kg - q_true) <= half;
-  }
-  EXPECT_GE(covered, 0.85 * n) << covered;
-  EXPECT_GE(converged, 0.5 * n) << converged; // 5% in 40 runs at this noise: most searches get there
+  const Coverage c = searches_cover({0.5, 4, 16, 0.05, 40}, 4, 8.3, 0.03, 0.0, 1000, n);
+  EXPECT_GE(c.covered, 0.85 * n) << c.covered;
+  EXPECT_GE(c.converged, 0.5 * n) << c.converged; // 5% in 40 runs at this noise: most searches get there
 }
 
 TEST(Search, StopsAtTheBudget) {
@@ -144,17 +152,8 @@ TEST(Search, PileShiftsAreMeasuredWithOneSharedSlope) {
   // the half-width is t(15) sd_z / sqrt(16), ~4% here, below the 6% asked: most searches must converge
   // (197 of 200 do), the stated 95% intervals must still cover the true Q* in >= 85% of them (187 do;
   // below 85% would be a broken interval), and every refining speed keeps 4% from v* (search_drive).
-  const SearchSpec spec{0.5, 6, 12, 0.06, 160};
-  const double v_star = 9.2, q_true = v_star * v_star;
-  int covered = 0, converged = 0;
   const int n = 200;
-  for (int i = 0; i < n; ++i) {
-    const auto r = search_drive(spec, 16, v_star, 0.015, 5000 + i, 0.04);
-    EXPECT_LE(r.last.runs, spec.max_runs);
-    ASSERT_TRUE(std::isfinite(r.last.qstar_J_kg)) << i;
-    converged += r.last.phase == "converged";
-    covered += std::abs(r.last.qstar_J_kg - q_true) <= r.last.rel_halfwidth * r.last.qstar_J_kg;
-  }
-  EXPECT_GE(covered, 0.85 * n) << covered;
-  EXPECT_GE(converged, 0.8 * n) << converged;
+  const Coverage c = searches_cover({0.5, 6, 12, 0.06, 160}, 16, 9.2, 0.015, 0.04, 5000, n);
+  EXPECT_GE(c.covered, 0.85 * n) << c.covered;
+  EXPECT_GE(c.converged, 0.8 * n) << c.converged;
 }
