@@ -179,38 +179,41 @@ SearchState search_step(const SearchSpec& spec, int replicas, const std::vector<
           per[o.replica].f += o.M_LR;
         }
     }
-    const bool every_replica = std::all_of(per.begin(), per.end(), [](const Sums& pk) { return pk.n > 0; });
+    // Replicas with a finished run near the bracket (a replica whose runs all failed there drops out).
+    const int used =
+        static_cast<int>(std::count_if(per.begin(), per.end(), [](const Sums& pk) { return pk.n > 0; }));
     double szz = 0, szf = 0;
     for (const auto& [k, z, f] : runs) {
       const double dz = z - per[k].z / per[k].n;
       szz += dz * dz;
       szf += dz * (f - per[k].f / per[k].n);
     }
-    if (every_replica && szz > 0 && szf < 0) {
+    if (used >= 2 && szz > 0 && szf < 0) {
       const double c1 = szf / szz;
       double res_ss = 0;
       for (const auto& [k, z, f] : runs) {
         const double r = f - per[k].f / per[k].n - c1 * (z - per[k].z / per[k].n);
         res_ss += r * r;
       }
-      const int res_dof = static_cast<int>(runs.size()) - replicas - 1;
+      const int res_dof = static_cast<int>(runs.size()) - used - 1;
       std::vector<double> z_k;
       double dm_dc = 0; // d(mean crossing)/d(slope)
       for (const auto& pk : per) {
+        if (pk.n == 0) continue;
         z_k.push_back(pk.z / pk.n + (t - pk.f / pk.n) / c1);
-        dm_dc -= (t - pk.f / pk.n) / (c1 * c1) / replicas;
+        dm_dc -= (t - pk.f / pk.n) / (c1 * c1) / used;
       }
       double m = 0, ss = 0;
       for (double z : z_k) m += z;
-      m /= replicas;
+      m /= used;
       for (double z : z_k) ss += (z - m) * (z - m);
-      double var = ss / (replicas - 1) / replicas;
+      double var = ss / (used - 1) / used;
       if (res_dof > 0) var += dm_dc * dm_dc * (res_ss / res_dof) / szz;
-      const double rel = t975(replicas - 1) * std::sqrt(var) / z_star;
+      const double rel = t975(used - 1) * std::sqrt(var) / z_star;
       if (!(rel <= s.rel_halfwidth)) s.rel_halfwidth = rel;
     } else {
       s.rel_halfwidth =
-          std::numeric_limits<double>::infinity(); // not yet a run of every replica, or no slope
+          std::numeric_limits<double>::infinity(); // not yet two replicas with runs, or no slope
     }
   }
   if (s.rel_halfwidth <= spec.rel_tol) {

@@ -157,3 +157,22 @@ TEST(Search, PileShiftsAreMeasuredWithOneSharedSlope) {
   EXPECT_GE(c.covered, 0.85 * n) << c.covered;
   EXPECT_GE(c.converged, 0.8 * n) << c.converged;
 }
+
+TEST(Search, AReplicaWhoseRunsAllFailedDropsOut) {
+  // Replica 3 failed at every speed (finished, no value): the crossings come from the other three, so the
+  // half-width is finite and is that of the same runs without replica 3 at all (R = 3 either way).
+  const SearchSpec spec{0.5, 4, 16, 0.03, 100};
+  const double offsets[] = {-0.03, 0.0, 0.03};
+  std::vector<SearchObservation> with_failed, without;
+  for (double v : {7.6, 8.0, 8.4, 8.8}) {
+    for (int k = 0; k < 3; ++k) {
+      const SearchObservation o{v, k, true, law(v, 8.3) + offsets[k] + 0.004 * (v - 8.2)};
+      with_failed.push_back(o);
+      without.push_back(o);
+    }
+    with_failed.push_back({v, 3, true, NAN});
+  }
+  const auto s = search_step(spec, 4, with_failed, 1.0);
+  ASSERT_TRUE(std::isfinite(s.rel_halfwidth));
+  EXPECT_DOUBLE_EQ(s.rel_halfwidth, search_step(spec, 3, without, 1.0).rel_halfwidth);
+}
