@@ -52,7 +52,16 @@ target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 # Only version.cpp sees the version, so a new commit recompiles one file, not the library.
 # The version goes through a generated header (rewritten only when it changes), not a per-file definition: a
 # definition changes the target's flags file, which recompiled the whole library after every commit.
-configure_file(core/git_version.hpp.in ${CMAKE_BINARY_DIR}/generated/solver/git_version.hpp @ONLY)
+# Written at configure time and refreshed at every build (cmake/git_version.cmake), so that a commit made
+# after configuring is what the results record.
+set(RUBBLE_GIT_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/solver/git_version.hpp)
+configure_file(core/git_version.hpp.in ${RUBBLE_GIT_VERSION_HEADER} @ONLY)
+add_custom_target(rubble_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/core/git_version.hpp.in
+          -DOUT=${RUBBLE_GIT_VERSION_HEADER} -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${RUBBLE_GIT_VERSION_HEADER}
+  COMMENT "Code version (git describe)")
+add_dependencies(rubble_solver rubble_git_version)
 target_include_directories(rubble_solver PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(rubble_solver PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX rubble_atomic_file PRIVATE hdf5::hdf5 PkgConfig::XXHASH hwy::hwy)
