@@ -17,7 +17,7 @@
 namespace rubble::gravity {
 namespace {
 
-constexpr int kMaxLevel = 21; // 21 bits per axis in a 63-bit Morton key
+constexpr int kMaxLevel = kMortonBits; // the levels one Morton key can split
 constexpr std::int32_t kLeafAsParticles = 2;
 
 // Interaction list of one group in float, structure-of-arrays, coordinates relative to the group's centre
@@ -250,29 +250,12 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
   order_.resize(n);
   if (n == 0) return;
 
-  double lo[3], hi[3];
-  const std::vector<double>* comp[3] = {&pos.x, &pos.y, &pos.z};
-  for (int a = 0; a < 3; ++a) {
-    const auto [mn, mx] = std::minmax_element(comp[a]->begin(), comp[a]->end());
-    lo[a] = *mn;
-    hi[a] = *mx;
-  }
-  double size = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  size = size > 0.0 ? size * (1.0 + 1e-9) : 1.0;
-  const double scale = static_cast<double>(1U << kMaxLevel) / size;
-  const auto cell_max = static_cast<double>((1U << kMaxLevel) - 1);
-
-  // Morton keys, then sort (key, index) pairs: ties broken by index, so the order is deterministic.
-  std::vector<std::pair<std::uint64_t, std::int32_t>> sorted(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t key = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double c = std::clamp(std::floor(((*comp[a])[i] - lo[a]) * scale), 0.0, cell_max);
-      key |= morton_spread(static_cast<std::uint64_t>(c)) << (2 - a);
-    }
-    sorted[i] = {key, static_cast<std::int32_t>(i)};
-  }
-  std::sort(sorted.begin(), sorted.end());
+  // Morton keys over the bounding cube, then (key, index) pairs sorted: ties broken by index, so the order is
+  // deterministic.
+  const MortonCube cube = morton_cube(pos);
+  const double* lo = cube.lo;
+  const double size = cube.size;
+  const auto sorted = morton_sorted(pos, cube);
   for (std::size_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sorted[k].second);
     keys_[k] = sorted[k].first;
