@@ -41,13 +41,8 @@ if(RUBBLE_NATIVE)
   add_compile_definitions(HWY_WANT_AVX3_DL)
 endif()
 
-# The code version recorded in every result (git describe, with a dirty flag).
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE RUBBLE_GIT_VERSION
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RUBBLE_GIT_VERSION)
-  set(RUBBLE_GIT_VERSION "unknown")
-endif()
+# The code version recorded in every result (git describe, with a dirty flag): RUBBLE_GIT_VERSION.
+include(cmake/git_version.cmake)
 
 # The Python interpreter for plots, the reader package and its tests: Debian's (python3-matplotlib,
 # python3-h5py, python3-pandas install for it), not whichever python3 is first on PATH.

@@ -1,11 +1,19 @@
-# Writes the code-version header at build time, so that a commit made after CMake configured the build is
-# still what results record: git describe (with a dirty flag) into OUT from the template IN. configure_file
-# rewrites OUT only when the text changes, so an unchanged version recompiles nothing.
-# Run as: cmake -DSRC=<source dir> -DIN=<template> -DOUT=<header> -P git_version.cmake
+# The code version recorded in every result: git describe (with a dirty flag) of RUBBLE_GIT_DIR into
+# RUBBLE_GIT_VERSION ("unknown" outside a git checkout).
+# - Included by CMakeLists.txt at configure time (RUBBLE_GIT_DIR defaults to the source tree).
+# - Run at every build (solver/CMakeLists.txt) as
+#     cmake -DRUBBLE_GIT_DIR=<source dir> -DIN=<template> -DOUT=<header> -P git_version.cmake
+#   so that a commit made after configuring is what results record. configure_file rewrites OUT only when
+#   the text changes, so an unchanged version recompiles nothing.
+if(NOT DEFINED RUBBLE_GIT_DIR)
+  set(RUBBLE_GIT_DIR ${CMAKE_SOURCE_DIR})
+endif()
 execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${SRC} OUTPUT_VARIABLE RUBBLE_GIT_VERSION
+  WORKING_DIRECTORY ${RUBBLE_GIT_DIR} OUTPUT_VARIABLE RUBBLE_GIT_VERSION
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT RUBBLE_GIT_VERSION)
   set(RUBBLE_GIT_VERSION "unknown")
 endif()
-configure_file(${IN} ${OUT} @ONLY)
+if(DEFINED OUT)
+  configure_file(${IN} ${OUT} @ONLY)
+endif()
