@@ -22,7 +22,6 @@ add_library(rubble_solver
   # contact: neighbour lists and soft-sphere forces
   contact/neighbours.cpp
   contact/contacts.cpp
-  contact/contacts_simd.cpp
   # gravity: direct sum, tree, SIMD kernels
   gravity/gravity_simd.cpp
   gravity/gravity_direct.cpp

@@ -1,6 +1,5 @@
 #include "solver/contact/contacts.hpp"
 
-#include "solver/contact/contacts_simd.hpp"
 #include "solver/core/parallel.hpp"
 #include "solver/core/simd_target.hpp"
 
@@ -75,111 +74,7 @@ constexpr double kTangentSmall = 1e-6;
 #define RUBBLE_CPU_LEVEL_BODY "solver/contact/contacts_rows.inc"
 #include "solver/core/cpu_levels.hpp"
 
-// Pairs per stretch of the SIMD path: its scratch (10 doubles and a row index per pair, 34 KB) stays in
-// L1/L2.
-constexpr std::size_t kPairStretch = 384;
-
-// Rows [lo, hi) through the SIMD pair terms: a stretch of pairs at a time is computed side by side into the
-// scratch, then its forces and torques are added to the particles in list order, row sums first collected
-// as the scalar rows collect them, so the two paths differ only in the pair terms' rounding.
-template <bool kTangential, bool kUniformMass>
-void contacts_rows_simd(std::size_t lo, std::size_t hi, const Particles& p, const Vec3Array& vel,
-                        const Vec3Array& spin, NeighbourList& nl, const KernelConstants& c,
-                        double uniform_dscale, Vec3Array& f, Vec3Array& tq, ContactTotals& out,
-                        PairScratch& scratch) {
-  const contact_simd::ParticleView view{p.pos.x.data(), p.pos.y.data(),  p.pos.z.data(), vel.x.data(),
-                                        vel.y.data(),   vel.z.data(),    spin.x.data(),  spin.y.data(),
-                                        spin.z.data(),  p.radius.data(), p.mass.data()};
-  const contact_simd::PairConstants pc{c.k_n,  c.C_n,    c.k_t, c.inv_k_t,  c.C_t,
-                                       c.mu_s, c.mu_ref, c.dt,  c.half_k_t, uniform_dscale};
-  scratch.row.resize(kPairStretch);
-  scratch.values.resize(10 * kPairStretch);
-  double* const v = scratch.values.data();
-  const contact_simd::PairForces pf{v,
-                                    v + kPairStretch,
-                                    v + 2 * kPairStretch,
-                                    v + 3 * kPairStretch,
-                                    v + 4 * kPairStretch,
-                                    v + 5 * kPairStretch,
-                                    v + 6 * kPairStretch,
-                                    v + 7 * kPairStretch,
-                                    v + 8 * kPairStretch,
-                                    v + 9 * kPairStretch};
-  const std::int32_t* const row_start = nl.row_start.data();
-  const std::int32_t* const partner = nl.partner.data();
-  double* const hx = nl.history.tangential.x.data();
-  double* const hy = nl.history.tangential.y.data();
-  double* const hz = nl.history.tangential.z.data();
-  std::uint8_t* const live = nl.history.tangential_live.data();
-  double* const fx = f.x.data();
-  double* const fy = f.y.data();
-  double* const fz = f.z.data();
-  double* const tx = tq.x.data();
-  double* const ty = tq.y.data();
-  double* const tz = tq.z.data();
-  ContactTotals tot = out;
-  contact_simd::PairSums sums{tot.spring_energy, tot.dissipated, tot.n_contacts};
-  const auto k_begin = static_cast<std::size_t>(row_start[lo]),
-             k_end = static_cast<std::size_t>(row_start[hi]);
-  std::size_t i = lo; // the row of pair k below
-  double fsx = 0.0, fsy = 0.0, fsz = 0.0, tsx = 0.0, tsy = 0.0, tsz = 0.0;
-  const auto row_flush = [&] {
-    fx[i] += fsx;
-    fy[i] += fsy;
-    fz[i] += fsz;
-    fsx = fsy = fsz = 0.0;
-    if constexpr (kTangential) {
-      tx[i] += tsx;
-      ty[i] += tsy;
-      tz[i] += tsz;
-      tsx = tsy = tsz = 0.0;
-    }
-  };
-  std::size_t row_of = lo; // row index filling: the row of the next pair to label
-  for (std::size_t k0 = k_begin; k0 < k_end; k0 += kPairStretch) {
-    const std::size_t n = std::min(kPairStretch, k_end - k0);
-    for (std::size_t k = k0; k < k0 + n; ++k) {
-      while (static_cast<std::size_t>(row_start[row_of + 1]) <= k) ++row_of;
-      scratch.row[k - k0] = static_cast<std::int32_t>(row_of);
-    }
-    contact_simd::pairs_compute(kTangential, kUniformMass, view, pc, scratch.row.data(), partner + k0,
-                                hx + k0, hy + k0, hz + k0, live + k0, n, pf, sums);
-    for (std::size_t m = 0; m < n; ++m) {
-      const auto r = static_cast<std::size_t>(scratch.row[m]);
-      while (i < r) {
-        row_flush();
-        ++i;
-      }
-      const auto j = static_cast<std::size_t>(partner[k0 + m]);
-      fx[j] += pf.fx[m];
-      fy[j] += pf.fy[m];
-      fz[j] += pf.fz[m];
-      fsx -= pf.fx[m];
-      fsy -= pf.fy[m];
-      fsz -= pf.fz[m];
-      if constexpr (kTangential) {
-        tx[j] += pf.tjx[m];
-        ty[j] += pf.tjy[m];
-        tz[j] += pf.tjz[m];
-        tsx += pf.tix[m];
-        tsy += pf.tiy[m];
-        tsz += pf.tiz[m];
-      }
-      if (pf.overlap[m] > tot.max_overlap) {
-        tot.max_overlap = pf.overlap[m];
-        tot.max_i = static_cast<std::int32_t>(r);
-        tot.max_j = static_cast<std::int32_t>(j);
-      }
-    }
-  }
-  for (; i < hi; ++i) row_flush();
-  tot.spring_energy = sums.spring_energy;
-  tot.dissipated = sums.dissipated;
-  tot.n_contacts = sums.n_contacts;
-  out = tot;
-}
-
-template <bool kTangential, bool kRolling, bool kTwisting, bool kUniformMass, bool kSimd>
+template <bool kTangential, bool kRolling, bool kTwisting, bool kUniformMass>
 ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const Vec3Array& spin,
                                NeighbourList& nl, const ContactMaterial& mat, double dt, ContactWorkspace& ws,
                                Vec3Array& force, Vec3Array& torque) {
@@ -214,14 +109,8 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     zero(force);
     zero(torque);
     ContactTotals tot;
-    if constexpr (kSimd) {
-      ws.pairs.resize(1);
-      contacts_rows_simd<kTangential, kUniformMass>(0, n, p, vel, spin, nl, c, uniform_dscale, force, torque,
-                                                    tot, ws.pairs[0]);
-    } else {
-      RUBBLE_CPU_DISPATCH(level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
-                                     0, n, p, vel, spin, nl, c, uniform_dscale, force, torque, tot));
-    }
+    RUBBLE_CPU_DISPATCH(level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
+                                   0, n, p, vel, spin, nl, c, uniform_dscale, force, torque, tot));
     return tot;
   }
 
@@ -230,7 +119,6 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
   ws.force.resize(threads);
   ws.torque.resize(threads);
   ws.partial.assign(threads, ContactTotals{});
-  ws.pairs.resize(threads);
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
@@ -241,13 +129,8 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     // Rows split as schedule(static) would: contiguous blocks, in thread order.
     const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
 #pragma omp barrier
-    if constexpr (kSimd) {
-      contacts_rows_simd<kTangential, kUniformMass>(lo, hi, p, vel, spin, nl, c, uniform_dscale, f, tq,
-                                                    ws.partial[t], ws.pairs[t]);
-    } else {
-      RUBBLE_CPU_DISPATCH(level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
-                                     lo, hi, p, vel, spin, nl, c, uniform_dscale, f, tq, ws.partial[t]));
-    }
+    RUBBLE_CPU_DISPATCH(level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
+                                   lo, hi, p, vel, spin, nl, c, uniform_dscale, f, tq, ws.partial[t]));
 #pragma omp barrier
     // Row i of out += the other threads' buffers, added in thread order (deterministic).
     const auto add_buffers = [threads](Vec3Array& out, const std::vector<Vec3Array>& buffers, std::size_t i) {
@@ -286,26 +169,20 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
 
 ContactKernel contacts_kernel_select(const ContactEffects& e) {
   const bool tw = e.twisting && e.tangential;
-  // Sliding friction without rolling or twisting (the study's law): the SIMD pair terms, unless the scalar
-  // rows are asked for. Normal-only contacts are cheap enough that the scratch round trip costs more than
-  // the lanes save (BM_ContactsNormalOnly 1.2x slower through it), so they keep the scalar rows.
-  if (e.tangential && !e.rolling && !tw && !e.scalar_rows)
-    return e.uniform_mass ? &contacts_compute<true, false, false, true, true>
-                          : &contacts_compute<true, false, false, false, true>;
   if (e.uniform_mass) {
-    if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, true, false>;
-    if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, true, false>;
-    if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, true, false>;
-    if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, true, false>;
-    if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, true, false>;
-    return &contacts_compute<false, true, false, true, false>; // rolling without sliding friction
+    if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, true>;
+    if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, true>;
+    if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, true>;
+    if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, true>;
+    if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, true>;
+    return &contacts_compute<false, true, false, true>; // rolling without sliding friction
   }
-  if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, false, false>;
-  if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, false, false>;
-  if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, false, false>;
-  if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, false, false>;
-  if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, false, false>;
-  return &contacts_compute<false, true, false, false, false>; // rolling without sliding friction
+  if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, false>;
+  if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, false>;
+  if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, false>;
+  if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, false>;
+  if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, false>;
+  return &contacts_compute<false, true, false, false>; // rolling without sliding friction
 }
 
 } // namespace rubble

@@ -29,9 +29,6 @@ struct ContactEffects {
   // All particles have the same mass: the damping scale sqrt(mu / mu_ref) is the same for every pair and is
   // computed once per call (same value, bit for bit). Not an effect: names() leaves it out.
   bool uniform_mass = false;
-  // Take the scalar rows (contacts_rows.inc) even where the SIMD pair terms (contacts_simd.hpp: no rolling,
-  // no twisting) would serve: tests and benchmarks compare the two. Not an effect either.
-  bool scalar_rows = false;
   std::vector<std::string> names() const;
 };
 
@@ -50,16 +47,9 @@ struct ContactTotals {
 
 // Per-thread force/torque buffers and totals, reused between steps (one thread needs none: the kernel then
 // writes straight into the outputs).
-// Per-pair scratch of the SIMD path, per thread: a stretch of pairs' row indices, forces and torques.
-struct PairScratch {
-  std::vector<std::int32_t> row;
-  std::vector<double> values; // 10 arrays of the stretch's length (contact_simd::PairForces)
-};
-
 struct ContactWorkspace {
   std::vector<Vec3Array> force, torque; // entry 0 unused: thread 0 accumulates into the outputs
   std::vector<ContactTotals> partial;
-  std::vector<PairScratch> pairs;
 };
 
 // Computes contact forces and torques (overwritten) from the positions, masses and radii of p and the given

@@ -4,7 +4,6 @@ rubble_add_test(test_gravity SOURCES test_gravity.cpp LIBS rubble_solver LABELS 
 rubble_add_test(test_gravity_simd SOURCES test_gravity_simd.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_outcome SOURCES test_outcome.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_contacts SOURCES test_contacts.cpp LIBS rubble_solver LABELS solver)
-rubble_add_test(test_contacts_simd SOURCES test_contacts_simd.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_simulation SOURCES test_simulation.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_pile SOURCES test_pile.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_scene_setup SOURCES test_scene_setup.cpp LIBS rubble_solver LABELS solver)
