@@ -3,7 +3,7 @@
 # replicas, default piles) at N_t = 500, 1000 and 2000 (the 1000 rung is that campaign's runs: run into a copy of
 # its database). N_p = N_t / 10 as everywhere.
 #   sqlite3 /work/dense16/db.sqlite ".backup DB"; rubble run campaigns/studies/k-ladder-16.yaml --db DB --jobs 2
-#   (the 2000 rung: 64 runs, ~1.2 CPU-hours; docs/measurements.md 4d)
+#   (the 2000 rung: 64 runs, 4306 s of case wall time summed from the runner log; docs/measurements.md 4d)
 #   rubble analyze --db DB --campaign k-ladder-16 --out DIR
 name: k-ladder-16
 description: K against N_t with 16 own-pile replicas, head-on equatorial, no spin and P = 3 h at 9 and 11 m/s, fast
