@@ -114,28 +114,47 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     return tot;
   }
 
-  // Thread 0 accumulates into the outputs, thread t > 0 into its own buffer; the buffers are added to the
-  // outputs in thread order, so the result does not depend on scheduling.
+  // Rows split into contiguous blocks, in thread order, of about equal numbers of listed pairs (not of rows:
+  // a pile's surface rows and a projectile's hold fewer pairs). Thread 0 accumulates into the outputs, thread
+  // t > 0 into its own buffer; the buffers are added to the outputs in thread order, so the result does not
+  // depend on scheduling. Pairs are stored with j > i, so thread t writes only rows >= its first row: its
+  // buffer is zeroed and added from there on, not over all N.
   ws.force.resize(threads);
   ws.torque.resize(threads);
   ws.partial.assign(threads, ContactTotals{});
+  std::vector<std::size_t> first(threads + 1, n);
+  first[0] = 0;
+  const auto total_pairs = static_cast<std::size_t>(nl.row_start[n]);
+  for (int t = 1; t < threads; ++t) {
+    const auto target = static_cast<std::int32_t>(total_pairs * static_cast<std::size_t>(t) / threads);
+    const auto it = std::lower_bound(nl.row_start.begin() + static_cast<std::ptrdiff_t>(first[t - 1]),
+                                     nl.row_start.begin() + static_cast<std::ptrdiff_t>(n), target);
+    first[t] = static_cast<std::size_t>(it - nl.row_start.begin());
+  }
+  const auto resize_from = [n](Vec3Array& a, std::size_t from) {
+    if (a.size() != n) a.resize(n);
+    std::fill(a.x.begin() + static_cast<std::ptrdiff_t>(from), a.x.end(), 0.0);
+    std::fill(a.y.begin() + static_cast<std::ptrdiff_t>(from), a.y.end(), 0.0);
+    std::fill(a.z.begin() + static_cast<std::ptrdiff_t>(from), a.z.end(), 0.0);
+  };
+  const std::size_t shared_from = first[1]; // rows below this are written by thread 0 alone
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
     Vec3Array& f = t == 0 ? force : ws.force[t];
     Vec3Array& tq = t == 0 ? torque : ws.torque[t];
-    zero(f);
-    if (kTorque || t == 0) zero(tq);
-    // Rows split as schedule(static) would: contiguous blocks, in thread order.
-    const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
+    resize_from(f, first[t]);
+    if (kTorque || t == 0) resize_from(tq, first[t]);
 #pragma omp barrier
-    RUBBLE_CPU_DISPATCH(level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
-                                   lo, hi, p, vel, spin, nl, c, uniform_dscale, f, tq, ws.partial[t]));
+    RUBBLE_CPU_DISPATCH(
+        level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
+                   first[t], first[t + 1], p, vel, spin, nl, c, uniform_dscale, f, tq, ws.partial[t]));
 #pragma omp barrier
-    // Row i of out += the other threads' buffers, added in thread order (deterministic).
-    const auto add_buffers = [threads](Vec3Array& out, const std::vector<Vec3Array>& buffers, std::size_t i) {
+    // Row i of out += the buffers of the threads that may have written it, added in thread order.
+    const auto add_buffers = [&first](Vec3Array& out, const std::vector<Vec3Array>& buffers, std::size_t i,
+                                      int writers) {
       double sx = out.x[i], sy = out.y[i], sz = out.z[i];
-      for (int u = 1; u < threads; ++u) {
+      for (int u = 1; u < writers; ++u) {
         sx += buffers[u].x[i];
         sy += buffers[u].y[i];
         sz += buffers[u].z[i];
@@ -144,10 +163,13 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
       out.y[i] = sy;
       out.z[i] = sz;
     };
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      add_buffers(force, ws.force, i);
-      if constexpr (kTorque) add_buffers(torque, ws.torque, i);
+    const std::size_t span = n - shared_from;
+    const std::size_t lo = shared_from + span * t / threads, hi = shared_from + span * (t + 1) / threads;
+    int writers = 1;
+    for (std::size_t i = lo; i < hi; ++i) {
+      while (writers < threads && first[writers] <= i) ++writers;
+      add_buffers(force, ws.force, i, writers);
+      if constexpr (kTorque) add_buffers(torque, ws.torque, i, writers);
     }
   }
 

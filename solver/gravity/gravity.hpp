@@ -78,9 +78,11 @@ private:
   WalkStats stats_{};
   std::vector<Node> nodes_;
   std::vector<std::int32_t> order_;
-  std::vector<double> x_, y_, z_, m_;                         // particles in tree order
-  std::vector<double> ax_, ay_, az_, phi_;                    // results in tree order
-  std::vector<std::uint64_t> keys_;                           // Morton keys in tree order
+  std::vector<double> x_, y_, z_, m_;      // particles in tree order
+  std::vector<double> ax_, ay_, az_, phi_; // results in tree order
+  std::vector<std::uint64_t> keys_;        // Morton keys in tree order
+  std::vector<std::pair<std::uint64_t, std::int32_t>>
+      sorted_;                                                // (key, index), kept: the next sort starts here
   std::vector<std::pair<std::int32_t, std::int32_t>> groups_; // particle ranges walked as one group
   std::vector<simd::ChildBlock> blocks_; // per internal node its children, plus one holding the root
   std::int32_t root_block_ = 0;

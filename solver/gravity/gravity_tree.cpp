@@ -251,11 +251,12 @@ void Tree::build(const Vec3Array& pos, std::span<const double> mass, const Optio
   if (n == 0) return;
 
   // Morton keys over the bounding cube, then (key, index) pairs sorted: ties broken by index, so the order is
-  // deterministic.
+  // deterministic. The sort starts from the last build's order (nearly sorted when particles moved little).
   const MortonCube cube = morton_cube(pos);
   const double* lo = cube.lo;
   const double size = cube.size;
-  const auto sorted = morton_sorted(pos, cube);
+  std::vector<MortonEntry>& sorted = sorted_;
+  morton_resort(pos, cube, sorted);
   for (std::size_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sorted[k].second);
     keys_[k] = sorted[k].first;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <gtest/gtest.h>
 #include <numbers>
+#include <numeric>
 #include <omp.h>
 #include <random>
 #include <string>
@@ -339,6 +340,43 @@ TEST(GravityTree, ReusableTreeMatchesCompute) {
   for (const auto& nd : tree.nodes())
     if (nd.leaf) in_leaves += static_cast<std::size_t>(nd.end - nd.begin);
   EXPECT_EQ(in_leaves, b.mass.size());
+}
+
+// A kept tree sorts from its last order (rubble::morton_resort): after the particles move, whether a little
+// (nearly sorted: insertion sort) or by a shuffle (past the move budget: std::sort), the order, forces and
+// potential must be exactly those of a fresh tree.
+TEST(GravityTree, RebuildFromLastOrderMatchesFreshTree) {
+  Ball b = ball_random(3000, 21);
+  gravity::Options opt;
+  opt.softening = b.softening;
+  gravity::Tree kept;
+  Vec3Array a_kept, a_fresh;
+  kept.build(b.pos, b.mass, opt);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> jiggle(0.0, 0.3 * b.softening);
+  for (int round = 0; round < 3; ++round) {
+    if (round < 2) {
+      for (std::size_t i = 0; i < b.mass.size(); ++i)
+        b.pos.add(i, Vec3(jiggle(rng), jiggle(rng), jiggle(rng)));
+    } else {
+      std::vector<std::size_t> perm(b.mass.size());
+      std::iota(perm.begin(), perm.end(), std::size_t{0});
+      std::shuffle(perm.begin(), perm.end(), rng);
+      Vec3Array shuffled;
+      for (std::size_t i : perm) shuffled.push_back(b.pos.get(i));
+      b.pos = shuffled;
+    }
+    kept.build(b.pos, b.mass, opt);
+    const double e_kept = kept.walk(a_kept);
+    gravity::Tree fresh;
+    fresh.build(b.pos, b.mass, opt);
+    const double e_fresh = fresh.walk(a_fresh);
+    EXPECT_TRUE(std::ranges::equal(kept.order(), fresh.order())) << "round " << round;
+    EXPECT_EQ(e_kept, e_fresh);
+    EXPECT_EQ(a_kept.x, a_fresh.x);
+    EXPECT_EQ(a_kept.y, a_fresh.y);
+    EXPECT_EQ(a_kept.z, a_fresh.z);
+  }
 }
 
 TEST(GravityTree, EdgeCases) {
