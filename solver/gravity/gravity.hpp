@@ -22,9 +22,9 @@ struct Options {
   Method method = Method::Tree;
   double theta = 0.5;     // Barnes-Hut opening angle
   double softening = 0.0; // spline softening length h, m (force Newtonian beyond h)
-  int leaf_size = 8;      // max particles per tree leaf
+  int leaf_size = 16;     // max particles per tree leaf
   bool quadrupole = true; // monopole + quadrupole (false: monopole only)
-  int group_size = 64;    // tree walk: particles sharing one interaction list (largest cells up to this size)
+  int group_size = 128;   // tree walk: particles sharing one interaction list (largest cells up to this size)
 };
 
 inline constexpr double G = physics::G; // m^3 kg^-1 s^-2 (solver/core/physics.hpp)

@@ -5,15 +5,17 @@
 namespace rubble::gravity {
 
 CostModel gravity_cost_model(const std::string& simd_target) {
-  // Measured with bench_kernels on an AVX2 + FMA AMD EPYC (no AVX-512), each target forced with RUBBLE_SIMD,
-  // benchmark-thread CPU time, medians of 5 alternating runs at N = 550, 1100, 2200, 4400 (docs/gravity.md,
-  // "Choosing direct or tree"): direct = BM_GravityDirect, tree = BM_GravityTreeBuild + BM_GravityTreeWalk.
-  // direct_s_per_pair: the median of cost / N^2; the tree: a least-squares line in log cost against log N.
-  // Crossovers: AVX2 1811, SSE4 944, SCALAR 597 (the AVX2 figure last session: ~1700).
-  if (simd_target == "AVX2") return {"AVX2", 7.372e-10, 1.035e-3, 1.4283, 0};
+  // Measured with bench_kernels on an AVX2 + FMA AMD EPYC (no AVX-512), idle, each target forced with
+  // RUBBLE_SIMD, benchmark-thread CPU time, medians of 5 alternating runs at N = 550-4400 (docs/gravity.md,
+  // "Choosing direct or tree"; tree leaf 16, group 128): direct = BM_GravityDirect, tree =
+  // BM_GravityTreeBuild
+  // + BM_GravityTreeWalk. direct_s_per_pair: the median of cost / N^2 over N = 550-4400; the tree: a
+  // least-squares line in log cost against log N over N = 1100-4400, the range that brackets the crossovers
+  // (550 lies below all of them and bends the line). Crossovers: AVX2 1194, SSE4 748, SCALAR 636.
+  if (simd_target == "AVX2") return {"AVX2", 4.646e-10, 5.173e-4, 1.3932, 0};
   if (simd_target == "SSE4" || simd_target == "SSSE3" || simd_target == "SSE2")
-    return {"SSE4", 2.079e-9, 2.011e-3, 1.4275, 0};
-  if (simd_target == "SCALAR" || simd_target == "EMU128") return {"SCALAR", 7.508e-9, 5.713e-3, 1.4705, 0};
+    return {"SSE4", 1.295e-9, 1.117e-3, 1.4919, 0};
+  if (simd_target == "SCALAR" || simd_target == "EMU128") return {"SCALAR", 4.389e-9, 3.561e-3, 1.5393, 0};
   // AVX-512 (AVX3, AVX3_DL, AVX3_ZEN4, AVX3_SPR) and other architectures: not measured. The AVX-512 direct
   // sum gains about twice what the tree gains over AVX2 (docs/performance.md), so its crossover lies above
   // AVX2's; the former fixed 2000 stays until it is measured.

@@ -421,11 +421,11 @@ TEST(GravityCost, ExplicitDirectBelowWins) {
 TEST(GravityCost, ModelCrossoversArePinned) {
   // From the constants measured on an AVX2 EPYC (gravity_cost.cpp); a change of constants changes which
   // method runs near the crossover, so it is a conscious change of this test.
-  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("AVX2")), 1811u);
-  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SSE4")), 944u);
-  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SSSE3")), 944u);
-  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SCALAR")), 597u);
-  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("EMU128")), 597u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("AVX2")), 1194u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SSE4")), 748u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SSSE3")), 748u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("SCALAR")), 636u);
+  EXPECT_EQ(gravity::gravity_cost_crossover(gravity::gravity_cost_model("EMU128")), 636u);
   // Not measured: the former fixed rule.
   for (const char* target : {"AVX3", "AVX3_DL", "AVX3_ZEN4", "NEON"}) {
     const auto c = gravity::gravity_method_choose(1999, -1, target);
@@ -451,11 +451,11 @@ TEST(GravityCost, ModelChoosesTheCheaperMethodOnce) {
     EXPECT_EQ(gravity::gravity_method_choose(x, -1, target).method, gravity::Method::Tree);
     // The measured points the constants come from (medians, docs/gravity.md): within 15% of each.
     if (std::string(target) == "AVX2") {
-      EXPECT_NEAR(gravity::gravity_cost_direct_s(2200, m), 3.45e-3, 0.15 * 3.45e-3);
-      EXPECT_NEAR(gravity::gravity_cost_tree_s(2200, m), 3.09e-3, 0.15 * 3.09e-3);
-      EXPECT_NEAR(gravity::gravity_cost_tree_s(4400, m), 9.05e-3, 0.15 * 9.05e-3);
+      EXPECT_NEAR(gravity::gravity_cost_direct_s(2200, m), 2.20e-3, 0.15 * 2.20e-3);
+      EXPECT_NEAR(gravity::gravity_cost_tree_s(2200, m), 1.50e-3, 0.15 * 1.50e-3);
+      EXPECT_NEAR(gravity::gravity_cost_tree_s(4400, m), 4.15e-3, 0.15 * 4.15e-3);
     }
   }
-  // The reference scene (N = 1100) keeps direct summation on AVX2, as with the fixed 2000.
+  // The reference scene (N = 1100) keeps direct summation on AVX2 (measured: direct 0.575 ms, tree 0.602).
   EXPECT_EQ(gravity::gravity_method_choose(1100, -1, "AVX2").method, gravity::Method::Direct);
 }
