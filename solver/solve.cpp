@@ -359,6 +359,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
     // Early stop (docs/solver.md): from half a t_dyn after first contact, the outcome is computed every
     // early_stop_check_tdyn; the run stops once three successive M_LR/M_tot agree within early_stop_tol.
     loop.next_check = scene.approach.time_to_contact + 0.5 * t_dyn;
+    loop.next_record = scene.approach.time_to_contact + s.outcome_every_tdyn * t_dyn;
   }
 
   // Cadence: snapshot_every steps, else about snapshot_frames frames over t_end (a movie by default; the
@@ -408,6 +409,13 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
       if (snapshots && sim.step() - loop.last_snapshot >= snapshot_every) {
         snapshot_take();
         loop.last_snapshot = sim.step();
+      }
+      if (s.outcome_every_tdyn > 0.0 && sim.time() >= loop.next_record) {
+        loop.next_record += s.outcome_every_tdyn * t_dyn;
+        const auto tc = Clock::now();
+        loop.history_t.push_back(sim.time());
+        loop.history_m.push_back(outcome_compute(sim.particles(), scene.origins).M_LR_over_M_tot);
+        loop.t_outcome += seconds_since(tc);
       }
       if (s.early_stop && sim.time() >= loop.next_check) {
         loop.next_check += s.early_stop_check_tdyn * t_dyn;
@@ -524,6 +532,16 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
         {"max_overlap_step", sim.max_overlap_step()},
         {"energy_ledger_J", {{"start", ledger_to_json(e0)}, {"end", ledger_to_json(e1)}}},
         {"warnings", warnings}}}};
+
+  if (s.outcome_every_tdyn > 0.0) {
+    // The records during the run, then the final outcome as the last point.
+    std::vector<double> ts = loop.history_t, ms = loop.history_m;
+    ts.push_back(sim.time());
+    ms.push_back(outcome.M_LR_over_M_tot);
+    std::vector<double> tdyn(ts.size());
+    for (std::size_t k = 0; k < ts.size(); ++k) tdyn[k] = ts[k] / t_dyn;
+    result["outcome"]["history"] = {{"t_s", ts}, {"t_tdyn", tdyn}, {"M_LR_over_M_tot", ms}};
+  }
 
   t0 = Clock::now();
   H5Attributes attrs{{"rubble_version", std::string(code_version())},

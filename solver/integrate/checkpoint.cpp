@@ -243,6 +243,9 @@ void checkpoint_write(const std::filesystem::path& path, const RunCheckpoint& c)
   w.put("loop.l_scale", l.l_scale);
   w.put("loop.recent", l.recent);
   w.put("loop.next_check", l.next_check);
+  w.put("loop.history_t", l.history_t);
+  w.put("loop.history_m", l.history_m);
+  w.put("loop.next_record", l.next_record);
   w.put("loop.last_snapshot", l.last_snapshot);
   w.put("loop.snapshots_written", l.snapshots_written);
   w.put("loop.t_outcome", l.t_outcome);
@@ -333,6 +336,13 @@ RunCheckpoint checkpoint_read(const std::filesystem::path& path) {
   l.l_scale = r.one<double>("loop.l_scale");
   l.recent = r.vec<double>("loop.recent");
   l.next_check = r.one<double>("loop.next_check");
+  if (r.has("loop.next_record")) { // checkpoints written before the outcome history have none
+    l.history_t = r.vec<double>("loop.history_t");
+    l.history_m = r.vec<double>("loop.history_m");
+    l.next_record = r.one<double>("loop.next_record");
+    if (l.history_t.size() != l.history_m.size())
+      r.fail("sections 'loop.history_t' / 'loop.history_m' differ in size");
+  }
   l.last_snapshot = r.one<std::int64_t>("loop.last_snapshot");
   l.snapshots_written = r.one<std::int64_t>("loop.snapshots_written");
   l.t_outcome = r.one<double>("loop.t_outcome");

@@ -28,8 +28,10 @@ struct SolveLoopState {
   EnergyLedger e0;        // ledger at step 0 (drifts are against it)
   Vec3 L0 = Vec3::Zero(); // angular momentum at step 0
   double e_scale = 0, l_scale = 0;
-  std::vector<double> recent; // last early-stop M_LR/M_tot values
-  double next_check = 0;      // next early-stop check, s
+  std::vector<double> recent;               // last early-stop M_LR/M_tot values
+  double next_check = 0;                    // next early-stop check, s
+  std::vector<double> history_t, history_m; // outcome history (outcome_every_tdyn): time (s), M_LR/M_tot
+  double next_record = 0;                   // next outcome-history record, s
   std::int64_t last_snapshot = 0;
   std::int64_t snapshots_written = 0;
   double t_outcome = 0;         // s spent in early-stop outcome checks

@@ -232,6 +232,7 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_bool("early_stop", &P::early_stop));
     t.push_back(key_real("early_stop_tol", &P::early_stop_tol, positive()));
     t.push_back(key_real("early_stop_check_tdyn", &P::early_stop_check_tdyn, positive()));
+    t.push_back(key_real("outcome_every_tdyn", &P::outcome_every_tdyn, non_negative()));
     // Output
     t.push_back(key_int("snapshot_every", &P::snapshot_every, 0));
     t.push_back(key_int("snapshot_frames", &P::snapshot_frames, 0));
@@ -367,7 +368,8 @@ const std::vector<std::string>& scene_keys() {
 }
 
 const std::set<std::string>& scene_keys_non_physics() {
-  static const std::set<std::string> keys{"pile_cache", "snapshot_every", "snapshot_frames", "preset"};
+  static const std::set<std::string> keys{"pile_cache", "snapshot_every", "snapshot_frames", "preset",
+                                          "outcome_every_tdyn"};
   return keys;
 }
 

@@ -70,6 +70,9 @@ struct SceneParams {
   bool early_stop = false;       // stop once the outcome has converged (docs/scene.md states the criterion)
   double early_stop_tol = 0.002; // |Delta M_LR/M_tot| between checks
   double early_stop_check_tdyn = 0.1; // interval between outcome checks, in t_dyn
+  // Outcome history: M_LR/M_tot every this many t_dyn from first contact, into result.json's
+  // outcome.history (0 = off). Reads the state only, so the outcome does not depend on it.
+  double outcome_every_tdyn = 0.0;
 
   // Output
   int snapshot_every = 0;      // steps between snapshots into snapshots.h5; 0 = snapshot_frames decides

@@ -121,7 +121,8 @@ bool same_bytes(const Vec3Array& a, const Vec3Array& b) {
 
 TEST(Hostile, CheckpointedRunResumesBitIdentically) {
   const auto dir = sandbox_make("checkpoint");
-  const auto sets = tiny({"seed=3"});
+  // With an outcome history: its records before the kill come back from the checkpoint.
+  const auto sets = tiny({"seed=3", "outcome_every_tdyn=0.02"});
   const SolveRun whole = solve_cli(dir, sets, 1, "", "whole");
   ASSERT_EQ(whole.rc, 0) << whole.log;
   const std::int64_t steps = whole.result["numerics"]["steps"];
@@ -146,6 +147,7 @@ TEST(Hostile, CheckpointedRunResumesBitIdentically) {
   EXPECT_EQ(r2["timing"]["resumed_from_step"].get<std::int64_t>(), 400);
   EXPECT_EQ(r2["numerics"], whole.result["numerics"]);
   EXPECT_EQ(r2["outcome"], whole.result["outcome"]);
+  EXPECT_GE(r2["outcome"]["history"]["t_s"].size(), 5u);
   EXPECT_EQ(r2["diagnostics"], whole.result["diagnostics"]);
   const Particles a = final_state(whole.out), b = final_state(dir / "parts");
   EXPECT_TRUE(same_bytes(a.pos, b.pos));

@@ -138,6 +138,39 @@ TEST(SolveCli, SameInputSameOutcome) {
   EXPECT_EQ(result_of(a)["diagnostics"]["energy_ledger_J"], result_of(b)["diagnostics"]["energy_ledger_J"]);
 }
 
+TEST(SolveCli, OutcomeHistoryIsRecordedAndChangesNothing) {
+  // tiny.yaml runs 0.3 t_dyn and first contact comes at ~0.1 t_dyn: records every 0.05 t_dyn from contact
+  // give 3-4 points, then the final outcome as the last one.
+  const fs::path plain = scratch("hist0"), hist = scratch("hist1");
+  ASSERT_EQ(rubble("solve " + kTiny + cache_opt() + " --threads 1 --quiet --out " + plain.string()).code, 0);
+  const CliRun r = rubble("solve " + kTiny + cache_opt() +
+                          " --set outcome_every_tdyn=0.05 --threads 1 --quiet --out " + hist.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto a = result_of(plain), b = result_of(hist);
+  EXPECT_FALSE(a["outcome"].contains("history"));
+  const auto& h = b["outcome"]["history"];
+  ASSERT_TRUE(h.is_object()) << b["outcome"];
+  const std::size_t n = h["t_s"].size();
+  EXPECT_GE(n, 3u);
+  EXPECT_EQ(h["t_tdyn"].size(), n);
+  EXPECT_EQ(h["M_LR_over_M_tot"].size(), n);
+  const double t_contact = b["numerics"]["t_contact_s"];
+  double previous = t_contact;
+  for (std::size_t k = 0; k < n; ++k) {
+    EXPECT_GT(h["t_s"][k].get<double>(), previous) << k; // after contact, increasing
+    previous = h["t_s"][k].get<double>();
+    EXPECT_GE(h["M_LR_over_M_tot"][k].get<double>(), 0.0);
+    EXPECT_LE(h["M_LR_over_M_tot"][k].get<double>(), 1.0);
+  }
+  EXPECT_EQ(h["t_s"][n - 1], b["numerics"]["t_sim_s"]);
+  EXPECT_EQ(h["M_LR_over_M_tot"][n - 1], b["outcome"]["M_LR_over_M_tot"]);
+  // Recording reads the state only: the outcome is bit-identical to the run without it.
+  nlohmann::json outcome = b["outcome"];
+  outcome.erase("history");
+  EXPECT_EQ(outcome, a["outcome"]);
+  EXPECT_EQ(b["diagnostics"]["energy_ledger_J"], a["diagnostics"]["energy_ledger_J"]);
+}
+
 TEST(SolveCli, BadKeyNamesFileLineAndKey) {
   const fs::path dir = scratch("c");
   fs::create_directories(dir);

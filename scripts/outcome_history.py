@@ -1,0 +1,144 @@
+"""Usage: /usr/bin/python3 scripts/outcome_history.py --db DB --campaign NAME [--times 3 5 8] [--plot OUT.png]
+
+The largest remnant against time for a campaign whose runs recorded an outcome history (scene key
+`outcome_every_tdyn`, result.json `outcome.history`): per group (N_t, v_imp, P_spin) the mean M_LR/M_tot over
+the replicas at the given times (t_dyn from t = 0; the last record at or before each), with its standard
+error, and the spin effect per pile (no spin minus P_spin, the same replica: same pile) with its mean and
+standard error. docs/measurements.md, section 4e."""
+import argparse
+import json
+import math
+import sqlite3
+import sys
+from collections import defaultdict
+
+
+def value_at(history, t):
+    """M_LR/M_tot of the last record at or before t (t_dyn); None if the run has none that early."""
+    best = None
+    for tt, m in zip(history["t_tdyn"], history["M_LR_over_M_tot"]):
+        if tt <= t + 1e-9:
+            best = m
+    return best
+
+
+def mean_se(xs):
+    n = len(xs)
+    if n == 0:
+        return float("nan"), float("nan"), 0
+    mu = sum(xs) / n
+    se = math.sqrt(sum((x - mu) ** 2 for x in xs) / (n - 1) / n) if n > 1 else float("nan")
+    return mu, se, n
+
+
+def load(db, campaign):
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    rows = con.execute(
+        """SELECT c.N_t, c.v_imp_mps, c.P_spin_h, c.replica, r.result_json
+           FROM campaigns k JOIN campaign_cases cc USING (campaign_id) JOIN cases c USING (case_id)
+           JOIN results r USING (case_id)
+           WHERE k.name = ? AND cc.superseded_unix IS NULL""",
+        (campaign,),
+    ).fetchall()
+    runs = []
+    for n_t, v, p, rep, text in rows:
+        history = json.loads(text)["outcome"].get("history")
+        if history:
+            runs.append({"N_t": n_t, "v": v, "P": p if p is not None else math.inf, "replica": rep, "h": history})
+    return runs
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[1])
+    ap.add_argument("--db", required=True)
+    ap.add_argument("--campaign", required=True)
+    ap.add_argument("--times", type=float, nargs="+", default=[3.0, 5.0, 8.0])
+    ap.add_argument("--plot", help="PNG: group means against time, and the spin effect")
+    a = ap.parse_args()
+    runs = load(a.db, a.campaign)
+    if not runs:
+        sys.exit(f"{a.db}: no runs of campaign '{a.campaign}' with an outcome history")
+
+    groups = defaultdict(dict)  # (N_t, v, P) -> replica -> history
+    for r in runs:
+        groups[(r["N_t"], r["v"], r["P"])][r["replica"]] = r["h"]
+    spins = sorted({k[2] for k in groups})
+    print(f"{len(runs)} runs with a history, campaign {a.campaign}\n")
+    head = " | ".join(f"t = {t:g} t_dyn" for t in a.times)
+    print(f"| N_t | v_imp | P_spin (h) | replicas | {head} |")
+    print("|---" * (4 + len(a.times)) + "|")
+    for key in sorted(groups):
+        cells = []
+        for t in a.times:
+            mu, se, n = mean_se([m for m in (value_at(h, t) for h in groups[key].values()) if m is not None])
+            cells.append(f"{mu:.3f} +- {se:.3f}")
+        print(f"| {key[0]} | {key[1]:g} | {key[2]:g} | {len(groups[key])} | " + " | ".join(cells) + " |")
+
+    print("\nSpin effect per pile, M_LR/M_tot(no spin) - M_LR/M_tot(P), same replica:\n")
+    print(f"| N_t | v_imp | P_spin (h) | pairs | {head} | change {a.times[0]:g} -> {a.times[-1]:g} |")
+    print("|---" * (5 + len(a.times)) + "|")
+    effects = {}
+    for (n_t, v, p) in sorted(groups):
+        if p == math.inf or (n_t, v, math.inf) not in groups:
+            continue
+        still, spun = groups[(n_t, v, math.inf)], groups[(n_t, v, p)]
+        pairs = sorted(set(still) & set(spun))
+        cells, series = [], []
+        for t in a.times:
+            d = [value_at(still[k], t) - value_at(spun[k], t) for k in pairs
+                 if value_at(still[k], t) is not None and value_at(spun[k], t) is not None]
+            mu, se, _ = mean_se(d)
+            cells.append(f"{mu:.3f} +- {se:.3f}")
+            series.append(d)
+        change = [x1 - x0 for x0, x1 in zip(series[0], series[-1])] if len(series[0]) == len(series[-1]) else []
+        mu, se, _ = mean_se(change)
+        print(f"| {n_t} | {v:g} | {p:g} | {len(pairs)} | " + " | ".join(cells) + f" | {mu:+.3f} +- {se:.3f} |")
+        effects[(n_t, v, p)] = (still, spun, pairs)
+
+    if a.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+        grid = [0.25 * k for k in range(0, 1 + int(4 * max(a.times)))]
+        for key in sorted(groups):
+            pts = []
+            for t in grid:
+                mu, se, n = mean_se([m for m in (value_at(h, t) for h in groups[key].values()) if m is not None])
+                if n == len(groups[key]):
+                    pts.append((t, mu, se))
+            if not pts:
+                continue
+            t, mu, se = zip(*pts)
+            label = f"v {key[1]:g} m/s, " + ("no spin" if key[2] == math.inf else f"P {key[2]:g} h")
+            line = ax1.plot(t, mu, label=label, ls="-" if key[2] == math.inf else "--")[0]
+            ax1.fill_between(t, [m - s for m, s in zip(mu, se)], [m + s for m, s in zip(mu, se)],
+                             color=line.get_color(), alpha=0.2)
+        ax1.set_xlabel("t (t_dyn)")
+        ax1.set_ylabel("M_LR / M_tot (mean +- s.e. over piles)")
+        ax1.legend(fontsize=8)
+        for (n_t, v, p), (still, spun, pairs) in sorted(effects.items()):
+            pts = []
+            for t in grid:
+                d = [value_at(still[k], t) - value_at(spun[k], t) for k in pairs
+                     if value_at(still[k], t) is not None and value_at(spun[k], t) is not None]
+                if len(d) == len(pairs) and d:
+                    mu, se, _ = mean_se(d)
+                    pts.append((t, mu, se))
+            if pts:
+                t, mu, se = zip(*pts)
+                ax2.errorbar(t, mu, yerr=se, capsize=2, label=f"v {v:g} m/s, P {p:g} h")
+        ax2.axvline(3.0, color="grey", lw=0.8, ls=":")
+        ax2.set_xlabel("t (t_dyn)")
+        ax2.set_ylabel("spin effect: no spin - spinning (same pile)")
+        ax2.legend(fontsize=8)
+        fig.suptitle(f"{a.campaign}: the largest remnant against time")
+        fig.tight_layout()
+        fig.savefig(a.plot, dpi=110)
+        print(f"\nwrote {a.plot}")
+
+
+if __name__ == "__main__":
+    main()
