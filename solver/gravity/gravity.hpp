@@ -40,7 +40,7 @@ double direct_compute_reference(const Vec3Array& pos, std::span<const double> ma
                                 Vec3Array& acc);
 
 // Barnes-Hut octree with monopole + traceless quadrupole about each cell's centre of mass. A Tree object is
-// kept between calls so its storage is reused; the solver rebuilds it at each gravity evaluation (build ~8%
+// kept between calls so its storage is reused; the solver rebuilds it at each gravity evaluation (build ~5%
 // of build + walk at N = 11000), and gravity::compute builds a new one per call.
 // Deterministic: each particle's sum is accumulated by one thread in a fixed order, so the output is
 // bit-identical for the same input whatever the thread count.
