@@ -3,11 +3,16 @@
 The largest remnant against time for a campaign whose runs recorded an outcome history (scene key
 `outcome_every_tdyn`, result.json `outcome.history`): per group (N_t, v_imp, P_spin) the mean M_LR/M_tot over
 the replicas at the given times (t_dyn from t = 0; the last record at or before each), with its standard
-error, and the spin effect per pile (no spin minus P_spin, the same replica: same pile) with its mean and
-standard error. docs/measurements.md, section 4e."""
+error; the spin effect per pile (no spin minus P_spin, the same replica: same pile) with its mean and
+standard error; and, for head-on designs with two or more speeds per group, K at each time by the study's line
+estimator (the line through the replica means of M_LR/M_tot against v_imp, v* where it crosses 0.5,
+Q* = 0.5 mu v*^2 / M_tot, K = (1 - Q*(P) / Q*(no spin)) / (omega / omega_crit)^2), with a 95% bootstrap
+interval over piles (a pile's runs resampled together) and K(t) - K(first time) paired on the same
+resamples. docs/measurements.md, section 4e."""
 import argparse
 import json
 import math
+import random
 import sqlite3
 import sys
 from collections import defaultdict
@@ -31,6 +36,53 @@ def mean_se(xs):
     return mu, se, n
 
 
+def line_qstar(points, mu, m_tot):
+    """Q* (J/kg) of the least-squares line of M_LR/M_tot against v_imp through (v, mean) points."""
+    n = len(points)
+    mv = sum(v for v, _ in points) / n
+    mm = sum(m for _, m in points) / n
+    sxx = sum((v - mv) ** 2 for v, _ in points)
+    slope = sum((v - mv) * (m - mm) for v, m in points) / sxx
+    v_star = mv + (0.5 - mm) / slope
+    return 0.5 * mu * v_star ** 2 / m_tot
+
+
+def k_at(groups, bodies, n_t, p, reps, t):
+    q = {}
+    for spin in (math.inf, p):
+        speeds = sorted(v for (nt, v, pp) in groups if nt == n_t and pp == spin)
+        pts = [(v, sum(value_at(groups[(n_t, v, spin)][r], t) for r in reps) / len(reps)) for v in speeds]
+        q[spin] = line_qstar(pts, bodies["mu"], bodies["m_tot"])
+    return (1.0 - q[p] / q[math.inf]) / bodies["w2"][(n_t, p)]
+
+
+def k_table(groups, bodies, times, draws=2000, seed=1):
+    rng = random.Random(seed)
+    for (n_t, p) in sorted(bodies["w2"]):
+        speeds_still = {v for (nt, v, pp) in groups if nt == n_t and pp == math.inf}
+        speeds_spun = {v for (nt, v, pp) in groups if nt == n_t and pp == p}
+        if len(speeds_still) < 2 or speeds_still != speeds_spun:
+            continue
+        keys = [(n_t, v, s) for v in speeds_still for s in (math.inf, p)]
+        reps = sorted(set.intersection(*(set(groups[k]) for k in keys)))
+        if any(value_at(groups[k][r], times[0]) is None for k in keys for r in reps):
+            continue
+        print(f"\nK by the line estimator, N_t {n_t}, P {p:g} h ((omega/omega_crit)^2 = {bodies['w2'][(n_t, p)]:.3f}), "
+              f"{len(reps)} piles, speeds {sorted(speeds_still)}:\n")
+        print(f"| t (t_dyn) | K | 95% over piles | K(t) - K({times[0]:g}), paired |")
+        print("|---|---|---|---|")
+        samples = [[rng.choice(reps) for _ in reps] for _ in range(draws)]
+        base = [k_at(groups, bodies, n_t, p, s, times[0]) for s in samples]
+        for t in times:
+            k = k_at(groups, bodies, n_t, p, reps, t)
+            boot = [k_at(groups, bodies, n_t, p, s, t) for s in samples]
+            diff = sorted(b - b0 for b, b0 in zip(boot, base))
+            boot.sort()
+            lo, hi = int(0.025 * draws), int(0.975 * draws) - 1
+            print(f"| {t:g} | {k:.3f} | [{boot[lo]:.3f}, {boot[hi]:.3f}] | {k - k_at(groups, bodies, n_t, p, reps, times[0]):+.3f} "
+                  f"[{diff[lo]:+.3f}, {diff[hi]:+.3f}] |")
+
+
 def load(db, campaign):
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     rows = con.execute(
@@ -40,12 +92,19 @@ def load(db, campaign):
            WHERE k.name = ? AND cc.superseded_unix IS NULL""",
         (campaign,),
     ).fetchall()
-    runs = []
+    runs, bodies = [], {"w2": {}}
     for n_t, v, p, rep, text in rows:
-        history = json.loads(text)["outcome"].get("history")
+        result = json.loads(text)
+        history = result["outcome"].get("history")
         if history:
-            runs.append({"N_t": n_t, "v": v, "P": p if p is not None else math.inf, "replica": rep, "h": history})
-    return runs
+            spin = p if p is not None else math.inf
+            runs.append({"N_t": n_t, "v": v, "P": spin, "replica": rep, "h": history})
+            b = result["bodies"]
+            bodies["mu"] = b["M_p_kg"] * b["M_t_kg"] / (b["M_p_kg"] + b["M_t_kg"])
+            bodies["m_tot"] = b["M_p_kg"] + b["M_t_kg"]
+            if spin != math.inf:
+                bodies["w2"][(n_t, spin)] = (b["omega_rad_s"] / b["omega_crit_rad_s"]) ** 2
+    return runs, bodies
 
 
 def main():
@@ -55,7 +114,7 @@ def main():
     ap.add_argument("--times", type=float, nargs="+", default=[3.0, 5.0, 8.0])
     ap.add_argument("--plot", help="PNG: group means against time, and the spin effect")
     a = ap.parse_args()
-    runs = load(a.db, a.campaign)
+    runs, bodies = load(a.db, a.campaign)
     if not runs:
         sys.exit(f"{a.db}: no runs of campaign '{a.campaign}' with an outcome history")
 
@@ -94,6 +153,7 @@ def main():
         mu, se, _ = mean_se(change)
         print(f"| {n_t} | {v:g} | {p:g} | {len(pairs)} | " + " | ".join(cells) + f" | {mu:+.3f} +- {se:.3f} |")
         effects[(n_t, v, p)] = (still, spun, pairs)
+    k_table(groups, bodies, a.times)
 
     if a.plot:
         import matplotlib

@@ -17,3 +17,6 @@ endforeach()
 # scripts/spin_limit.py's formulas against closed forms: no fixture needed.
 add_test(NAME python_spin_limit COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_spin_limit.py)
 set_tests_properties(python_spin_limit PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)
+# scripts/outcome_history.py's estimator against closed forms: no fixture needed.
+add_test(NAME python_outcome_history COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_outcome_history.py)
+set_tests_properties(python_outcome_history PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)
