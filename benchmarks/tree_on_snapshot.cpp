@@ -54,17 +54,10 @@ int main(int argc, char** argv) {
     best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
   }
 
-  std::size_t groups = 0, leaves = 0;
+  const std::size_t groups = tree.groups().size();
   const auto nodes = tree.nodes();
-  for (std::size_t i = 0; i < nodes.size();) {
-    if (nodes[i].leaf || nodes[i].end - nodes[i].begin <= opt.group_size) {
-      ++groups;
-      i = static_cast<std::size_t>(nodes[i].skip);
-    } else {
-      ++i;
-    }
-  }
-  for (const auto& nd : nodes) leaves += nd.leaf ? 1 : 0;
+  const auto leaves = static_cast<std::size_t>(
+      std::count_if(nodes.begin(), nodes.end(), [](const auto& nd) { return nd.leaf; }));
 
   rubble::Vec3Array ref;
   gravity::direct_compute_reference(p.pos, p.mass, opt.softening, ref);

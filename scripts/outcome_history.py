@@ -36,6 +36,21 @@ def mean_se(xs):
     return mu, se, n
 
 
+def group_values(histories, t):
+    """M_LR/M_tot at t of every run of a group (replica -> history) that has a record that early."""
+    return [m for m in (value_at(h, t) for h in histories.values()) if m is not None]
+
+
+def spin_diffs(still, spun, pairs, t):
+    """Per pile (replica in `pairs`), M_LR/M_tot without spin minus with, at t, where both have a record."""
+    out = []
+    for k in pairs:
+        a, b = value_at(still[k], t), value_at(spun[k], t)
+        if a is not None and b is not None:
+            out.append(a - b)
+    return out
+
+
 def line_qstar(points, mu, m_tot):
     """Q* (J/kg) of the least-squares line of M_LR/M_tot against v_imp through (v, mean) points."""
     n = len(points)
@@ -121,7 +136,6 @@ def main():
     groups = defaultdict(dict)  # (N_t, v, P) -> replica -> history
     for r in runs:
         groups[(r["N_t"], r["v"], r["P"])][r["replica"]] = r["h"]
-    spins = sorted({k[2] for k in groups})
     print(f"{len(runs)} runs with a history, campaign {a.campaign}\n")
     head = " | ".join(f"t = {t:g} t_dyn" for t in a.times)
     print(f"| N_t | v_imp | P_spin (h) | replicas | {head} |")
@@ -129,7 +143,7 @@ def main():
     for key in sorted(groups):
         cells = []
         for t in a.times:
-            mu, se, n = mean_se([m for m in (value_at(h, t) for h in groups[key].values()) if m is not None])
+            mu, se, n = mean_se(group_values(groups[key], t))
             cells.append(f"{mu:.3f} +- {se:.3f}")
         print(f"| {key[0]} | {key[1]:g} | {key[2]:g} | {len(groups[key])} | " + " | ".join(cells) + " |")
 
@@ -144,8 +158,7 @@ def main():
         pairs = sorted(set(still) & set(spun))
         cells, series = [], []
         for t in a.times:
-            d = [value_at(still[k], t) - value_at(spun[k], t) for k in pairs
-                 if value_at(still[k], t) is not None and value_at(spun[k], t) is not None]
+            d = spin_diffs(still, spun, pairs, t)
             mu, se, _ = mean_se(d)
             cells.append(f"{mu:.3f} +- {se:.3f}")
             series.append(d)
@@ -166,7 +179,7 @@ def main():
         for key in sorted(groups):
             pts = []
             for t in grid:
-                mu, se, n = mean_se([m for m in (value_at(h, t) for h in groups[key].values()) if m is not None])
+                mu, se, n = mean_se(group_values(groups[key], t))
                 if n == len(groups[key]):
                     pts.append((t, mu, se))
             if not pts:
@@ -182,8 +195,7 @@ def main():
         for (n_t, v, p), (still, spun, pairs) in sorted(effects.items()):
             pts = []
             for t in grid:
-                d = [value_at(still[k], t) - value_at(spun[k], t) for k in pairs
-                     if value_at(still[k], t) is not None and value_at(spun[k], t) is not None]
+                d = spin_diffs(still, spun, pairs, t)
                 if len(d) == len(pairs) and d:
                     mu, se, _ = mean_se(d)
                     pts.append((t, mu, se))

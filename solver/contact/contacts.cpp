@@ -94,20 +94,18 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     }
   }
   const double uniform_dscale = kUniformMass && n > 0 ? damping_scale(p.mass[0], p.mass[0], mat.mu_ref) : 1.0;
-  auto zero = [n](Vec3Array& a) {
-    if (a.size() != n) {
-      a.resize(n);
-    } else {
-      std::fill(a.x.begin(), a.x.end(), 0.0);
-      std::fill(a.y.begin(), a.y.end(), 0.0);
-      std::fill(a.z.begin(), a.z.end(), 0.0);
-    }
+  // Rows [from, n) of a set to zero (sized to n first).
+  const auto zero_from = [n](Vec3Array& a, std::size_t from) {
+    if (a.size() != n) a.resize(n);
+    std::fill(a.x.begin() + static_cast<std::ptrdiff_t>(from), a.x.end(), 0.0);
+    std::fill(a.y.begin() + static_cast<std::ptrdiff_t>(from), a.y.end(), 0.0);
+    std::fill(a.z.begin() + static_cast<std::ptrdiff_t>(from), a.z.end(), 0.0);
   };
 
   if (threads == 1) {
     // One thread: straight into the outputs, no buffers, no parallel region.
-    zero(force);
-    zero(torque);
+    zero_from(force, 0);
+    zero_from(torque, 0);
     ContactTotals tot;
     RUBBLE_CPU_DISPATCH(level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
                                    0, n, p, vel, spin, nl, c, uniform_dscale, force, torque, tot));
@@ -131,28 +129,22 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
                                      nl.row_start.begin() + static_cast<std::ptrdiff_t>(n), target);
     first[t] = static_cast<std::size_t>(it - nl.row_start.begin());
   }
-  const auto resize_from = [n](Vec3Array& a, std::size_t from) {
-    if (a.size() != n) a.resize(n);
-    std::fill(a.x.begin() + static_cast<std::ptrdiff_t>(from), a.x.end(), 0.0);
-    std::fill(a.y.begin() + static_cast<std::ptrdiff_t>(from), a.y.end(), 0.0);
-    std::fill(a.z.begin() + static_cast<std::ptrdiff_t>(from), a.z.end(), 0.0);
-  };
   const std::size_t shared_from = first[1]; // rows below this are written by thread 0 alone
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
     Vec3Array& f = t == 0 ? force : ws.force[t];
     Vec3Array& tq = t == 0 ? torque : ws.torque[t];
-    resize_from(f, first[t]);
-    if (kTorque || t == 0) resize_from(tq, first[t]);
+    zero_from(f, first[t]);
+    if (kTorque || t == 0) zero_from(tq, first[t]);
 #pragma omp barrier
     RUBBLE_CPU_DISPATCH(
         level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
                    first[t], first[t + 1], p, vel, spin, nl, c, uniform_dscale, f, tq, ws.partial[t]));
 #pragma omp barrier
     // Row i of out += the buffers of the threads that may have written it, added in thread order.
-    const auto add_buffers = [&first](Vec3Array& out, const std::vector<Vec3Array>& buffers, std::size_t i,
-                                      int writers) {
+    const auto add_buffers = [](Vec3Array& out, const std::vector<Vec3Array>& buffers, std::size_t i,
+                                int writers) {
       double sx = out.x[i], sy = out.y[i], sz = out.z[i];
       for (int u = 1; u < writers; ++u) {
         sx += buffers[u].x[i];

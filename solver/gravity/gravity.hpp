@@ -72,6 +72,8 @@ public:
   WalkStats walk_stats() const { return stats_; }
   std::span<const Node> nodes() const { return nodes_; }
   std::span<const std::int32_t> order() const { return order_; } // tree position -> original index
+  // Particle ranges [begin, end) in tree order that the walk takes as one group each.
+  std::span<const std::pair<std::int32_t, std::int32_t>> groups() const { return groups_; }
 
 private:
   Options opt_{};

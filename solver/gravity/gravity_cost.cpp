@@ -7,11 +7,11 @@ namespace rubble::gravity {
 CostModel gravity_cost_model(const std::string& simd_target) {
   // Measured with bench_kernels on an AVX2 + FMA AMD EPYC (no AVX-512), idle, each target forced with
   // RUBBLE_SIMD, benchmark-thread CPU time, medians of 5 alternating runs at N = 550-4400 (docs/gravity.md,
-  // "Choosing direct or tree"; tree leaf 16, group 128): direct = BM_GravityDirect, tree =
-  // BM_GravityTreeBuild
-  // + BM_GravityTreeWalk. direct_s_per_pair: the median of cost / N^2 over N = 550-4400; the tree: a
-  // least-squares line in log cost against log N over N = 1100-4400, the range that brackets the crossovers
-  // (550 lies below all of them and bends the line). Crossovers: AVX2 1194, SSE4 748, SCALAR 636.
+  // "Choosing direct or tree"; tree leaf 16, group 128): direct = BM_GravityDirect, tree = the sum of
+  // BM_GravityTreeBuild and BM_GravityTreeWalk. direct_s_per_pair: the median of cost / N^2 over N =
+  // 550-4400; the tree: a least-squares line in log cost against log N over N = 1100-4400, the range that
+  // brackets the crossovers (550 lies below all of them and bends the line). Crossovers: AVX2 1194, SSE4 748,
+  // SCALAR 636.
   if (simd_target == "AVX2") return {"AVX2", 4.646e-10, 5.173e-4, 1.3932, 0};
   if (simd_target == "SSE4" || simd_target == "SSSE3" || simd_target == "SSE2")
     return {"SSE4", 1.295e-9, 1.117e-3, 1.4919, 0};

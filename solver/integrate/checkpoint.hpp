@@ -34,7 +34,7 @@ struct SolveLoopState {
   double next_record = 0;                   // next outcome-history record, s
   std::int64_t last_snapshot = 0;
   std::int64_t snapshots_written = 0;
-  double t_outcome = 0;         // s spent in early-stop outcome checks
+  double t_outcome = 0;         // s spent in early-stop checks and outcome-history records
   double wall_before_s = 0;     // wall time of the sessions before this one
   std::int64_t checkpoints = 0; // checkpoints written so far
 };
