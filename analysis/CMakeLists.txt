@@ -14,6 +14,7 @@ add_library(rubble_analysis_core
   figures.cpp
   bootstrap.cpp
   ladder.cpp
+  one_target.cpp
 )
 target_include_directories(rubble_analysis_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json

@@ -42,7 +42,8 @@ void figures_report(const std::vector<FigureRecord>& figures, const fs::path& di
 
 // Cases that differ in scene keys beyond the grid axes (N_t, eps_n, ...): one analysis per setting in
 // DIR/<setting>/, never a pooled fit; DIR/summary.json lists the settings (and their groups, tagged with the
-// setting) and, when the settings differ in N_t alone, the resolution ladder with its figure.
+// setting) and, when the settings differ in N_t alone (N_p at a fixed fraction of it), the resolution ladder
+// with its figure.
 int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
                      const std::map<std::string, std::set<std::string>>& varying,
                      const std::vector<sweep::OutcomeRow>& rows, const PlotEnvironment& env,
@@ -104,7 +105,7 @@ int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
                       setting.rows.size(), setting_slug(setting), setting_slug(setting));
   md += "\n";
   top["ladder"] = nullptr;
-  if (varying.size() == 1 && varying.count("N_t")) {
+  if (settings_form_ladder(settings)) {
     std::vector<std::pair<double, const Summary*>> rungs;
     for (std::size_t i = 0; i < settings.size(); ++i) {
       const auto it = settings[i].keys.find("N_t");
@@ -125,7 +126,9 @@ int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
     out << ladder_to_markdown(ladder);
     figures_report({rec}, dir, out);
   } else if (varying.count("N_t")) {
-    const std::string w = "no resolution ladder: N_t varies together with other scene keys";
+    const std::string w =
+        "no resolution ladder: N_t varies together with other scene keys (N_p may vary only as a fixed "
+        "fraction of N_t)";
     top["warnings"].push_back(w);
     md += w + "\n";
   }

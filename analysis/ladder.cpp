@@ -106,6 +106,31 @@ std::string setting_slug(const Setting& s) {
   return out;
 }
 
+bool settings_form_ladder(const std::vector<Setting>& settings) {
+  std::set<std::string> varying;
+  for (const auto& a : settings)
+    for (const auto& [k, v] : a.keys)
+      for (const auto& b : settings) {
+        const auto it = b.keys.find(k);
+        if (it == b.keys.end() || it->second != v) varying.insert(k);
+      }
+  if (!varying.count("N_t")) return false;
+  for (const auto& k : varying)
+    if (k != "N_t" && k != "N_p") return false;
+  if (!varying.count("N_p")) return true;
+  double fraction = not_a_number;
+  for (const auto& s : settings) {
+    const auto nt = s.keys.find("N_t"), np = s.keys.find("N_p");
+    if (nt == s.keys.end() || np == s.keys.end()) return false;
+    const double N_t = std::stod(nt->second), N_p_raw = std::stod(np->second);
+    const double N_p = N_p_raw == -1 ? std::floor(N_t / 10) : N_p_raw;
+    const double f = N_p / N_t;
+    if (std::isnan(fraction)) fraction = f;
+    if (std::abs(f - fraction) > 1e-9 * fraction) return false;
+  }
+  return true;
+}
+
 Extrapolation extrapolate_inverse_cbrt(const std::vector<double>& N, const std::vector<double>& value,
                                        const std::vector<Interval>& ci95) {
   Extrapolation e;
@@ -235,6 +260,7 @@ Ladder ladder_compute(const std::vector<std::pair<double, const Summary*>>& rung
       r.N_t = N;
       r.value = law ? s->spin.K_law.value : s->spin.K_vline.value;
       r.ci95 = law ? s->bootstrap.K_law : s->bootstrap.K_vline;
+      r.sd_one_target = law ? s->one_target.law.sd : s->one_target.vline.sd;
       for (std::size_t gi = 0; gi < s->groups.size() && gi < s->fits.size(); ++gi)
         if (group_is_head_on_equatorial(s->groups[gi].key)) r.n_runs += s->fits[gi].n;
       series.rungs.push_back(r);
@@ -267,6 +293,9 @@ nlohmann::json ladder_to_json(const Ladder& L) {
                      {"n_runs", r.n_runs},
                      {"rel_change", json_number(r.rel_change)},
                      {"holds_limit", r.holds_limit}});
+    if (s.quantity.starts_with("K_"))
+      for (std::size_t i = 0; i < s.rungs.size(); ++i)
+        pts[i]["sd_one_target"] = json_number(s.rungs[i].sd_one_target);
     const auto& f = s.fit;
     nlohmann::json e{{"value", json_number(f.limit)},
                      {"stderr", json_number(f.stderr_limit)},
@@ -294,20 +323,21 @@ std::string ladder_to_markdown(const Ladder& L) {
       "Q*_RD in J/kg; [lo, hi]: the rung's bootstrap 95% interval; N_t = inf: the weighted fit "
       "value = limit + slope N_t^(-1/3) (docs/analysis.md). `holds`: the limit is inside the rung's "
       "interval.\n\n"
-      "| quantity | N_t | runs | value | 95% interval | change from previous rung | holds limit |\n"
-      "|---|---|---|---|---|---|---|\n";
+      "| quantity | N_t | runs | value | 95% interval | change from previous rung | holds limit | sd of one "
+      "target (K) |\n"
+      "|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : L.series) {
     const auto title = series_title(s);
     for (const auto& r : s.rungs)
-      md += fmt::format("| {} | {:g} | {} | {} | {} | {} | {} |\n", title, r.N_t, r.n_runs, or_dash(r.value),
-                        ci_text(r.ci95),
+      md += fmt::format("| {} | {:g} | {} | {} | {} | {} | {} | {} |\n", title, r.N_t, r.n_runs,
+                        or_dash(r.value), ci_text(r.ci95),
                         std::isfinite(r.rel_change) ? fmt::format("{:+.1f}%", 100 * r.rel_change) : "-",
-                        r.holds_limit ? "yes" : "no");
+                        r.holds_limit ? "yes" : "no", or_dash(r.sd_one_target, "{:.3f}"));
     const auto& f = s.fit;
     md += fmt::format(
-        "| {} | inf ({} rungs, chi2 {} / {} dof, slope {}) | | {} | {} | converged from N_t {} | |\n", title,
-        f.n_rungs, or_dash(f.chi2, "{:.2f}"), f.dof, or_dash(f.slope), or_dash(f.limit), ci_text(f.limit_ci),
-        or_dash(s.converged_from_N_t, "{:g}"));
+        "| {} | inf ({} rungs, chi2 {} / {} dof, slope {}) | | {} | {} | converged from N_t {} | | |\n",
+        title, f.n_rungs, or_dash(f.chi2, "{:.2f}"), f.dof, or_dash(f.slope), or_dash(f.limit),
+        ci_text(f.limit_ci), or_dash(s.converged_from_N_t, "{:g}"));
   }
   if (!L.warnings.empty()) {
     md += "\n";

@@ -26,6 +26,11 @@ struct Setting {
 std::vector<Setting>
 settings_split(const std::vector<sweep::OutcomeRow>& rows,
                const std::map<std::string, std::map<std::string, std::string>>& keys_by_case);
+// The settings are rungs of a resolution ladder: N_t varies and nothing else does, except N_p held at the
+// same fraction of N_t in every setting (the mass ratio kept; N_p -1 is N_t / 10, integer division, as the
+// scene derives it). A setting without an N_t value is not a rung.
+bool settings_form_ladder(const std::vector<Setting>& settings);
+
 // "N_t=250 eps_n=0.5" (messages) and "N_t-250_eps_n-0.5" (a directory name: only [A-Za-z0-9_.+-]).
 std::string setting_label(const Setting& setting);
 std::string setting_slug(const Setting& setting);
@@ -52,8 +57,9 @@ struct LadderRung {
   double value = not_a_number;
   Interval ci95;
   std::size_t n_runs = 0;
-  double rel_change = not_a_number; // (value - previous rung's) / previous rung's
-  bool holds_limit = false;         // the extrapolated limit lies inside this rung's ci95
+  double rel_change = not_a_number;    // (value - previous rung's) / previous rung's
+  bool holds_limit = false;            // the extrapolated limit lies inside this rung's ci95
+  double sd_one_target = not_a_number; // K series: sd of one replica's K (Summary::one_target)
 };
 
 // One quantity against N_t: Q*_RD of one head-on equatorial spin (quantity "qstar_law" / "qstar_vline") or K

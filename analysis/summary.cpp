@@ -246,12 +246,35 @@ Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::s
   s.spin = spin_fit(s.fits, s.bodies);
   s.oblique = oblique_fit_all(s.groups, s.fits, s.spin.K_law.value, s.bodies);
   s.bootstrap = bootstrap_compute(s.groups, s.bodies, bootstrap, &s.oblique);
+  s.one_target = one_target_K(s.groups, s.bodies);
   if (!s.spin.K_vline.warning.empty()) s.warnings.push_back("K (line): " + s.spin.K_vline.warning);
   if (!s.spin.K_law.warning.empty()) s.warnings.push_back("K (law): " + s.spin.K_law.warning);
   for (const auto& o : s.oblique)
     for (const auto& w : o.warnings) s.warnings.push_back("oblique: " + w);
   return s;
 }
+
+namespace {
+
+nlohmann::json spread_json(const Spread& s) {
+  return {{"mean", json_number(s.mean)}, {"sd", json_number(s.sd)}, {"n", s.n}};
+}
+
+// Null without replicas.
+nlohmann::json one_target_json(const OneTargetK& o) {
+  if (o.targets.empty()) return nullptr;
+  nlohmann::json targets = nlohmann::json::array();
+  for (const auto& t : o.targets)
+    targets.push_back(
+        {{"replica", t.replica}, {"K_vline", json_number(t.K_vline)}, {"K_law", json_number(t.K_law)}});
+  return {{"K_vline", spread_json(o.vline)},
+          {"K_law", spread_json(o.law)},
+          {"targets", targets},
+          {"note", "K fitted to each replica's runs alone: sd is the scatter of a study with one target "
+                   "and this design (the study's own design had one pile)"}};
+}
+
+} // namespace
 
 nlohmann::json summary_to_json(const Summary& s) {
   const auto& d = s.bodies;
@@ -300,7 +323,8 @@ nlohmann::json summary_to_json(const Summary& s) {
                  {"stderr", json_number(s.spin.cstar_law.std_error)},
                  {"ci95", interval_json(s.bootstrap.cstar_law)}}},
                {"weighting", "unweighted least squares through 1 at omega = 0"},
-               {"points", points}};
+               {"points", points},
+               {"one_target", one_target_json(s.one_target)}};
   j["oblique"] = nlohmann::json::array();
   for (const auto& o : s.oblique)
     j["oblique"].push_back({{"abs_b", o.abs_b},
@@ -382,6 +406,13 @@ std::string summary_to_markdown(const Summary& s) {
                         P_label(p.key.P_spin_h), p.omega_ratio_sq, value_pm(p.ratio_vline, p.ratio_vline_err),
                         value_pm(p.ratio_law, p.ratio_law_err), p.head_on_equatorial ? "yes" : "no");
   }
+  if (!s.one_target.targets.empty())
+    md += fmt::format(
+        "\nOne target's K (each of {} replicas fitted alone; the scatter of a one-target study of "
+        "this design): line {} +- {} sd, law {} +- {} sd.\n",
+        s.one_target.targets.size(), or_dash(s.one_target.vline.mean, "{:.3f}"),
+        or_dash(s.one_target.vline.sd, "{:.3f}"), or_dash(s.one_target.law.mean, "{:.3f}"),
+        or_dash(s.one_target.law.sd, "{:.3f}"));
   md += "\n## Oblique impacts\n\n**Recipe 1 (" + std::string(kRecipeMethod) +
         ").** chi^2 = sum_i (M_LR,i/M^A_tot - (1 - 0.5 Q^A_R,i/Q*_ref(P_i)))^2, unit weights. [lo, hi]: "
         "bootstrap 95% interval (replicas resampled jointly for the head-on reference and the oblique "
@@ -490,6 +521,11 @@ std::string summary_to_terminal(const Summary& s) {
                    value_pm(s.spin.K_law.value, s.spin.K_law.std_error), ci_text(s.bootstrap.K_law),
                    value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error),
                    ci_text(s.bootstrap.cstar_law));
+  if (!s.one_target.targets.empty() && std::isfinite(s.one_target.vline.sd))
+    t +=
+        fmt::format("one target's K (each replica alone): line {:.3f} sd {:.3f}, law {} sd {} ({} targets)\n",
+                    s.one_target.vline.mean, s.one_target.vline.sd, or_dash(s.one_target.law.mean, "{:.3f}"),
+                    or_dash(s.one_target.law.sd, "{:.3f}"), s.one_target.targets.size());
   t += fmt::format("[lo, hi]: bootstrap 95% interval ({}, {} resamples)\n", s.bootstrap.unit,
                    s.bootstrap.resamples);
   for (const auto& o : s.oblique)

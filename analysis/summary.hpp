@@ -4,6 +4,7 @@
 #include "analysis/bootstrap.hpp"
 #include "analysis/groups.hpp"
 #include "analysis/oblique.hpp"
+#include "analysis/one_target.hpp"
 #include "analysis/qstar.hpp"
 #include "analysis/spin.hpp"
 #include "solver/io/json_number.hpp"
@@ -27,7 +28,8 @@ struct Summary {
   std::vector<GroupFit> fits;                  // one per group, same order
   std::vector<std::vector<PointStats>> points; // per group: replica means and spreads by speed
   SpinFit spin;
-  Bootstrap bootstrap; // 95% intervals (resampling replicas)
+  Bootstrap bootstrap;   // 95% intervals (resampling replicas)
+  OneTargetK one_target; // K from each replica alone: a one-target study's scatter
   std::vector<ObliqueFit> oblique;
   std::vector<std::string> warnings; // every flagged estimate and inconsistency, with its group
   std::vector<FigureRecord> figures; // filled by figures_write

@@ -199,7 +199,26 @@ TEST(Ladder, QstarAndKAgainstNFromSyntheticRungs) {
   EXPECT_TRUE(j["qstar"][1]["P_spin_h"].is_null()); // no spin
   EXPECT_EQ(j["qstar"][1]["points"][0]["ci95"][0].get<double>(), norot.rungs[0].ci95.lo);
   EXPECT_EQ(j["K"][0]["extrapolation"]["value"].get<double>(), K.fit.limit);
+  // Each rung's one-target spread rides along with K (the rungs have replicas), not with Q*.
+  EXPECT_GT(j["K"][0]["points"][0]["sd_one_target"].get<double>(), 0.0);
+  EXPECT_FALSE(j["qstar"][0]["points"][0].contains("sd_one_target"));
   const auto csv = ladder_to_csv(L);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 6 * 5);
   EXPECT_NE(ladder_to_markdown(L).find("K, universal law"), std::string::npos);
+}
+
+TEST(Ladder, SettingsFormALadderWhenOnlyNtVariesOrNpKeepsItsFraction) {
+  const auto setting = [](std::map<std::string, std::string> keys) { return Setting{std::move(keys), {}}; };
+  EXPECT_TRUE(settings_form_ladder({setting({{"N_t", "500"}}), setting({{"N_t", "1000"}})}));
+  // N_p = N_t / 10 written out (k-ladder-16), or -1 beside an explicit tenth: the same mass ratio.
+  EXPECT_TRUE(settings_form_ladder(
+      {setting({{"N_t", "500"}, {"N_p", "50"}}), setting({{"N_t", "4000"}, {"N_p", "400"}})}));
+  EXPECT_TRUE(settings_form_ladder(
+      {setting({{"N_t", "500"}, {"N_p", "-1"}}), setting({{"N_t", "2000"}, {"N_p", "200"}})}));
+  // Another mass ratio, another key, or no N_t change: not a ladder.
+  EXPECT_FALSE(settings_form_ladder(
+      {setting({{"N_t", "500"}, {"N_p", "50"}}), setting({{"N_t", "1000"}, {"N_p", "200"}})}));
+  EXPECT_FALSE(settings_form_ladder(
+      {setting({{"N_t", "500"}, {"eps_n", "0.5"}}), setting({{"N_t", "1000"}, {"eps_n", "0.8"}})}));
+  EXPECT_FALSE(settings_form_ladder({setting({{"eps_n", "0.5"}}), setting({{"eps_n", "0.8"}})}));
 }
