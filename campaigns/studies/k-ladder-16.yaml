@@ -5,7 +5,8 @@
 #   sqlite3 /work/dense16/db.sqlite ".backup DB"; rubble run campaigns/studies/k-ladder-16.yaml --db DB --jobs 2
 #   (the 2000 rung: 64 runs, 4306 s of case wall time summed from the runner log; docs/measurements.md 4d)
 #   (the 4000 rung, session 9: started into a copy of the 2000 rung's database, /work/kladder4000/db.sqlite)
-#   (the 8000 rung, session 10: no spin only, 8 piles - whether Q*_RD's rise has stopped; docs/measurements.md 3c)
+#   (the 8000 rung, session 10: no spin only, 8 piles - whether Q*_RD's rise has stopped; 8 of its 16 runs done,
+#   the 9 m/s ones; docs/measurements.md 3c)
 #   rubble analyze --db DB --campaign k-ladder-16 --out DIR
 name: k-ladder-16
 description: K against N_t with 16 own-pile replicas, head-on equatorial, no spin and P = 3 h at 9 and 11 m/s, fast
