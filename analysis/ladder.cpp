@@ -107,17 +107,13 @@ std::string setting_slug(const Setting& s) {
 }
 
 bool settings_form_ladder(const std::vector<Setting>& settings) {
-  std::set<std::string> varying;
-  for (const auto& a : settings)
-    for (const auto& [k, v] : a.keys)
-      for (const auto& b : settings) {
-        const auto it = b.keys.find(k);
-        if (it == b.keys.end() || it->second != v) varying.insert(k);
-      }
-  if (!varying.count("N_t")) return false;
-  for (const auto& k : varying)
+  std::set<std::string> keys; // settings_split keeps only the keys that vary
+  for (const auto& s : settings)
+    for (const auto& [k, _] : s.keys) keys.insert(k);
+  if (!keys.count("N_t")) return false;
+  for (const auto& k : keys)
     if (k != "N_t" && k != "N_p") return false;
-  if (!varying.count("N_p")) return true;
+  if (!keys.count("N_p")) return true;
   double fraction = not_a_number;
   for (const auto& s : settings) {
     const auto nt = s.keys.find("N_t"), np = s.keys.find("N_p");
@@ -286,16 +282,14 @@ nlohmann::json ladder_to_json(const Ladder& L) {
   j["K"] = nlohmann::json::array();
   for (const auto& s : L.series) {
     nlohmann::json pts = nlohmann::json::array();
-    for (const auto& r : s.rungs)
-      pts.push_back({{"N_t", r.N_t},
-                     {"value", json_number(r.value)},
-                     {"ci95", interval_json(r.ci95)},
-                     {"n_runs", r.n_runs},
-                     {"rel_change", json_number(r.rel_change)},
-                     {"holds_limit", r.holds_limit}});
-    if (s.quantity.starts_with("K_"))
-      for (std::size_t i = 0; i < s.rungs.size(); ++i)
-        pts[i]["sd_one_target"] = json_number(s.rungs[i].sd_one_target);
+    const bool K = s.quantity.starts_with("K_");
+    for (const auto& r : s.rungs) {
+      nlohmann::json pt{
+          {"N_t", r.N_t},       {"value", json_number(r.value)},           {"ci95", interval_json(r.ci95)},
+          {"n_runs", r.n_runs}, {"rel_change", json_number(r.rel_change)}, {"holds_limit", r.holds_limit}};
+      if (K) pt["sd_one_target"] = json_number(r.sd_one_target);
+      pts.push_back(std::move(pt));
+    }
     const auto& f = s.fit;
     nlohmann::json e{{"value", json_number(f.limit)},
                      {"stderr", json_number(f.stderr_limit)},
@@ -305,7 +299,6 @@ nlohmann::json ladder_to_json(const Ladder& L) {
                      {"dof", f.dof},
                      {"n_rungs", f.n_rungs},
                      {"warning", f.warning.empty() ? nlohmann::json(nullptr) : nlohmann::json(f.warning)}};
-    const bool K = s.quantity.starts_with("K_");
     nlohmann::json item{{"estimator", s.quantity.substr(s.quantity.find('_') + 1)},
                         {"points", pts},
                         {"extrapolation", e},

@@ -26,9 +26,10 @@ struct Setting {
 std::vector<Setting>
 settings_split(const std::vector<sweep::OutcomeRow>& rows,
                const std::map<std::string, std::map<std::string, std::string>>& keys_by_case);
-// The settings are rungs of a resolution ladder: N_t varies and nothing else does, except N_p held at the
-// same fraction of N_t in every setting (the mass ratio kept; N_p -1 is N_t / 10, integer division, as the
-// scene derives it). A setting without an N_t value is not a rung.
+// The settings (as settings_split makes them: each holds the varying keys only) are rungs of a resolution
+// ladder: N_t varies and nothing else does, except N_p held at the same fraction of N_t in every setting (the
+// mass ratio kept; N_p -1 is N_t / 10, integer division, as the scene derives it). A setting without an N_t
+// value is not a rung.
 bool settings_form_ladder(const std::vector<Setting>& settings);
 
 // "N_t=250 eps_n=0.5" (messages) and "N_t-250_eps_n-0.5" (a directory name: only [A-Za-z0-9_.+-]).
