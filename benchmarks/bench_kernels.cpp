@@ -24,9 +24,10 @@ void counters_set(benchmark::State& state, double particles_per_iteration, doubl
 }
 
 // One contact evaluation on a fixed configuration (the tangential history still advances every call).
-void contacts_bench(benchmark::State& state, double mu_s, PackOrder order) {
+void contacts_bench(benchmark::State& state, double mu_s, PackOrder order, const rubble::ContactLaw& law = {},
+                    double spin_sd = 0.0) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
-  const Pack pack = rubble::bench::pack_make(n, order, 1, mu_s);
+  const Pack pack = rubble::bench::pack_make(n, order, 1, mu_s, law, spin_sd);
   const PackThreads threads(static_cast<int>(state.range(1)));
   const rubble::ContactEffects effects = rubble::contact_effects_for(pack.material, pack.particles.mass);
   const rubble::ContactKernel kernel = rubble::contacts_kernel_select(effects);
@@ -49,6 +50,16 @@ void contacts_bench(benchmark::State& state, double mu_s, PackOrder order) {
 
 void BM_ContactsTangential(benchmark::State& state) {
   contacts_bench(state, 0.5, PackOrder::Lattice);
+}
+// The Coulomb law (Cundall-Strack, clamped normal force, no spring turn): the kernel's cost up to physics
+// version 2, on the same pack.
+void BM_ContactsTangentialCoulomb(benchmark::State& state) {
+  contacts_bench(state, 0.5, PackOrder::Lattice, rubble::ContactLaw::coulomb());
+}
+// The study's law with every particle spinning (1e-3 rad/s per component, a 1.7 h period: a fast rotator's
+// order), so every live spring is turned about its normal each step.
+void BM_ContactsTangentialSpinning(benchmark::State& state) {
+  contacts_bench(state, 0.5, PackOrder::Lattice, {}, 1e-3);
 }
 void BM_ContactsNormalOnly(benchmark::State& state) {
   contacts_bench(state, 0.0, PackOrder::Lattice);
@@ -120,6 +131,14 @@ void BM_BlockGravityEvery10(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ContactsTangential)
+    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ContactsTangentialCoulomb)
+    ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ContactsTangentialSpinning)
     ->ArgsProduct({{1100, 11000, 100000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -5,9 +5,9 @@
 // gravitational collapse (minutes). Particle mass and radius are the reference scene's: N = 1.1 N_t particles
 // of a 1000 m, 2000 kg/m^3 target with packing fraction 0.6, so N = 1100 and 11000 match N_t = 1000 and
 // 10000. Material: the study's (k_n = m (v_max / x_max)^2, v_max = 10 m/s, x_max = 0.01 r, eps_n = 0.8, eps_t
-// = 1, mu_s = 0.5, k_t = 2/7 k_n), dt = tau / 30. Without gravity (the LAMMPS comparison) nothing holds the
-// ball: it relaxes within ~100 steps (the pressure wave crosses it) and then expands slowly, so contacts open
-// while the pairs stay in the Verlet list.
+// = 1, mu_s = 0.5, k_t = 2/7 k_n, the study's contact law unless told), dt = tau / 30. Without gravity (the
+// LAMMPS comparison) nothing holds the ball: it relaxes within ~100 steps (the pressure wave crosses it) and
+// then expands slowly, so contacts open while the pairs stay in the Verlet list.
 #pragma once
 
 #include "solver/contact/neighbours.hpp"
@@ -35,17 +35,19 @@ struct Pack {
 };
 
 // Contact material of the study for particles of mass m and radius r; mu_s = 0 gives normal-only contacts.
-inline ContactMaterial pack_material(double m, double r, double mu_s) {
+inline ContactMaterial pack_material(double m, double r, double mu_s, const ContactLaw& law = {}) {
   const double k_n = stiffness_from_speed(m, 10.0, 0.01 * r);
-  return material_make({.k_n = k_n, .mu_s = mu_s, .m = m, .r = r});
+  return material_make({.k_n = k_n, .mu_s = mu_s, .m = m, .r = r, .law = law});
 }
 
 // order = Lattice keeps the particles in lattice (x-major) order, neighbours close in memory; Random
 // shuffles them, as a pile from the collapse builder comes (its particles start at random places); Morton
 // sorts them along a Z-order curve over cells of half the cube edge (what a re-sort at neighbour-list
 // rebuilds would give).
+// law: the contact law (the study's by default); spin_sd > 0 gives every particle a random spin (rad/s per
+// component), so the spring's turn with the pair (ContactLaw::spring_rotation) is exercised.
 inline Pack pack_make(std::size_t n, PackOrder order = PackOrder::Lattice, std::uint64_t seed = 1,
-                      double mu_s = 0.5) {
+                      double mu_s = 0.5, const ContactLaw& law = {}, double spin_sd = 0.0) {
   const double R_t = 1000.0, rho = 2000.0;
   const double m = rho * 4.0 / 3.0 * std::numbers::pi * R_t * R_t * R_t * 1.1 / static_cast<double>(n);
   const double r = R_t * std::cbrt(0.6 * 1.1 / static_cast<double>(n));
@@ -102,7 +104,11 @@ inline Pack pack_make(std::size_t n, PackOrder order = PackOrder::Lattice, std::
     p.radius[s] = r;
     p.origin[s] = static_cast<std::int32_t>(s);
   }
-  pack.material = pack_material(m, r, mu_s);
+  if (spin_sd > 0.0) {
+    std::normal_distribution<double> w(0.0, spin_sd);
+    for (std::size_t s = 0; s < n; ++s) p.spin.set(s, Vec3(w(rng), w(rng), w(rng)));
+  }
+  pack.material = pack_material(m, r, mu_s, law);
   pack.dt = contact_duration(pack.material.k_n, 0.5 * m) / 30.0;
   return pack;
 }

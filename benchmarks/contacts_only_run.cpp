@@ -34,12 +34,15 @@ double cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+// The LAMMPS side-by-side runs gran/hooke/history, Cundall-Strack sliding friction: the Coulomb law here too.
+const rubble::ContactLaw kLammpsLaw = rubble::ContactLaw::coulomb();
+
 // A cached pile (HDF5 from pile_obtain) with the study's material for its particles, at rest.
 Pack pack_from_pile(const std::string& path, double mu_s) {
   Pack pack;
   pack.particles = rubble::particles_read_h5(path);
   const double m = pack.particles.mass[0], r = pack.particles.radius[0];
-  pack.material = rubble::bench::pack_material(m, r, mu_s);
+  pack.material = rubble::bench::pack_material(m, r, mu_s, kLammpsLaw);
   pack.dt = rubble::contact_duration(pack.material.k_n, 0.5 * m) / 30.0;
   return pack;
 }
@@ -138,7 +141,7 @@ int main(int argc, char** argv) {
     Pack pack = pile.empty() ? rubble::bench::pack_make(static_cast<std::size_t>(n),
                                                         order == "random" ? rubble::bench::PackOrder::Random
                                                                           : rubble::bench::PackOrder::Lattice,
-                                                        1, mu_s)
+                                                        1, mu_s, kLammpsLaw)
                              : pack_from_pile(pile, mu_s);
     const std::size_t shell = confine ? pack_confine(pack) : 0;
     rubble::SimulationConfig cfg;

@@ -13,6 +13,8 @@ defaults:
   N_p: 100
   R_t_m: 1000
   density_kgm3: 2000
+  # The study's stiffness rule (docs/method.md section 2): k_n for 10 m/s up to 10 m/s, for v_imp above.
+  v_max_mps: auto
 grid:
   # Head-on, equatorial: four spins
   - {b: 0, delta_deg: 90, P_spin_h: [inf, 6, 4.5, 3], v_imp_mps: [6, 7, 8, 9, 10, 11]}

@@ -14,6 +14,8 @@ defaults:
   N_p: 100
   R_t_m: 1000
   density_kgm3: 2000
+  # The study's stiffness rule (docs/method.md section 2): k_n for 10 m/s up to 10 m/s, for v_imp above.
+  v_max_mps: auto
   preset: fast
   t_end_tdyn: 3
   seed: 1

@@ -114,14 +114,16 @@ void snapshots_carry_over(const std::filesystem::path& path, std::int64_t upto_s
 }
 
 // How `gravity: auto` chose (result.json numerics.gravity_choice): the rule, the N below which it uses direct
-// summation, and the cost model's one-thread estimates for this N (null when the rule is not the model).
+// summation, and the cost model's one-thread estimates for this N (only when the rule is the model).
 nlohmann::json gravity_choice_to_json(GravityMethod method, const gravity::MethodChoice& c, std::size_t n) {
   if (method != GravityMethod::Auto) return {{"rule", "scene"}};
   nlohmann::json j{{"rule", c.rule}, {"direct_below", c.direct_below}};
   const gravity::CostModel m = gravity::gravity_cost_model(simd::target_name());
   const bool model = c.rule == "cost_model";
-  j["cost_direct_s"] = model ? json_number(gravity::gravity_cost_direct_s(n, m)) : nlohmann::json(nullptr);
-  j["cost_tree_s"] = model ? json_number(gravity::gravity_cost_tree_s(n, m)) : nlohmann::json(nullptr);
+  if (model) { // absent otherwise: a number there is always an estimate (no null for a scan to trip over)
+    j["cost_direct_s"] = json_number(gravity::gravity_cost_direct_s(n, m));
+    j["cost_tree_s"] = json_number(gravity::gravity_cost_tree_s(n, m));
+  }
   return j;
 }
 
@@ -196,9 +198,10 @@ ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {
   const double m = nominal.m_particle_kg, r_guess = nominal.r_particle_m;
   const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
   ScenePiles piles;
-  piles.target = pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads, s.pile_collapse_mu_s}, cache);
+  const ContactLaw law = scene_contact_law(s);
+  piles.target = pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads, s.pile_collapse_mu_s, law}, cache);
   piles.projectile = pile_obtain(
-      {n_p, m, piles.target.particles.radius[0], 0.0, s.seed + 1000003, threads, s.pile_collapse_mu_s},
+      {n_p, m, piles.target.particles.radius[0], 0.0, s.seed + 1000003, threads, s.pile_collapse_mu_s, law},
       cache);
   return piles;
 }
@@ -254,7 +257,8 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
                                 .mu_t = s.mu_t,
                                 .beta = s.beta,
                                 .m = m,
-                                .r = r});
+                                .r = r,
+                                .law = scene_contact_law(s)});
   cfg.dt = step.dt;
   const std::size_t n = static_cast<std::size_t>(n_t) + static_cast<std::size_t>(n_p);
   // auto: an explicit gravity_direct_below wins, else the cost model of the dispatched target

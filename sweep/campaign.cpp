@@ -235,7 +235,7 @@ std::string scene_canonical(const nlohmann::json& scene) {
 
 std::string case_id_compute(const nlohmann::json& scene) {
   const std::string text =
-      fmt::format("rubble-case physics_version={}\n{}", kPhysicsVersion, scene_canonical(scene));
+      fmt::format("rubble-case physics_version={}\n{}", scene_physics_version(scene), scene_canonical(scene));
   return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
 }
 

@@ -185,7 +185,7 @@ void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml
   for (const auto& c : cases) {
     const auto& p = c.params;
     ins.bind(1, c.id)
-        .bind(2, kPhysicsVersion)
+        .bind(2, scene_physics_version(c.scene))
         .bind(3, p.b)
         .bind(4, p.delta_deg)
         .bind(5, spin_to_sql(p.P_spin_h));

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <fmt/format.h>
+#include <limits>
 #include <omp.h>
 
 namespace rubble {
@@ -15,6 +17,11 @@ std::vector<std::string> ContactEffects::names() const {
   if (tangential) out.push_back("tangential");
   if (rolling) out.push_back("rolling");
   if (twisting) out.push_back("twisting");
+  out.push_back(law.normal_clamp ? "normal_clamp:true" : "normal_clamp:false");
+  if (tangential) {
+    out.push_back(fmt::format("slip_reset_b:{}", law.slip_reset_b));
+    if (law.spring_rotation) out.push_back("spring_rotation");
+  }
   return out;
 }
 
@@ -23,6 +30,7 @@ ContactEffects contact_effects_for(const ContactMaterial& m) {
   e.tangential = m.mu_s > 0.0;
   e.rolling = m.mu_r > 0.0;
   e.twisting = material_twisting(m.mu_s, m.mu_t);
+  e.law = m.law;
   return e;
 }
 
@@ -56,12 +64,37 @@ inline double damping_scale(double mi, double mj, double mu_ref) {
 struct KernelConstants {
   double k_n, k_t, inv_k_t, C_n, C_t, mu_ref, mu_s, mu_r, mu_t, beta, k_roll, inv_k_roll, C_roll, dt;
   double half_k_n, half_k_t, half_k_roll;
+  // The law (ContactLaw): the normal force's floor (0 clamped, -inf as published), the slip reset, and
+  // half the step for the spring's turn about n by the pair's mean spin.
+  double fn_floor, slip_b, half_dt_rotation;
+  bool slip_cundall_strack; // slip_reset_b = 1: the spring is set so that spring + dashpot give the cap
   explicit KernelConstants(const ContactMaterial& m, double step)
       : k_n(m.k_n), k_t(m.k_t), inv_k_t(1.0 / m.k_t), C_n(m.C_n), C_t(m.C_t), mu_ref(m.mu_ref), mu_s(m.mu_s),
         mu_r(m.mu_r), mu_t(m.mu_t), beta(m.beta), k_roll(m.k_roll), inv_k_roll(1.0 / m.k_roll),
-        C_roll(m.C_roll), dt(step), half_k_n(0.5 * m.k_n), half_k_t(0.5 * m.k_t),
-        half_k_roll(0.5 * m.k_roll) {}
+        C_roll(m.C_roll), dt(step), half_k_n(0.5 * m.k_n), half_k_t(0.5 * m.k_t), half_k_roll(0.5 * m.k_roll),
+        fn_floor(m.law.normal_clamp ? 0.0 : -std::numeric_limits<double>::infinity()),
+        slip_b(m.law.slip_reset_b), half_dt_rotation(m.law.spring_rotation ? 0.5 * step : 0.0),
+        slip_cundall_strack(m.law.slip_reset_b == 1.0) {}
 };
+
+// Turns (sx, sy, sz), perpendicular to n, by the angle phi about n: S cos(phi) + (n x S) sin(phi). The turn
+// per step is tiny (spin x dt ~ 1e-5 rad in a pile), so the series (remainders phi^5/120 and phi^6/720, below
+// rounding for |phi| < 1e-3) spares the sine and cosine.
+inline void spring_turn(double& sx, double& sy, double& sz, double nx, double ny, double nz, double phi) {
+  double cs, sn;
+  const double p2 = phi * phi;
+  if (p2 < 1e-6) {
+    cs = 1.0 - 0.5 * p2 * (1.0 - p2 / 12.0);
+    sn = phi * (1.0 - p2 / 6.0);
+  } else {
+    cs = std::cos(phi);
+    sn = std::sin(phi);
+  }
+  const double cx = ny * sz - nz * sy, cy = nz * sx - nx * sz, cz = nx * sy - ny * sx;
+  sx = sx * cs + cx * sn;
+  sy = sy * cs + cy * sn;
+  sz = sz * cs + cz * sn;
+}
 
 // Just below 1: the record test compares s with max_overlap x min(r) first (no division per contact) and
 // divides only for candidates, so the record itself is computed exactly as s / min(r).

@@ -1,15 +1,20 @@
-// Soft-sphere contacts (METHOD 2): normal spring-dashpot, tangential spring with history and Coulomb cap,
-// rolling and twisting spring-dashpot-sliders.
+// Soft-sphere contacts (METHOD 2): normal spring-dashpot, tangential spring with history and a static
+// friction limit, rolling and twisting spring-dashpot-sliders. The law (ContactLaw, material.hpp) follows
+// Schwartz, Richardson & Michel (2012), equation numbers theirs.
 //
 // The kernel is compiled once per combination of effects and chosen once per run (contacts_kernel_select):
-// a scene without friction runs normal-only, one without rolling/twisting never touches their history.
+// a scene without friction runs normal-only, one without rolling/twisting never touches their history. The
+// law's choices are run-time constants (one predictable branch each).
 //
-// Normal force on j (minus on i), never attractive:   F_n = max(0, k_n s + C_n u_c) n
-// Tangential force on j, capped at mu_s F_n:          F_t = -k_t S - C_t u_t
+// Normal force on j (minus on i), eq. 16:     F_n = (k_n s + C_n u_c) n, or max(0, ...) with normal_clamp
+// Tangential force on j, eq. 17:              F_t = -k_t S - C_t u_t, limited to mu_s |F_n|; on a slip S is
+//                                             reset to b mu_s |F_n| / k_t along S (eq. 18-19; b = 1:
+//                                             Cundall-Strack, force held at the limit)
 // Lever arms l_i = r_i - s/2, l_j = r_j - s/2 (l_i + l_j = |x_j - x_i|): tangential torques then conserve
 // total angular momentum exactly.
 // Energy ledger: every contact reports its stored spring energy, and the energy its dashpots and sliders
-// dissipate over the step: (work the pair does on the contact) - (change of the contact's spring energy).
+// dissipate over the step: (work the pair does on the contact) - (change of the contact's spring energy). A
+// reset spring's energy is dissipated; a pulling normal dashpot's work (C_n u_c^2 dt) is too.
 #pragma once
 
 #include "solver/contact/neighbours.hpp"
@@ -29,6 +34,9 @@ struct ContactEffects {
   // All particles have the same mass: the damping scale sqrt(mu / mu_ref) is the same for every pair and is
   // computed once per call (same value, bit for bit). Not an effect: names() leaves it out.
   bool uniform_mass = false;
+  // The law the kernel applies (run-time constants, not a kernel choice); names() states it:
+  // normal_clamp:true|false always, slip_reset_b:<b> and spring_rotation with the tangential spring.
+  ContactLaw law = {};
   std::vector<std::string> names() const;
 };
 

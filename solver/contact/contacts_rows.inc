@@ -85,7 +85,9 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
       const double vxj = vx[j], vyj = vy[j], vzj = vz[j];
       const double uc = (vxi - vxj) * nx + (vyi - vyj) * ny + (vzi - vzj) * nz;
       const double ks = c.k_n * s;
-      const double fn = std::max(0.0, ks + c.C_n * dscale * uc);
+      // Equation 16; clamped at zero, or not (fn_floor = -inf): then the dashpot may pull while separating.
+      const double fn = std::max(c.fn_floor, ks + c.C_n * dscale * uc);
+      const double fn_abs = std::abs(fn);
       tot.spring_energy += 0.5 * ks * s;
       tot.dissipated += (fn - ks) * uc * c.dt;
       double fjx = fn * nx, fjy = fn * ny, fjz = fn * nz;
@@ -137,22 +139,47 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
             sx = qx * scale;
             sy = qy * scale;
             sz = qz * scale;
+            // Section 2.2's second rotation: the spring turns with the pair about n (off: half_dt = 0).
+            const double phi = c.half_dt_rotation * ((wxi + wxj) * nx + (wyi + wyj) * ny + (wzi + wzj) * nz);
+            if (phi != 0.0) spring_turn(sx, sy, sz, nx, ny, nz, phi);
           }
           const double e_old = c.half_k_t * (sx * sx + sy * sy + sz * sz);
           double stx = sx + utx * c.dt, sty = sy + uty * c.dt, stz = sz + utz * c.dt;
           const double ct = c.C_t * dscale;
           double ftx = -c.k_t * stx - ct * utx, fty = -c.k_t * sty - ct * uty, ftz = -c.k_t * stz - ct * utz;
-          const double cap = c.mu_s * fn;
+          const double cap = c.mu_s * fn_abs;
           const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
           if (ft2 > cap * cap) {
-            // Slip: force at the Coulomb cap, spring reset to the stretch that gives exactly the cap.
-            const double q = cap / std::sqrt(ft2);
-            ftx *= q;
-            fty *= q;
-            ftz *= q;
-            stx = -(ftx + ct * utx) * c.inv_k_t;
-            sty = -(fty + ct * uty) * c.inv_k_t;
-            stz = -(ftz + ct * utz) * c.inv_k_t;
+            if (c.slip_cundall_strack) {
+              // Slip, b = 1: force at the cap, spring reset to the stretch that gives exactly the cap.
+              const double q = cap / std::sqrt(ft2);
+              ftx *= q;
+              fty *= q;
+              ftz *= q;
+              stx = -(ftx + ct * utx) * c.inv_k_t;
+              sty = -(fty + ct * uty) * c.inv_k_t;
+              stz = -(ftz + ct * utz) * c.inv_k_t;
+            } else {
+              // Slip (equations 18-19): S reset to b cap / k_t along S, to zero if the dashpot alone
+              // exceeds the cap; the force is the reset spring plus the dashpot, at most the cap.
+              const double dash2 = ct * ct * (utx * utx + uty * uty + utz * utz);
+              const double st2 = stx * stx + sty * sty + stz * stz;
+              const double q =
+                  dash2 > cap * cap || st2 == 0.0 ? 0.0 : c.slip_b * cap * c.inv_k_t / std::sqrt(st2);
+              stx *= q;
+              sty *= q;
+              stz *= q;
+              ftx = -c.k_t * stx - ct * utx;
+              fty = -c.k_t * sty - ct * uty;
+              ftz = -c.k_t * stz - ct * utz;
+              const double f2 = ftx * ftx + fty * fty + ftz * ftz;
+              if (f2 > cap * cap) {
+                const double r = cap / std::sqrt(f2);
+                ftx *= r;
+                fty *= r;
+                ftz *= r;
+              }
+            }
           }
           hx[k] = stx;
           hy[k] = sty;
@@ -184,7 +211,7 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
             const Vec3 a_old = history_project(nl.history.rolling.get(k), nrm);
             Vec3 angle = a_old + wr * c.dt;
             Vec3 m = -c.k_roll * angle - c.C_roll * wr;
-            const double cap = c.mu_r * c.beta * rbar * fn;
+            const double cap = c.mu_r * c.beta * rbar * fn_abs;
             const double m2 = m.squaredNorm();
             if (m2 > cap * cap) {
               m *= cap / std::sqrt(m2);
@@ -201,7 +228,7 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
             const double a_old = nl.history.twisting[k];
             double angle = a_old + wn * c.dt;
             double m = -c.k_roll * angle - c.C_roll * wn;
-            const double cap = c.mu_t * c.beta * rbar * c.mu_s * fn;
+            const double cap = c.mu_t * c.beta * rbar * c.mu_s * fn_abs;
             if (std::abs(m) > cap) {
               m = std::copysign(cap, m);
               angle = -(m + c.C_roll * wn) * c.inv_k_roll;

@@ -85,12 +85,12 @@ void centre_and_stop(Particles& p) {
 }
 
 SimulationConfig build_config(const Particles& p, double v_max, double x_max_frac, double steps_per_contact,
-                              int gravity_every, double mu_s) {
+                              int gravity_every, double mu_s, const ContactLaw& law) {
   const double m = p.mass[0], r = p.radius[0];
   SimulationConfig c;
   const double k_n = stiffness_from_speed(m, v_max, x_max_frac * r);
-  c.material =
-      material_make({.k_n = k_n, .eps_n = kCollapseEps, .eps_t = kCollapseEps, .mu_s = mu_s, .m = m, .r = r});
+  c.material = material_make(
+      {.k_n = k_n, .eps_n = kCollapseEps, .eps_t = kCollapseEps, .mu_s = mu_s, .m = m, .r = r, .law = law});
   c.dt = contact_duration(k_n, 0.5 * m) / steps_per_contact;
   c.gravity.method = p.size() < 2000 ? gravity::Method::Direct : gravity::Method::Tree;
   c.gravity.theta = 0.7;
@@ -128,13 +128,15 @@ PileMeasure pile_measure(const Particles& p) {
 }
 
 std::string pile_key(const PileRequest& q) {
-  const nlohmann::json j = {{"n", q.n},
-                            {"particle_mass", fmt::format("{:.17g}", q.particle_mass)},
-                            {"particle_radius", fmt::format("{:.17g}", q.particle_radius)},
-                            {"bulk_radius", fmt::format("{:.17g}", q.bulk_radius)},
-                            {"seed", q.seed},
-                            {"builder_version", kBuilderVersion},
-                            {"collapse", {kCloudPacking, kCollapseEps, q.collapse_friction, kRestSpeed}}};
+  nlohmann::json j = {{"n", q.n},
+                      {"particle_mass", fmt::format("{:.17g}", q.particle_mass)},
+                      {"particle_radius", fmt::format("{:.17g}", q.particle_radius)},
+                      {"bulk_radius", fmt::format("{:.17g}", q.bulk_radius)},
+                      {"seed", q.seed},
+                      {"builder_version", kBuilderVersion},
+                      {"collapse", {kCloudPacking, kCollapseEps, q.collapse_friction, kRestSpeed}}};
+  if (!q.collapse_law.is_coulomb())
+    j["law"] = {q.collapse_law.slip_reset_b, q.collapse_law.normal_clamp, q.collapse_law.spring_rotation};
   const std::string text = j.dump();
   return fmt::format("{:016x}", XXH64(text.data(), text.size(), 0));
 }
@@ -164,7 +166,7 @@ Pile pile_build(const PileRequest& q) {
         m_tot / (4.0 / 3.0 * std::numbers::pi * std::pow(q.particle_radius, 3) * q.n / kCloudPacking);
     const double t_ff = std::sqrt(3.0 * std::numbers::pi / (32.0 * physics::G * rho_cloud));
     {
-      Simulation sim(p, build_config(p, 1.5 * v_infall, 0.02, 20.0, 20, q.collapse_friction));
+      Simulation sim(p, build_config(p, 1.5 * v_infall, 0.02, 20.0, 20, q.collapse_friction, q.collapse_law));
       while (sim.time() < 8.0 * t_ff) {
         for (int k = 0; k < 40; ++k) sim.block_advance();
         if (sim.time() > t_ff && rms_speed(sim.particles()) < kRestSpeed * v_infall) break;
@@ -184,7 +186,7 @@ Pile pile_build(const PileRequest& q) {
     // Stage 2: settle at the study's stiffness (v_max 10 m/s, 1% overlap), so that a run with the default
     // material starts in equilibrium; 150 contact durations damp the switch from the soft springs.
     {
-      Simulation sim(p, build_config(p, 10.0, 0.01, 30.0, 10, q.collapse_friction));
+      Simulation sim(p, build_config(p, 10.0, 0.01, 30.0, 10, q.collapse_friction, q.collapse_law));
       const double tau = contact_duration(sim.config().material.k_n, 0.5 * p.mass[0]);
       while (sim.time() < 150.0 * tau) sim.block_advance();
       pile.build_steps += sim.step();

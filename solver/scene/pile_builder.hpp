@@ -4,6 +4,7 @@
 #pragma once
 
 #include "solver/core/particles.hpp"
+#include "solver/scene/material.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -27,6 +28,9 @@ struct PileRequest {
   // Static friction of the collapse and settle stages (the run's material applies only from t = 0). Lower
   // packs denser and stronger (scene key pile_collapse_mu_s; docs/measurements.md 4d).
   double collapse_friction = kCollapseFriction;
+  // The contact law of the collapse and settle stages: the scene's (scene_contact_law). Part of the key only
+  // when it is not the Coulomb law, so the piles built before the law was a choice stay in the cache.
+  ContactLaw collapse_law = {};
 };
 
 struct PileMeasure {

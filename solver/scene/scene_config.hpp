@@ -88,7 +88,17 @@ nlohmann::json scene_to_json(const SceneParams& p);
 // that means "as before", so that earlier cases keep their ids and earlier checkpoints resume. The cost
 // model's gravity_direct_below -1 is hashed as the 2000 it replaced; the builder's default collapse friction
 // and an unused spin relaxation are left out.
+// The contact law's keys at the Coulomb law (ContactLaw::coulomb) are left out too: that law is physics
+// version 2's, bit for bit, so its scenes keep their version-2 ids (scene_physics_version).
 void scene_json_as_before(nlohmann::json& j);
+
+// The physics version a scene's case id is made with: kPhysicsVersionCoulomb for the Coulomb law (the
+// physics is version 2's), kPhysicsVersion otherwise.
+int scene_physics_version(const nlohmann::json& j);
+
+// A scene read back from a result of physics version `version` (result.json's physics_version): up to
+// version 2 the law was not a key and was the Coulomb law, so its keys are added as such where absent.
+void scene_json_upgrade(nlohmann::json& j, int version);
 
 // Inverse of scene_to_json: defaults, then the preset, then every key present (values checked as in YAML;
 // a number key takes a JSON number or the string "inf"). Errors name `source`.

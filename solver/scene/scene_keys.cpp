@@ -1,5 +1,6 @@
 // The scene's key table and presets: every key with its range and serialisation, the presets, applying YAML
 // maps, overrides and JSON onto SceneParams, and writing them back (schema: docs/scene.md).
+#include "solver/core/version.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_values.hpp"
@@ -188,7 +189,10 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_real("beta", &P::beta, half_open(0.0, 1.0)));
     t.push_back(key_real("kt_over_kn", &P::kt_over_kn, closed(0.0, 1.0)));
     t.push_back(key_optional_real("k_n", &P::k_n, positive()));
-    t.push_back(key_real("v_max_mps", &P::v_max_mps, positive()));
+    t.push_back(key_optional_real("v_max_mps", &P::v_max_mps, positive()));
+    t.push_back(key_real("slip_reset_b", &P::slip_reset_b, closed(0.0, 1.0)));
+    t.push_back(key_bool("normal_clamp", &P::normal_clamp));
+    t.push_back(key_bool("spring_rotation", &P::spring_rotation));
     // Overlaps of 50% of r are a failed run (METHOD 2): the design overlap must stay well below.
     t.push_back(key_real("x_max_frac", &P::x_max_frac, {0.0, false, 0.5, false}));
     t.push_back(key_real("steps_per_contact", &P::steps_per_contact, positive()));
@@ -424,7 +428,28 @@ nlohmann::json scene_to_json(const SceneParams& p) {
   return j;
 }
 
+namespace {
+constexpr const char* kLawKeys[] = {"slip_reset_b", "normal_clamp", "spring_rotation"};
+bool scene_json_law_is_coulomb(const nlohmann::json& j) {
+  return j.value("slip_reset_b", nlohmann::json(0.0)) == 1.0 && j.value("normal_clamp", false) &&
+         !j.value("spring_rotation", true);
+}
+} // namespace
+
+int scene_physics_version(const nlohmann::json& j) {
+  return scene_json_law_is_coulomb(j) ? kPhysicsVersionCoulomb : kPhysicsVersion;
+}
+
+void scene_json_upgrade(nlohmann::json& j, int version) {
+  if (version > kPhysicsVersionCoulomb || !j.is_object()) return;
+  if (!j.contains("slip_reset_b")) j["slip_reset_b"] = 1.0;
+  if (!j.contains("normal_clamp")) j["normal_clamp"] = true;
+  if (!j.contains("spring_rotation")) j["spring_rotation"] = false;
+}
+
 void scene_json_as_before(nlohmann::json& j) {
+  if (scene_json_law_is_coulomb(j))
+    for (const char* key : kLawKeys) j.erase(key);
   if (j.contains("gravity_direct_below") && j["gravity_direct_below"] == -1) j["gravity_direct_below"] = 2000;
   if (j.contains("pile_collapse_mu_s") && j["pile_collapse_mu_s"] == kCollapseFriction)
     j.erase("pile_collapse_mu_s");

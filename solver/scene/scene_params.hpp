@@ -36,9 +36,15 @@ struct SceneParams {
   double mu_t = 0.0;
   double beta = 0.5;
   double kt_over_kn = 2.0 / 7.0;
-  std::optional<double> k_n;       // kg/s^2; unset: m (v_max / x_max)^2
-  double v_max_mps = 10.0;         // largest expected speed, for k_n
-  double x_max_frac = 0.01;        // largest expected overlap / r, for k_n
+  std::optional<double> k_n; // kg/s^2; unset: m (v_max / x_max)^2
+  // Largest expected speed, for k_n; unset (auto): max(v_imp_mps, 10 m/s), the study's rule (k_n for 10 m/s
+  // serves every impact up to 10 m/s, faster ones get the stiffness of their own speed).
+  std::optional<double> v_max_mps = 10.0;
+  double x_max_frac = 0.01; // largest expected overlap / r, for k_n
+  // The contact law (ContactLaw in material.hpp; docs/method.md): the study's by default.
+  double slip_reset_b = 0.0;       // S after a slip: b mu_s |F_n| / k_t (0 the study's, 1 Cundall-Strack)
+  bool normal_clamp = false;       // true: normal force never attractive (C_n calibrated for the clamp)
+  bool spring_rotation = true;     // S turns with the pair's mean spin about n
   double steps_per_contact = 30.0; // dt = tau / steps_per_contact
   std::optional<double> dt_s;      // unset: from steps_per_contact
 

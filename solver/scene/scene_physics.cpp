@@ -10,7 +10,7 @@ namespace rubble {
 
 StepChoice step_choose(const SceneParams& s, double m, double r) {
   StepChoice c;
-  c.k_n = s.k_n ? *s.k_n : stiffness_from_speed(m, s.v_max_mps, s.x_max_frac * r);
+  c.k_n = s.k_n ? *s.k_n : stiffness_from_speed(m, scene_v_max(s), s.x_max_frac * r);
   c.tau = contact_duration(c.k_n, 0.5 * m);
   if (s.dt_s) {
     c.dt = *s.dt_s;

@@ -4,8 +4,10 @@
 #pragma once
 
 #include "solver/core/physics.hpp"
+#include "solver/scene/material.hpp"
 #include "solver/scene/scene_params.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -41,6 +43,18 @@ inline BodiesNominal scene_bodies_nominal(const SceneParams& s) {
 // The run's time step and why (Spheral's habit: every limit names itself), for particles of mass m and
 // radius r (METHOD 2): k_n = m (v_max / x_max)^2 unless set, tau = pi sqrt(mu / k_n) with mu = m / 2,
 // dt = tau / steps_per_contact unless dt_s is set.
+// The largest expected speed for k_n: v_max_mps as given, or with auto the study's rule max(v_imp, 10 m/s).
+constexpr double kVmaxAutoFloor = 10.0; // m/s: the study's k_n served every impact up to this speed
+inline double scene_v_max(const SceneParams& s) {
+  return s.v_max_mps ? *s.v_max_mps : std::max(s.v_imp_mps, kVmaxAutoFloor);
+}
+
+// The scene's contact law (keys slip_reset_b, normal_clamp, spring_rotation).
+inline ContactLaw scene_contact_law(const SceneParams& s) {
+  return {
+      .slip_reset_b = s.slip_reset_b, .normal_clamp = s.normal_clamp, .spring_rotation = s.spring_rotation};
+}
+
 struct StepChoice {
   double k_n = 0, tau = 0, dt = 0;
   std::string limited_by;

@@ -61,9 +61,8 @@ void scene_limits_check(const SceneParams& p, const ResourceLimits& limits) {
   if (!(overlap_frac <= 0.5))
     throw ConfigError(fmt::format(
         "scene: key 'v_imp_mps': a contact at v_imp_mps = {:.4g} would overlap {:.3g} of the particle radius "
-        "(the run fails at 0.5): raise v_max_mps to {:.4g} (k_n then holds overlaps near x_max_frac) or set "
-        "a "
-        "stiffer k_n",
+        "(the run fails at 0.5): raise v_max_mps to {:.4g} or set it to auto (k_n then holds overlaps near "
+        "x_max_frac), or set a stiffer k_n",
         p.v_imp_mps, overlap_frac, p.v_imp_mps));
   if (!(e.steps <= limits.max_steps)) {
     const std::string key = p.dt_s ? "dt_s" : p.k_n ? "k_n" : "t_end_tdyn";

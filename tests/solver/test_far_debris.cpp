@@ -145,7 +145,9 @@ TEST(FarDebris, ConservationLawsHoldWithRetiredParticles) {
   // momentum and angular momentum exactly; what remains is the mixed-precision direct sum's (float pair
   // terms, ~1e-6 relative per pair, not exactly antisymmetric): the 1e-8 bound of the step-loop tests
   // (test_simulation). The ledger (with the energy moved out of the sum at retirement) closes to the
-  // integrator's 1e-3.
+  // integrator's accuracy: 2e-4 under the Coulomb law, 1.1e-3 under the study's, whose unclamped normal force
+  // drops from a pull to zero inside the step where a pair parts (a first-order error: 7.4e-4 at 60 steps per
+  // contact, 1.5e-4 at 120, measured here). 2e-3 bounds it.
   Simulation sim(scene(), config(scene(), 3.0 * kR));
   const Vec3 P0 = sim.momentum(), L0 = sim.angular_momentum();
   const auto e0 = sim.ledger();
@@ -157,7 +159,7 @@ TEST(FarDebris, ConservationLawsHoldWithRetiredParticles) {
   EXPECT_NE(sim.ledger().retirement, 0.0);
   EXPECT_LT((sim.momentum() - P0).norm() / p_scale, 1e-8);
   EXPECT_LT((sim.angular_momentum() - L0).norm() / L0.norm(), 1e-8);
-  EXPECT_LT(std::abs(sim.ledger().total() - e0.total()) / (e0.kinetic + e0.rotational), 1e-3);
+  EXPECT_LT(std::abs(sim.ledger().total() - e0.total()) / (e0.kinetic + e0.rotational), 2e-3);
 }
 
 TEST(FarDebris, FarFieldForcesMatchTheDirectSum) {

@@ -46,7 +46,8 @@ TEST(Pile, BulkRadiusAndDensityAsRequested) {
 TEST(Pile, StaysAtRestForOneDynamicalTime) {
   const Pile& pile = small_pile();
   const Particles& p = pile.particles;
-  Simulation sim(p, study_step_config(p, {}, 10)); // the study's material
+  // The study's material under the Coulomb law (Cundall-Strack): friction holds the pile where it is.
+  Simulation sim(p, study_step_config(p, {.law = ContactLaw::coulomb()}, 10));
   const double t_dyn = 1.0 / std::sqrt(gravity::G * 2000.0);
   while (sim.time() < t_dyn) sim.block_advance();
   const PileMeasure after = pile_measure(sim.particles());
@@ -54,6 +55,31 @@ TEST(Pile, StaysAtRestForOneDynamicalTime) {
   EXPECT_LT(after.rms_speed, 0.01 * pile.measure.escape_speed);
   // And it keeps its size (0.5%: settling moves particles by a fraction of an overlap).
   EXPECT_NEAR(after.bulk_radius, pile.measure.bulk_radius, 0.005 * pile.measure.bulk_radius);
+}
+
+// Radius after one t_dyn of the built pile alone, under the study's material with the given friction and law.
+double radius_after_one_tdyn(const Pile& pile, double mu_s, const ContactLaw& law) {
+  Simulation sim(pile.particles, study_step_config(pile.particles, {.mu_s = mu_s, .law = law}, 10));
+  const double t_dyn = 1.0 / std::sqrt(gravity::G * 2000.0);
+  while (sim.time() < t_dyn) sim.block_advance();
+  EXPECT_LT(pile_measure(sim.particles()).rms_speed, 0.03 * pile.measure.escape_speed) << mu_s;
+  return pile_measure(sim.particles()).bulk_radius;
+}
+
+TEST(Pile, UnderTheStudysLawStaticFrictionHoldsOnlyPartly) {
+  // Measured (docs/measurements.md 5a): under the study's law, a slip drops the spring to zero and with
+  // eps_t = 1 nothing else resists sliding, so the pile, built and settled with a tangential dashpot, creeps
+  // and compacts toward the frictionless pack: in one t_dyn its radius shrinks 1.3% (frictionless: 1.9%,
+  // Coulomb: 0.05%) at RMS speeds of ~2% of v_esc, slowing after. The test pins that order: static friction
+  // holds part of the pile (it shrinks less than 0.8 x the frictionless one) and no more than friction that
+  // never lets go (more than 5 x the Coulomb one). RMS speeds stay below 3% of v_esc in all three.
+  const Pile& pile = small_pile();
+  const double r0 = pile.measure.bulk_radius;
+  const double coulomb = r0 - radius_after_one_tdyn(pile, 0.5, ContactLaw::coulomb());
+  const double study = r0 - radius_after_one_tdyn(pile, 0.5, ContactLaw{});
+  const double frictionless = r0 - radius_after_one_tdyn(pile, 0.0, ContactLaw{});
+  EXPECT_LT(study, 0.8 * frictionless) << study << " vs frictionless " << frictionless;
+  EXPECT_GT(study, 5.0 * coulomb) << study << " vs Coulomb " << coulomb;
 }
 
 TEST(Pile, DeterministicFromSeed) {

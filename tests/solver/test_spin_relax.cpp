@@ -30,7 +30,9 @@ const Pile& pile() {
 // The scenes' default material and step (METHOD 2, 4: eps_n 0.8, eps_t 1, mu_s 0.5; k_n from v_max = 10 m/s
 // at 1% overlap, 30 steps per contact, gravity every 10 steps.
 SimulationConfig config(const Particles& p) {
-  return study_step_config(p, {.eps_n = 0.8, .eps_t = 1.0, .mu_s = 0.5}, 10);
+  // The Coulomb law: the relaxation mechanism against a pile that holds still (under the study's law a
+  // built pile creeps by itself, test_pile.cpp UnderTheStudysLawStaticFrictionHoldsOnlyPartly).
+  return study_step_config(p, {.eps_n = 0.8, .eps_t = 1.0, .mu_s = 0.5, .law = ContactLaw::coulomb()}, 10);
 }
 
 // P = 3 h: (omega / omega_crit)^2 = 0.6 at 2000 kg/m^3, the study's fastest spin.

@@ -162,11 +162,43 @@ TEST(Campaign, CaseIdsArePinned) {
                      "v_imp_mps: 6, replicas: 2}\n",
                      "pin");
   ASSERT_EQ(c.cases.size(), 4u);
-  // Physics version 2 (the largest-remnant seed, docs/outcome.md): every id changed with it, as it must. At
-  // version 1 they were dd4827e51d8bea9e, 9a68a1b3bc52b729, c5e66b864c502141, ea5798b1f2711344.
-  const char* const expected[] = {"b762b6dab8af7aa2", "3f34c0def95fc2b5", "261c926909951cf6",
-                                  "d90ed5698c2935b9"};
+  // Physics version 3 (the study's contact law as the default): every id changed with it, as it must. At
+  // version 2 they were b762b6dab8af7aa2, 3f34c0def95fc2b5, 261c926909951cf6, d90ed5698c2935b9 (the Coulomb
+  // law keeps them: CoulombLawKeepsVersion2Ids); at version 1 dd4827e51d8bea9e, 9a68a1b3bc52b729,
+  // c5e66b864c502141, ea5798b1f2711344.
+  const char* const expected[] = {"515f848198ef7384", "edfe84b0d26b9e0b", "2ab56591c9f0aa56",
+                                  "91aed753f6460805"};
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(c.cases[i].id, expected[i]) << i;
+}
+
+TEST(Campaign, CoulombLawKeepsVersion2Ids) {
+  // The Coulomb law computes physics version 2 bit for bit, so its cases keep their version-2 ids (the ones
+  // CaseIdsArePinned had before the study's law became the default): old databases' results stay theirs.
+  const auto c = campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75, slip_reset_b: 1, normal_clamp: "
+                                "true, spring_rotation: false}\ngrid:\n  - {P_spin_h: [inf, 4.5], "
+                                "v_imp_mps: 6, replicas: 2}\n",
+                                "pin");
+  ASSERT_EQ(c.cases.size(), 4u);
+  const char* const version2[] = {"b762b6dab8af7aa2", "3f34c0def95fc2b5", "261c926909951cf6",
+                                  "d90ed5698c2935b9"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(c.cases[i].id, version2[i]) << i;
+    EXPECT_EQ(scene_physics_version(c.cases[i].scene), 2);
+  }
+  // A version-2 result.json's scene has no law keys: read back as such, it is the same case.
+  nlohmann::json old_scene = c.cases[0].scene;
+  for (const char* key : {"slip_reset_b", "normal_clamp", "spring_rotation"}) old_scene.erase(key);
+  scene_json_upgrade(old_scene, 2);
+  EXPECT_EQ(case_id_compute(scene_to_json(scene_from_json(old_scene))), version2[0]);
+  // Any one part of the study's law makes it another case, of version 3.
+  for (const char* part : {"slip_reset_b: 0.5", "normal_clamp: false", "spring_rotation: true"}) {
+    const auto d = campaign_parse(std::string("name: pin\ndefaults: {N_t: 123, eps_n: 0.75, slip_reset_b: 1, "
+                                              "normal_clamp: true, spring_rotation: false}\ngrid:\n  - {") +
+                                      part + ", P_spin_h: inf, v_imp_mps: 6}\n",
+                                  "pin");
+    EXPECT_NE(d.cases.at(0).id, version2[0]) << part;
+    EXPECT_EQ(scene_physics_version(d.cases.at(0).scene), kPhysicsVersion) << part;
+  }
 }
 
 TEST(Campaign, GravityDirectBelowDefaultKeepsIds) {
@@ -179,7 +211,7 @@ TEST(Campaign, GravityDirectBelowDefaultKeepsIds) {
         .cases.at(0)
         .id;
   };
-  EXPECT_EQ(id_of(""), "b762b6dab8af7aa2"); // CaseIdsArePinned's first case (physics version 2)
+  EXPECT_EQ(id_of(""), "515f848198ef7384"); // CaseIdsArePinned's first case (physics version 3)
   EXPECT_EQ(id_of(", gravity_direct_below: 2000"), id_of(""));
   EXPECT_EQ(id_of(", gravity_direct_below: -1"), id_of(""));
   EXPECT_NE(id_of(", gravity_direct_below: 1500"), id_of(""));

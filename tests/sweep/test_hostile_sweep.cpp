@@ -350,7 +350,7 @@ TEST(HostileSweep, UnstableCaseIsNotRetriedAndKeepsWhatItWrote) {
 TEST(HostileSweep, TimedOutCaseResumesFromItsCheckpointBitIdentically) {
   Sandbox box("timeout_resume");
   const std::string keys =
-      "N_t: 50, N_p: 5, t_end_tdyn: 1.5, seed: 3, v_imp_mps: 9, pile_cache: " + (box.dir / "piles").string();
+      "N_t: 50, N_p: 5, t_end_tdyn: 5, seed: 3, v_imp_mps: 9, pile_cache: " + (box.dir / "piles").string();
   // The uninterrupted run first (it also builds the piles, so no attempt is killed while building them).
   const auto scene = box.write("scene.yaml", "{" + keys + "}\n");
   std::string out;
