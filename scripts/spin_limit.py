@@ -1,5 +1,5 @@
 """Usage: /usr/bin/python3 scripts/spin_limit.py [--rubble build/cli/rubble] [--N_t 200] [--seed 1] [--out DIR]
-                                                [--tdyn 3] P_h [P_h ...]
+                                                [--tdyn 3] [--set KEY=VALUE ...] P_h [P_h ...]
 
 The built pile's strength as a spin limit (docs/measurements.md, 4c). For each period P the target alone is
 relaxed while spinning (scene key spin_relax_tdyn; the projectile is parked 100 R_t away and the collision
@@ -55,16 +55,22 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--pile-collapse-mu-s", type=float, default=0.5, help="the builder's collapse friction")
     ap.add_argument("--out", default="out/spin-limit")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="further scene keys, e.g. the Coulomb law: slip_reset_b=1 normal_clamp=true "
+                         "spring_rotation=false (each part of the output folder's name)")
     args = ap.parse_args()
     rows = []
     for P in args.periods:
-        out = os.path.join(args.out, f"N{args.N_t}-s{args.seed}-mu{args.pile_collapse_mu_s:g}-P{P:g}")
+        extra = "".join(f"-{kv.replace('=', '')}" for kv in args.set)
+        out = os.path.join(args.out, f"N{args.N_t}-s{args.seed}-mu{args.pile_collapse_mu_s:g}{extra}-P{P:g}")
         if not os.path.exists(os.path.join(out, "result.json")):
             cmd = [args.rubble, "solve", "campaigns/scenes/headon.yaml", "--quiet", "--threads", str(args.threads),
                    "--out", out]
             for kv in (f"N_t={args.N_t}", f"seed={args.seed}", f"P_spin_h={P:g}", f"density_kgm3={args.density:g}",
                        f"spin_relax_tdyn={args.tdyn:g}", "spin_relax_round_tdyn=0.5", "start_distance_Rt=100",
                        "t_end_tdyn=0.01", "snapshot_frames=0", f"pile_collapse_mu_s={args.pile_collapse_mu_s:g}"):
+                cmd += ["--set", kv]
+            for kv in args.set:
                 cmd += ["--set", kv]
             subprocess.run(cmd, check=True)
         res = json.load(open(os.path.join(out, "result.json")))
@@ -75,7 +81,8 @@ def main():
         rows.append((P, omega2, relax["settled"], start["c_over_a"], last["c_over_a"], last["b_over_a"],
                      last["period_h"], friction_angle_needed(omega2, start["b_over_a"], start["c_over_a"]),
                      friction_angle_needed(omega2, last["b_over_a"], last["c_over_a"])))
-    print(f"N_t = {args.N_t}, seed {args.seed}, collapse friction {args.pile_collapse_mu_s:g}, relaxed {args.tdyn:g} t_dyn (spin restored every 0.5 t_dyn), "
+    print(f"N_t = {args.N_t}, seed {args.seed}, collapse friction {args.pile_collapse_mu_s:g}, "
+          f"keys [{', '.join(args.set)}], relaxed {args.tdyn:g} t_dyn (spin restored every 0.5 t_dyn), "
           f"rho = {args.density:g} kg/m^3")
     print("| P (h) | Omega^2 = w^2/(pi G rho) | settled | c/a start -> end | b/a end | P before last restore (h) "
           "| phi needed, start shape (deg) | phi needed, end shape (deg) |")

@@ -126,6 +126,23 @@ TEST_P(Contacts, DampedBounceLedgerCloses) {
   }
 }
 
+// The contact kernel on a fixed pair list with its history, called step by step by hand (no integrator).
+struct PairKernel {
+  ContactKernel kernel;
+  NeighbourList nl;
+  ContactWorkspace ws;
+  Vec3Array f, t; // force and torque of the last call
+  PairKernel(const Particles& p, const ContactMaterial& mat)
+      : kernel(contacts_kernel_select(contact_effects_for(mat))) {
+    nl.skin = 0.2 * kRadius;
+    nl.keep_tangential = true;
+    neighbours_build(nl, p);
+  }
+  void eval(const Particles& p, const ContactMaterial& mat, double dt) {
+    kernel(p, p.vel, p.spin, nl, mat, dt, ws, f, t);
+  }
+};
+
 // A sphere pressed onto a much heavier one by a constant normal load and pushed tangentially, spins frozen
 // (a sliding block): it sticks while the push is below mu_s F_N and slides above it.
 // Short enough that the slider moves < 1% of r: the contact geometry stays flat.
@@ -142,17 +159,12 @@ Push push_test(double push_over_cap) {
   const double load = kMass * 1e-2;                // N
   Particles p = two_spheres(-load / mat.k_n, 0.0); // start at the equilibrium overlap
   p.mass[0] = 1e6 * kMass;
-  ContactKernel kernel = contacts_kernel_select(contact_effects_for(mat));
-  NeighbourList nl;
-  nl.skin = 0.2 * kRadius;
-  nl.keep_tangential = true;
-  neighbours_build(nl, p);
-  ContactWorkspace ws;
-  Vec3Array f, t;
+  PairKernel pk(p, mat);
+  Vec3Array& f = pk.f;
   const double push = push_over_cap * mat.mu_s * load;
   Push out;
   for (int step = 0; step < kPushSteps; ++step) {
-    kernel(p, p.vel, p.spin, nl, mat, cfg.dt, ws, f, t);
+    pk.eval(p, mat, cfg.dt);
     const Vec3 fj = f.get(1);
     const double fn = -fj.x(); // normal points from 0 to 1 along +x
     const double ft = std::hypot(fj.y(), fj.z());
@@ -205,17 +217,12 @@ DrivenSlide driven_slide(double u, const ContactLaw& law, double eps_t, int step
   const ContactMaterial& mat = cfg.material;
   Particles p = two_spheres(-load / mat.k_n, 0.0);
   p.vel.set(1, {0, u, 0});
-  ContactKernel kernel = contacts_kernel_select(contact_effects_for(mat));
-  NeighbourList nl;
-  nl.skin = 0.2 * kRadius;
-  nl.keep_tangential = true;
-  neighbours_build(nl, p);
-  ContactWorkspace ws;
-  Vec3Array f, t;
+  PairKernel pk(p, mat);
+  Vec3Array& f = pk.f;
   DrivenSlide out{.dt = cfg.dt, .k_t = mat.k_t};
   double sum = 0.0;
   for (int step = 0; step < steps; ++step) {
-    kernel(p, p.vel, p.spin, nl, mat, cfg.dt, ws, f, t);
+    pk.eval(p, mat, cfg.dt);
     // The limit from the force the kernel saw (the overlap's round-off moves it ~1e-10 from the load).
     out.cap = mat.mu_s * std::abs(f.x[1]);
     const double ft = std::hypot(f.y[1], f.z[1]);
@@ -274,19 +281,13 @@ TEST_P(Contacts, SpringTurnsWithThePairAboutTheNormal) {
     Particles p = two_spheres(-load / mat.k_n, 0.0);
     const double w = 1e-2; // rad/s: 0.01 rad over 1 s
     for (int i = 0; i < 2; ++i) p.spin.set(i, {w, 0, 0});
-    ContactKernel kernel = contacts_kernel_select(contact_effects_for(mat));
-    NeighbourList nl;
-    nl.skin = 0.2 * kRadius;
-    nl.keep_tangential = true;
-    neighbours_build(nl, p);
-    ASSERT_EQ(nl.history.tangential.size(), 1u);
+    PairKernel pk(p, mat);
+    ASSERT_EQ(pk.nl.history.tangential.size(), 1u);
     const double s0 = 0.1 * mat.mu_s * load / mat.k_t; // a tenth of the limit: it sticks
-    nl.history.tangential.set(0, {0, s0, 0});
-    ContactWorkspace ws;
-    Vec3Array f, t;
+    pk.nl.history.tangential.set(0, {0, s0, 0});
     const int steps = 1000;
-    for (int step = 0; step < steps; ++step) kernel(p, p.vel, p.spin, nl, mat, cfg.dt, ws, f, t);
-    const Vec3 s = nl.history.tangential.get(0);
+    for (int step = 0; step < steps; ++step) pk.eval(p, mat, cfg.dt);
+    const Vec3 s = pk.nl.history.tangential.get(0);
     const double angle = std::atan2(s.z(), s.y());
     // The turn is exact up to the series' remainder and round-off; its length is kept.
     EXPECT_NEAR(angle, rotate ? w * steps * cfg.dt : 0.0, 1e-9) << "rotate " << rotate;
