@@ -13,7 +13,7 @@
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/morton.hpp"
 #include "solver/core/particles.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 #include <algorithm>
 #include <cmath>

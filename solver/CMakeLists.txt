@@ -9,17 +9,17 @@ add_library(rubble_solver
   # core: particle arrays, threads, SIMD dispatch, code version
   core/simd_target.cpp
   core/version.cpp
-  # scene: keys and presets, materials, rubble piles, the collision set-up
+  # scene: keys and presets, rubble piles, the collision set-up
   scene/scene_values.cpp
   scene/scene_keys.cpp
   scene/scene_validate.cpp
   scene/scene_physics.cpp
-  scene/material.cpp
   scene/pile_builder.cpp
   scene/replica.cpp
   scene/scene_setup.cpp
   scene/spin_relax.cpp
-  # contact: neighbour lists and soft-sphere forces
+  # contact: the material and its law, neighbour lists, soft-sphere forces
+  contact/material.cpp
   contact/neighbours.cpp
   contact/contacts.cpp
   # gravity: direct sum, tree, SIMD kernels

@@ -14,7 +14,7 @@
 #include "solver/io/result_io.hpp"
 #include "solver/io/xdmf.hpp"
 #include "solver/outcome/outcome.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/replica.hpp"
 #include "solver/scene/scene_config.hpp"

@@ -4,11 +4,13 @@
 #include "solver/core/simd_target.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <fmt/format.h>
 #include <limits>
 #include <omp.h>
+#include <utility>
 
 namespace rubble {
 
@@ -214,22 +216,31 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
 
 } // namespace
 
+namespace {
+// The kernel table: entry `bits` is the kernel compiled for the effects whose bits are set (kEffect*).
+// Twisting without the tangential spring does nothing (material_twisting), so those entries are the kernel
+// without it.
+constexpr unsigned kEffectTangential = 1, kEffectRolling = 2, kEffectTwisting = 4, kEffectUniformMass = 8;
+constexpr unsigned kEffectCombinations = 16;
+
+template <unsigned kBits>
+constexpr ContactKernel kernel_for() {
+  constexpr bool tangential = (kBits & kEffectTangential) != 0;
+  return &contacts_compute < tangential, (kBits & kEffectRolling) != 0,
+         tangential && (kBits & kEffectTwisting) != 0, (kBits & kEffectUniformMass) != 0 > ;
+}
+template <unsigned... kBits>
+constexpr std::array<ContactKernel, sizeof...(kBits)>
+kernel_table(std::integer_sequence<unsigned, kBits...>) {
+  return {kernel_for<kBits>()...};
+}
+} // namespace
+
 ContactKernel contacts_kernel_select(const ContactEffects& e) {
-  const bool tw = e.twisting && e.tangential;
-  if (e.uniform_mass) {
-    if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, true>;
-    if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, true>;
-    if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, true>;
-    if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, true>;
-    if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, true>;
-    return &contacts_compute<false, true, false, true>; // rolling without sliding friction
-  }
-  if (!e.tangential && !e.rolling) return &contacts_compute<false, false, false, false>;
-  if (e.tangential && !e.rolling && !tw) return &contacts_compute<true, false, false, false>;
-  if (e.tangential && e.rolling && !tw) return &contacts_compute<true, true, false, false>;
-  if (e.tangential && e.rolling && tw) return &contacts_compute<true, true, true, false>;
-  if (e.tangential && !e.rolling && tw) return &contacts_compute<true, false, true, false>;
-  return &contacts_compute<false, true, false, false>; // rolling without sliding friction
+  static constexpr auto table = kernel_table(std::make_integer_sequence<unsigned, kEffectCombinations>{});
+  const unsigned bits = (e.tangential ? kEffectTangential : 0u) | (e.rolling ? kEffectRolling : 0u) |
+                        (e.twisting ? kEffectTwisting : 0u) | (e.uniform_mass ? kEffectUniformMass : 0u);
+  return table[bits];
 }
 
 } // namespace rubble

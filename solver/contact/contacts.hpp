@@ -19,7 +19,7 @@
 
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/particles.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 #include <cstdint>
 #include <string>

@@ -11,7 +11,7 @@
 #include "solver/core/particles.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/far_debris.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 #include <chrono>
 #include <cstdint>

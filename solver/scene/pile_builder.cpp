@@ -4,7 +4,7 @@
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
 #include "solver/io/hdf5_io.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "solver/core/particles.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 #include <cstdint>
 #include <filesystem>

@@ -1,6 +1,6 @@
 #include "solver/scene/scene_physics.hpp"
 
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/scene_config.hpp"
 
 #include <cmath>

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "solver/core/physics.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/scene_params.hpp"
 
 #include <algorithm>

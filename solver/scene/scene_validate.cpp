@@ -1,7 +1,7 @@
 // Checks of a whole scene before anything runs: cross-key rules and warnings, the cost and memory estimate,
 // the resource limits (docs/scene.md).
 #include "solver/core/physics.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_physics.hpp"
 

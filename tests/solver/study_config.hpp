@@ -3,7 +3,7 @@
 #pragma once
 
 #include "solver/integrate/simulation.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 namespace rubble {
 

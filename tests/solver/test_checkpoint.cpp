@@ -2,7 +2,7 @@
 // restored into a fresh Simulation and finished ends bit-identical to the uninterrupted run; a damaged file
 // is refused.
 #include "solver/integrate/checkpoint.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 

@@ -4,7 +4,7 @@
 #include "solver/contact/contacts.hpp"
 #include "solver/core/simd_target.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>

@@ -3,7 +3,7 @@
 #include "solver/contact/neighbours.hpp"
 #include "solver/integrate/checkpoint.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 

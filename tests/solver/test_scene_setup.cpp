@@ -2,7 +2,7 @@
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
 #include "solver/outcome/outcome.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_setup.hpp"
 #include "tests/solver/study_config.hpp"

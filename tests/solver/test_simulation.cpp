@@ -2,7 +2,7 @@
 // determinism.
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 

@@ -4,7 +4,7 @@
 // keeps spreading and the report says it did not settle.
 #include "solver/core/physics.hpp"
 #include "solver/outcome/outcome_shape.hpp"
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/spin_relax.hpp"
 #include "tests/solver/study_config.hpp"

@@ -1,4 +1,4 @@
-#include "solver/scene/material.hpp"
+#include "solver/contact/material.hpp"
 
 namespace rubble {
 namespace {
