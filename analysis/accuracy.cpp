@@ -13,7 +13,6 @@ namespace {
 using nlohmann::json;
 
 const std::vector<std::string> kSceneKeys{"b", "delta_deg", "P_spin_h", "v_imp_mps"};
-// Keys that do not change the physics (scene_canonical drops them too); "preset" only names knob values.
 // Table order of the single knobs.
 const std::vector<std::string> kKnobOrder{"reference",        "seed",   "N_t",           "steps_per_contact",
                                           "x_max_frac",       "theta",  "gravity_every", "early_stop",

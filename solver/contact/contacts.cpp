@@ -45,8 +45,9 @@ ContactEffects contact_effects_for(const ContactMaterial& m, const std::vector<d
 
 namespace {
 
-// Rotates a history vector into the plane normal to n, keeping its length (the pair has rotated).
-inline Vec3 history_project(const Vec3& h, const Vec3& n) {
+// Carries a history vector into the plane normal to n: projected, then its length restored (the rotation
+// that takes the old normal into n, to second order in the turn per step; the old normal is not stored).
+inline Vec3 history_into_plane(const Vec3& h, const Vec3& n) {
   const double len2 = h.squaredNorm();
   if (len2 == 0.0) return h;
   Vec3 t = h - h.dot(n) * n;
@@ -102,7 +103,7 @@ inline void spring_turn(double& sx, double& sy, double& sz, double nx, double ny
 // divides only for candidates, so the record itself is computed exactly as s / min(r).
 constexpr double kRecordSlack = 1.0 - 1e-12;
 
-// Below this (h.n)^2 / |h|^2, history_project's rescale is evaluated by its series (see the sliding contact).
+// Below this (h.n)^2 / |h|^2, history_into_plane's rescale is evaluated by its series (see the sliding contact).
 constexpr double kTangentSmall = 1e-6;
 
 // contacts_rows: rows [lo, hi) of the pair list, once per CPU level (cpu_v4, cpu_v3, cpu_base).

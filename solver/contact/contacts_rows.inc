@@ -158,7 +158,7 @@ struct PairSpin {
                                                  ContactHistory& hist, const KernelConstants& c,
                                                  ContactTotals& tot, Vec3& ti, Vec3& tj) {
   const Vec3 wr = ps.wrel - ps.wn * ps.nrm;
-  const Vec3 a_old = history_project(hist.rolling.get(pair.k), ps.nrm);
+  const Vec3 a_old = history_into_plane(hist.rolling.get(pair.k), ps.nrm);
   Vec3 angle = a_old + wr * c.dt;
   Vec3 m = -c.k_roll * angle - c.C_roll * wr;
   const double cap = c.mu_r * c.beta * ps.rbar * pair.fn_abs;

@@ -20,3 +20,6 @@ set_tests_properties(python_spin_limit PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS
 # scripts/outcome_history.py's estimator against closed forms: no fixture needed.
 add_test(NAME python_outcome_history COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_outcome_history.py)
 set_tests_properties(python_outcome_history PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)
+# The docs name files and functions that exist (tests/python/test_docs_names.py): no fixture needed.
+add_test(NAME python_docs_names COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_names.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(python_docs_names PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 60)
