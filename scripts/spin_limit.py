@@ -68,7 +68,7 @@ def main():
                    "--out", out]
             for kv in (f"N_t={args.N_t}", f"seed={args.seed}", f"P_spin_h={P:g}", f"density_kgm3={args.density:g}",
                        f"spin_relax_tdyn={args.tdyn:g}", "spin_relax_round_tdyn=0.5", "start_distance_Rt=100",
-                       "t_end_tdyn=0.01", "snapshot_frames=0", f"pile_collapse_mu_s={args.pile_collapse_mu_s:g}"):
+                       "t_end_tdyn=0.01", "expect_contact=false", "snapshot_frames=0", f"pile_collapse_mu_s={args.pile_collapse_mu_s:g}"):
                 cmd += ["--set", kv]
             for kv in args.set:
                 cmd += ["--set", kv]

@@ -1,5 +1,6 @@
 #include "solver/solve.hpp"
 
+#include "solver/contact/material.hpp"
 #include "solver/core/physics.hpp"
 #include "solver/core/simd_target.hpp"
 #include "solver/core/version.hpp"
@@ -14,7 +15,6 @@
 #include "solver/io/result_io.hpp"
 #include "solver/io/xdmf.hpp"
 #include "solver/outcome/outcome.hpp"
-#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/replica.hpp"
 #include "solver/scene/scene_config.hpp"
@@ -307,6 +307,7 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   } catch (const std::invalid_argument& e) { // a bound orbit that never reaches the start: the scene's fault
     throw ConfigError(fmt::format("scene: key 'v_imp_mps': {}", e.what()));
   }
+  contact_before_end_check(s, scene.approach.time_to_contact, "the built piles' bulk radii");
   // scene_validate checked the start distance against the requested bulk radii; outer grains reach further.
   if (const double gap = bodies_gap(scene.particles); !(gap > 0.0))
     throw ConfigError(fmt::format(

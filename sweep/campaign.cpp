@@ -344,6 +344,17 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
         throw ConfigError(fmt::format("{}: grid block gives an invalid scene: {}", origin, e.what()));
       }
       if (search) {
+        // The slowest speed of the range touches last: if it reaches contact in time, every speed does, so
+        // the search never proposes a run that ends before the bodies touch.
+        SceneParams slowest = k.params;
+        slowest.v_imp_mps = search->v_lo_mps;
+        try {
+          scene_validate(slowest);
+        } catch (const ConfigError& e) {
+          throw ConfigError(fmt::format("{}: key 'search.v_imp_mps': the range's lower end {} m/s gives an "
+                                        "invalid scene: {}",
+                                        origin, search->v_lo_mps, e.what()));
+        }
         SearchGroup g{k.params, replicas, *search, origin, group_label(k.params)};
         // Other keys the block varies (N_t of a ladder, ...) tell its groups apart in `rubble status`.
         for (std::size_t i = 0; i < keys.size(); ++i)

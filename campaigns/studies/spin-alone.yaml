@@ -10,6 +10,7 @@ defaults:
   seed: 1
   replicas: 2
   start_distance_Rt: 100
+  expect_contact: false  # no collision: the target alone
   v_imp_mps: 9
 grid:
   - b: 0

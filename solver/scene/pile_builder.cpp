@@ -1,10 +1,10 @@
 #include "solver/scene/pile_builder.hpp"
 
+#include "solver/contact/material.hpp"
 #include "solver/core/physics.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
 #include "solver/io/hdf5_io.hpp"
-#include "solver/contact/material.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -3,8 +3,8 @@
 // Deterministic from the seed; cached as HDF5 keyed by a hash of the build parameters (pile_obtain).
 #pragma once
 
-#include "solver/core/particles.hpp"
 #include "solver/contact/material.hpp"
+#include "solver/core/particles.hpp"
 
 #include <cstdint>
 #include <filesystem>

@@ -233,6 +233,7 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_real("spin_relax_round_tdyn", &P::spin_relax_round_tdyn, positive()));
     // Stop rule
     t.push_back(key_real("t_end_tdyn", &P::t_end_tdyn, positive()));
+    t.push_back(key_bool("expect_contact", &P::expect_contact));
     t.push_back(key_bool("early_stop", &P::early_stop));
     t.push_back(key_real("early_stop_tol", &P::early_stop_tol, positive()));
     t.push_back(key_real("early_stop_check_tdyn", &P::early_stop_check_tdyn, positive()));
@@ -372,8 +373,8 @@ const std::vector<std::string>& scene_keys() {
 }
 
 const std::set<std::string>& scene_keys_non_physics() {
-  static const std::set<std::string> keys{"pile_cache", "snapshot_every", "snapshot_frames", "preset",
-                                          "outcome_every_tdyn"};
+  static const std::set<std::string> keys{"pile_cache", "snapshot_every",     "snapshot_frames",
+                                          "preset",     "outcome_every_tdyn", "expect_contact"};
   return keys;
 }
 

@@ -72,7 +72,11 @@ struct SceneParams {
   double spin_relax_round_tdyn = 0.5;
 
   // Stop rule
-  double t_end_tdyn = 3.0;       // t_dyn = 1 / sqrt(G rho_t)
+  double t_end_tdyn = 3.0; // t_dyn = 1 / sqrt(G rho_t)
+  // The run must reach first contact: t_end at least kContactMarginTdyn after it, else the scene is refused
+  // (an outcome of bodies that never touched is no collision). false: the run need not reach a collision
+  // (the target alone, scripts/spin_limit.py; a deliberately truncated run). Not physics: not in the case id.
+  bool expect_contact = true;
   bool early_stop = false;       // stop once the outcome has converged (docs/scene.md states the criterion)
   double early_stop_tol = 0.002; // |Delta M_LR/M_tot| between checks
   double early_stop_check_tdyn = 0.1; // interval between outcome checks, in t_dyn

@@ -3,8 +3,8 @@
 // limits) and by the analysis (the study's bodies).
 #pragma once
 
-#include "solver/core/physics.hpp"
 #include "solver/contact/material.hpp"
+#include "solver/core/physics.hpp"
 #include "solver/scene/scene_params.hpp"
 
 #include <algorithm>
@@ -54,6 +54,14 @@ inline ContactLaw scene_contact_law(const SceneParams& s) {
   return {
       .slip_reset_b = s.slip_reset_b, .normal_clamp = s.normal_clamp, .spring_rotation = s.spring_rotation};
 }
+
+// A run must last at least this long after first contact (expect_contact): the contact phase of a 9 m/s
+// head-on impact alone takes ~0.05 t_dyn, so an end closer to contact leaves no collision to measure.
+constexpr double kContactMarginTdyn = 0.1;
+
+// Refuses (ConfigError naming both times, exit 2) a scene whose t_end falls before first contact at
+// t_contact_s plus the margin, unless expect_contact is false. `which` says whose radii gave t_contact_s.
+void contact_before_end_check(const SceneParams& s, double t_contact_s, const char* which);
 
 struct StepChoice {
   double k_n = 0, tau = 0, dt = 0;

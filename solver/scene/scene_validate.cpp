@@ -1,9 +1,10 @@
 // Checks of a whole scene before anything runs: cross-key rules and warnings, the cost and memory estimate,
 // the resource limits (docs/scene.md).
-#include "solver/core/physics.hpp"
 #include "solver/contact/material.hpp"
+#include "solver/core/physics.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_physics.hpp"
+#include "solver/scene/scene_setup.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
@@ -117,6 +118,19 @@ std::vector<std::string> scene_validate(const SceneParams& p) {
         fmt::format("scene: key 'spin_relax_round_tdyn': {} is longer than spin_relax_tdyn = {} "
                     "(the spin would never be restored before the collision)",
                     p.spin_relax_round_tdyn, p.spin_relax_tdyn));
+  // First contact on the two-body orbit of the nominal bodies (the built piles' radii differ by a few %: the
+  // solver checks again with them).
+  if (p.expect_contact) {
+    const BodiesNominal b = scene_bodies_nominal(p);
+    const double gm = physics::G * (b.M_t_kg + b.M_p_kg);
+    try {
+      const Approach a = approach_compute(gm, p.R_t_m + b.R_p_m, p.v_imp_mps, p.b, p.delta_deg,
+                                          p.start_distance_Rt * p.R_t_m);
+      contact_before_end_check(p, a.time_to_contact, "nominal radii");
+    } catch (const std::invalid_argument&) {
+      // A bound orbit that never reaches the start distance: the solver names it at set-up.
+    }
+  }
   if (p.early_stop && p.early_stop_check_tdyn >= p.t_end_tdyn)
     throw ConfigError(fmt::format("scene: early_stop_check_tdyn = {} must be below t_end_tdyn = {} (no check "
                                   "would happen before the end)",

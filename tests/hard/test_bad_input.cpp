@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // A short, cheap run: 0.02 t_dyn of a 60-particle scene.
-const std::vector<std::string> kTiny = {"N_t=60", "N_p=6", "t_end_tdyn=0.02"};
+const std::vector<std::string> kTiny = {"N_t=60", "N_p=6", "t_end_tdyn=0.02", "expect_contact=false"};
 
 std::vector<std::string> tiny(std::vector<std::string> sets) {
   sets.insert(sets.begin(), kTiny.begin(), kTiny.end());
@@ -98,7 +98,7 @@ TEST(BadInput, UnwritableOutputDirectory) {
   hard::file_write(dir / "scene.yaml", "");
   const auto out = dir / "afile" / "out";
   const auto c = hard::rubble_cli("solve " + hard::quote((dir / "scene.yaml").string()) +
-                                      " --set N_t=60 --set N_p=6 --set t_end_tdyn=0.02 --set pile_cache=" +
+                                      " --set N_t=60 --set N_p=6 --set t_end_tdyn=0.02 --set expect_contact=false --set pile_cache=" +
                                       hard::quote(hard::pile_cache_dir().string()) + " --threads 1 --out " +
                                       hard::quote(out.string()),
                                   dir / "log");
@@ -127,7 +127,7 @@ TEST(BadInput, UnwritablePileCache) {
   const auto dir = hard::sandbox_make("nocache");
   hard::file_write(dir / "afile", "x");
   const SolveRun r = hard::solve_cli(
-      dir, {"N_t=37", "N_p=4", "t_end_tdyn=0.02", "pile_cache=" + (dir / "afile" / "c").string()});
+      dir, {"N_t=37", "N_p=4", "t_end_tdyn=0.02", "expect_contact=false", "pile_cache=" + (dir / "afile" / "c").string()});
   EXPECT_EQ(r.rc, 1) << r.log;
   EXPECT_NE(r.log.find("cannot write the pile cache"), std::string::npos) << r.log;
   EXPECT_NE(r.log.find("RUBBLE_PILE_CACHE"), std::string::npos) << "the message says how to fix it\n"

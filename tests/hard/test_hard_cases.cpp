@@ -114,7 +114,7 @@ struct Probe {
 const Probe& probe() {
   static const Probe p = [] {
     const auto dir = hard::sandbox_make("probe");
-    const SolveRun r = hard::solve_cli(dir, with_base({"t_end_tdyn=1e-4"}));
+    const SolveRun r = hard::solve_cli(dir, with_base({"t_end_tdyn=1e-4", "expect_contact=false"}));
     if (r.rc != 0) throw std::runtime_error("probe run failed: " + r.log);
     Probe q;
     q.tau_s = r.result["numerics"]["tau_s"].get<double>();

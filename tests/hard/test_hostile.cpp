@@ -61,6 +61,21 @@ TEST(Hostile, ExtremeFiniteValuesAreBadInputNotUnstableRuns) {
   expect_bad_input(solve_cli(dir, tiny({"v_imp_mps=1e5"})), "raise v_max_mps");
 }
 
+TEST(Hostile, ARunThatEndsBeforeTheBodiesTouchIsRefused) {
+  // The case: at 1 m/s from 50 R_t the bodies first touch at t ~ 1e5 s, long after t_end (0.3 t_dyn
+  // = 821 s). The set-up knows the contact time: exit 2 naming both times, nothing written.
+  const auto dir = sandbox_make("precontact");
+  auto r = solve_cli(dir, tiny({"v_imp_mps=1", "start_distance_Rt=50"}));
+  expect_bad_input(r, "key 't_end_tdyn'");
+  EXPECT_NE(r.log.find("first touch at t ="), std::string::npos) << r.log;
+  EXPECT_NE(r.log.find("expect_contact: false"), std::string::npos) << r.log;
+  EXPECT_FALSE(fs::exists(r.out / "result.json"));
+  // An end just after contact but inside the margin is refused too; the target alone is allowed on request.
+  expect_bad_input(solve_cli(dir, tiny({"t_end_tdyn=0.11"})), "key 't_end_tdyn'");
+  r = solve_cli(dir, tiny({"v_imp_mps=1", "start_distance_Rt=50", "expect_contact=false"}));
+  EXPECT_EQ(r.rc, 0) << r.log;
+}
+
 TEST(Hostile, StartDistanceIsCheckedAgainstTheRealPileExtents) {
   const auto dir = sandbox_make("start");
   // 1.5 R_t passes the bulk-radius check (contact at 1.46 R_t), but the outer grains reach further.

@@ -321,6 +321,12 @@ TEST(Campaign, ReplicaAndSearchErrorsNameTheKey) {
   EXPECT_NE(
       error_of("name: r\ngrid:\n  - {b: 0, search: {target: 0.5}}\n").find("'search.v_imp_mps': required"),
       std::string::npos);
+  // A range whose slowest speed would end the run before contact: refused before any case exists.
+  EXPECT_NE(
+      error_of("name: r\ndefaults: {N_t: 50, t_end_tdyn: 0.3}\ngrid:\n  - {b: 0, search: {v_imp_mps: [0.8, "
+               "16]}}\n")
+          .find("key 'search.v_imp_mps': the range's lower end 0.8 m/s"),
+      std::string::npos);
   EXPECT_NE(error_of("name: r\ngrid:\n  - {b: 0, search: {v_imp_mps: [9, 4]}}\n").find("0 < lo < hi"),
             std::string::npos);
   EXPECT_NE(
