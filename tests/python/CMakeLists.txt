@@ -23,3 +23,6 @@ set_tests_properties(python_outcome_history PROPERTIES ENVIRONMENT "${PY_ENV}" L
 # The docs name files and functions that exist (tests/python/test_docs_names.py): no fixture needed.
 add_test(NAME python_docs_names COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_names.py ${CMAKE_SOURCE_DIR})
 set_tests_properties(python_docs_names PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 60)
+# scripts/provenance_spin.py on a hand-made database: no fixture needed.
+add_test(NAME python_provenance_spin COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_provenance_spin.py)
+set_tests_properties(python_provenance_spin PROPERTIES LABELS python TIMEOUT 60)
