@@ -38,6 +38,12 @@ struct OutcomeRow {
   int replica = 0; // the replica of its grid point (docs/sweep.md): the analysis's unit of scatter
 };
 
+// How a read-only open treats a database in a folder it cannot write (`dir_writable` false): Normal when its
+// -shm file is there (SQLite uses it), Immutable when there is no -wal or an empty one (nothing to miss),
+// Refuse when a -wal holds transactions (immutable reading would skip them: a copy of a live database).
+enum class ReadOnlyOpen { Normal, Immutable, Refuse };
+ReadOnlyOpen store_read_only_open_mode(const std::filesystem::path& path, bool dir_writable);
+
 class Store {
 public:
   // Opens (creating and migrating the schema unless read_only). Throws std::runtime_error with the path and

@@ -108,6 +108,15 @@ Store& Store::operator=(Store&& o) noexcept {
   return *this;
 }
 
+ReadOnlyOpen store_read_only_open_mode(const std::filesystem::path& path, bool dir_writable) {
+  if (dir_writable) return ReadOnlyOpen::Normal;
+  std::error_code ec;
+  const std::string name = path.string();
+  if (std::filesystem::exists(name + "-shm", ec)) return ReadOnlyOpen::Normal;
+  const auto wal = std::filesystem::file_size(name + "-wal", ec);
+  return !ec && wal > 0 ? ReadOnlyOpen::Refuse : ReadOnlyOpen::Immutable;
+}
+
 Store Store::open(const std::filesystem::path& path, bool read_only) {
   auto impl = std::make_unique<Impl>();
   impl->read_only = read_only;
@@ -121,9 +130,19 @@ Store Store::open(const std::filesystem::path& path, bool read_only) {
     throw std::runtime_error(fmt::format("{}: no such database", path.string()));
   std::string name = path.string();
   // A WAL database needs its -shm file; in a directory we cannot write (a shared, archived or read-only
-  // copy) SQLite cannot create it. Nobody can be writing there, so read it as immutable.
+  // copy) SQLite cannot create it. Nobody can be writing there, so read it as immutable, unless a -wal file
+  // holds committed transactions that immutable reading would skip (a copy of a live database).
   const auto dir = std::filesystem::absolute(path).parent_path();
-  if (read_only && access(dir.c_str(), W_OK) != 0 && !std::filesystem::exists(name + "-shm")) {
+  const ReadOnlyOpen mode =
+      read_only ? store_read_only_open_mode(path, access(dir.c_str(), W_OK) == 0) : ReadOnlyOpen::Normal;
+  if (mode == ReadOnlyOpen::Refuse)
+    throw std::runtime_error(fmt::format(
+        "{}: its write-ahead log {}-wal holds results not yet in the main file, and SQLite cannot read it in "
+        "a "
+        "folder it cannot write ({}): reading would show stale data. Copy both files to a writable folder "
+        "(cp {} {}-wal /tmp/) and open the copy",
+        path.string(), path.string(), dir.string(), path.string(), path.string()));
+  if (mode == ReadOnlyOpen::Immutable) {
     std::string uri = "file:";
     for (unsigned char ch : std::filesystem::absolute(path).string())
       uri += std::isalnum(ch) || ch == '/' || ch == '.' || ch == '-' || ch == '_'

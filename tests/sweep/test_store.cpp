@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
 
 using namespace rubble;
@@ -153,6 +154,30 @@ TEST(Store, ImportedOutcomesComeBack) {
   EXPECT_EQ(rows[0].lat_mass_in_LR_kg, (std::vector<double>{2, 3}));
   EXPECT_EQ(s.campaign_names(), std::vector<std::string>{"paper"});
   EXPECT_TRUE(s.outcomes("other").empty());
+}
+
+TEST(Store, ACopyWithItsLiveLogInAnUnwritableFolderIsNotReadStale) {
+  // A live database: a writer holds it open, so its last transaction sits in the -wal file, not in the main
+  // file. Copied (main file and -wal, no -shm) into a folder we cannot write, an immutable read would miss
+  // it.
+  const auto db = temp_db("walcopy");
+  auto writer = Store::open(db);
+  writer.query("PRAGMA wal_autocheckpoint = 0"); // keep the transaction in the log
+  writer.query("CREATE TABLE t (x)");
+  writer.query("INSERT INTO t VALUES (1)");
+  const fs::path copy = db.parent_path() / "copy.sqlite";
+  fs::copy_file(db, copy, fs::copy_options::overwrite_existing);
+  fs::copy_file(db.string() + "-wal", copy.string() + "-wal", fs::copy_options::overwrite_existing);
+  ASSERT_GT(fs::file_size(copy.string() + "-wal"), 0u);
+  // The folder's writability is the caller's test (access(W_OK), true for root everywhere): asked directly.
+  EXPECT_EQ(store_read_only_open_mode(copy, false), ReadOnlyOpen::Refuse);
+  EXPECT_EQ(store_read_only_open_mode(copy, true), ReadOnlyOpen::Normal);
+  fs::remove(copy.string() + "-wal");
+  EXPECT_EQ(store_read_only_open_mode(copy, false), ReadOnlyOpen::Immutable); // nothing to miss
+  std::ofstream(copy.string() + "-wal").flush();                              // an empty log: the same
+  EXPECT_EQ(store_read_only_open_mode(copy, false), ReadOnlyOpen::Immutable);
+  std::ofstream(copy.string() + "-shm").flush(); // SQLite can use the folder's shared memory file
+  EXPECT_EQ(store_read_only_open_mode(copy, false), ReadOnlyOpen::Normal);
 }
 
 TEST(Store, ReadOnlyRefusesWrites) {
