@@ -1,5 +1,6 @@
 // Scene YAML schema: errors name file, line and key; ranges; presets and overrides; round trips.
 #include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_physics.hpp"
 #include "tests/expect_contains.hpp"
 
 #include <cmath>
@@ -92,6 +93,26 @@ TEST_F(SceneConfigTest, OptionalsResetByAutoOrNull) {
     const SceneParams p = scene_load(write("k_n: 1e11\n"), {std::string("k_n=") + v});
     EXPECT_FALSE(p.k_n.has_value()) << v;
   }
+}
+
+TEST_F(SceneConfigTest, VmaxAutoIsTheImpactSpeedAboveTheStudysTenMetresPerSecond) {
+  // The study's rule (method.md section 2): one k_n for every impact up to 10 m/s, a faster one's own speed
+  // above. k_n = m (v_max / x_max)^2, so 30 m/s is 9x the stiffness and tau / 3.
+  const auto k_n_at = [&](const char* v_imp, const char* v_max) {
+    const SceneParams p =
+        scene_load(write(""), {std::string("v_imp_mps=") + v_imp, std::string("v_max_mps=") + v_max});
+    return step_choose(p, 1e9, 50.0).k_n;
+  };
+  EXPECT_EQ(k_n_at("5", "auto"), k_n_at("5", "10"));
+  EXPECT_EQ(k_n_at("10", "auto"), k_n_at("5", "10"));
+  EXPECT_DOUBLE_EQ(k_n_at("30", "auto"), k_n_at("30", "30"));
+  EXPECT_NEAR(k_n_at("30", "auto") / k_n_at("30", "10"), 9.0, 1e-12);
+  // auto round-trips through JSON and YAML (null / auto), and the default stays the fixed 10 m/s.
+  const SceneParams a = scene_load(write("v_max_mps: auto\n"));
+  EXPECT_FALSE(a.v_max_mps.has_value());
+  EXPECT_TRUE(scene_to_json(a)["v_max_mps"].is_null());
+  EXPECT_FALSE(scene_from_json(scene_to_json(a)).v_max_mps.has_value());
+  EXPECT_EQ(*SceneParams{}.v_max_mps, 10.0);
 }
 
 TEST_F(SceneConfigTest, UnknownKeyNamesFileLineKeyAndSuggestion) {
