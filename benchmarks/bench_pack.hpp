@@ -10,10 +10,10 @@
 // then expands slowly, so contacts open while the pairs stay in the Verlet list.
 #pragma once
 
+#include "solver/contact/material.hpp"
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/morton.hpp"
 #include "solver/core/particles.hpp"
-#include "solver/contact/material.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -103,7 +103,8 @@ inline void spring_turn(double& sx, double& sy, double& sz, double nx, double ny
 // divides only for candidates, so the record itself is computed exactly as s / min(r).
 constexpr double kRecordSlack = 1.0 - 1e-12;
 
-// Below this (h.n)^2 / |h|^2, history_into_plane's rescale is evaluated by its series (see the sliding contact).
+// Below this (h.n)^2 / |h|^2, history_into_plane's rescale is evaluated by its series (see the sliding
+// contact).
 constexpr double kTangentSmall = 1e-6;
 
 // contacts_rows: rows [lo, hi) of the pair list, once per CPU level (cpu_v4, cpu_v3, cpu_base).

@@ -17,9 +17,9 @@
 // reset spring's energy is dissipated; a pulling normal dashpot's work (C_n u_c^2 dt) is too.
 #pragma once
 
+#include "solver/contact/material.hpp"
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/particles.hpp"
-#include "solver/contact/material.hpp"
 
 #include <cstdint>
 #include <string>

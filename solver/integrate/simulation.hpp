@@ -7,11 +7,11 @@
 #pragma once
 
 #include "solver/contact/contacts.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/contact/neighbours.hpp"
 #include "solver/core/particles.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/far_debris.hpp"
-#include "solver/contact/material.hpp"
 
 #include <chrono>
 #include <cstdint>

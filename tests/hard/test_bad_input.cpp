@@ -97,11 +97,11 @@ TEST(BadInput, UnwritableOutputDirectory) {
   hard::file_write(dir / "afile", "x");
   hard::file_write(dir / "scene.yaml", "");
   const auto out = dir / "afile" / "out";
-  const auto c = hard::rubble_cli("solve " + hard::quote((dir / "scene.yaml").string()) +
-                                      " --set N_t=60 --set N_p=6 --set t_end_tdyn=0.02 --set expect_contact=false --set pile_cache=" +
-                                      hard::quote(hard::pile_cache_dir().string()) + " --threads 1 --out " +
-                                      hard::quote(out.string()),
-                                  dir / "log");
+  const auto c = hard::rubble_cli(
+      "solve " + hard::quote((dir / "scene.yaml").string()) +
+          " --set N_t=60 --set N_p=6 --set t_end_tdyn=0.02 --set expect_contact=false --set pile_cache=" +
+          hard::quote(hard::pile_cache_dir().string()) + " --threads 1 --out " + hard::quote(out.string()),
+      dir / "log");
   EXPECT_EQ(c.rc, 1) << c.log;
   EXPECT_NE(c.log.find("error: "), std::string::npos) << c.log;
   EXPECT_NE(c.log.find((dir / "afile").string()), std::string::npos) << "the message names the path\n"
@@ -126,8 +126,8 @@ TEST(BadInput, UnwritableOutputDirectoryIsReportedBeforeTheRun) {
 TEST(BadInput, UnwritablePileCache) {
   const auto dir = hard::sandbox_make("nocache");
   hard::file_write(dir / "afile", "x");
-  const SolveRun r = hard::solve_cli(
-      dir, {"N_t=37", "N_p=4", "t_end_tdyn=0.02", "expect_contact=false", "pile_cache=" + (dir / "afile" / "c").string()});
+  const SolveRun r = hard::solve_cli(dir, {"N_t=37", "N_p=4", "t_end_tdyn=0.02", "expect_contact=false",
+                                           "pile_cache=" + (dir / "afile" / "c").string()});
   EXPECT_EQ(r.rc, 1) << r.log;
   EXPECT_NE(r.log.find("cannot write the pile cache"), std::string::npos) << r.log;
   EXPECT_NE(r.log.find("RUBBLE_PILE_CACHE"), std::string::npos) << "the message says how to fix it\n"

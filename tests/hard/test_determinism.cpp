@@ -13,8 +13,9 @@ using hard::SolveRun;
 
 namespace {
 
-const std::vector<std::string> kScene = {"N_t=1000",    "N_p=100", "t_end_tdyn=0.04", "expect_contact=false", "start_distance_Rt=1.6",
-                                         "v_imp_mps=9", "b=0.5",   "P_spin_h=3"};
+const std::vector<std::string> kScene = {
+    "N_t=1000",    "N_p=100", "t_end_tdyn=0.04", "expect_contact=false", "start_distance_Rt=1.6",
+    "v_imp_mps=9", "b=0.5",   "P_spin_h=3"};
 
 // Everything in result.json except what is about the machine (timing) or the code build (version).
 nlohmann::json physics_fields(nlohmann::json r) {

@@ -2,8 +2,8 @@
 // 1% overlap (METHOD 2), 30 steps per contact, direct gravity every `gravity_every` steps.
 #pragma once
 
-#include "solver/integrate/simulation.hpp"
 #include "solver/contact/material.hpp"
+#include "solver/integrate/simulation.hpp"
 
 namespace rubble {
 

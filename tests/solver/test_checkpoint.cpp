@@ -1,8 +1,8 @@
 // Checkpoint/restart of the step loop (solver/integrate/checkpoint.hpp): a run checkpointed at block k,
 // restored into a fresh Simulation and finished ends bit-identical to the uninterrupted run; a damaged file
 // is refused.
-#include "solver/integrate/checkpoint.hpp"
 #include "solver/contact/material.hpp"
+#include "solver/integrate/checkpoint.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 

@@ -2,9 +2,9 @@
 // under the study's law (slip reset b = 0, published normal force, spring turned with the pair) and the
 // Coulomb law (Cundall-Strack, clamped normal force).
 #include "solver/contact/contacts.hpp"
+#include "solver/contact/material.hpp"
 #include "solver/core/simd_target.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/contact/material.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>

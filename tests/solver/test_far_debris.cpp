@@ -1,9 +1,9 @@
 // Far-flung debris (solver/integrate/far_debris.hpp): which particles are retired, what a retired particle
 // still feels, the conservation laws of the modified system, the neighbour list without it, checkpoints.
+#include "solver/contact/material.hpp"
 #include "solver/contact/neighbours.hpp"
 #include "solver/integrate/checkpoint.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 

@@ -1,7 +1,7 @@
 // Rubble-pile builder: requested size, at rest, deterministic, cached, corrupted cache rebuilt.
+#include "solver/contact/material.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 

@@ -1,8 +1,8 @@
 // Scene set-up (METHOD 5): first contact at v_imp and sin(theta) = b, spin period, sign conventions.
+#include "solver/contact/material.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
 #include "solver/outcome/outcome.hpp"
-#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_setup.hpp"
 #include "tests/solver/study_config.hpp"

@@ -1,8 +1,8 @@
 // The step loop on whole piles: conservation laws, the energy ledger, r-RESPA gravity kicks, health checks,
 // determinism.
+#include "solver/contact/material.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 

@@ -195,8 +195,9 @@ TEST(SolveCli, UnwritableOutputIsAClearError) {
   const fs::path dir = scratch("e");
   fs::create_directories(dir);
   std::ofstream(dir / "file") << "x";
-  const CliRun r = rubble("solve " + kTiny + cache_opt() + " --set t_end_tdyn=0.01 --set expect_contact=false --out " +
-                          (dir / "file" / "out").string());
+  const CliRun r =
+      rubble("solve " + kTiny + cache_opt() + " --set t_end_tdyn=0.01 --set expect_contact=false --out " +
+             (dir / "file" / "out").string());
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
 }
@@ -207,9 +208,10 @@ namespace {
 
 TEST(SolveCli, SnapshotsEveryKSteps) {
   const fs::path out = scratch("f");
-  const CliRun r =
-      rubble("solve " + kTiny + cache_opt() +
-             " --set t_end_tdyn=0.01 --set expect_contact=false --set snapshot_every=100 --threads 1 --quiet --out " + out.string());
+  const CliRun r = rubble("solve " + kTiny + cache_opt() +
+                          " --set t_end_tdyn=0.01 --set expect_contact=false --set snapshot_every=100 "
+                          "--threads 1 --quiet --out " +
+                          out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const auto steps = result_of(out)["numerics"]["steps"].get<std::int64_t>();
   // One frame at t = 0, then one per 100 steps (blocks of gravity_every = 10 steps divide 100 evenly).

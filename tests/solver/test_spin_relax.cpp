@@ -2,9 +2,9 @@
 // with its centre of mass at rest at the origin; below the pile's spin limit it is closer to equilibrium than
 // the rigidly spun-up pile (over the next t_dyn it changes shape and spin much less); beyond it the pile
 // keeps spreading and the report says it did not settle.
+#include "solver/contact/material.hpp"
 #include "solver/core/physics.hpp"
 #include "solver/outcome/outcome_shape.hpp"
-#include "solver/contact/material.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/spin_relax.hpp"
 #include "tests/solver/study_config.hpp"
