@@ -71,9 +71,7 @@ TargetStart target_start(const fs::path& dir, const nlohmann::json& result, cons
       return t;
     }
   }
-  nlohmann::json scene_json = result.at("scene");
-  scene_json_upgrade(scene_json, result.value("physics_version", kPhysicsVersion));
-  const SceneParams scene = scene_from_json(scene_json, (dir / "result.json").string());
+  const SceneParams scene = scene_from_result(result, (dir / "result.json").string());
   const ScenePiles piles = scene_piles_obtain(scene, threads);
   const Particles& pt = piles.target.particles;
   Particles as_target = pt;

@@ -96,9 +96,7 @@ std::string result_problem(const std::string& case_id, const nlohmann::json& r) 
   if (!r.is_object() || !r.contains("scene") || !r["scene"].is_object()) return "result.json holds no scene";
   std::string id;
   try {
-    nlohmann::json scene = r["scene"];
-    scene_json_upgrade(scene, r.value("physics_version", kPhysicsVersion));
-    id = case_id_compute(scene_to_json(scene_from_json(scene, "result.json scene")));
+    id = case_id_compute(scene_to_json(scene_from_result(r, "result.json scene")));
   } catch (const std::exception& e) {
     return fmt::format("result.json has an invalid scene ({})", e.what());
   }

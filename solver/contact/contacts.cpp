@@ -228,8 +228,10 @@ constexpr unsigned kEffectCombinations = 16;
 template <unsigned kBits>
 constexpr ContactKernel kernel_for() {
   constexpr bool tangential = (kBits & kEffectTangential) != 0;
-  return &contacts_compute < tangential, (kBits & kEffectRolling) != 0,
-         tangential && (kBits & kEffectTwisting) != 0, (kBits & kEffectUniformMass) != 0 > ;
+  constexpr bool rolling = (kBits & kEffectRolling) != 0;
+  constexpr bool twisting = tangential && (kBits & kEffectTwisting) != 0;
+  constexpr bool uniform_mass = (kBits & kEffectUniformMass) != 0;
+  return &contacts_compute<tangential, rolling, twisting, uniform_mass>;
 }
 template <unsigned... kBits>
 constexpr std::array<ContactKernel, sizeof...(kBits)>

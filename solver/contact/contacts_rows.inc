@@ -15,7 +15,7 @@ struct TouchingPair {
   std::int32_t k;
   double nx, ny, nz;                   // unit normal, i to j
   double dx, dy, dz, d2, inv_dist;     // x_j - x_i, its square, 1 / distance
-  double s, ri, rj, rsum;              // overlap and radii
+  double s, ri, rj;                    // overlap and radii
   double fn_abs;                       // |F_n|: every friction limit scales with it
   double dscale;                       // damping scale sqrt(mu / mu_ref) of the pair
   double vxi, vyi, vzi, vxj, vyj, vzj; // velocities
@@ -291,15 +291,14 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
       double fjx = fn * nx, fjy = fn * ny, fjz = fn * nz;
       if constexpr (kTangential || kRolling || kTwisting) {
         PairLoad load;
-        const TouchingPair pair{k,   nx,  ny,  nz,    dx,     dy,     dz,    d2,    inv_dist,
-                                s,   ri,  rj,  rsum,  fn_abs, dscale, vxi,   vyi,   vzi,
-                                vxj, vyj, vzj, wx[i], wy[i],  wz[i],  wx[j], wy[j], wz[j]};
+        const TouchingPair pair{k,   nx,  ny,    nz,     dx,     dy,    dz,    d2,   inv_dist,
+                                s,   ri,  rj,    fn_abs, dscale, vxi,   vyi,   vzi,  vxj,
+                                vyj, vzj, wx[i], wy[i],  wz[i],  wx[j], wy[j], wz[j]};
         if constexpr (kTangential) tangential_terms(pair, springs, c, tot, load);
         if constexpr (kRolling || kTwisting) {
-          PairSpin ps{Vec3(nx, ny, nz),
-                      Vec3(pair.wxi, pair.wyi, pair.wzi) - Vec3(pair.wxj, pair.wyj, pair.wzj), ri * rj / rsum,
-                      0.0};
-          ps.wn = ps.wrel.dot(ps.nrm);
+          const Vec3 nrm(nx, ny, nz);
+          const Vec3 wrel = Vec3(pair.wxi, pair.wyi, pair.wzi) - Vec3(pair.wxj, pair.wyj, pair.wzj);
+          const PairSpin ps{nrm, wrel, ri * rj / rsum, wrel.dot(nrm)};
           Vec3 ti = Vec3::Zero(), tj = Vec3::Zero();
           if constexpr (kRolling) rolling_terms(pair, ps, nl.history, c, tot, ti, tj);
           if constexpr (kTwisting) twisting_terms(pair, ps, nl.history, c, tot, ti, tj);

@@ -100,6 +100,9 @@ int scene_physics_version(const nlohmann::json& j);
 // version 2 the law was not a key and was the Coulomb law, so its keys are added as such where absent.
 void scene_json_upgrade(nlohmann::json& j, int version);
 
+// The scene of a result.json document (its "scene", upgraded by its physics_version). Errors name `source`.
+SceneParams scene_from_result(const nlohmann::json& result, const std::string& source);
+
 // Inverse of scene_to_json: defaults, then the preset, then every key present (values checked as in YAML;
 // a number key takes a JSON number or the string "inf"). Errors name `source`.
 SceneParams scene_from_json(const nlohmann::json& j, const std::string& source = "json");

@@ -1,5 +1,6 @@
 // The scene's key table and presets: every key with its range and serialisation, the presets, applying YAML
 // maps, overrides and JSON onto SceneParams, and writing them back (schema: docs/scene.md).
+#include "solver/contact/material.hpp"
 #include "solver/core/version.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_config.hpp"
@@ -431,9 +432,16 @@ nlohmann::json scene_to_json(const SceneParams& p) {
 
 namespace {
 constexpr const char* kLawKeys[] = {"slip_reset_b", "normal_clamp", "spring_rotation"};
+// The law a scene's JSON names (absent keys keep ContactLaw's defaults, as scene_from_json would).
+ContactLaw scene_json_law(const nlohmann::json& j) {
+  ContactLaw law;
+  law.slip_reset_b = j.value("slip_reset_b", law.slip_reset_b);
+  law.normal_clamp = j.value("normal_clamp", law.normal_clamp);
+  law.spring_rotation = j.value("spring_rotation", law.spring_rotation);
+  return law;
+}
 bool scene_json_law_is_coulomb(const nlohmann::json& j) {
-  return j.value("slip_reset_b", nlohmann::json(0.0)) == 1.0 && j.value("normal_clamp", false) &&
-         !j.value("spring_rotation", true);
+  return scene_json_law(j).is_coulomb();
 }
 } // namespace
 
@@ -443,9 +451,16 @@ int scene_physics_version(const nlohmann::json& j) {
 
 void scene_json_upgrade(nlohmann::json& j, int version) {
   if (version > kPhysicsVersionCoulomb || !j.is_object()) return;
-  if (!j.contains("slip_reset_b")) j["slip_reset_b"] = 1.0;
-  if (!j.contains("normal_clamp")) j["normal_clamp"] = true;
-  if (!j.contains("spring_rotation")) j["spring_rotation"] = false;
+  const ContactLaw coulomb = ContactLaw::coulomb();
+  if (!j.contains("slip_reset_b")) j["slip_reset_b"] = coulomb.slip_reset_b;
+  if (!j.contains("normal_clamp")) j["normal_clamp"] = coulomb.normal_clamp;
+  if (!j.contains("spring_rotation")) j["spring_rotation"] = coulomb.spring_rotation;
+}
+
+SceneParams scene_from_result(const nlohmann::json& result, const std::string& source) {
+  nlohmann::json scene = result.at("scene");
+  scene_json_upgrade(scene, result.value("physics_version", kPhysicsVersion));
+  return scene_from_json(scene, source);
 }
 
 void scene_json_as_before(nlohmann::json& j) {

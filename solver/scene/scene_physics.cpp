@@ -32,8 +32,7 @@ void contact_before_end_check(const SceneParams& s, double t_contact_s, const ch
         "scene: key 't_end_tdyn': the run ends at t_end = {:.6g} s ({} t_dyn), but the bodies first touch at "
         "t = {:.6g} s ({}; v_imp_mps = {}, start_distance_Rt = {}): the run would end before the collision "
         "(a margin of {} t_dyn after contact is required). Set t_end_tdyn >= {:.3g}, raise v_imp_mps or "
-        "lower "
-        "start_distance_Rt; for a scene without a collision set expect_contact: false",
+        "lower start_distance_Rt; for a scene without a collision set expect_contact: false",
         t_end, s.t_end_tdyn, t_contact_s, which, s.v_imp_mps, s.start_distance_Rt, kContactMarginTdyn,
         needed / t_dyn));
 }
