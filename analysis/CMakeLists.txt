@@ -15,18 +15,19 @@ add_library(rubble_analysis_core
   bootstrap.cpp
   ladder.cpp
   one_target.cpp
+  compare.cpp
 )
 target_include_directories(rubble_analysis_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
   rubble_atomic_file)
 
-add_library(rubble_analysis commands.cpp accuracy.cpp)
+add_library(rubble_analysis commands.cpp compare_command.cpp accuracy.cpp)
 target_link_libraries(rubble_analysis PUBLIC rubble_analysis_core rubble_sweep)
 
 # The matplotlib scripts: found at run time next to the source, or under the install prefix.
 set(RUBBLE_PLOT_SCRIPTS plots/plot_outcomes.py plots/plot_provenance.py plots/plot_universal.py
   plots/plot_chi2.py plots/plot_oblique_qstar.py plots/plot_spin.py plots/plot_ladder.py plots/plot_accuracy.py plots/plot_common.py plots/plot_show.py
-  plots/report_html.py)
+  plots/report_html.py plots/plot_compare.py)
 target_compile_definitions(rubble_analysis_core PRIVATE
   RUBBLE_PLOTS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots"
   RUBBLE_PLOTS_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/share/rubble/plots")

@@ -2,6 +2,7 @@
 
 #include "solver/scene/scene_physics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
@@ -40,6 +41,35 @@ double bodies_Q_R(const BodiesDerived& d, double v) {
 
 double bodies_v_for_Q_R(const BodiesDerived& d, double q) {
   return std::sqrt(2.0 * q * d.M_tot_kg / d.mu_kg);
+}
+
+bool bodies_equal(const sweep::Bodies& a, const sweep::Bodies& b) {
+  const auto close = [](double x, double y) {
+    return std::abs(x - y) <= 1e-9 * std::max(std::abs(x), std::abs(y));
+  };
+  return close(a.M_t_kg, b.M_t_kg) && close(a.R_t_m, b.R_t_m) && close(a.M_p_kg, b.M_p_kg) &&
+         close(a.R_p_m, b.R_p_m);
+}
+
+bool bodies_missing(const sweep::Bodies& b) {
+  return !(b.M_t_kg > 0 && b.M_p_kg > 0 && b.R_t_m > 0 && b.R_p_m > 0);
+}
+
+sweep::Bodies bodies_resolve(const std::vector<sweep::OutcomeRow>& rows, std::vector<std::string>& warnings) {
+  const sweep::OutcomeRow* first = nullptr;
+  for (const auto& r : rows) {
+    if (bodies_missing(r.bodies)) continue;
+    if (!first) {
+      first = &r;
+    } else if (!bodies_equal(first->bodies, r.bodies)) {
+      warnings.push_back(fmt::format("case {} has other bodies than case {}: all fits use the latter's",
+                                     r.case_id, first->case_id));
+      break;
+    }
+  }
+  if (first) return first->bodies;
+  warnings.push_back("no row records its bodies: using the study's (METHOD 1)");
+  return bodies_default();
 }
 
 } // namespace rubble::analysis

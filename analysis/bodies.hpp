@@ -4,6 +4,9 @@
 #include "solver/core/physics.hpp"
 #include "sweep/store.hpp"
 
+#include <string>
+#include <vector>
+
 namespace rubble::analysis {
 
 inline constexpr double rho_C1_kgm3 = 1000.0; // density of the R_C1 sphere (METHOD 8)
@@ -21,6 +24,14 @@ struct BodiesDerived {
 sweep::Bodies bodies_default();
 // Derived quantities; throws std::invalid_argument for non-positive masses or radii.
 BodiesDerived bodies_derive(const sweep::Bodies& bodies);
+
+// Bodies equal to 1e-9 relative in every mass and radius.
+bool bodies_equal(const sweep::Bodies& a, const sweep::Bodies& b);
+// A row without bodies (imported without them): some mass or radius not positive.
+bool bodies_missing(const sweep::Bodies& b);
+// The bodies the rows record: the first row's that has them (a warning names the first row that disagrees);
+// the study's, with a warning, when no row has any.
+sweep::Bodies bodies_resolve(const std::vector<sweep::OutcomeRow>& rows, std::vector<std::string>& warnings);
 
 // Reduced-mass specific impact energy Q_R = 0.5 mu v^2 / M_tot, J/kg.
 double bodies_Q_R(const BodiesDerived& d, double v_imp_mps);

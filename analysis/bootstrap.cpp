@@ -25,6 +25,8 @@ std::vector<std::vector<std::size_t>> point_rows(const Group& g) {
   return out;
 }
 
+} // namespace
+
 Interval interval_of(const std::vector<double>& values, int resamples) {
   std::vector<double> finite;
   for (double v : values)
@@ -33,7 +35,25 @@ Interval interval_of(const std::vector<double>& values, int resamples) {
   return {quantile(finite, 0.025), quantile(finite, 0.975)};
 }
 
-} // namespace
+Group group_resample_replicas(const Group& g, const std::vector<int>& drawn) {
+  Group s;
+  s.key = g.key;
+  for (const auto& rows : point_rows(g)) {
+    const std::size_t m = rows.size();
+    double mean = 0;
+    for (auto i : rows) mean += g.M_LR_over_M_tot[i];
+    mean /= static_cast<double>(m);
+    // sqrt(m/(m-1)): the resampled mean's variance is then s^2/m, not (m-1)/m of it.
+    const double inflate = m >= 2 ? std::sqrt(m / (m - 1.0)) : 0.0;
+    for (int replica : drawn)
+      for (auto i : rows)
+        if (g.rows[i].replica == replica) {
+          s.v_imp_mps.push_back(g.v_imp_mps[i]);
+          s.M_LR_over_M_tot.push_back(mean + inflate * (g.M_LR_over_M_tot[i] - mean));
+        }
+  }
+  return s;
+}
 
 double quantile(std::vector<double> v, double p) {
   if (v.empty()) return not_a_number;
@@ -143,45 +163,29 @@ Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerive
   const bool clusters = R >= 2;
   b.unit = clusters ? fmt::format("replicas ({} targets, each resampled with all its runs)", R)
                     : "runs within each group (no replicas)";
-  // Per group and point: the row of each replica index (or none).
-  std::vector<std::vector<std::vector<std::size_t>>> points;
-  for (const auto& g : groups) points.push_back(point_rows(g));
   // mt19937_64 is specified exactly by the standard; indices by modulo (bias < 1e-17): portable draws.
   std::mt19937_64 rng(opt.seed);
   const std::size_t G = groups.size();
   std::vector<std::vector<double>> vline(G), law(G);
   std::vector<double> K_vline, K_law, c_vline, c_law;
-  std::vector<std::size_t> drawn(R);
+  std::vector<int> drawn(R);
   std::vector<ObliqueSamples> oblique_samples(oblique ? oblique->size() : 0);
   for (int r = 0; r < opt.resamples; ++r) {
-    for (auto& d : drawn) d = rng() % std::max<std::size_t>(R, 1);
+    for (auto& d : drawn) d = replicas[rng() % std::max<std::size_t>(R, 1)];
     std::vector<GroupFit> fits;
     std::vector<Group> samples_of(oblique ? G : 0); // the resampled groups, for the oblique refits
     for (std::size_t gi = 0; gi < G; ++gi) {
       const Group& g = groups[gi];
       Group s;
-      s.key = g.key;
-      const std::size_t n = g.v_imp_mps.size();
-      if (!clusters) {
+      if (clusters) {
+        s = group_resample_replicas(g, drawn);
+      } else {
+        s.key = g.key;
+        const std::size_t n = g.v_imp_mps.size();
         for (std::size_t j = 0; j < n; ++j) {
           const std::size_t k = rng() % n;
           s.v_imp_mps.push_back(g.v_imp_mps[k]);
           s.M_LR_over_M_tot.push_back(g.M_LR_over_M_tot[k]);
-        }
-      } else {
-        for (const auto& rows : points[gi]) {
-          const std::size_t m = rows.size();
-          double mean = 0;
-          for (auto i : rows) mean += g.M_LR_over_M_tot[i];
-          mean /= static_cast<double>(m);
-          // sqrt(m/(m-1)): the resampled mean's variance is then s^2/m, not (m-1)/m of it.
-          const double inflate = m >= 2 ? std::sqrt(m / (m - 1.0)) : 0.0;
-          for (auto d : drawn)
-            for (auto i : rows)
-              if (g.rows[i].replica == replicas[d]) {
-                s.v_imp_mps.push_back(g.v_imp_mps[i]);
-                s.M_LR_over_M_tot.push_back(mean + inflate * (g.M_LR_over_M_tot[i] - mean));
-              }
         }
       }
       fits.push_back(group_fit(s, bodies));

@@ -54,6 +54,16 @@ struct Bootstrap {
 Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerived& bodies,
                             const BootstrapOptions& options = {}, std::vector<ObliqueFit>* oblique = nullptr);
 
+// One cluster resample of a group, as bootstrap_compute draws it: for each point (speed), the runs of each
+// drawn replica index (in the draw's order, repeats included), each moved as mean + sqrt(m/(m-1)) (x - mean).
+Group group_resample_replicas(const Group& group, const std::vector<int>& drawn_replicas);
+
+// The percentile interval (2.5%, 97.5%) of the finite values; none when fewer than 90% of `resamples` are.
+Interval interval_of(const std::vector<double>& values, int resamples);
+// The interval widened about the estimate by `factor` (expansion(dof)); none when either end or the factor is
+// not finite; unchanged when the estimate is not.
+Interval expand(const Interval& interval, double estimate, double factor);
+
 // t(dof, 0.975) / 1.96: the factor that widens a 95% interval from dof degrees of freedom (NaN for dof < 1).
 double expansion(int dof);
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace rubble::analysis {
 
@@ -27,6 +28,21 @@ int analyze_command_run(const AnalyzeOptions& options, std::ostream& out, std::o
 // OUT/accuracy.md and OUT/accuracy.png, prints the preset and knob tables. Returns 0, exit_bad_input (no
 // campaign named, or none stored), exit_error (no finished case) or exit_figures_missing.
 int accuracy_command_run(const AnalyzeOptions& options, std::ostream& out, std::ostream& err);
+
+struct CompareOptions {
+  std::string db = "results.sqlite", db_b;     // db_b: where B lives when not in db
+  std::vector<std::string> campaigns;          // A, then B (one campaign: two of its settings)
+  std::vector<std::string> select_a, select_b; // KEY=VALUE, each side's scene keys (VALUE as JSON)
+  std::string out;
+  int resamples = 2000;
+};
+
+// `rubble compare`: pairs the two sides' runs (analysis/compare.hpp), writes OUT/compare.json, compare.md,
+// compare.csv and compare.png, prints the tables. Each side must be one setting (scene keys other than the
+// grid axes, seed and replica constant within it; --a / --b narrow a campaign that holds several). Returns 0,
+// exit_bad_input (usage: campaigns, selections, a side that mixes settings), exit_error (a side without
+// runs, nothing pairs) or exit_figures_missing.
+int compare_command_run(const CompareOptions& options, std::ostream& out, std::ostream& err);
 
 struct ImportOptions {
   std::string csv, db, campaign;

@@ -34,11 +34,6 @@ std::string unquoted(const std::string& s) {
   return s.size() >= 2 && s.front() == '"' && s.back() == '"' ? s.substr(1, s.size() - 2) : s;
 }
 
-nlohmann::json interval_json(const Interval& i) {
-  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return nullptr;
-  return nlohmann::json::array({i.lo, i.hi});
-}
-
 bool has_interval(const Interval& i) {
   return std::isfinite(i.lo) && std::isfinite(i.hi) && i.hi > i.lo;
 }

@@ -5,6 +5,16 @@
 #include <stdexcept>
 
 namespace rubble::analysis {
+
+nlohmann::json interval_json(const Interval& i) {
+  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return nullptr;
+  return nlohmann::json::array({i.lo, i.hi});
+}
+
+nlohmann::json value_ci_json(double value, const Interval& ci) {
+  return {{"value", json_number(value)}, {"ci95", interval_json(ci)}};
+}
+
 namespace {
 
 // The two oblique recipes' labels (summary.json, summary.md; docs/analysis.md "Oblique").
@@ -14,40 +24,6 @@ constexpr const char* kRecipeMethod =
 constexpr const char* kRecipePerGroup =
     "per-group Q* (the study's way): each oblique group's own Q*_RD (plain Q_R), over the head-on Q*_RD of "
     "the same delta and spin";
-
-bool bodies_equal(const sweep::Bodies& a, const sweep::Bodies& b) {
-  const auto close = [](double x, double y) {
-    return std::abs(x - y) <= 1e-9 * std::max(std::abs(x), std::abs(y));
-  };
-  return close(a.M_t_kg, b.M_t_kg) && close(a.R_t_m, b.R_t_m) && close(a.M_p_kg, b.M_p_kg) &&
-         close(a.R_p_m, b.R_p_m);
-}
-
-bool bodies_missing(const sweep::Bodies& b) {
-  return !(b.M_t_kg > 0 && b.M_p_kg > 0 && b.R_t_m > 0 && b.R_p_m > 0);
-}
-
-sweep::Bodies bodies_resolve(const std::vector<sweep::OutcomeRow>& rows, std::vector<std::string>& warnings) {
-  const sweep::OutcomeRow* first = nullptr;
-  for (const auto& r : rows) {
-    if (bodies_missing(r.bodies)) continue;
-    if (!first) {
-      first = &r;
-    } else if (!bodies_equal(first->bodies, r.bodies)) {
-      warnings.push_back(fmt::format("case {} has other bodies than case {}: all fits use the latter's",
-                                     r.case_id, first->case_id));
-      break;
-    }
-  }
-  if (first) return first->bodies;
-  warnings.push_back("no row records its bodies: using the study's (METHOD 1)");
-  return bodies_default();
-}
-
-nlohmann::json interval_json(const Interval& i) {
-  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return nullptr;
-  return nlohmann::json::array({i.lo, i.hi});
-}
 
 nlohmann::json qstar_json(const QstarFit& f, const Interval& ci, std::size_t n_runs) {
   nlohmann::json j{{"value", json_number(f.value_J_kg)},
@@ -84,10 +60,6 @@ nlohmann::json best_json(const ObliqueBest& b) {
       {"ci95", {{"alpha", interval_json(b.alpha_ci95)}, {"A", interval_json(b.A_ci95)}}},
       {"profile_ci95", {{"alpha", interval_json(b.alpha_profile95)}, {"A", interval_json(b.A_profile95)}}},
       {"rms_residual", json_number(b.rms_residual)}};
-}
-
-nlohmann::json value_ci_json(double value, const Interval& ci) {
-  return {{"value", json_number(value)}, {"ci95", interval_json(ci)}};
 }
 
 nlohmann::json degeneracy_json(const ObliqueFit& o) {

@@ -62,6 +62,11 @@ bool published_applies(const std::string& campaign);
 // The block, or null when the campaign is not a reproduction.
 nlohmann::json published_json(const Summary& summary);
 
+// [lo, hi], or null when the interval is missing.
+nlohmann::json interval_json(const Interval& interval);
+// {"value": ..., "ci95": [lo, hi] | null}.
+nlohmann::json value_ci_json(double value, const Interval& ci);
+
 nlohmann::json summary_to_json(const Summary& summary);
 std::string summary_to_markdown(const Summary& summary);
 std::string summary_to_terminal(const Summary& summary);

@@ -35,6 +35,29 @@ void register_analysis_commands(CLI::App& app) {
   analyze->callback(
       [a] { guarded_run([a] { return analysis::analyze_command_run(*a, std::cout, std::cerr); }); });
 
+  auto c = std::make_shared<analysis::CompareOptions>();
+  auto* compare = app.add_subcommand(
+      "compare",
+      "Paired comparison of two campaigns (or two settings of one): per-point dM_LR/M_tot, dQ*_RD "
+      "per group, dK and dc* with a paired bootstrap; writes compare.json, compare.md, compare.png");
+  compare->add_option("--db", c->db, "Results database (of A, and of B unless --db-b)")
+      ->capture_default_str();
+  compare->add_option("--db-b", c->db_b, "Results database of B, when not --db");
+  compare
+      ->add_option("--campaign", c->campaigns,
+                   "Campaign A, then campaign B (one campaign: --a and --b choose "
+                   "two of its settings)")
+      ->required()
+      ->expected(1, 2);
+  compare->add_option("--a", c->select_a, "KEY=VALUE: side A's cases have this scene value (repeatable)");
+  compare->add_option("--b", c->select_b, "KEY=VALUE: side B's cases have this scene value (repeatable)");
+  compare->add_option("--out", c->out, "Output directory (created)")->required();
+  compare->add_option("--resamples", c->resamples, "Bootstrap resamples")
+      ->capture_default_str()
+      ->check(CLI::Range(100, 1000000));
+  compare->callback(
+      [c] { guarded_run([c] { return analysis::compare_command_run(*c, std::cout, std::cerr); }); });
+
   auto i = std::make_shared<analysis::ImportOptions>();
   auto* import = app.add_subcommand("import", "Load an outcome table (b,delta_deg,P_spin_h,v_imp_mps,"
                                               "M_LR_over_M_tot) into the results database as done cases");

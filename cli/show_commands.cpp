@@ -153,10 +153,12 @@ int show_run(const ShowArgs& a) {
 
 struct ReportArgs {
   std::string db = "results.sqlite", campaign, out;
+  std::string compare_with, compare_db; // optional: a paired comparison section against this campaign
 };
 
-// The analysis (summary and figures) into OUT/analysis, then one page OUT/report.html built from it and the
-// database by analysis/plots/report_html.py.
+// The analysis (summary and figures) into OUT/analysis, with --compare-with the paired comparison into
+// OUT/compare, then one page OUT/report.html built from them and the database by
+// analysis/plots/report_html.py.
 int report_run(const ReportArgs& a) {
   const fs::path out = a.out;
   analysis::AnalyzeOptions opt;
@@ -168,11 +170,28 @@ int report_run(const ReportArgs& a) {
   if (analyzed == analysis::exit_error) return analyzed;
   analysis::PlotEnvironment env;
   if (const auto scripts = analysis::plots_dir_find()) env.scripts_dir = *scripts;
+  std::vector<std::string> extra{"--db",
+                                 a.db,
+                                 "--campaign",
+                                 a.campaign,
+                                 "--rubble-version",
+                                 code_version(),
+                                 "--physics-version",
+                                 std::to_string(kPhysicsVersion)};
+  if (!a.compare_with.empty()) {
+    analysis::CompareOptions c;
+    c.db = a.db;
+    c.db_b = a.compare_db;
+    c.campaigns = {a.campaign, a.compare_with};
+    c.out = (out / "compare").string();
+    std::ostringstream tables;
+    const int compared = analysis::compare_command_run(c, tables, std::cerr);
+    if (compared == analysis::exit_bad_input || compared == analysis::exit_error) return compared;
+    extra.insert(extra.end(), {"--compare", (out / "compare" / "compare.json").string()});
+  }
   std::string why;
   if (!analysis::figure_draw(env, "report_html.py", out / "analysis" / "summary.json", out / "report.html",
-                             {"--db", a.db, "--campaign", a.campaign, "--rubble-version", code_version(),
-                              "--physics-version", std::to_string(kPhysicsVersion)},
-                             &why)) {
+                             extra, &why)) {
     std::cerr << fmt::format("error: report not written: {}\n", why);
     return analysis::exit_error;
   }
@@ -209,6 +228,9 @@ void register_show_commands(CLI::App& app) {
   report->add_option("--db", r->db, "Results database")->capture_default_str();
   report->add_option("--campaign", r->campaign, "The campaign")->required();
   report->add_option("--out", r->out, "Output folder: report.html and analysis/ (created)")->required();
+  report->add_option("--compare-with", r->compare_with,
+                     "A second campaign: a paired comparison section (this campaign as A; rubble compare)");
+  report->add_option("--compare-db", r->compare_db, "Results database of --compare-with, when not --db");
   report->callback([r] {
     try {
       set_exit_code(report_run(*r));

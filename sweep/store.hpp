@@ -44,6 +44,11 @@ struct OutcomeRow {
 enum class ReadOnlyOpen { Normal, Immutable, Refuse };
 ReadOnlyOpen store_read_only_open_mode(const std::filesystem::path& path, bool dir_writable);
 
+// Scene keys that vary within one setting by design: the grid axes, the seed and the replica (same physics,
+// another target), and the keys that do not change the physics (scene_keys_non_physics). Every other key
+// that differs between two cases makes them two settings (scene_keys_varying, the analysis, rubble compare).
+const std::set<std::string>& scene_keys_not_setting();
+
 class Store {
 public:
   // Opens (creating and migrating the schema unless read_only). Throws std::runtime_error with the path and
@@ -167,6 +172,8 @@ public:
   // For the same cases: case id -> the value of each of `keys` in its scene (JSON text, "null" when absent).
   std::map<std::string, std::map<std::string, std::string>>
   scene_keys_of_cases(const std::string& campaign, const std::set<std::string>& keys) const;
+  // For the same cases: case id -> its whole scene.
+  std::map<std::string, nlohmann::json> done_scenes(const std::string& campaign) const;
 
   // `rubble import`: the rows a campaign imported from `source` (a resolved path) are replaced by `rows`, in
   // one transaction. Case ids are content ids: "import-" + XXH3 of the file's hash and the row's values.

@@ -355,14 +355,17 @@ void done_scenes_each(sqlite3* db, const std::string& campaign, const Fn& fn) {
 
 } // namespace
 
-std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std::string& campaign) const {
-  // Grid axes, the seed and replicas (same physics, another target) vary by design; add the keys that do not
-  // change the physics (scene_keys_non_physics).
-  static const std::set<std::string> kAxes = [] {
-    std::set<std::string> keys{"b", "delta_deg", "P_spin_h", "v_imp_mps", "seed", "replica", "replica_mode"};
-    keys.insert(scene_keys_non_physics().begin(), scene_keys_non_physics().end());
-    return keys;
+const std::set<std::string>& scene_keys_not_setting() {
+  static const std::set<std::string> keys = [] {
+    std::set<std::string> k{"b", "delta_deg", "P_spin_h", "v_imp_mps", "seed", "replica", "replica_mode"};
+    k.insert(scene_keys_non_physics().begin(), scene_keys_non_physics().end());
+    return k;
   }();
+  return keys;
+}
+
+std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std::string& campaign) const {
+  const auto& kAxes = scene_keys_not_setting();
   std::map<std::string, std::set<std::string>> values;
   done_scenes_each(impl_->db, campaign, [&](const std::string&, const nlohmann::json& scene) {
     for (const auto& [k, v] : scene.items())
@@ -372,6 +375,13 @@ std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std
   for (auto& [k, v] : values)
     if (v.size() > 1) varying[k] = std::move(v);
   return varying;
+}
+
+std::map<std::string, nlohmann::json> Store::done_scenes(const std::string& campaign) const {
+  std::map<std::string, nlohmann::json> out;
+  done_scenes_each(impl_->db, campaign,
+                   [&](const std::string& case_id, const nlohmann::json& scene) { out[case_id] = scene; });
+  return out;
 }
 
 std::map<std::string, std::map<std::string, std::string>>

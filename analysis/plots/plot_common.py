@@ -18,6 +18,16 @@ def marker(period_h):
     return _MARKERS[period_h]
 
 
+_COLOURS = {math.inf: "C0", 6.0: "C1", 4.5: "C2", 3.0: "C3"}
+
+
+def period_colour(period_h):
+    """The colour of a spin period (h), the same in every figure; inf = no spin."""
+    if period_h not in _COLOURS:
+        _COLOURS[period_h] = f"C{4 + (len(_COLOURS) - 4) % 6}"
+    return _COLOURS[period_h]
+
+
 def period_label(period_h):
     return "no spin" if math.isinf(period_h) else f"P = {period_h:g} h"
 

@@ -20,6 +20,7 @@ ap.add_argument("--db", required=True)
 ap.add_argument("--campaign", required=True)
 ap.add_argument("--rubble-version", default="?")
 ap.add_argument("--physics-version", default="?")
+ap.add_argument("--compare", help="compare.json of `rubble compare` (this campaign as A): adds a section")
 args = ap.parse_args()
 
 with open(args.summary) as f:
@@ -116,6 +117,56 @@ if summary.get("oblique"):
 if summary.get("warnings"):
     parts.append('<h2 id="warnings">Warnings</h2><ul>' +
                  "".join(f"<li>{esc(str(w))}</li>" for w in summary["warnings"]) + "</ul>")
+
+
+def interval(ci):
+    return "&ndash;" if not ci else f"[{ci[0]:+.3g}, {ci[1]:+.3g}]"
+
+
+def signed(x):
+    return "&ndash;" if x is None else f"{x:+.3g}"
+
+
+# A paired comparison against another campaign or setting (rubble compare), when asked for.
+if args.compare:
+    with open(args.compare) as f:
+        cmp = json.load(f)
+
+    def side(s):
+        sel = " ".join(f"{k}={json.dumps(v)}" for k, v in s["selection"].items())
+        return f"<code>{esc(s['campaign'])}</code> {esc(sel)} ({s['n_runs']} runs)"
+
+    parts.append('<h2 id="compare">Paired comparison</h2>')
+    parts.append(f"<p>A: {side(cmp['a'])}; B: {side(cmp['b'])}. Differences are B &minus; A; 95% intervals from a "
+                 f"paired bootstrap ({cmp['bootstrap']['resamples']} resamples of {esc(cmp['bootstrap']['unit'])}).</p>")
+    if cmp["differs"]:
+        parts.append("<p>They differ in " + ", ".join(
+            f"<code>{esc(k)}</code> {esc(json.dumps(v[0]))} &rarr; {esc(json.dumps(v[1]))}"
+            for k, v in cmp["differs"].items()) + ".</p>")
+    rows = [[num(p["b"], "{:g}"), num(p["delta_deg"], "{:g}"), period(p.get("P_spin_h")), num(p["v_imp_mps"], "{:g}"),
+             p["n_pairs"], num(p["M_LR_over_M_tot_a"]), num(p["M_LR_over_M_tot_b"]), signed(p["dM_LR_over_M_tot"]),
+             num(p["sd"])] for p in cmp["points"]]
+    parts.append(table(["b", "&delta;", "spin", "v (m/s)", "pairs", "M_LR/M_tot A", "B", "&Delta;", "sd of pairs"],
+                       rows, "fits"))
+    rows = [[num(g["b"], "{:g}"), num(g["delta_deg"], "{:g}"), period(g.get("P_spin_h")), g["n_pairs"],
+             num(g["dqstar_vline"]["a"]), num(g["dqstar_vline"]["b"]),
+             signed(g["dqstar_vline"]["value"]) + " " + interval(g["dqstar_vline"]["ci95"]),
+             signed(g["dqstar_law"]["value"]) + " " + interval(g["dqstar_law"]["ci95"])] for g in cmp["groups"]]
+    parts.append(table(["b", "&delta;", "spin", "pairs", "Q* line A", "Q* line B", "&Delta;Q* line [95%]",
+                        "&Delta;Q* law [95%]"], rows, "fits"))
+    rows = [[name, num(cmp[key]["a"]), num(cmp[key]["b"]), signed(cmp[key]["value"]) + " " + interval(cmp[key]["ci95"])]
+            for name, key in (("K (line)", "dK_vline"), ("K (law)", "dK_law"), ("c* (line)", "dcstar_vline"),
+                              ("c* (law)", "dcstar_law"))]
+    parts.append(table(["", "A", "B", "B &minus; A [95%]"], rows, "fits"))
+    if cmp["unpaired"]:
+        parts.append(f"<p class='note'>{len(cmp['unpaired'])} run(s) without a partner: " + ", ".join(
+            f"{u['side'].upper()} {esc(u['case_id'])}" for u in cmp["unpaired"]) + "</p>")
+    png = os.path.join(os.path.dirname(os.path.abspath(args.compare)), "compare.png")
+    if os.path.exists(png):
+        with open(png, "rb") as f:
+            data = base64.b64encode(f.read()).decode()
+        parts.append(f'<figure><img class="figure" alt="compare" src="data:image/png;base64,{data}">'
+                     "<figcaption>compare.png</figcaption></figure>")
 
 # Figures, embedded as data: URIs so the page is one file.
 parts.append('<h2 id="figures">Figures</h2>')
