@@ -18,6 +18,7 @@ add_library(rubble_solver
   scene/replica.cpp
   scene/scene_setup.cpp
   scene/spin_relax.cpp
+  scene/simulation_setup.cpp
   # contact: the material and its law, neighbour lists, soft-sphere forces
   contact/material.cpp
   contact/neighbours.cpp
@@ -32,6 +33,7 @@ add_library(rubble_solver
   integrate/far_debris.cpp
   integrate/checkpoint.cpp
   integrate/progress.cpp
+  integrate/run_loop.cpp
   # outcome: remnants, bound material, shapes, provenance
   outcome/outcome.cpp
   outcome/outcome_clumps.cpp
@@ -47,6 +49,7 @@ add_library(rubble_solver
   io/xdmf.cpp
   # the pipeline: scene -> integrate -> outcome -> io
   solve.cpp
+  solve_result.cpp
 )
 target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 # Only version.cpp sees the version, so a new commit recompiles one file, not the library.

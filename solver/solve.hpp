@@ -1,6 +1,7 @@
 // One scene end to end: bodies -> piles (built or cached) -> set-up -> step loop -> outcome -> files.
 #pragma once
 
+#include "solver/integrate/run_loop.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_params.hpp"
@@ -29,16 +30,7 @@ struct SolveOptions {
   int halt_after_checkpoints = 0; // TEST ONLY: stop (RunStopped, exit 75) after this many checkpoints
 };
 
-// The run stopped before its end on request (SIGTERM/SIGINT, or the test option), its state saved in
-// DIR/checkpoint.bin: `rubble solve --resume` continues it. exit_code: 128 + signal, or 75 for the test stop.
-struct RunStopped : std::runtime_error {
-  RunStopped(const std::string& what, int code) : std::runtime_error(what), exit_code(code) {}
-  int exit_code;
-};
-
-// SIGTERM and SIGINT during the step loop: finish the block, write a checkpoint, keep the snapshots, exit
-// (RunStopped). Outside the loop (piles, output) the signal keeps its default action.
-void solve_stop_signals_install();
+// RunStopped and solve_stop_signals_install: solver/integrate/run_loop.hpp.
 
 // Identity of a scene for checkpoints: XXH3 of its resolved JSON without the output-only keys.
 std::string checkpoint_scene_key(const SceneParams& params);

@@ -1,5 +1,7 @@
 #include "sweep/run_control.hpp"
 
+#include "solver/core/stop_signals.hpp"
+
 #include <atomic>
 #include <csignal>
 
@@ -12,11 +14,7 @@ void on_signal(int) {
 } // namespace
 
 void run_control_install() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  stop_signals_handle(on_signal);
 }
 
 bool run_control_interrupted() {
