@@ -12,6 +12,7 @@ add_library(rubble_solver
   # scene: keys and presets, rubble piles, the collision set-up
   scene/scene_values.cpp
   scene/scene_keys.cpp
+  scene/scene_identity.cpp
   scene/scene_validate.cpp
   scene/scene_physics.cpp
   scene/pile_builder.cpp

@@ -336,13 +336,7 @@ double run_final_write(const std::filesystem::path& dir, const Simulation& sim, 
 } // namespace
 
 std::string checkpoint_scene_key(const SceneParams& params) {
-  nlohmann::json j = scene_to_json(params);
-  // Output-only keys a resumed run may change. Not scene_keys_non_physics(): this list is older, and widening
-  // it would change the key of every existing checkpoint (which then would not resume).
-  for (const char* output_only : {"pile_cache", "snapshot_every"}) j.erase(output_only);
-  scene_json_as_before(j); // keys added later: checkpoints from before resume
-  const std::string text = j.dump();
-  return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
+  return scene_case_id(scene_to_json(params));
 }
 
 ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {

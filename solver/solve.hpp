@@ -32,7 +32,8 @@ struct SolveOptions {
 
 // RunStopped and solve_stop_signals_install: solver/integrate/run_loop.hpp.
 
-// Identity of a scene for checkpoints: XXH3 of its resolved JSON without the output-only keys.
+// Identity of a scene for checkpoints: its case id (scene_case_id), so a checkpoint resumes only its own
+// case.
 std::string checkpoint_scene_key(const SceneParams& params);
 
 // The scene's target and projectile piles (METHOD 1: equal particles, the projectile's radius and mass those

@@ -22,55 +22,6 @@ std::string where(const std::string& source, const YAML::Node& node) {
   return fmt::format("{}:{}", source, node.Mark().line + 1);
 }
 
-std::string number_canonical(double x) {
-  if (std::isinf(x)) return x > 0 ? "\"inf\"" : "\"-inf\"";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", x == 0 ? 0.0 : x); // -0 and 0 are the same scene
-  return buf;
-}
-
-void canonical_write(const nlohmann::json& j, std::string& out) {
-  switch (j.type()) {
-  case nlohmann::json::value_t::object: {
-    out += '{';
-    bool first = true;
-    for (const auto& [k, v] : j.items()) { // nlohmann's object is a std::map: keys come sorted
-      if (!first) out += ',';
-      first = false;
-      out += nlohmann::json(k).dump();
-      out += ':';
-      canonical_write(v, out);
-    }
-    out += '}';
-    break;
-  }
-  case nlohmann::json::value_t::array: {
-    out += '[';
-    for (std::size_t i = 0; i < j.size(); ++i) {
-      if (i) out += ',';
-      canonical_write(j[i], out);
-    }
-    out += ']';
-    break;
-  }
-  case nlohmann::json::value_t::number_integer:
-  case nlohmann::json::value_t::number_unsigned:
-  case nlohmann::json::value_t::number_float:
-    out += number_canonical(j.get<double>());
-    break;
-  case nlohmann::json::value_t::string: {
-    const auto& s = j.get_ref<const std::string&>();
-    if (s == "inf" || s == ".inf" || s == "+inf")
-      out += "\"inf\"";
-    else
-      out += j.dump();
-    break;
-  }
-  default:
-    out += j.dump(); // null, boolean
-  }
-}
-
 YAML::Node yaml_parse(const std::string& text, const std::string& source) {
   return yaml_load_one(text, source);
 }
@@ -212,31 +163,8 @@ Case case_make(const SceneParams& params, const std::string& origin) {
   return k;
 }
 
-std::string scene_canonical(const nlohmann::json& scene) {
-  nlohmann::json physics = scene;
-  if (physics.is_object()) {
-    for (const auto& k : scene_keys_non_physics()) physics.erase(k);
-    // Keys added after cases existed (scene_json_as_before: the cost model's -1 hashed as 2000, which it
-    // chooses differently from only between the dispatched target's crossover and 2000 particles; the
-    // default collapse friction; no spin relaxation). Case ids also leave out replica 0 (the pile as built)
-    // and retire_beyond_Rt 0 (retires nothing), and the relaxation without spin, where it does nothing.
-    scene_json_as_before(physics);
-    for (const char* key : {"replica", "retire_beyond_Rt"})
-      if (physics.contains(key) && physics[key] == 0) physics.erase(key);
-    if (physics.value("P_spin_h", nlohmann::json()) == "inf") {
-      physics.erase("spin_relax_tdyn");
-      physics.erase("spin_relax_round_tdyn");
-    }
-  }
-  std::string out;
-  canonical_write(physics, out);
-  return out;
-}
-
 std::string case_id_compute(const nlohmann::json& scene) {
-  const std::string text =
-      fmt::format("rubble-case physics_version={}\n{}", scene_physics_version(scene), scene_canonical(scene));
-  return fmt::format("{:016x}", static_cast<unsigned long long>(XXH3_64bits(text.data(), text.size())));
+  return scene_case_id(scene);
 }
 
 double case_cost(const SceneParams& p) {

@@ -82,11 +82,10 @@ Campaign campaign_load(const std::filesystem::path& path, const CampaignLimits& 
 Campaign campaign_parse(const std::string& text, const std::string& source,
                         const CampaignLimits& limits = {});
 
-// Canonical text of a resolved scene: sorted keys, numbers printed %.17g, inf as "inf", non-physics keys
-// (scene_keys_non_physics) dropped. Reordered or reformatted input gives the same text.
-std::string scene_canonical(const nlohmann::json& scene);
-
-// Case identity: XXH3-64 of the canonical scene plus kPhysicsVersion, as 16 hex digits.
+// Case identity: scene_case_id (solver/scene/scene_identity.hpp), XXH3-64 of the physics version and the
+// scene's canonical text (scene_canonical), as 16 hex digits. Reordered or reformatted input gives the same
+// id.
+using rubble::scene_canonical;
 std::string case_id_compute(const nlohmann::json& scene);
 
 // Expected cost in particle-steps: (N_t + N_p) x ceil(t_end / dt), with the nominal particle and the solver's

@@ -7,6 +7,8 @@
 // internals are in store_sql.hpp.
 #pragma once
 
+#include "solver/scene/scene_identity.hpp"
+
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -44,10 +46,8 @@ struct OutcomeRow {
 enum class ReadOnlyOpen { Normal, Immutable, Refuse };
 ReadOnlyOpen store_read_only_open_mode(const std::filesystem::path& path, bool dir_writable);
 
-// Scene keys that vary within one setting by design: the grid axes, the seed and the replica (same physics,
-// another target), and the keys that do not change the physics (scene_keys_non_physics). Every other key
-// that differs between two cases makes them two settings (scene_keys_varying, the analysis, rubble compare).
-const std::set<std::string>& scene_keys_not_setting();
+// scene_keys_not_setting (the keys that vary within one setting by design): solver/scene/scene_identity.hpp.
+using rubble::scene_keys_not_setting;
 
 class Store {
 public:

@@ -355,15 +355,6 @@ void done_scenes_each(sqlite3* db, const std::string& campaign, const Fn& fn) {
 
 } // namespace
 
-const std::set<std::string>& scene_keys_not_setting() {
-  static const std::set<std::string> keys = [] {
-    std::set<std::string> k{"b", "delta_deg", "P_spin_h", "v_imp_mps", "seed", "replica", "replica_mode"};
-    k.insert(scene_keys_non_physics().begin(), scene_keys_non_physics().end());
-    return k;
-  }();
-  return keys;
-}
-
 std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std::string& campaign) const {
   const auto& kAxes = scene_keys_not_setting();
   std::map<std::string, std::set<std::string>> values;

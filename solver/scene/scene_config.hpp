@@ -6,6 +6,7 @@
 //   "campaigns/scenes/headon.yaml:4: unknown key 'v_imp' (did you mean 'v_imp_mps'?)".
 #pragma once
 
+#include "solver/scene/scene_identity.hpp"
 #include "solver/scene/scene_params.hpp"
 #include "solver/scene/scene_physics.hpp"
 
@@ -28,11 +29,7 @@ YAML::Node yaml_load_one(const std::string& text, const std::string& source);
 // All keys of the schema, in documentation order.
 const std::vector<std::string>& scene_keys();
 
-// Scene keys that do not change the physics: where piles are cached, how often frames are written, and the
-// preset's name (its knobs are keys of their own). The one list: a case's id leaves them out
-// (sweep/campaign.cpp), the accuracy study does not count them as knobs (analysis/accuracy.cpp), and
-// Store::scene_keys_varying does not report them.
-const std::set<std::string>& scene_keys_non_physics();
+// Which keys a case id hashes, and how: solver/scene/scene_identity.hpp.
 
 // Names of the numerical-knob presets (fast, standard, paper); their values: docs/scene.md.
 const std::vector<std::string>& scene_preset_names();
@@ -83,22 +80,6 @@ void scene_limits_check(const SceneParams& p, const ResourceLimits& limits = {})
 // Fully resolved scene as JSON (every key, canonical types; inf as the string "inf"; unset optionals as
 // null).
 nlohmann::json scene_to_json(const SceneParams& p);
-
-// Hashing a scene (case ids, checkpoint keys): keys added after hashes existed are left out at the value
-// that means "as before", so that earlier cases keep their ids and earlier checkpoints resume. The cost
-// model's gravity_direct_below -1 is hashed as the 2000 it replaced; the builder's default collapse friction
-// and an unused spin relaxation are left out.
-// The contact law's keys at the Coulomb law (ContactLaw::coulomb) are left out too: that law is physics
-// version 2's, bit for bit, so its scenes keep their version-2 ids (scene_physics_version).
-void scene_json_as_before(nlohmann::json& j);
-
-// The physics version a scene's case id is made with: kPhysicsVersionCoulomb for the Coulomb law (the
-// physics is version 2's), kPhysicsVersion otherwise.
-int scene_physics_version(const nlohmann::json& j);
-
-// A scene read back from a result of physics version `version` (result.json's physics_version): up to
-// version 2 the law was not a key and was the Coulomb law, so its keys are added as such where absent.
-void scene_json_upgrade(nlohmann::json& j, int version);
 
 // The scene of a result.json document (its "scene", upgraded by its physics_version). Errors name `source`.
 SceneParams scene_from_result(const nlohmann::json& result, const std::string& source);

@@ -4,6 +4,7 @@
 #include "solver/core/version.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_identity.hpp"
 #include "solver/scene/scene_values.hpp"
 
 #include <cerrno>
@@ -48,7 +49,19 @@ struct KeyDef {
   std::function<void(SceneParams&, const YAML::Node&)> set;
   std::function<nlohmann::json(const SceneParams&)> to_json;
   std::function<std::string(const SceneParams&)> to_yaml;
+  KeyIdentityInfo identity = {}; // how it enters case ids (scene_identity.hpp); default_value filled in below
 };
+
+// The key with its identity (scene_identity.hpp).
+KeyDef with(KeyDef def, KeyIdentity identity, nlohmann::json legacy_default = nullptr) {
+  def.identity.identity = identity;
+  def.identity.legacy_default = std::move(legacy_default);
+  return def;
+}
+KeyDef axis(KeyDef def) {
+  def.identity.axis = true;
+  return def;
+}
 
 nlohmann::json real_json(double x) {
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
@@ -157,10 +170,10 @@ const std::vector<KeyDef>& key_table() {
   static const std::vector<KeyDef> table = [] {
     std::vector<KeyDef> t;
     // Collision
-    t.push_back(key_real("b", &P::b, closed(-1.0, 1.0)));
-    t.push_back(key_real("delta_deg", &P::delta_deg, closed(0.0, 180.0)));
-    t.push_back(key_real("P_spin_h", &P::P_spin_h, positive(), /*allow_inf=*/true));
-    t.push_back(key_real("v_imp_mps", &P::v_imp_mps, positive()));
+    t.push_back(axis(key_real("b", &P::b, closed(-1.0, 1.0))));
+    t.push_back(axis(key_real("delta_deg", &P::delta_deg, closed(0.0, 180.0))));
+    t.push_back(axis(key_real("P_spin_h", &P::P_spin_h, positive(), /*allow_inf=*/true)));
+    t.push_back(axis(key_real("v_imp_mps", &P::v_imp_mps, positive())));
     t.push_back(key_real("start_distance_Rt", &P::start_distance_Rt, {1.0, false, kInf, false}));
     // Bodies
     t.push_back(key_int("N_t", &P::N_t, 1));
@@ -177,10 +190,11 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_real("density_kgm3", &P::density_kgm3, positive()));
     // Random close packing of equal spheres is ~0.64; above the densest packing (0.7405) no pile exists.
     t.push_back(key_real("packing_fraction", &P::packing_fraction, half_open(0.0, 0.74)));
-    t.push_back({"seed", [](SceneParams& p, const YAML::Node& n) { p.seed = node_unsigned(n); },
-                 [](const SceneParams& p) { return nlohmann::json(p.seed); },
-                 [](const SceneParams& p) { return std::to_string(p.seed); }});
-    t.push_back(key_int("replica", &P::replica, 0));
+    t.push_back(axis({"seed", [](SceneParams& p, const YAML::Node& n) { p.seed = node_unsigned(n); },
+                      [](const SceneParams& p) { return nlohmann::json(p.seed); },
+                      [](const SceneParams& p) { return std::to_string(p.seed); }}));
+    // 0 (the pile as built) is how every case ran before replicas existed.
+    t.push_back(axis(with(key_int("replica", &P::replica, 0), KeyIdentity::OmittedAtDefault)));
     // Material
     t.push_back(key_real("eps_n", &P::eps_n, half_open(0.0, 1.0)));
     t.push_back(key_real("eps_t", &P::eps_t, half_open(0.0, 1.0)));
@@ -191,9 +205,9 @@ const std::vector<KeyDef>& key_table() {
     t.push_back(key_real("kt_over_kn", &P::kt_over_kn, closed(0.0, 1.0)));
     t.push_back(key_optional_real("k_n", &P::k_n, positive()));
     t.push_back(key_optional_real("v_max_mps", &P::v_max_mps, positive()));
-    t.push_back(key_real("slip_reset_b", &P::slip_reset_b, closed(0.0, 1.0)));
-    t.push_back(key_bool("normal_clamp", &P::normal_clamp));
-    t.push_back(key_bool("spring_rotation", &P::spring_rotation));
+    t.push_back(with(key_real("slip_reset_b", &P::slip_reset_b, closed(0.0, 1.0)), KeyIdentity::ContactLaw));
+    t.push_back(with(key_bool("normal_clamp", &P::normal_clamp), KeyIdentity::ContactLaw));
+    t.push_back(with(key_bool("spring_rotation", &P::spring_rotation), KeyIdentity::ContactLaw));
     // Overlaps of 50% of r are a failed run (METHOD 2): the design overlap must stay well below.
     t.push_back(key_real("x_max_frac", &P::x_max_frac, {0.0, false, 0.5, false}));
     t.push_back(key_real("steps_per_contact", &P::steps_per_contact, positive()));
@@ -213,44 +227,55 @@ const std::vector<KeyDef>& key_table() {
                  },
                  [](const SceneParams& p) { return nlohmann::json(gravity_name(p.gravity)); },
                  [](const SceneParams& p) { return std::string(gravity_name(p.gravity)); }});
-    t.push_back({"gravity_direct_below",
-                 [](SceneParams& p, const YAML::Node& n) {
-                   const long long v = node_integer(n);
-                   if (v != -1 && (v < 0 || v > std::numeric_limits<int>::max()))
-                     throw ValueError{fmt::format("must be >= 0 or -1 (the cost model), got {}", v)};
-                   p.gravity_direct_below = static_cast<int>(v);
-                 },
-                 [](const SceneParams& p) { return nlohmann::json(p.gravity_direct_below); },
-                 [](const SceneParams& p) { return std::to_string(p.gravity_direct_below); }});
+    // -1 (the cost model) is hashed as the 2000 it replaced: it chooses differently from 2000 only between
+    // the dispatched target's crossover and 2000 particles.
+    t.push_back(with({"gravity_direct_below",
+                      [](SceneParams& p, const YAML::Node& n) {
+                        const long long v = node_integer(n);
+                        if (v != -1 && (v < 0 || v > std::numeric_limits<int>::max()))
+                          throw ValueError{fmt::format("must be >= 0 or -1 (the cost model), got {}", v)};
+                        p.gravity_direct_below = static_cast<int>(v);
+                      },
+                      [](const SceneParams& p) { return nlohmann::json(p.gravity_direct_below); },
+                      [](const SceneParams& p) { return std::to_string(p.gravity_direct_below); }},
+                     KeyIdentity::LegacyDefault, 2000));
     t.push_back(key_real("theta", &P::theta, half_open(0.0, 1.5)));
     t.push_back(key_int("gravity_every", &P::gravity_every, 1));
     // Neighbour search
     t.push_back(key_real("skin_frac", &P::skin_frac, non_negative()));
     // Far-flung debris
-    t.push_back(key_real("retire_beyond_Rt", &P::retire_beyond_Rt, non_negative()));
+    t.push_back(with(key_real("retire_beyond_Rt", &P::retire_beyond_Rt, non_negative()),
+                     KeyIdentity::OmittedAtDefault)); // 0 retires nothing
     // Pile preparation and spin set-up
-    t.push_back(key_real("pile_collapse_mu_s", &P::pile_collapse_mu_s, non_negative()));
-    t.push_back(key_real("spin_relax_tdyn", &P::spin_relax_tdyn, non_negative()));
-    t.push_back(key_real("spin_relax_round_tdyn", &P::spin_relax_round_tdyn, positive()));
+    t.push_back(with(key_real("pile_collapse_mu_s", &P::pile_collapse_mu_s, non_negative()),
+                     KeyIdentity::OmittedAtDefault)); // the builder's friction before the key
+    t.push_back(
+        with(key_real("spin_relax_tdyn", &P::spin_relax_tdyn, non_negative()), KeyIdentity::SpinRelax));
+    t.push_back(with(key_real("spin_relax_round_tdyn", &P::spin_relax_round_tdyn, positive()),
+                     KeyIdentity::SpinRelax));
     // Stop rule
     t.push_back(key_real("t_end_tdyn", &P::t_end_tdyn, positive()));
-    t.push_back(key_bool("expect_contact", &P::expect_contact));
+    t.push_back(with(key_bool("expect_contact", &P::expect_contact), KeyIdentity::NotPhysics));
     t.push_back(key_bool("early_stop", &P::early_stop));
     t.push_back(key_real("early_stop_tol", &P::early_stop_tol, positive()));
     t.push_back(key_real("early_stop_check_tdyn", &P::early_stop_check_tdyn, positive()));
-    t.push_back(key_real("outcome_every_tdyn", &P::outcome_every_tdyn, non_negative()));
+    t.push_back(with(key_real("outcome_every_tdyn", &P::outcome_every_tdyn, non_negative()),
+                     KeyIdentity::NotPhysics));
     // Output
-    t.push_back(key_int("snapshot_every", &P::snapshot_every, 0));
-    t.push_back(key_int("snapshot_frames", &P::snapshot_frames, 0));
-    t.push_back(key_string("pile_cache", &P::pile_cache));
-    t.push_back({"preset",
-                 [](SceneParams& p, const YAML::Node& n) {
-                   const std::string name = node_string(n);
-                   if (!name.empty()) preset_apply(p, name);
-                   p.preset = name;
-                 },
-                 [](const SceneParams& p) { return nlohmann::json(p.preset); },
-                 [](const SceneParams& p) { return yaml_quote(p.preset); }});
+    t.push_back(with(key_int("snapshot_every", &P::snapshot_every, 0), KeyIdentity::NotPhysics));
+    t.push_back(with(key_int("snapshot_frames", &P::snapshot_frames, 0), KeyIdentity::NotPhysics));
+    t.push_back(with(key_string("pile_cache", &P::pile_cache), KeyIdentity::NotPhysics));
+    // The preset's name only: its knobs are keys of their own.
+    t.push_back(with({"preset",
+                      [](SceneParams& p, const YAML::Node& n) {
+                        const std::string name = node_string(n);
+                        if (!name.empty()) preset_apply(p, name);
+                        p.preset = name;
+                      },
+                      [](const SceneParams& p) { return nlohmann::json(p.preset); },
+                      [](const SceneParams& p) { return yaml_quote(p.preset); }},
+                     KeyIdentity::NotPhysics));
+    for (auto& def : t) def.identity.default_value = def.to_json(SceneParams{});
     return t;
   }();
   return table;
@@ -373,10 +398,9 @@ const std::vector<std::string>& scene_keys() {
   return keys;
 }
 
-const std::set<std::string>& scene_keys_non_physics() {
-  static const std::set<std::string> keys{"pile_cache", "snapshot_every",     "snapshot_frames",
-                                          "preset",     "outcome_every_tdyn", "expect_contact"};
-  return keys;
+const KeyIdentityInfo* scene_key_identity(const std::string& key) {
+  const KeyDef* def = key_find(key);
+  return def ? &def->identity : nullptr;
 }
 
 const std::vector<std::string>& scene_preset_names() {
@@ -430,49 +454,10 @@ nlohmann::json scene_to_json(const SceneParams& p) {
   return j;
 }
 
-namespace {
-constexpr const char* kLawKeys[] = {"slip_reset_b", "normal_clamp", "spring_rotation"};
-// The law a scene's JSON names (absent keys keep ContactLaw's defaults, as scene_from_json would).
-ContactLaw scene_json_law(const nlohmann::json& j) {
-  ContactLaw law;
-  law.slip_reset_b = j.value("slip_reset_b", law.slip_reset_b);
-  law.normal_clamp = j.value("normal_clamp", law.normal_clamp);
-  law.spring_rotation = j.value("spring_rotation", law.spring_rotation);
-  return law;
-}
-bool scene_json_law_is_coulomb(const nlohmann::json& j) {
-  return scene_json_law(j).is_coulomb();
-}
-} // namespace
-
-int scene_physics_version(const nlohmann::json& j) {
-  return scene_json_law_is_coulomb(j) ? kPhysicsVersionCoulomb : kPhysicsVersion;
-}
-
-void scene_json_upgrade(nlohmann::json& j, int version) {
-  if (version > kPhysicsVersionCoulomb || !j.is_object()) return;
-  const ContactLaw coulomb = ContactLaw::coulomb();
-  if (!j.contains("slip_reset_b")) j["slip_reset_b"] = coulomb.slip_reset_b;
-  if (!j.contains("normal_clamp")) j["normal_clamp"] = coulomb.normal_clamp;
-  if (!j.contains("spring_rotation")) j["spring_rotation"] = coulomb.spring_rotation;
-}
-
 SceneParams scene_from_result(const nlohmann::json& result, const std::string& source) {
   nlohmann::json scene = result.at("scene");
   scene_json_upgrade(scene, result.value("physics_version", kPhysicsVersion));
   return scene_from_json(scene, source);
-}
-
-void scene_json_as_before(nlohmann::json& j) {
-  if (scene_json_law_is_coulomb(j))
-    for (const char* key : kLawKeys) j.erase(key);
-  if (j.contains("gravity_direct_below") && j["gravity_direct_below"] == -1) j["gravity_direct_below"] = 2000;
-  if (j.contains("pile_collapse_mu_s") && j["pile_collapse_mu_s"] == kCollapseFriction)
-    j.erase("pile_collapse_mu_s");
-  if (!j.contains("spin_relax_tdyn") || j["spin_relax_tdyn"] == 0) {
-    j.erase("spin_relax_tdyn");
-    j.erase("spin_relax_round_tdyn");
-  }
 }
 
 SceneParams scene_from_json(const nlohmann::json& j, const std::string& source) {

@@ -1,4 +1,5 @@
 // Campaign files: expansion, de-duplication, case identity, cost model, error messages.
+#include "solver/solve.hpp"
 #include "sweep/campaign.hpp"
 
 #include <cmath>
@@ -215,6 +216,33 @@ TEST(Campaign, GravityDirectBelowDefaultKeepsIds) {
   EXPECT_EQ(id_of(", gravity_direct_below: 2000"), id_of(""));
   EXPECT_EQ(id_of(", gravity_direct_below: -1"), id_of(""));
   EXPECT_NE(id_of(", gravity_direct_below: 1500"), id_of(""));
+}
+
+TEST(Campaign, IdentityComesFromTheKeyTable) {
+  // Every key has an identity in the table (scene_identity.hpp); the keys left out of case ids are pinned so
+  // that a change to the table is deliberate (it would change ids).
+  for (const auto& key : scene_keys()) EXPECT_NE(scene_key_identity(key), nullptr) << key;
+  const std::set<std::string> non_physics{"pile_cache", "snapshot_every",     "snapshot_frames",
+                                          "preset",     "outcome_every_tdyn", "expect_contact"};
+  EXPECT_EQ(scene_keys_non_physics(), non_physics);
+  for (const char* k : {"b", "delta_deg", "P_spin_h", "v_imp_mps", "seed", "replica", "snapshot_frames"})
+    EXPECT_TRUE(scene_keys_not_setting().count(k)) << k;
+  for (const char* k : {"N_t", "eps_n", "mu_s", "slip_reset_b", "retire_beyond_Rt", "t_end_tdyn"})
+    EXPECT_FALSE(scene_keys_not_setting().count(k)) << k;
+  // A key that only watches or writes the run changes neither the case id nor the checkpoint key (one rule).
+  SceneParams p;
+  const auto id = case_id_compute(scene_to_json(p));
+  const auto checkpoint = checkpoint_scene_key(p);
+  EXPECT_EQ(checkpoint, id);
+  p.snapshot_frames = 7;
+  p.outcome_every_tdyn = 0.2;
+  p.pile_cache = "/elsewhere";
+  p.expect_contact = false;
+  EXPECT_EQ(case_id_compute(scene_to_json(p)), id);
+  EXPECT_EQ(checkpoint_scene_key(p), checkpoint);
+  p.t_end_tdyn *= 2; // a physics key: another case, and a checkpoint that does not resume it
+  EXPECT_NE(case_id_compute(scene_to_json(p)), id);
+  EXPECT_NE(checkpoint_scene_key(p), checkpoint);
 }
 
 TEST(Campaign, ErrorsNameFileLineAndKey) {
