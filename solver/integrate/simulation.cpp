@@ -21,36 +21,36 @@ double seconds_since(Clock::time_point t0) {
 
 } // namespace
 
-Simulation::Simulation(Particles particles, SimulationConfig config)
-    : p_(std::move(particles)), cfg_(std::move(config)) {
-  const std::size_t n = p_.size();
+Simulation::Simulation(Particles particles, SimulationConfig config) : cfg_(std::move(config)) {
+  s_.particles = std::move(particles);
+  const std::size_t n = s_.particles.size();
   if (!(cfg_.dt > 0.0)) throw SolverError("simulation: time step must be positive");
   if (cfg_.gravity_every < 1) throw SolverError("simulation: gravity_every must be >= 1");
   double r_max = 0.0;
-  for (double r : p_.radius) r_max = std::max(r_max, r);
+  for (double r : s_.particles.radius) r_max = std::max(r_max, r);
   if (cfg_.skin <= 0.0) cfg_.skin = 0.2 * r_max;
   if (cfg_.gravity.softening <= 0.0) cfg_.gravity.softening = 2.0 * r_max;
 
-  effects_ = contact_effects_for(cfg_.material, p_.mass);
+  effects_ = contact_effects_for(cfg_.material, s_.particles.mass);
   kernel_ = contacts_kernel_select(effects_);
-  nl_.skin = cfg_.skin;
-  nl_.keep_tangential = effects_.tangential;
-  nl_.keep_rolling = effects_.rolling;
-  nl_.keep_twisting = effects_.twisting;
+  s_.neighbours.skin = cfg_.skin;
+  s_.neighbours.keep_tangential = effects_.tangential;
+  s_.neighbours.keep_rolling = effects_.rolling;
+  s_.neighbours.keep_twisting = effects_.twisting;
 
   inv_mass_.resize(n);
   inv_inertia_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    inv_mass_[i] = 1.0 / p_.mass[i];
-    inv_inertia_[i] = 1.0 / (0.4 * p_.mass[i] * p_.radius[i] * p_.radius[i]);
+    inv_mass_[i] = 1.0 / s_.particles.mass[i];
+    inv_inertia_[i] = 1.0 / (0.4 * s_.particles.mass[i] * s_.particles.radius[i] * s_.particles.radius[i]);
   }
-  acc_grav_.resize(n);
-  vel_pred_ = p_.vel;
-  spin_pred_ = p_.spin;
+  s_.acc_grav.resize(n);
+  s_.vel_pred = s_.particles.vel;
+  s_.spin_pred = s_.particles.spin;
   if (cfg_.retire_beyond > 0.0) debris_ = FarDebris(cfg_.retire_beyond, n);
   stale_limits_set();
   const auto t0 = Clock::now();
-  neighbours_build(nl_, p_, debris_.retired());
+  neighbours_build(s_.neighbours, s_.particles, debris_.retired());
   times_.neighbours += seconds_since(t0);
   contacts_evaluate();
   gravity_evaluate();
@@ -58,47 +58,49 @@ Simulation::Simulation(Particles particles, SimulationConfig config)
 
 void Simulation::contacts_evaluate() {
   const auto t0 = Clock::now();
-  last_totals_ = kernel_(p_, vel_pred_, spin_pred_, nl_, cfg_.material, cfg_.dt, ws_, force_, torque_);
-  dissipated_ += last_totals_.dissipated;
+  s_.last_totals = kernel_(s_.particles, s_.vel_pred, s_.spin_pred, s_.neighbours, cfg_.material, cfg_.dt,
+                           ws_, s_.force, s_.torque);
+  s_.dissipated += s_.last_totals.dissipated;
   times_.contacts += seconds_since(t0);
-  if (last_totals_.max_overlap > max_overlap_) {
-    max_overlap_ = last_totals_.max_overlap;
-    max_overlap_step_ = step_;
+  if (s_.last_totals.max_overlap > s_.max_overlap) {
+    s_.max_overlap = s_.last_totals.max_overlap;
+    s_.max_overlap_step = s_.step;
   }
 }
 
 void Simulation::gravity_evaluate() {
   if (!cfg_.gravity_on) {
-    potential_ = 0.0;
+    s_.potential = 0.0;
     return;
   }
   const auto t0 = Clock::now();
   if (debris_.retired_count() > 0) {
-    potential_ = debris_.gravity(p_, cfg_.gravity, tree_, acc_grav_);
+    s_.potential = debris_.gravity(s_.particles, cfg_.gravity, tree_, s_.acc_grav);
   } else if (cfg_.gravity.method == gravity::Method::Tree) {
     // One Tree for the whole run: its node, list and scratch storage is reused by every evaluation.
-    tree_.build(p_.pos, p_.mass, cfg_.gravity);
-    potential_ = tree_.walk(acc_grav_);
+    tree_.build(s_.particles.pos, s_.particles.mass, cfg_.gravity);
+    s_.potential = tree_.walk(s_.acc_grav);
   } else {
-    potential_ = gravity::direct_compute(p_.pos, p_.mass, cfg_.gravity.softening, acc_grav_);
+    s_.potential =
+        gravity::direct_compute(s_.particles.pos, s_.particles.mass, cfg_.gravity.softening, s_.acc_grav);
   }
   times_.gravity += seconds_since(t0);
 }
 
 void Simulation::kick_contacts(double h) {
-  const std::size_t n = p_.size();
+  const std::size_t n = s_.particles.size();
   const bool spins = effects_.tangential || effects_.rolling;
 #pragma omp parallel for schedule(static) num_threads(threads_for(n))
   for (std::size_t i = 0; i < n; ++i) {
     const double a = h * inv_mass_[i];
-    p_.vel.x[i] += a * force_.x[i];
-    p_.vel.y[i] += a * force_.y[i];
-    p_.vel.z[i] += a * force_.z[i];
+    s_.particles.vel.x[i] += a * s_.force.x[i];
+    s_.particles.vel.y[i] += a * s_.force.y[i];
+    s_.particles.vel.z[i] += a * s_.force.z[i];
     if (spins) {
       const double b = h * inv_inertia_[i];
-      p_.spin.x[i] += b * torque_.x[i];
-      p_.spin.y[i] += b * torque_.y[i];
-      p_.spin.z[i] += b * torque_.z[i];
+      s_.particles.spin.x[i] += b * s_.torque.x[i];
+      s_.particles.spin.y[i] += b * s_.torque.y[i];
+      s_.particles.spin.z[i] += b * s_.torque.z[i];
     }
   }
 }
@@ -152,34 +154,34 @@ void rows_parallel(std::size_t n, int threads, Rows&& rows) {
 
 PassArrays Simulation::pass_arrays() {
   PassArrays a;
-  a.x = p_.pos.x.data();
-  a.y = p_.pos.y.data();
-  a.z = p_.pos.z.data();
-  a.vx = p_.vel.x.data();
-  a.vy = p_.vel.y.data();
-  a.vz = p_.vel.z.data();
-  a.wx = p_.spin.x.data();
-  a.wy = p_.spin.y.data();
-  a.wz = p_.spin.z.data();
-  a.fx = force_.x.data();
-  a.fy = force_.y.data();
-  a.fz = force_.z.data();
-  a.tx = torque_.x.data();
-  a.ty = torque_.y.data();
-  a.tz = torque_.z.data();
-  a.gx = acc_grav_.x.data();
-  a.gy = acc_grav_.y.data();
-  a.gz = acc_grav_.z.data();
-  a.bx = nl_.built_at.x.data();
-  a.by = nl_.built_at.y.data();
-  a.bz = nl_.built_at.z.data();
+  a.x = s_.particles.pos.x.data();
+  a.y = s_.particles.pos.y.data();
+  a.z = s_.particles.pos.z.data();
+  a.vx = s_.particles.vel.x.data();
+  a.vy = s_.particles.vel.y.data();
+  a.vz = s_.particles.vel.z.data();
+  a.wx = s_.particles.spin.x.data();
+  a.wy = s_.particles.spin.y.data();
+  a.wz = s_.particles.spin.z.data();
+  a.fx = s_.force.x.data();
+  a.fy = s_.force.y.data();
+  a.fz = s_.force.z.data();
+  a.tx = s_.torque.x.data();
+  a.ty = s_.torque.y.data();
+  a.tz = s_.torque.z.data();
+  a.gx = s_.acc_grav.x.data();
+  a.gy = s_.acc_grav.y.data();
+  a.gz = s_.acc_grav.z.data();
+  a.bx = s_.neighbours.built_at.x.data();
+  a.by = s_.neighbours.built_at.y.data();
+  a.bz = s_.neighbours.built_at.z.data();
   a.limit2 = stale_limit2_.data();
-  a.px = vel_pred_.x.data();
-  a.py = vel_pred_.y.data();
-  a.pz = vel_pred_.z.data();
-  a.qx = spin_pred_.x.data();
-  a.qy = spin_pred_.y.data();
-  a.qz = spin_pred_.z.data();
+  a.px = s_.vel_pred.x.data();
+  a.py = s_.vel_pred.y.data();
+  a.pz = s_.vel_pred.z.data();
+  a.qx = s_.spin_pred.x.data();
+  a.qy = s_.spin_pred.y.data();
+  a.qz = s_.spin_pred.z.data();
   a.inv_m = inv_mass_.data();
   a.inv_i = inv_inertia_.data();
   return a;
@@ -193,11 +195,11 @@ PassArrays Simulation::pass_arrays() {
 // order, not half a step late). The same pass checks that the state is finite and whether any particle has
 // moved more than half the skin since the last neighbour build (neighbours_stale_distance2).
 Simulation::StepPass Simulation::kick_drift_predict(double gravity_h, int contact_kicks) {
-  const std::size_t n = p_.size();
+  const std::size_t n = s_.particles.size();
   const double dt = cfg_.dt;
   const bool spins = effects_.tangential || effects_.rolling;
   const bool gravity = cfg_.gravity_on && gravity_h != 0.0;
-  const bool have_built = nl_.built_at.size() == n;
+  const bool have_built = s_.neighbours.built_at.size() == n;
   const PassArrays a = pass_arrays();
   const int threads = threads_for(n);
   std::vector<char> bad(threads, 0), moved(threads, 0);
@@ -233,7 +235,7 @@ Simulation::StepPass Simulation::kick_drift_predict(double gravity_h, int contac
 // The closing contact kick of a block's last step, then the gravity kick of `gravity_h` (if gravity is on),
 // in one pass.
 void Simulation::kick_close(double gravity_h) {
-  const std::size_t n = p_.size();
+  const std::size_t n = s_.particles.size();
   const double dt = cfg_.dt;
   const bool spins = effects_.tangential || effects_.rolling;
   const bool gravity = cfg_.gravity_on;
@@ -249,37 +251,39 @@ void Simulation::kick_close(double gravity_h) {
 }
 
 void Simulation::overlap_check() {
-  if (last_totals_.max_overlap > cfg_.overlap_fail) {
+  if (s_.last_totals.max_overlap > cfg_.overlap_fail) {
     throw SolverError(fmt::format(
         "overlap of {:.1f}% of the particle radius between particles {} and {} at step {} (t = {:.6g} s) "
         "exceeds the {:.0f}% limit: the contacts are too soft for this impact. Raise v_max_mps (stiffer k_n) "
         "or lower x_max_frac, and keep steps_per_contact >= 20.",
-        100.0 * last_totals_.max_overlap, last_totals_.max_i, last_totals_.max_j, step_, time_,
+        100.0 * s_.last_totals.max_overlap, s_.last_totals.max_i, s_.last_totals.max_j, s_.step, s_.time,
         100.0 * cfg_.overlap_fail));
   }
-  if (!warned_overlap_ && last_totals_.max_overlap > cfg_.overlap_warn) {
-    warned_overlap_ = true;
-    warnings_.push_back(fmt::format("overlap of {:.1f}% of r (particles {} and {}) at step {} (t = {:.6g} s) "
-                                    "exceeds the {:.0f}% warning level",
-                                    100.0 * last_totals_.max_overlap, last_totals_.max_i, last_totals_.max_j,
-                                    step_, time_, 100.0 * cfg_.overlap_warn));
+  if (!s_.warned_overlap && s_.last_totals.max_overlap > cfg_.overlap_warn) {
+    s_.warned_overlap = true;
+    s_.warnings.push_back(
+        fmt::format("overlap of {:.1f}% of r (particles {} and {}) at step {} (t = {:.6g} s) "
+                    "exceeds the {:.0f}% warning level",
+                    100.0 * s_.last_totals.max_overlap, s_.last_totals.max_i, s_.last_totals.max_j, s_.step,
+                    s_.time, 100.0 * cfg_.overlap_warn));
   }
 }
 
 // Called after the drift, before contacts spread a bad value to neighbours: the particle named is the one
 // that went bad first. The drift pass found a non-finite sum of everything; now look for where.
 void Simulation::finite_fail() {
-  const std::size_t n = p_.size();
+  const std::size_t n = s_.particles.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const double v[9] = {p_.pos.x[i], p_.pos.y[i],  p_.pos.z[i],  p_.vel.x[i], p_.vel.y[i],
-                         p_.vel.z[i], p_.spin.x[i], p_.spin.y[i], p_.spin.z[i]};
+    const double v[9] = {s_.particles.pos.x[i],  s_.particles.pos.y[i],  s_.particles.pos.z[i],
+                         s_.particles.vel.x[i],  s_.particles.vel.y[i],  s_.particles.vel.z[i],
+                         s_.particles.spin.x[i], s_.particles.spin.y[i], s_.particles.spin.z[i]};
     for (double x : v)
       if (!std::isfinite(x))
         throw SolverError(fmt::format("non-finite state of particle {} at step {} (t = {:.6g} s): position "
                                       "({}, {}, {}), velocity ({}, {}, {})",
-                                      i, step_, time_, v[0], v[1], v[2], v[3], v[4], v[5]));
+                                      i, s_.step, s_.time, v[0], v[1], v[2], v[3], v[4], v[5]));
   }
-  throw SolverError(fmt::format("non-finite state sum at step {} (t = {:.6g} s)", step_, time_));
+  throw SolverError(fmt::format("non-finite state sum at step {} (t = {:.6g} s)", s_.step, s_.time));
 }
 
 // Per step: one pass over the particles (the kicks still due, drift, prediction, finite and staleness
@@ -297,14 +301,14 @@ void Simulation::block_advance() {
     if (!pass.finite) finite_fail();
     if (pass.stale) {
       t0 = Clock::now();
-      neighbours_build(nl_, p_, debris_.retired());
+      neighbours_build(s_.neighbours, s_.particles, debris_.retired());
       times_.neighbours += seconds_since(t0);
     }
-    ++step_;
-    time_ += dt;
+    ++s_.step;
+    s_.time += dt;
     contacts_evaluate();
     // A failing step reports the state at its end: apply the deferred closing kick first.
-    if (last_totals_.max_overlap > cfg_.overlap_fail) kick_contacts(0.5 * dt);
+    if (s_.last_totals.max_overlap > cfg_.overlap_fail) kick_contacts(0.5 * dt);
     overlap_check();
   }
   gravity_evaluate();
@@ -319,21 +323,22 @@ void Simulation::block_advance() {
 // kick and the next block see the new split. The ledger keeps the potential the split moved out of the sum.
 void Simulation::debris_retire() {
   const auto t0 = Clock::now();
-  const double potential_before = potential_;
-  const std::size_t retired = debris_.retire(p_, vel_pred_, force_, nl_, step_, time_);
+  const double potential_before = s_.potential;
+  const std::size_t retired =
+      debris_.retire(s_.particles, s_.vel_pred, s_.force, s_.neighbours, s_.step, s_.time);
   times_.gravity += seconds_since(t0);
   if (retired == 0) return;
   stale_limits_set();
   const auto t1 = Clock::now();
-  neighbours_build(nl_, p_, debris_.retired());
+  neighbours_build(s_.neighbours, s_.particles, debris_.retired());
   times_.neighbours += seconds_since(t1);
   gravity_evaluate();
-  retirement_energy_ += potential_before - potential_;
+  s_.retirement_energy += potential_before - s_.potential;
 }
 
 void Simulation::stale_limits_set() {
-  const std::size_t n = p_.size();
-  const double limit2 = neighbours_stale_distance2(nl_);
+  const std::size_t n = s_.particles.size();
+  const double limit2 = neighbours_stale_distance2(s_.neighbours);
   stale_limit2_.assign(n, limit2);
   const auto& retired = debris_.retired();
   for (std::size_t i = 0; i < retired.size(); ++i)
@@ -341,96 +346,70 @@ void Simulation::stale_limits_set() {
 }
 
 SimulationState Simulation::state() const {
-  SimulationState s;
-  s.particles = p_;
-  s.force = force_;
-  s.torque = torque_;
-  s.acc_grav = acc_grav_;
-  s.vel_pred = vel_pred_;
-  s.spin_pred = spin_pred_;
-  s.neighbours = nl_;
-  s.last_totals = last_totals_;
-  s.potential = potential_;
-  s.dissipated = dissipated_;
-  s.retirement_energy = retirement_energy_;
-  s.retired = debris_.retired();
+  SimulationState s = s_;
+  s.retired = debris_.retired(); // the far-debris flags live in debris_ while the run goes
   s.retire_events = debris_.events();
-  s.max_overlap = max_overlap_;
-  s.max_overlap_step = max_overlap_step_;
-  s.warned_overlap = warned_overlap_;
-  s.warnings = warnings_;
-  s.step = step_;
-  s.time = time_;
   return s;
 }
 
 void Simulation::state_restore(SimulationState s) {
-  const std::size_t n = p_.size();
+  const std::size_t n = s_.particles.size();
   if (s.retired.empty()) s.retired.assign(debris_.retired().size(), 0); // saved before retirement existed
   const auto fits = [n](const Vec3Array& a) { return a.x.size() == n && a.y.size() == n && a.z.size() == n; };
-  if (s.particles.size() != n || s.particles.mass != p_.mass || !fits(s.particles.pos) ||
+  if (s.particles.size() != n || s.particles.mass != s_.particles.mass || !fits(s.particles.pos) ||
       !fits(s.particles.vel) || !fits(s.particles.spin) || !fits(s.force) || !fits(s.torque) ||
       !fits(s.acc_grav) || !fits(s.vel_pred) || !fits(s.spin_pred) ||
       s.neighbours.row_start.size() != n + 1 || s.retired.size() != debris_.retired().size())
     throw SolverError(fmt::format("simulation: the restored state does not fit this run ({} particles)", n));
-  p_ = std::move(s.particles);
-  force_ = std::move(s.force);
-  torque_ = std::move(s.torque);
-  acc_grav_ = std::move(s.acc_grav);
-  vel_pred_ = std::move(s.vel_pred);
-  spin_pred_ = std::move(s.spin_pred);
   // The list's settings come from this run's config; its contents from the state.
-  s.neighbours.skin = nl_.skin;
-  s.neighbours.keep_tangential = nl_.keep_tangential;
-  s.neighbours.keep_rolling = nl_.keep_rolling;
-  s.neighbours.keep_twisting = nl_.keep_twisting;
-  nl_ = std::move(s.neighbours);
-  last_totals_ = s.last_totals;
-  potential_ = s.potential;
-  dissipated_ = s.dissipated;
-  retirement_energy_ = s.retirement_energy;
+  s.neighbours.skin = s_.neighbours.skin;
+  s.neighbours.keep_tangential = s_.neighbours.keep_tangential;
+  s.neighbours.keep_rolling = s_.neighbours.keep_rolling;
+  s.neighbours.keep_twisting = s_.neighbours.keep_twisting;
   debris_.restore(std::move(s.retired), std::move(s.retire_events));
+  s.retired.clear();
+  s.retire_events.clear();
+  s_ = std::move(s);
   stale_limits_set();
-  max_overlap_ = s.max_overlap;
-  max_overlap_step_ = s.max_overlap_step;
-  warned_overlap_ = s.warned_overlap;
-  warnings_ = std::move(s.warnings);
-  step_ = s.step;
-  time_ = s.time;
 }
 
 EnergyLedger Simulation::ledger() const {
   EnergyLedger e;
-  const std::size_t n = p_.size();
+  const std::size_t n = s_.particles.size();
   double kin = 0.0, rot = 0.0;
 #pragma omp parallel for reduction(+ : kin, rot) schedule(static) num_threads(threads_for(n))
   for (std::size_t i = 0; i < n; ++i) {
-    const double m = p_.mass[i];
-    kin += 0.5 * m * (p_.vel.x[i] * p_.vel.x[i] + p_.vel.y[i] * p_.vel.y[i] + p_.vel.z[i] * p_.vel.z[i]);
-    rot += 0.5 * 0.4 * m * p_.radius[i] * p_.radius[i] *
-           (p_.spin.x[i] * p_.spin.x[i] + p_.spin.y[i] * p_.spin.y[i] + p_.spin.z[i] * p_.spin.z[i]);
+    const double m = s_.particles.mass[i];
+    kin += 0.5 * m *
+           (s_.particles.vel.x[i] * s_.particles.vel.x[i] + s_.particles.vel.y[i] * s_.particles.vel.y[i] +
+            s_.particles.vel.z[i] * s_.particles.vel.z[i]);
+    rot +=
+        0.5 * 0.4 * m * s_.particles.radius[i] * s_.particles.radius[i] *
+        (s_.particles.spin.x[i] * s_.particles.spin.x[i] + s_.particles.spin.y[i] * s_.particles.spin.y[i] +
+         s_.particles.spin.z[i] * s_.particles.spin.z[i]);
   }
   e.kinetic = kin;
   e.rotational = rot;
-  e.gravitational = potential_;
-  e.spring = last_totals_.spring_energy;
-  e.dissipated = dissipated_;
-  e.retirement = retirement_energy_;
+  e.gravitational = s_.potential;
+  e.spring = s_.last_totals.spring_energy;
+  e.dissipated = s_.dissipated;
+  e.retirement = s_.retirement_energy;
   return e;
 }
 
 Vec3 Simulation::angular_momentum() const {
   Vec3 l = Vec3::Zero();
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    const double m = p_.mass[i];
-    l += m * p_.pos.get(i).cross(p_.vel.get(i)) + 0.4 * m * p_.radius[i] * p_.radius[i] * p_.spin.get(i);
+  for (std::size_t i = 0; i < s_.particles.size(); ++i) {
+    const double m = s_.particles.mass[i];
+    l += m * s_.particles.pos.get(i).cross(s_.particles.vel.get(i)) +
+         0.4 * m * s_.particles.radius[i] * s_.particles.radius[i] * s_.particles.spin.get(i);
   }
   return l;
 }
 
 Vec3 Simulation::momentum() const {
   Vec3 q = Vec3::Zero();
-  for (std::size_t i = 0; i < p_.size(); ++i) q += p_.mass[i] * p_.vel.get(i);
+  for (std::size_t i = 0; i < s_.particles.size(); ++i) q += s_.particles.mass[i] * s_.particles.vel.get(i);
   return q;
 }
 

@@ -52,9 +52,9 @@ struct PhaseTimes {
 
 // Everything the step loop carries from one block to the next. Restoring it into a Simulation built from the
 // same particles and config continues the run bit for bit at the same thread count
-// (solver/integrate/checkpoint.hpp writes it to a file). A new piece of loop state goes here, into
-// state()/state_restore() and into checkpoint.cpp (a new section; bump kCheckpointFormat only if old files
-// can no longer be read).
+// (solver/integrate/checkpoint.hpp writes it to a file). Simulation keeps its loop state in one member of
+// this type, so a new piece of loop state is a field here and a section in checkpoint.cpp (bump
+// kCheckpointFormat only if old files can no longer be read).
 struct SimulationState {
   Particles particles;
   Vec3Array force, torque, acc_grav;        // last contact force/torque and gravity acceleration
@@ -63,7 +63,9 @@ struct SimulationState {
   ContactTotals last_totals;                // of the last contact evaluation (spring energy, overlap)
   double potential = 0.0, dissipated = 0.0; // ledger accumulators
   double retirement_energy = 0.0;
-  std::vector<std::uint8_t> retired; // far_debris.hpp: one flag per particle, empty when retirement is off
+  // far_debris.hpp: one flag per particle (empty when retirement is off) and the retirements so far; held by
+  // Simulation's FarDebris while the run goes, filled in by state().
+  std::vector<std::uint8_t> retired;
   std::vector<RetireEvent> retire_events;
   double max_overlap = 0.0;
   std::int64_t max_overlap_step = 0;
@@ -84,20 +86,20 @@ public:
   Vec3 angular_momentum() const;
   Vec3 momentum() const;
 
-  const Particles& particles() const { return p_; }
-  Particles& particles_mutable() { return p_; }
-  std::int64_t step() const { return step_; }
-  double time() const { return time_; }
+  const Particles& particles() const { return s_.particles; }
+  Particles& particles_mutable() { return s_.particles; }
+  std::int64_t step() const { return s_.step; }
+  double time() const { return s_.time; }
   double dt() const { return cfg_.dt; }
   const SimulationConfig& config() const { return cfg_; }
   const ContactEffects& effects() const { return effects_; }
-  double max_overlap() const { return max_overlap_; }
-  std::int64_t max_overlap_step() const { return max_overlap_step_; }
-  const std::vector<std::string>& warnings() const { return warnings_; }
+  double max_overlap() const { return s_.max_overlap; }
+  std::int64_t max_overlap_step() const { return s_.max_overlap_step; }
+  const std::vector<std::string>& warnings() const { return s_.warnings; }
   const PhaseTimes& times() const { return times_; }
-  std::int64_t neighbour_builds() const { return nl_.builds; }
+  std::int64_t neighbour_builds() const { return s_.neighbours.builds; }
   const FarDebris& debris() const { return debris_; }
-  double last_overlap() const { return last_totals_.max_overlap; }
+  double last_overlap() const { return s_.last_totals.max_overlap; }
 
   // Checkpoint/restart (block boundaries only). state_restore throws SolverError when the state does not
   // fit this simulation (particle count, masses).
@@ -120,26 +122,15 @@ private:
   void stale_limits_set();
   [[noreturn]] void finite_fail();
 
-  Particles p_;
+  SimulationState s_; // the loop state: what a checkpoint carries
   SimulationConfig cfg_;
   ContactEffects effects_;
   ContactKernel kernel_ = nullptr;
-  NeighbourList nl_;
   ContactWorkspace ws_;
-  Vec3Array force_, torque_, acc_grav_;
   gravity::Tree tree_;
-  Vec3Array vel_pred_, spin_pred_; // velocities predicted at the force evaluation time (second order)
   std::vector<double> inv_mass_, inv_inertia_;
-  double potential_ = 0.0, dissipated_ = 0.0, retirement_energy_ = 0.0;
   FarDebris debris_;
   std::vector<double> stale_limit2_; // per particle: neighbours_stale_distance2, infinite when retired
-  ContactTotals last_totals_;
-  double max_overlap_ = 0.0;
-  std::int64_t max_overlap_step_ = 0;
-  bool warned_overlap_ = false;
-  std::vector<std::string> warnings_;
-  std::int64_t step_ = 0;
-  double time_ = 0.0;
   PhaseTimes times_;
 };
 
