@@ -26,6 +26,7 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(hwy REQUIRED) # Google Highway: portable SIMD with run-time dispatch
+find_package(Boost 1.71 REQUIRED) # header-only: Boost.Math's Student t (solver/core/stats.hpp)
 find_package(MPI COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)

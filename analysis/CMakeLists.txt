@@ -19,7 +19,7 @@ add_library(rubble_analysis_core
 )
 target_include_directories(rubble_analysis_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rubble_analysis_core PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json
-  rubble_atomic_file)
+  rubble_atomic_file Boost::headers)
 
 add_library(rubble_analysis commands.cpp compare_command.cpp accuracy.cpp)
 target_link_libraries(rubble_analysis PUBLIC rubble_analysis_core rubble_sweep)

@@ -1,6 +1,7 @@
 #include "analysis/bootstrap.hpp"
 
 #include "analysis/spin.hpp"
+#include "solver/core/stats.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -86,11 +87,8 @@ std::vector<PointStats> group_points(const Group& g) {
 // Two-sided 95% Student t quantile for dof degrees of freedom, over the normal's 1.96: the factor by which
 // a percentile interval from few units is widened (an "expanded" percentile interval).
 double expansion(int dof) {
-  static const double t[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                             2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-                             2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
   if (dof < 1) return not_a_number;
-  return (dof <= 30 ? t[dof - 1] : 1.96 + 2.4 / dof) / 1.96;
+  return stats::t_quantile(0.975, dof) / 1.96;
 }
 
 Interval expand(const Interval& i, double estimate, double factor) {

@@ -1,5 +1,7 @@
 #include "analysis/ladder.hpp"
 
+#include "solver/core/stats.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -138,38 +140,21 @@ Extrapolation extrapolate_inverse_cbrt(const std::vector<double>& N, const std::
     e.warning = fmt::format("{} rung(s) with a value and an interval: no extrapolation (needs 2)", x.size());
     return e;
   }
-  double W = 0, xb = 0, yb = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    W += w[i];
-    xb += w[i] * x[i];
-    yb += w[i] * y[i];
-  }
-  xb /= W;
-  yb /= W;
-  double sxx = 0, sxy = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    sxx += w[i] * (x[i] - xb) * (x[i] - xb);
-    sxy += w[i] * (x[i] - xb) * (y[i] - yb);
-  }
-  if (!(sxx > 0)) {
+  const stats::LineFit line = stats::line_fit(x, y, w);
+  if (!line.has_slope()) {
     e.warning = "every rung has the same N_t: no extrapolation";
     return e;
   }
-  e.slope = sxy / sxx;
-  e.limit = yb - e.slope * xb;
-  double chi2 = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double r = y[i] - e.limit - e.slope * x[i];
-    chi2 += w[i] * r * r;
-  }
-  e.chi2 = chi2;
+  e.slope = line.slope;
+  e.limit = line.intercept;
+  e.chi2 = line.rss;
   e.dof = static_cast<int>(x.size()) - 2;
-  // var(limit) = 1/W + xb^2/Sxx for known weights.
-  double se = std::sqrt(1 / W + xb * xb / sxx);
+  // Known weights: s2 = 1.
+  double se = std::sqrt(line.intercept_variance(1.0));
   double z = 1.96;
-  if (e.dof >= 1 && chi2 / e.dof > 1) {
-    se *= std::sqrt(chi2 / e.dof);
-    z = 1.96 * expansion(e.dof);
+  if (e.dof >= 1 && e.chi2 / e.dof > 1) {
+    se *= std::sqrt(e.chi2 / e.dof);
+    z = stats::t_quantile(0.975, e.dof);
   }
   e.stderr_limit = se;
   e.limit_ci = {e.limit - z * se, e.limit + z * se};

@@ -1,5 +1,7 @@
 #include "analysis/qstar.hpp"
 
+#include "solver/core/stats.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -36,31 +38,19 @@ QstarFit qstar_vline_fit(const std::vector<double>& v, const std::vector<double>
     return fit;
   }
   crossing_check(f, fit);
-  const double v_mean = std::accumulate(v.begin(), v.begin() + n, 0.0) / n;
-  const double f_mean = std::accumulate(f.begin(), f.begin() + n, 0.0) / n;
-  double Sxx = 0, Sxy = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    Sxx += (v[i] - v_mean) * (v[i] - v_mean);
-    Sxy += (v[i] - v_mean) * (f[i] - f_mean);
-  }
-  if (!(Sxx > 0)) {
+  const stats::LineFit line = stats::line_fit({v.begin(), v.begin() + n}, {f.begin(), f.begin() + n});
+  if (!line.has_slope()) {
     warning_add(fit, "all points at the same v_imp: no regression");
     return fit;
   }
-  fit.slope_per_mps = Sxy / Sxx;
-  fit.intercept = f_mean - fit.slope_per_mps * v_mean;
-  double rss = 0, max_res = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double r = f[i] - (fit.intercept + fit.slope_per_mps * v[i]);
-    rss += r * r;
-    max_res = std::max(max_res, std::abs(r));
-  }
-  fit.max_residual = max_res;
+  fit.slope_per_mps = line.slope;
+  fit.intercept = line.intercept;
+  fit.max_residual = line.max_residual;
   if (!(fit.slope_per_mps < 0)) {
     warning_add(fit, "M_LR/M_tot does not fall with v_imp: the line never crosses 0.5 going down, no Q*");
     return fit;
   }
-  fit.v_star_mps = v_mean + (0.5 - f_mean) / fit.slope_per_mps;
+  fit.v_star_mps = line.crossing(0.5);
   if (!(fit.v_star_mps > 0)) {
     warning_add(fit, fmt::format("the line crosses 0.5 at v* = {:.3g} m/s <= 0: no Q*", fit.v_star_mps));
     fit.v_star_mps = not_a_number;
@@ -68,9 +58,7 @@ QstarFit qstar_vline_fit(const std::vector<double>& v, const std::vector<double>
   }
   fit.value_J_kg = bodies_Q_R(bodies, fit.v_star_mps);
   if (n > 2) {
-    const double s2 = rss / static_cast<double>(n - 2);
-    const double dv = fit.v_star_mps - v_mean;
-    const double var_v = s2 / (fit.slope_per_mps * fit.slope_per_mps) * (1.0 / n + dv * dv / Sxx);
+    const double var_v = line.crossing_variance(fit.v_star_mps, line.rss / static_cast<double>(n - 2));
     // dQ*/dv* = mu v* / M_tot.
     fit.std_error_J_kg = bodies.mu_kg * fit.v_star_mps / bodies.M_tot_kg * std::sqrt(var_v);
   } else {

@@ -7,20 +7,6 @@
 #include <memory>
 
 namespace rubble::cli {
-namespace {
-
-// Runs a command body; an exception becomes "error: ..." and exit code 1.
-void guarded_run(const std::function<int()>& body) {
-  try {
-    set_exit_code(body());
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    set_exit_code(analysis::exit_error);
-  }
-}
-
-} // namespace
-
 void register_analysis_commands(CLI::App& app) {
   auto a = std::make_shared<analysis::AnalyzeOptions>();
   auto* analyze =
@@ -33,7 +19,7 @@ void register_analysis_commands(CLI::App& app) {
                     "The accuracy study instead: each case against the reference (the campaign's defaults) "
                     "of its scene; writes accuracy.csv, accuracy.md, accuracy.png (docs/accuracy.md)");
   analyze->callback(
-      [a] { guarded_run([a] { return analysis::analyze_command_run(*a, std::cout, std::cerr); }); });
+      [a] { command_run([a] { return analysis::analyze_command_run(*a, std::cout, std::cerr); }); });
 
   auto c = std::make_shared<analysis::CompareOptions>();
   auto* compare = app.add_subcommand(
@@ -56,7 +42,7 @@ void register_analysis_commands(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(100, 1000000));
   compare->callback(
-      [c] { guarded_run([c] { return analysis::compare_command_run(*c, std::cout, std::cerr); }); });
+      [c] { command_run([c] { return analysis::compare_command_run(*c, std::cout, std::cerr); }); });
 
   auto i = std::make_shared<analysis::ImportOptions>();
   auto* import = app.add_subcommand("import", "Load an outcome table (b,delta_deg,P_spin_h,v_imp_mps,"
@@ -74,7 +60,7 @@ void register_analysis_commands(CLI::App& app) {
                    "Import the well-formed rows even if some are malformed "
                    "(exit code 2 all the same)");
   import->callback(
-      [i] { guarded_run([i] { return analysis::import_command_run(*i, std::cout, std::cerr);
+      [i] { command_run([i] { return analysis::import_command_run(*i, std::cout, std::cerr);
 });
 } // namespace rubble::cli
 );

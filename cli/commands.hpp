@@ -2,6 +2,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
+#include <type_traits>
 
 namespace rubble::cli {
 
@@ -13,5 +15,28 @@ void register_show_commands(CLI::App& app);     // show, report             (cli
 // Exit code set by the subcommand that ran (0 by default).
 void set_exit_code(int code);
 int exit_code();
+
+// The exit codes of every command (docs/result.md "Exit codes"); a command may add its own above 3 (analyze's
+// 3 is "figures missing", a stopped run 75 or 128 + signal).
+inline constexpr int exit_failure = 1, exit_bad_input = 2, exit_unstable = 3;
+
+// Runs a command body and returns its exit code: what it returns, or from what it throws, the one mapping for
+// every command: RunStopped its own code, ConfigError 2 (bad input), SolverError 3 (an unstable run), any
+// other exception 1; each with its message on stderr.
+int exit_code_of(const std::function<int()>& body);
+
+// exit_code_of for a command body returning an exit code, or nothing (then the code it set, or 0), into
+// set_exit_code.
+template <class F>
+void command_run(F&& body) {
+  set_exit_code(exit_code_of([&]() -> int {
+    if constexpr (std::is_void_v<decltype(body())>) {
+      body();
+      return exit_code();
+    } else {
+      return body();
+    }
+  }));
+}
 
 } // namespace rubble::cli

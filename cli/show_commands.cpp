@@ -231,26 +231,9 @@ void register_show_commands(CLI::App& app) {
   report->add_option("--compare-with", r->compare_with,
                      "A second campaign: a paired comparison section (this campaign as A; rubble compare)");
   report->add_option("--compare-db", r->compare_db, "Results database of --compare-with, when not --db");
-  report->callback([r] {
-    try {
-      set_exit_code(report_run(*r));
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      set_exit_code(1);
-    }
-  });
+  report->callback([r] { command_run([r] { return report_run(*r); }); });
 
-  show->callback([a] {
-    try {
-      set_exit_code(show_run(*a));
-    } catch (const ConfigError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      set_exit_code(2);
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      set_exit_code(1);
-    }
-  });
+  show->callback([a] { command_run([a] { return show_run(*a); }); });
 }
 
 } // namespace rubble::cli

@@ -15,26 +15,6 @@
 namespace rubble::cli {
 namespace {
 
-// Exit codes (docs/result.md): 1 internal or I/O error, 2 bad input, 3 numerically unstable run.
-template <class F>
-void run_guarded(F&& body) {
-  try {
-    body();
-  } catch (const RunStopped& e) {
-    std::cerr << "stopped: " << e.what() << "\n";
-    set_exit_code(e.exit_code);
-  } catch (const ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    set_exit_code(2);
-  } catch (const SolverError& e) {
-    std::cerr << "error: unstable run: " << e.what() << "\n";
-    set_exit_code(3);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    set_exit_code(1);
-  }
-}
-
 struct SolveArgs {
   std::string scene;
   std::vector<std::string> overrides;
@@ -116,7 +96,7 @@ void register_solver_commands(CLI::App& app) {
                    "TEST ONLY: stop (exit 75) after this many checkpoints")
       ->group("");
   solve->callback([solve_args] {
-    run_guarded([&] {
+    command_run([&] {
       const SceneParams params = scene_load(solve_args->scene, solve_args->overrides);
       SolveOptions opt;
       opt.out_dir = solve_args->out;
@@ -144,7 +124,7 @@ void register_solver_commands(CLI::App& app) {
                    "Refuse piles estimated to need more memory (default: half of this machine's)")
       ->check(CLI::Range(0.0, 1e9));
   pile->callback([pile_args] {
-    run_guarded([&] {
+    command_run([&] {
       const SceneParams params = scene_load(pile_args->scene, pile_args->overrides);
       // Steps do not matter for a pile; its memory does (N_t: 1e9 must not reach the builder).
       scene_limits_check(params,

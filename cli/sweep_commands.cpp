@@ -86,19 +86,6 @@ void json_print(const Store::Table& t, std::ostream& out) {
   out << rows.dump(2) << "\n";
 }
 
-template <class F>
-void guarded(F&& f) {
-  try {
-    f();
-  } catch (const rubble::ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    set_exit_code(2);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    set_exit_code(1);
-  }
-}
-
 // Search blocks (docs/sweep.md): each group's bracket and Q* estimate, from the campaign file as last run.
 void search_status_print(const Store& store, const std::string& campaign) {
   for (const auto& name : store.campaign_names()) {
@@ -226,7 +213,7 @@ void register_sweep_commands(CLI::App& app) {
   run->add_option("--backoff", run_opt->backoff_s, "TEST ONLY: base retry backoff, s")->group("");
   run->add_option("--heartbeat", run_opt->heartbeat_s, "TEST ONLY: heartbeat interval, s")->group("");
   run->callback([=] {
-    guarded([&] {
+    command_run([&] {
       run_opt->limits.resources.max_memory_bytes = *max_memory_gb * 1e9;
       const auto c = sweep::campaign_load(*campaign_path, run_opt->limits);
       run_opt->db = *db;
@@ -242,7 +229,7 @@ void register_sweep_commands(CLI::App& app) {
       app.add_subcommand("status", "Cases by state, the running campaign's ETA, failures and reasons");
   status->add_option("--db", *db, "Results database")->capture_default_str();
   status->add_option("--campaign", *campaign, "Only this campaign");
-  status->callback([=] { guarded([&] { status_print(*db, *campaign); }); });
+  status->callback([=] { command_run([&] { status_print(*db, *campaign); }); });
 
   auto* results = app.add_subcommand("results", "One row per finished case (P_spin_h inf = no spin)");
   results->add_option("--db", *db, "Results database")->capture_default_str();
@@ -251,7 +238,7 @@ void register_sweep_commands(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"table", "csv", "json"}));
   results->callback([=] {
-    guarded([&] {
+    command_run([&] {
       auto store = Store::open(*db, true);
       campaign_check(store, *db, *campaign);
       const auto t = store.results_table(*campaign);
@@ -271,7 +258,7 @@ void register_sweep_commands(CLI::App& app) {
       ->required();
   query->add_flag("--csv", *csv, "CSV instead of an aligned table");
   query->callback([=] {
-    guarded([&] {
+    command_run([&] {
       auto store = Store::open(*db, true); // SQLITE_OPEN_READONLY: SQLite itself refuses any write
       if (*csv) { // streamed: a large answer is written as it comes, never held whole
         auto line = [](const auto& cells) {

@@ -12,10 +12,13 @@ resamples. docs/measurements.md, section 4e."""
 import argparse
 import json
 import math
+import os
 import random
-import sqlite3
 import sys
 from collections import defaultdict
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import rubble  # noqa: E402
 
 
 def value_at(history, t):
@@ -99,27 +102,30 @@ def k_table(groups, bodies, times, draws=2000, seed=1):
 
 
 def load(db, campaign):
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
-    rows = con.execute(
-        """SELECT c.N_t, c.v_imp_mps, c.P_spin_h, c.replica, r.result_json
-           FROM campaigns k JOIN campaign_cases cc USING (campaign_id) JOIN cases c USING (case_id)
-           JOIN results r USING (case_id)
-           WHERE k.name = ? AND cc.superseded_unix IS NULL""",
-        (campaign,),
-    ).fetchall()
+    """The campaign's runs with an outcome history, through the reader package (python/rubble)."""
+    frame = rubble.results_frame(db, campaign, all_columns=True)
     runs, bodies = [], {"w2": {}}
-    for n_t, v, p, rep, text in rows:
-        result = json.loads(text)
+    for row in frame.itertuples():
+        result = json.loads(row.result_json)
         history = result["outcome"].get("history")
         if history:
-            spin = p if p is not None else math.inf
-            runs.append({"N_t": n_t, "v": v, "P": spin, "replica": rep, "h": history})
+            spin = float(row.P_spin_h)  # inf without spin (results_frame)
+            runs.append({"N_t": int(row.N_t), "v": float(row.v_imp_mps), "P": spin, "replica": int(row.replica),
+                         "h": history})
             b = result["bodies"]
             bodies["mu"] = b["M_p_kg"] * b["M_t_kg"] / (b["M_p_kg"] + b["M_t_kg"])
             bodies["m_tot"] = b["M_p_kg"] + b["M_t_kg"]
             if spin != math.inf:
-                bodies["w2"][(n_t, spin)] = (b["omega_rad_s"] / b["omega_crit_rad_s"]) ** 2
+                bodies["w2"][(int(row.N_t), spin)] = (b["omega_rad_s"] / b["omega_crit_rad_s"]) ** 2
     return runs, bodies
+
+
+def groups_of(runs):
+    """(N_t, v, P) -> replica -> history."""
+    groups = defaultdict(dict)
+    for r in runs:
+        groups[(r["N_t"], r["v"], r["P"])][r["replica"]] = r["h"]
+    return groups
 
 
 def main():
@@ -133,9 +139,7 @@ def main():
     if not runs:
         sys.exit(f"{a.db}: no runs of campaign '{a.campaign}' with an outcome history")
 
-    groups = defaultdict(dict)  # (N_t, v, P) -> replica -> history
-    for r in runs:
-        groups[(r["N_t"], r["v"], r["P"])][r["replica"]] = r["h"]
+    groups = groups_of(runs)
     print(f"{len(runs)} runs with a history, campaign {a.campaign}\n")
     head = " | ".join(f"t = {t:g} t_dyn" for t in a.times)
     print(f"| N_t | v_imp | P_spin (h) | replicas | {head} |")

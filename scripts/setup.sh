@@ -6,7 +6,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 
 packages=(cmake g++ make libeigen3-dev libyaml-cpp-dev libsqlite3-dev libhdf5-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libopenmpi-dev openmpi-bin libxxhash-dev libhwy-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libopenmpi-dev openmpi-bin libxxhash-dev libhwy-dev libboost-dev
   nlohmann-json3-dev hdf5-tools python3-matplotlib python3-numpy
   python3-h5py python3-pandas python3-meshio chromium ffmpeg) # the last five: rubble show/report, python/
 missing=()

@@ -52,6 +52,7 @@ add_library(rubble_solver
   solve.cpp
   solve_result.cpp
 )
+target_link_libraries(rubble_solver PUBLIC Boost::headers)
 target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 # Only version.cpp sees the version, so a new commit recompiles one file, not the library.
 # The version goes through a generated header (rewritten only when it changes), not a per-file definition: a

@@ -1,5 +1,6 @@
 #include "sweep/search.hpp"
 
+#include "solver/core/stats.hpp"
 #include "solver/scene/scene_config.hpp"
 
 #include <algorithm>
@@ -14,18 +15,134 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kMinStepFromVstar = 0.04; // a refining speed's least relative distance from v*
 
-// Two-sided 95% Student t quantile (0.975) for dof degrees of freedom.
-double t975(int dof) {
-  static const double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                                 2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-                                 2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-  if (dof < 1) return std::numeric_limits<double>::infinity();
-  if (dof <= 30) return table[dof - 1];
-  return 1.96 + 2.4 / dof; // within 0.002 of the quantile beyond 30
-}
-
 double speed_round(double v) {
   return std::round(v * 1000.0) / 1000.0;
+}
+
+// The bracket's local fit: a weighted (replica count) regression of the replica means on z = v^2 over the 4
+// speeds nearest the bracket's centre (log distance; the bracket's ends always among them), and z* where it
+// crosses the target (between the bracket's ends, else interpolated between them).
+struct BracketFit {
+  std::vector<SearchPoint> near;
+  stats::LineFit line;
+  double z_star = kNaN;
+};
+
+BracketFit bracket_fit(const std::vector<SearchPoint>& pts, const SearchPoint& a, const SearchPoint& b,
+                       double t) {
+  BracketFit f;
+  const double centre = std::log(a.v_imp_mps * b.v_imp_mps) / 2;
+  f.near = pts;
+  std::stable_sort(f.near.begin(), f.near.end(), [&](const SearchPoint& x, const SearchPoint& y) {
+    return std::abs(std::log(x.v_imp_mps) - centre) < std::abs(std::log(y.v_imp_mps) - centre);
+  });
+  if (f.near.size() > 4) f.near.resize(4);
+  std::vector<double> z, m, w;
+  for (const auto& p : f.near) {
+    z.push_back(p.v_imp_mps * p.v_imp_mps);
+    m.push_back(p.mean);
+    w.push_back(p.n_values);
+  }
+  f.line = stats::line_fit(z, m, w);
+  const double za = a.v_imp_mps * a.v_imp_mps, zb = b.v_imp_mps * b.v_imp_mps;
+  f.z_star = f.line.slope < 0 ? (t - f.line.intercept) / f.line.slope : kNaN;
+  if (!(f.z_star >= za && f.z_star <= zb)) // outside its own bracket: interpolate between the bracket's ends
+    f.z_star = za + (zb - za) * (a.mean - t) / (a.mean - b.mean);
+  return f;
+}
+
+// The fit's relative 95% half-width of z* (= of Q*): noise per unit weight from the larger of the replicas'
+// pooled variance and the residual variance of the means; infinite without a falling slope or any dof.
+double fit_halfwidth(const BracketFit& f, const std::map<double, std::vector<double>>& values) {
+  double pure_ss = 0;
+  int pure_dof = 0;
+  for (const auto& p : f.near) {
+    for (double x : values.at(p.v_imp_mps)) pure_ss += (x - p.mean) * (x - p.mean);
+    pure_dof += p.n_values - 1;
+  }
+  const int resid_dof = static_cast<int>(f.near.size()) - 2;
+  double s2 = kNaN;
+  int dof = 0;
+  if (pure_dof > 0) {
+    s2 = pure_ss / pure_dof;
+    dof = pure_dof;
+  }
+  if (resid_dof > 0 && !(f.line.rss / resid_dof <= s2)) {
+    s2 = f.line.rss / resid_dof;
+    dof = resid_dof;
+  }
+  if (!(f.line.slope < 0 && std::isfinite(s2))) return std::numeric_limits<double>::infinity();
+  return stats::t_quantile(0.975, dof) * std::sqrt(f.line.crossing_variance(f.z_star, s2)) / f.z_star;
+}
+
+// Replica k is the same target at every speed, and a pile is stronger or weaker at all of them
+// (docs/measurements.md, section 1): the runs are not independent, the R replicas are. Model each pile as a
+// shift: one slope shared by all replicas (fitted within replicas) and an offset per replica, which gives R
+// crossings z*_k. Their spread over sqrt(R), plus the shared slope's own error carried to the mean crossing:
+// the relative 95% half-width (t with R - 1 dof); infinite until two replicas have runs near the bracket and
+// the slope falls. (A slope per replica, fitted to its few runs close to v*, measured mostly run noise:
+// docs/measurements.md, section 2.)
+double replica_halfwidth(const BracketFit& f, int replicas, const std::vector<SearchObservation>& obs,
+                         double t) {
+  struct Sums {
+    int n = 0;
+    double z = 0, f = 0;
+  };
+  std::vector<Sums> per(replicas);
+  std::vector<std::tuple<int, double, double>> runs; // replica, z, M_LR
+  for (const auto& o : obs) {
+    if (o.replica < 0 || o.replica >= replicas || !o.finished || !std::isfinite(o.M_LR)) continue;
+    for (const auto& p : f.near)
+      if (speed_round(o.v_imp_mps) == p.v_imp_mps) {
+        const double z = p.v_imp_mps * p.v_imp_mps;
+        runs.emplace_back(o.replica, z, o.M_LR);
+        per[o.replica].n += 1;
+        per[o.replica].z += z;
+        per[o.replica].f += o.M_LR;
+      }
+  }
+  // Replicas with a finished run near the bracket (a replica whose runs all failed there drops out).
+  const int used =
+      static_cast<int>(std::count_if(per.begin(), per.end(), [](const Sums& pk) { return pk.n > 0; }));
+  double szz = 0, szf = 0;
+  for (const auto& [k, z, m] : runs) {
+    const double dz = z - per[k].z / per[k].n;
+    szz += dz * dz;
+    szf += dz * (m - per[k].f / per[k].n);
+  }
+  if (!(used >= 2 && szz > 0 && szf < 0)) return std::numeric_limits<double>::infinity();
+  const double c1 = szf / szz;
+  double res_ss = 0;
+  for (const auto& [k, z, m] : runs) {
+    const double r = m - per[k].f / per[k].n - c1 * (z - per[k].z / per[k].n);
+    res_ss += r * r;
+  }
+  const int res_dof = static_cast<int>(runs.size()) - used - 1;
+  std::vector<double> z_k;
+  double dm_dc = 0; // d(mean crossing)/d(slope)
+  for (const auto& pk : per) {
+    if (pk.n == 0) continue;
+    z_k.push_back(pk.z / pk.n + (t - pk.f / pk.n) / c1);
+    dm_dc -= (t - pk.f / pk.n) / (c1 * c1) / used;
+  }
+  double m = 0, ss = 0;
+  for (double z : z_k) m += z;
+  m /= used;
+  for (double z : z_k) ss += (z - m) * (z - m);
+  double var = ss / (used - 1) / used;
+  if (res_dof > 0) var += dm_dc * dm_dc * (res_ss / res_dof) / szz;
+  return stats::t_quantile(0.975, used - 1) * std::sqrt(var) / f.z_star;
+}
+
+// Q* ~ v^2: h is half the relative width in v, and at least 4% so that the speeds near v* keep a lever arm
+// for the slope (speeds crowded within 1-2% of v* measured run noise, not the slope); on the side with fewer
+// speeds, within the speeds run so far (bracketing extends the range).
+double next_speed(const BracketFit& f, const SearchState& s, const std::vector<SearchPoint>& pts) {
+  const double h = std::clamp(0.5 * s.rel_halfwidth, kMinStepFromVstar, 0.1);
+  int n_above = 0, n_below = 0;
+  for (const auto& p : f.near) (p.v_imp_mps > s.v_star_mps ? n_above : n_below) += 1;
+  const double v_next = s.v_star_mps * (n_above < n_below ? 1 + h : 1 - h);
+  return std::clamp(v_next, pts.front().v_imp_mps, pts.back().v_imp_mps);
 }
 
 } // namespace
@@ -103,131 +220,19 @@ SearchState search_step(const SearchSpec& spec, int replicas, const std::vector<
   const SearchPoint& b = *below;
   s.bracket_lo_mps = a.v_imp_mps;
   s.bracket_hi_mps = b.v_imp_mps;
-  // The 4 speeds nearest the bracket's centre (log distance): the bracket's ends always among them.
-  const double centre = std::log(a.v_imp_mps * b.v_imp_mps) / 2;
-  std::vector<SearchPoint> near = pts;
-  std::stable_sort(near.begin(), near.end(), [&](const SearchPoint& x, const SearchPoint& y) {
-    return std::abs(std::log(x.v_imp_mps) - centre) < std::abs(std::log(y.v_imp_mps) - centre);
-  });
-  if (near.size() > 4) near.resize(4);
-  double W = 0, Z = 0, F = 0;
-  for (const auto& p : near) {
-    W += p.n_values;
-    Z += p.n_values * p.v_imp_mps * p.v_imp_mps;
-    F += p.n_values * p.mean;
-  }
-  const double zbar = Z / W, fbar = F / W;
-  double Szz = 0, Szf = 0;
-  for (const auto& p : near) {
-    const double z = p.v_imp_mps * p.v_imp_mps;
-    Szz += p.n_values * (z - zbar) * (z - zbar);
-    Szf += p.n_values * (z - zbar) * (p.mean - fbar);
-  }
-  const double slope = Szf / Szz, intercept = fbar - slope * zbar;
-  const double za = a.v_imp_mps * a.v_imp_mps, zb = b.v_imp_mps * b.v_imp_mps;
-  double z_star = slope < 0 ? (t - intercept) / slope : kNaN;
-  if (!(z_star >= za && z_star <= zb)) // outside its own bracket: interpolate between the bracket's ends
-    z_star = za + (zb - za) * (a.mean - t) / (a.mean - b.mean);
-  s.v_star_mps = std::sqrt(z_star);
-  s.qstar_J_kg = q_per_v2 * z_star;
-  // Noise per unit weight: the replicas' pooled variance, or the residual variance of the means.
-  double pure_ss = 0, resid_ss = 0;
-  int pure_dof = 0;
-  const int resid_dof = static_cast<int>(near.size()) - 2;
-  for (const auto& p : near) {
-    for (double x : values[p.v_imp_mps]) pure_ss += (x - p.mean) * (x - p.mean);
-    pure_dof += p.n_values - 1;
-    const double r = p.mean - (intercept + slope * p.v_imp_mps * p.v_imp_mps);
-    resid_ss += p.n_values * r * r;
-  }
-  double s2 = kNaN;
-  int dof = 0;
-  if (pure_dof > 0) {
-    s2 = pure_ss / pure_dof;
-    dof = pure_dof;
-  }
-  if (resid_dof > 0 && !(resid_ss / resid_dof <= s2)) {
-    s2 = resid_ss / resid_dof;
-    dof = resid_dof;
-  }
-  if (slope < 0 && std::isfinite(s2)) {
-    const double dz = z_star - zbar;
-    const double se_z = std::sqrt(s2 / (slope * slope) * (1.0 / W + dz * dz / Szz));
-    s.rel_halfwidth = t975(dof) * se_z / z_star;
-  }
-  // Replica k is the same target at every speed, and a pile is stronger or weaker at all of them
-  // (docs/measurements.md, section 1): the runs are not independent, the R replicas are. Model each pile
-  // as a shift: one slope shared by all replicas (fitted within replicas) and an offset per replica, which
-  // gives R crossings z*_k. Their spread over sqrt(R), plus the shared slope's own error carried to the mean
-  // crossing, bounds the uncertainty from below when it is the larger. (A slope per replica, fitted to its
-  // few runs close to v*, measured mostly run noise: docs/measurements.md, section 2.)
-  if (replicas >= 2 && slope < 0) {
-    struct Sums {
-      int n = 0;
-      double z = 0, f = 0;
-    };
-    std::vector<Sums> per(replicas);
-    std::vector<std::tuple<int, double, double>> runs; // replica, z, M_LR
-    for (const auto& o : obs) {
-      if (o.replica < 0 || o.replica >= replicas || !o.finished || !std::isfinite(o.M_LR)) continue;
-      for (const auto& p : near)
-        if (speed_round(o.v_imp_mps) == p.v_imp_mps) {
-          const double z = p.v_imp_mps * p.v_imp_mps;
-          runs.emplace_back(o.replica, z, o.M_LR);
-          per[o.replica].n += 1;
-          per[o.replica].z += z;
-          per[o.replica].f += o.M_LR;
-        }
-    }
-    // Replicas with a finished run near the bracket (a replica whose runs all failed there drops out).
-    const int used =
-        static_cast<int>(std::count_if(per.begin(), per.end(), [](const Sums& pk) { return pk.n > 0; }));
-    double szz = 0, szf = 0;
-    for (const auto& [k, z, f] : runs) {
-      const double dz = z - per[k].z / per[k].n;
-      szz += dz * dz;
-      szf += dz * (f - per[k].f / per[k].n);
-    }
-    if (used >= 2 && szz > 0 && szf < 0) {
-      const double c1 = szf / szz;
-      double res_ss = 0;
-      for (const auto& [k, z, f] : runs) {
-        const double r = f - per[k].f / per[k].n - c1 * (z - per[k].z / per[k].n);
-        res_ss += r * r;
-      }
-      const int res_dof = static_cast<int>(runs.size()) - used - 1;
-      std::vector<double> z_k;
-      double dm_dc = 0; // d(mean crossing)/d(slope)
-      for (const auto& pk : per) {
-        if (pk.n == 0) continue;
-        z_k.push_back(pk.z / pk.n + (t - pk.f / pk.n) / c1);
-        dm_dc -= (t - pk.f / pk.n) / (c1 * c1) / used;
-      }
-      double m = 0, ss = 0;
-      for (double z : z_k) m += z;
-      m /= used;
-      for (double z : z_k) ss += (z - m) * (z - m);
-      double var = ss / (used - 1) / used;
-      if (res_dof > 0) var += dm_dc * dm_dc * (res_ss / res_dof) / szz;
-      const double rel = t975(used - 1) * std::sqrt(var) / z_star;
-      if (!(rel <= s.rel_halfwidth)) s.rel_halfwidth = rel;
-    } else {
-      s.rel_halfwidth =
-          std::numeric_limits<double>::infinity(); // not yet two replicas with runs, or no slope
-    }
+  const BracketFit fit = bracket_fit(pts, a, b, t);
+  s.v_star_mps = std::sqrt(fit.z_star);
+  s.qstar_J_kg = q_per_v2 * fit.z_star;
+  s.rel_halfwidth = fit_halfwidth(fit, values);
+  if (replicas >= 2 && fit.line.slope < 0) {
+    const double rel = replica_halfwidth(fit, replicas, obs, t);
+    if (!(rel <= s.rel_halfwidth)) s.rel_halfwidth = rel; // the larger of the two
   }
   if (s.rel_halfwidth <= spec.rel_tol) {
     s.phase = waiting ? "waiting" : "converged";
     return s;
   }
-  // Q* ~ v^2: h is half the relative width in v, and at least 4% so that the speeds near v* keep a lever
-  // arm for the slope (speeds crowded within 1-2% of v* measured run noise, not the slope).
-  const double h = std::clamp(0.5 * s.rel_halfwidth, kMinStepFromVstar, 0.1);
-  int n_above = 0, n_below = 0;
-  for (const auto& p : near) (p.v_imp_mps > s.v_star_mps ? n_above : n_below) += 1;
-  double v_next = s.v_star_mps * (n_above < n_below ? 1 + h : 1 - h);
-  v_next = std::clamp(v_next, pts.front().v_imp_mps, pts.back().v_imp_mps); // bracketing extends the range
-  propose({v_next}, "refining");
+  propose({next_speed(fit, s, pts)}, "refining");
   return s;
 }
 

@@ -1,6 +1,7 @@
 // Q* estimators and the spin law on synthetic campaigns with known answers.
 #include "analysis/spin.hpp"
 #include "analysis/summary.hpp"
+#include "solver/core/stats.hpp"
 #include "tests/analysis/synthetic.hpp"
 
 #include <cmath>
@@ -170,3 +171,36 @@ TEST(Spin, KUncertaintyCoversTheTruthWithNoise) {
 
 } // namespace
 } // namespace rubble::analysis
+
+TEST(Stats, StudentTAgainstClosedForms) {
+  // dof 1 (Cauchy): t = tan(pi (p - 1/2)); dof 2: t = (2p - 1) / sqrt(2 p (1 - p)); large dof: the normal's
+  // 1.959964. Boost.Math is exact to ~1e-15; 1e-12 leaves room for the closed forms' own rounding.
+  for (double p : {0.9, 0.975, 0.995}) {
+    EXPECT_NEAR(rubble::stats::t_quantile(p, 1), std::tan(M_PI * (p - 0.5)),
+                1e-12 * rubble::stats::t_quantile(p, 1));
+    EXPECT_NEAR(rubble::stats::t_quantile(p, 2), (2 * p - 1) / std::sqrt(2 * p * (1 - p)), 1e-12);
+  }
+  EXPECT_NEAR(rubble::stats::t_quantile(0.975, 100000), 1.959964, 1e-4);
+  EXPECT_TRUE(std::isinf(rubble::stats::t_quantile(0.975, 0)));
+}
+
+TEST(Stats, WeightedLineFitAndItsCrossing) {
+  // y = 2 - 0.5 x exactly: the fit returns it for any weights; a weight of 0 drops a point.
+  const std::vector<double> x{1, 2, 3, 4}, y{1.5, 1.0, 0.5, 0.0};
+  const auto f = rubble::stats::line_fit(x, y, {1, 2, 3, 4});
+  EXPECT_NEAR(f.slope, -0.5, 1e-14);
+  EXPECT_NEAR(f.intercept, 2.0, 1e-14);
+  EXPECT_NEAR(f.crossing(0.5), 3.0, 1e-14);
+  EXPECT_NEAR(f.rss, 0.0, 1e-28);
+  EXPECT_NEAR(f.W, 10.0, 0);
+  EXPECT_NEAR(f.x_mean, 3.0, 1e-14); // (1 + 4 + 9 + 16) / 10
+  auto y2 = y;
+  y2[0] = 99;
+  const auto g = rubble::stats::line_fit(x, y2, {0, 1, 1, 1});
+  EXPECT_NEAR(g.slope, -0.5, 1e-14);
+  // The crossing's variance by hand for unit weights: s2 / b^2 (1/n + (x_c - x_mean)^2 / Sxx).
+  const auto u = rubble::stats::line_fit(x, y);
+  EXPECT_NEAR(u.crossing_variance(4.0, 0.01), 0.01 / 0.25 * (0.25 + 1.5 * 1.5 / 5.0), 1e-15);
+  EXPECT_NEAR(u.intercept_variance(0.01), 0.01 * (0.25 + 2.5 * 2.5 / 5.0), 1e-15);
+  EXPECT_FALSE(rubble::stats::line_fit({2, 2}, {1, 0}).has_slope());
+}

@@ -89,7 +89,9 @@ TEST(Ladder, ScatterBeyondTheIntervalsWidensTheLimitsInterval) {
   ASSERT_GT(noisy.chi2 / noisy.dof, 1);
   const double known = clean.stderr_limit; // the weights alone: same for both
   EXPECT_NEAR(noisy.stderr_limit, known * std::sqrt(noisy.chi2 / noisy.dof), 1e-12);
-  EXPECT_NEAR((noisy.limit_ci.hi - noisy.limit_ci.lo) / 2, 4.303 * noisy.stderr_limit, 1e-9); // t(2, 0.975)
+  // t(2, 0.975) in closed form: (2p - 1) / sqrt(2 p (1 - p)) = 4.3027
+  const double t2 = 0.95 / std::sqrt(2 * 0.975 * 0.025);
+  EXPECT_NEAR((noisy.limit_ci.hi - noisy.limit_ci.lo) / 2, t2 * noisy.stderr_limit, 1e-9);
 }
 
 TEST(Ladder, LimitIntervalCoversTheTruth) {

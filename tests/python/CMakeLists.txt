@@ -9,7 +9,7 @@ set(PY_ENV "PYTHONPATH=${CMAKE_SOURCE_DIR}/python" "RUBBLE_BINARY=$<TARGET_FILE:
 add_test(NAME python_fixture COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/make_fixture.py)
 set_tests_properties(python_fixture PROPERTIES FIXTURES_SETUP python_case ENVIRONMENT "${PY_ENV}"
   LABELS python TIMEOUT 300)
-foreach(t reader xdmf show report install compare escape_origin)
+foreach(t reader xdmf show report install compare escape_origin outcome_history)
   add_test(NAME python_${t} COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
   set_tests_properties(python_${t} PROPERTIES FIXTURES_REQUIRED python_case ENVIRONMENT "${PY_ENV}"
     LABELS python SKIP_RETURN_CODE 77 TIMEOUT 300)
@@ -17,9 +17,6 @@ endforeach()
 # scripts/spin_limit.py's formulas against closed forms: no fixture needed.
 add_test(NAME python_spin_limit COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_spin_limit.py)
 set_tests_properties(python_spin_limit PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)
-# scripts/outcome_history.py's estimator against closed forms: no fixture needed.
-add_test(NAME python_outcome_history COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_outcome_history.py)
-set_tests_properties(python_outcome_history PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)
 # The docs name files and functions that exist (tests/python/test_docs_names.py): no fixture needed.
 add_test(NAME python_docs_names COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_names.py ${CMAKE_SOURCE_DIR})
 set_tests_properties(python_docs_names PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 60)

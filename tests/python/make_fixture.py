@@ -1,6 +1,6 @@
 """The fixture of the Python tests: one solved tiny scene with a short snapshot series (8 frames) (FIX/case), and a
-results database (FIX/runs.sqlite) holding the three-case campaign tiny2 and the imported published-style
-table as campaign pub. A few seconds."""
+results database (FIX/runs.sqlite) holding the three-case campaign tiny2, the eight-case tinyhist (with outcome
+histories) and the imported published-style table as campaign pub. A few seconds."""
 import os
 import shutil
 import sys
@@ -18,6 +18,7 @@ run("solve", os.path.join(SRC, "campaigns/scenes/tiny.yaml"), "--set", "N_t=100"
     "--set", "snapshot_frames=8", "--threads", "1", "--quiet", "--out", CASE)
 run("run", os.path.join(SRC, "tests/python/data/tiny2.yaml"), "--db", DB, "--jobs", "2")
 run("run", os.path.join(SRC, "tests/python/data/tiny2u.yaml"), "--db", DB, "--jobs", "2")
+run("run", os.path.join(SRC, "tests/python/data/tinyhist.yaml"), "--db", DB, "--jobs", "2")
 table = os.path.join(SRC, "tests/analysis/data/published_style.csv")
 run("import", table, "--db", DB, "--campaign", "pub")
 print("fixture ready:", FIX)

@@ -1,5 +1,5 @@
 """scripts/outcome_history.py: the time lookup, the line estimator's Q* and K against closed forms, on
-synthetic histories (no solver runs)."""
+synthetic histories, and K at the end against `rubble analyze` on the fixture's tinyhist runs."""
 import math
 import os
 import sys
@@ -43,6 +43,25 @@ def test_k_matches_the_closed_form():
     assert abs(k - (1.0 - 81.0 / 100.0) / w2) < 1e-12
 
 
+def test_k_at_the_end_equals_rubble_analyze():
+    # The fixture's tinyhist campaign (real runs; each history ends with the final outcome): the script's K at
+    # a time past every run's end is the study's line K that `rubble analyze` fits to the same outcomes.
+    import json
+    import tempfile
+
+    from common import DB, run
+
+    runs, bodies = oh.load(DB, "tinyhist")
+    assert len(runs) == 8, len(runs)
+    groups = oh.groups_of(runs)
+    k = oh.k_at(groups, bodies, 50, 3.0, [0, 1], 1e9)
+    with tempfile.TemporaryDirectory() as out:
+        run("analyze", "--db", DB, "--campaign", "tinyhist", "--out", out)
+        summary = json.load(open(os.path.join(out, "summary.json")))
+    expected = summary["spin"]["K_vline"]["value"]
+    assert math.isfinite(k) and abs(k - expected) <= 1e-9 * max(1.0, abs(expected)), (k, expected)
+
+
 if __name__ == "__main__":
     main([test_value_at_takes_the_last_record_not_after_t, test_line_qstar_crosses_one_half,
-          test_k_matches_the_closed_form])
+          test_k_matches_the_closed_form, test_k_at_the_end_equals_rubble_analyze])

@@ -57,7 +57,7 @@ def test_results_frame():
     shared = rubble.results_frame(DB, "tiny2u")  # two of tiny2's cases, in a second campaign
     assert len(shared) == 2
     both = rubble.results_frame(DB)
-    assert len(both) == len(df) + len(pub) + len(shared)
+    assert len(both) == len(df) + len(pub) + len(shared) + len(rubble.results_frame(DB, "tinyhist"))
     try:
         rubble.results_frame(DB, "nope")
         raise AssertionError("no error for an unknown campaign")
