@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
+#include <cstdlib>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <iostream>
@@ -29,6 +31,8 @@ std::string message_bounded(std::string text) {
 } // namespace
 
 int main(int argc, char** argv) {
+  // A file size limit makes writes fail (EFBIG, an OutputFull: exit 4) instead of killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     rubble::simd::target_from_environment(); // RUBBLE_SIMD=AVX2 etc. (docs/performance.md)
   } catch (const std::invalid_argument& e) {
@@ -66,5 +70,14 @@ int main(int argc, char** argv) {
               << "COMMAND --help their options)\n";
     return 2;
   }
-  return rubble::cli::exit_code();
+  const int rc = rubble::cli::exit_code();
+  if (rc != 0) {
+    // A failed run may leave an HDF5 file whose close failed (a full disk); HDF5's atexit clean-up, installed
+    // when its library was first used (static initialisers, before main), would crash on it. Everything else
+    // is closed by its owner: leave without the atexit handlers.
+    std::cout.flush();
+    std::cerr.flush();
+    std::_Exit(rc);
+  }
+  return 0;
 }

@@ -420,11 +420,18 @@ nlohmann::json solve_run(const SceneParams& s, const SolveOptions& opt) {
   phases.outcome = loop.t_outcome + seconds_since(t0);
   for (const auto& w : sim.warnings()) warnings.push_back(w);
   nlohmann::json result = solve_result_document(setup, sim, loop, outcome, effects, stop_reason, warnings);
-  phases.output = run_final_write(opt.out_dir, sim, outcome, snapshots);
-  phases.snapshots = snapshots.seconds();
-  result["timing"] =
-      solve_timing_json(phases, sim, n, seconds_since(t_start) + loop.wall_before_s, resumed_from_step);
-  result_write(opt.out_dir, result);
+  try { // all or nothing: a run whose result.json cannot be written leaves no final.h5 either
+    phases.output = run_final_write(opt.out_dir, sim, outcome, snapshots);
+    phases.snapshots = snapshots.seconds();
+    result["timing"] =
+        solve_timing_json(phases, sim, n, seconds_since(t_start) + loop.wall_before_s, resumed_from_step);
+    result_write(opt.out_dir, result);
+  } catch (...) {
+    std::error_code ec;
+    for (const char* name : {"final.h5", "final.xdmf", "result.json"})
+      std::filesystem::remove(opt.out_dir / name, ec);
+    throw;
+  }
   std::filesystem::remove(checkpoint_path); // the run is done: nothing to resume
   say(fmt::format("done: M_LR/M_tot = {:.4f}, {} steps in {:.1f} s ({:.3g} particle-steps/s), energy drift "
                   "{:.2e}, max overlap {:.2f}% r",

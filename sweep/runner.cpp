@@ -57,6 +57,8 @@ std::string exit_text(int code) {
     return "exit 2 (bad input)";
   case 3:
     return "exit 3 (numerically unstable)";
+  case 4:
+    return "exit 4 (output not written: disk full or file size limit)";
   case 127:
     return "exit 127 (solver could not be executed)";
   default:
@@ -315,6 +317,7 @@ void Scheduler::recover_stale() {
 }
 
 std::unique_ptr<Scheduler::Job> Scheduler::next() {
+  if (!output_full_.empty()) return nullptr; // every case would fail the same way until space is freed
   const double now = monotonic_time();
   for (auto it = queue_.begin(); it != queue_.end(); ++it) {
     if (it->not_before > now) continue;
@@ -426,6 +429,15 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
   a.error = why;
   // Bad input (exit 2) and an unstable run (exit 3) are deterministic: they would fail again the same way.
   // A timeout would too, unless the case left a checkpoint to resume from. Signals, I/O errors may pass.
+  // Output full (exit 4): the case is not at fault and would fail the same way until space is freed; it goes
+  // back to pending, and no further case starts.
+  if (!o.timed_out && !o.signal && o.exit_code == 4) {
+    store_.attempt_record(a, "pending", nullptr);
+    if (output_full_.empty()) output_full_ = why;
+    progress_line(
+        fmt::format("STOP    {} ({}): {}; no further case starts", job.case_id, case_label(k), why));
+    return;
+  }
   const bool deterministic = !o.timed_out && !o.signal && (o.exit_code == 2 || o.exit_code == 3);
   const bool resumable = std::filesystem::exists(job.dir / "checkpoint.bin");
   const bool retry = !deterministic && (!o.timed_out || resumable) && job.attempt <= opt_.retries;
@@ -467,7 +479,7 @@ void Scheduler::lost(const Job& job, const std::string& why) {
 }
 
 bool Scheduler::all_done() const {
-  return queue_.empty() && running_.empty();
+  return (queue_.empty() || !output_full_.empty()) && running_.empty();
 }
 
 double Scheduler::eta_s() const {
@@ -517,14 +529,20 @@ void Scheduler::tick() {
 
 int Scheduler::exit_code() const {
   if (run_control_interrupted()) return kRunInterrupted;
+  if (!output_full_.empty()) return kRunOutputFull;
   return failed_ ? kRunSomeFailed : kRunOk;
 }
 
 void Scheduler::end(const std::string& how) {
+  const std::string ended = output_full_.empty() ? how : "stopped (output full)";
   store_.run_update(run_id_, 0, spc_);
-  store_.run_end(run_id_, how);
+  store_.run_end(run_id_, ended);
   progress_line(
-      fmt::format("{}: {}/{} done ({} recovered), {} failed", how, done_, total_, recovered_, failed_));
+      fmt::format("{}: {}/{} done ({} recovered), {} failed", ended, done_, total_, recovered_, failed_));
+  if (!output_full_.empty())
+    progress_line(fmt::format("stopped: {}; {} case(s) still pending: free space, then `rubble run` again "
+                              "continues (finished results are kept)",
+                              output_full_, total_ - done_ - recovered_ - failed_));
 }
 
 namespace {

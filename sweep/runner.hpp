@@ -49,7 +49,9 @@ std::string result_problem(const std::string& case_id, const nlohmann::json& res
 int db_lock_take(const std::filesystem::path& db);
 
 // Process exit codes of `rubble run`.
-constexpr int kRunOk = 0, kRunSomeFailed = 1, kRunBadInput = 2, kRunInterrupted = 130;
+// kRunOutputFull: a case could not write its output (disk full, quota or file size limit): the run stopped
+// starting cases; the unfinished ones stay pending for the next `rubble run`.
+constexpr int kRunOk = 0, kRunSomeFailed = 1, kRunBadInput = 2, kRunOutputFull = 4, kRunInterrupted = 130;
 
 // Where a case's files live: <db dir>/<db stem>.cases/<case_id>/.
 std::filesystem::path case_dir(const std::filesystem::path& db, const std::string& case_id);
@@ -86,7 +88,7 @@ public:
   Store::Attempt attempt_base(const Job& job, const ChildOutcome& o) const;
   void interrupted(const Job& job, const ChildOutcome& o); // back to pending, not counted
   void lost(const Job& job, const std::string& why);       // its worker died: re-queued now, not counted
-  bool all_done() const;                                   // nothing queued and nothing running
+  bool all_done() const; // nothing queued (or the output is full) and nothing running
   bool anything_queued() const { return !queue_.empty(); }
   void tick(); // heartbeat and progress; call often
   int exit_code() const;
@@ -119,7 +121,8 @@ private:
   std::vector<Queued> queue_;             // sorted by cost, largest first
   std::map<std::string, double> running_; // case id -> monotonic start
   int total_ = 0, done_ = 0, failed_ = 0, recovered_ = 0;
-  double spc_ = 0; // thread-seconds per particle-step, measured (or the prior)
+  std::string output_full_; // why a case could not write its output: no case starts after it
+  double spc_ = 0;          // thread-seconds per particle-step, measured (or the prior)
   double last_heartbeat_ = 0, last_draw_ = 0;
   bool tty_ = false;
 };

@@ -10,10 +10,21 @@
 #include <vector>
 
 namespace rubble {
+bool errno_means_full(int err) {
+  return err == ENOSPC || err == EDQUOT || err == EFBIG;
+}
+
+const char* output_full_advice(int err) {
+  return err == EFBIG ? " (file size limit, ulimit -f: raise it, then run again)"
+                      : " (disk full: free space, then run again)";
+}
+
 namespace {
 
-std::runtime_error file_error(const std::filesystem::path& path, const std::string& what, int err) {
-  return std::runtime_error(path.string() + ": " + what + ": " + std::strerror(err));
+[[noreturn]] void file_fail(const std::filesystem::path& path, const std::string& what, int err) {
+  const std::string text = path.string() + ": " + what + ": " + std::strerror(err);
+  if (errno_means_full(err)) throw OutputFull(text + output_full_advice(err));
+  throw std::runtime_error(text);
 }
 
 std::filesystem::path file_directory(const std::filesystem::path& path) {
@@ -31,8 +42,7 @@ int file_create_temp(const std::filesystem::path& path, std::filesystem::path& t
   std::vector<char> buf(name.begin(), name.end());
   buf.push_back('\0');
   const int fd = ::mkstemp(buf.data());
-  if (fd < 0)
-    throw file_error(path, "cannot create a temporary file in " + file_directory(path).string(), errno);
+  if (fd < 0) file_fail(path, "cannot create a temporary file in " + file_directory(path).string(), errno);
   temp = std::filesystem::path(buf.data());
   return fd;
 }
@@ -59,7 +69,7 @@ void file_write_all(int fd, std::string_view contents, const std::filesystem::pa
     const ssize_t n = ::write(fd, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw file_error(path, "write failed", errno);
+      file_fail(path, "write failed", errno);
     }
     p += n;
     left -= static_cast<std::size_t>(n);
@@ -74,11 +84,11 @@ void file_write_atomic(const std::filesystem::path& path, std::string_view conte
   try {
     file_set_mode(fd, path);
     file_write_all(fd, contents, path);
-    if (::fsync(fd) != 0) throw file_error(path, "fsync failed", errno);
+    if (::fsync(fd) != 0) file_fail(path, "fsync failed", errno);
     const int rc = ::close(fd);
     fd = -1;
-    if (rc != 0) throw file_error(path, "close failed", errno);
-    if (::rename(temp.c_str(), path.c_str()) != 0) throw file_error(path, "rename failed", errno);
+    if (rc != 0) file_fail(path, "close failed", errno);
+    if (::rename(temp.c_str(), path.c_str()) != 0) file_fail(path, "rename failed", errno);
   } catch (...) {
     if (fd >= 0) ::close(fd);
     ::unlink(temp.c_str());
@@ -102,12 +112,12 @@ void AtomicPath::commit() {
     throw std::runtime_error(target_.string() + ": AtomicPath::commit called after commit or failure");
   try {
     const int fd = ::open(temp_.c_str(), O_RDWR);
-    if (fd < 0) throw file_error(target_, "cannot reopen temporary file " + temp_.string(), errno);
+    if (fd < 0) file_fail(target_, "cannot reopen temporary file " + temp_.string(), errno);
     const int sync_rc = ::fsync(fd);
     const int sync_err = errno;
     ::close(fd);
-    if (sync_rc != 0) throw file_error(target_, "fsync failed", sync_err);
-    if (::rename(temp_.c_str(), target_.c_str()) != 0) throw file_error(target_, "rename failed", errno);
+    if (sync_rc != 0) file_fail(target_, "fsync failed", sync_err);
+    if (::rename(temp_.c_str(), target_.c_str()) != 0) file_fail(target_, "rename failed", errno);
   } catch (...) {
     ::unlink(temp_.c_str());
     temp_.clear(); // nothing left for the destructor to remove

@@ -1,5 +1,8 @@
 #include "solver/io/hdf5_layer.hpp"
 
+#include "solver/io/atomic_file.hpp"
+
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 
@@ -22,17 +25,22 @@ std::string h5_error_text() {
   return text.empty() ? "HDF5 error" : text;
 }
 
-std::runtime_error h5_error(const std::filesystem::path& path, const std::string& what) {
-  return std::runtime_error(path.string() + ": " + what + ": " + h5_error_text());
+void h5_fail(const std::filesystem::path& path, const std::string& what) {
+  const int err = errno; // the failed write's, before the error stack is walked
+  const std::string reason = h5_error_text();
+  // A full disk: the system's reason alone (HDF5's text for it is a multi-line dump of the write call).
+  if (errno_means_full(err))
+    throw OutputFull(path.string() + ": " + what + ": " + std::strerror(err) + output_full_advice(err));
+  throw std::runtime_error(path.string() + ": " + what + ": " + reason);
 }
 
 H5Id h5_check(hid_t id, herr_t (*closer)(hid_t), const std::filesystem::path& path, const std::string& what) {
-  if (id < 0) throw h5_error(path, what);
+  if (id < 0) h5_fail(path, what);
   return H5Id(id, closer);
 }
 
 void h5_check(herr_t rc, const std::filesystem::path& path, const std::string& what) {
-  if (rc < 0) throw h5_error(path, what);
+  if (rc < 0) h5_fail(path, what);
 }
 
 std::string hash_hex(XXH64_hash_t h) {
@@ -187,10 +195,10 @@ H5Id file_create_in_memory(const std::filesystem::path& path) {
 std::string file_image(hid_t file, const std::filesystem::path& path) {
   h5_check(H5Fflush(file, H5F_SCOPE_GLOBAL), path, "cannot flush HDF5 file");
   const ssize_t size = H5Fget_file_image(file, nullptr, 0);
-  if (size < 0) throw h5_error(path, "cannot get the HDF5 file image");
+  if (size < 0) h5_fail(path, "cannot get the HDF5 file image");
   std::string image(static_cast<std::size_t>(size), '\0');
   if (H5Fget_file_image(file, image.data(), image.size()) != size)
-    throw h5_error(path, "cannot copy the HDF5 file image");
+    h5_fail(path, "cannot copy the HDF5 file image");
   return image;
 }
 
@@ -210,7 +218,7 @@ void checksum_verify(hid_t loc, const Checksum& sum, const std::filesystem::path
 }
 
 void file_close(H5Id& file, const std::filesystem::path& path) {
-  if (file.close() < 0) throw h5_error(path, "cannot close HDF5 file");
+  if (file.close() < 0) h5_fail(path, "cannot close HDF5 file");
 }
 
 } // namespace rubble::h5

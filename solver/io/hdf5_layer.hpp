@@ -24,7 +24,9 @@ static_assert(std::endian::native == std::endian::little, "hdf5_io checksums ass
 void h5_quiet();
 // The most specific message on HDF5's error stack (the innermost entry), then clear the stack.
 std::string h5_error_text();
-std::runtime_error h5_error(const std::filesystem::path& path, const std::string& what);
+// Throws for a failed HDF5 call: OutputFull (atomic_file.hpp) when the system's reason is a full disk, quota
+// or file size limit, else std::runtime_error; both name the path, what failed and HDF5's reason.
+[[noreturn]] void h5_fail(const std::filesystem::path& path, const std::string& what);
 
 // Owns one HDF5 identifier.
 class H5Id {

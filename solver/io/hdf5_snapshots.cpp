@@ -64,6 +64,8 @@ void SnapshotWriter::append(std::int64_t step, double time_s, const Particles& p
   attr_write(g.get(), "step", step, s.path);
   attr_write(g.get(), "time_s", time_s, s.path);
   attr_write(g.get(), "xxh64", sum.hex(), s.path);
+  // Flushed frame by frame: a full disk is an error at the frame that hits it, not at the end of the run.
+  h5_check(H5Fflush(s.file.get(), H5F_SCOPE_LOCAL), s.path, "cannot write frame " + name);
   ++s.count;
 }
 
