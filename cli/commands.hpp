@@ -18,11 +18,11 @@ int exit_code();
 
 // The exit codes of every command (docs/result.md "Exit codes"); a command may add its own above 3 (analyze's
 // 3 is "figures missing", a stopped run 75 or 128 + signal).
-inline constexpr int exit_failure = 1, exit_bad_input = 2, exit_unstable = 3, exit_output_full = 4;
+inline constexpr int exit_failure = 1, exit_bad_input = 2, exit_unstable = 3;
 
 // Runs a command body and returns its exit code: what it returns, or from what it throws, the one mapping for
-// every command: RunStopped its own code, ConfigError 2 (bad input), SolverError 3 (an unstable run),
-// OutputFull 4 (disk, quota or file size limit full), any other exception 1; each with its message on stderr.
+// every command: RunStopped its own code, ConfigError 2 (bad input), SolverError 3 (an unstable run), any
+// other exception 1 (I/O and environment, a full disk included); each with its message on stderr.
 int exit_code_of(const std::function<int()>& body);
 
 // exit_code_of for a command body returning an exit code, or nothing (then the code it set, or 0), into

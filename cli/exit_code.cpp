@@ -1,7 +1,6 @@
 #include "cli/commands.hpp"
 #include "solver/integrate/run_loop.hpp"
 #include "solver/integrate/simulation.hpp"
-#include "solver/io/atomic_file.hpp"
 #include "solver/scene/scene_config.hpp"
 
 #include <iostream>
@@ -31,9 +30,6 @@ int exit_code_of(const std::function<int()>& body) {
   } catch (const SolverError& e) {
     std::cerr << "error: unstable run: " << e.what() << "\n";
     return exit_unstable;
-  } catch (const OutputFull& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return exit_output_full;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return exit_failure;

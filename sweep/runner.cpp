@@ -57,8 +57,6 @@ std::string exit_text(int code) {
     return "exit 2 (bad input)";
   case 3:
     return "exit 3 (numerically unstable)";
-  case 4:
-    return "exit 4 (output not written: disk full or file size limit)";
   case 127:
     return "exit 127 (solver could not be executed)";
   default:
@@ -429,9 +427,9 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
   a.error = why;
   // Bad input (exit 2) and an unstable run (exit 3) are deterministic: they would fail again the same way.
   // A timeout would too, unless the case left a checkpoint to resume from. Signals, I/O errors may pass.
-  // Output full (exit 4): the case is not at fault and would fail the same way until space is freed; it goes
-  // back to pending, and no further case starts.
-  if (!o.timed_out && !o.signal && o.exit_code == 4) {
+  // Output full (exit 1 with an OutputFull's advice): the case is not at fault and would fail the same way
+  // until space is freed; it goes back to pending, and no further case starts.
+  if (!o.timed_out && !o.signal && o.exit_code == 1 && output_full_said(o.error)) {
     store_.attempt_record(a, "pending", nullptr);
     if (output_full_.empty()) output_full_ = why;
     progress_line(

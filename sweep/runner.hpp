@@ -50,8 +50,8 @@ int db_lock_take(const std::filesystem::path& db);
 
 // Process exit codes of `rubble run`.
 // kRunOutputFull: a case could not write its output (disk full, quota or file size limit): the run stopped
-// starting cases; the unfinished ones stay pending for the next `rubble run`.
-constexpr int kRunOk = 0, kRunSomeFailed = 1, kRunBadInput = 2, kRunOutputFull = 4, kRunInterrupted = 130;
+// starting cases; the unfinished ones stay pending for the next `rubble run`. An I/O error: exit 1.
+constexpr int kRunOk = 0, kRunSomeFailed = 1, kRunBadInput = 2, kRunOutputFull = 1, kRunInterrupted = 130;
 
 // Where a case's files live: <db dir>/<db stem>.cases/<case_id>/.
 std::filesystem::path case_dir(const std::filesystem::path& db, const std::string& case_id);

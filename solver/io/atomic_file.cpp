@@ -19,6 +19,11 @@ const char* output_full_advice(int err) {
                       : " (disk full: free space, then run again)";
 }
 
+bool output_full_said(const std::string& text) {
+  return text.find(output_full_advice(EFBIG)) != std::string::npos ||
+         text.find(output_full_advice(ENOSPC)) != std::string::npos;
+}
+
 namespace {
 
 [[noreturn]] void file_fail(const std::filesystem::path& path, const std::string& what, int err) {

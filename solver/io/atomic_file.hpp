@@ -4,19 +4,23 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 
 namespace rubble {
 
 // An output could not be written because the disk, the quota or the file size limit is full (ENOSPC, EDQUOT,
-// EFBIG): retrying will not help until space is freed, so a run stops at once (exit 4) and a sweep stops
-// starting cases. what() names the file and ends with output_full_advice(errno).
+// EFBIG): retrying will not help until space is freed, so a run stops at once (exit 1, an I/O error) and a
+// sweep stops starting cases. what() names the file and ends with output_full_advice(errno), which
+// output_full_said finds in a solver's error line.
 struct OutputFull : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 bool errno_means_full(int err);
-// " (disk full: ...)" or " (file size limit: ...)": what to do about it.
+// " (disk full: ...)" or " (file size limit, ...)": what to do about it.
 const char* output_full_advice(int err);
+// The text holds an OutputFull's advice (the runner's test of a failed solve's error line).
+bool output_full_said(const std::string& text);
 
 // Write contents to a temporary file in path's directory, fsync it, rename it over path and fsync the
 // directory. On any failure the temporary file is removed, an existing file at path is left untouched, and

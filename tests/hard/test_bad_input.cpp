@@ -183,13 +183,13 @@ TEST(BadInput, DiskFullDuringWriteLeavesNoHalfResult) {
 
 TEST(BadInput, DiskFullDuringTheRunStopsItAtOnce) {
   // The snapshot series fills the disk mid-run (1000 frames, ~5 KiB each, under a 100 KiB file size limit;
-  // final.h5 alone would fit): the frame that hits the limit stops the run with exit 4 and one message that
+  // final.h5 alone would fit): the frame that hits the limit stops the run with exit 1 and one message that
   // says so, instead of every later frame failing too and a crash in HDF5's clean-up at exit (issue 26); and
   // nothing half-written is left (the series' temporary file goes with it).
   const auto dir = hard::sandbox_make("diskfull_run");
   ASSERT_EQ(hard::solve_cli(dir, tiny({}), 1, "", "warm").rc, 0);
   const SolveRun r = hard::solve_cli(dir, tiny({"snapshot_frames=1000"}), 1, "trap '' XFSZ; ulimit -f 200;");
-  EXPECT_EQ(r.rc, 4) << r.log;
+  EXPECT_EQ(r.rc, 1) << r.log; // an I/O error (docs/result.md)
   EXPECT_NE(r.log.find("file size limit"), std::string::npos) << r.log;
   std::size_t errors = 0;
   for (std::size_t at = r.log.find("error:"); at != std::string::npos; at = r.log.find("error:", at + 1))

@@ -7,7 +7,7 @@
 #   15: hangs (for the timeout test)
 #   otherwise: sleeps FAKE_SLEEP seconds (default 1) and writes result.json atomically.
 #   16: writes a result.json of another scene (the runner must refuse it)
-#   17: its output does not fit (exit 4, "error: ... No space left on device (disk full ...)")
+#   17: its output does not fit (exit 1, "error: ... No space left on device (disk full ...)")
 # Every completed solve appends a line to DIR/completions (the tests count re-runs with it).
 yaml=$2
 out=$6
@@ -27,7 +27,7 @@ case "$v" in
   14) if [ "${RUBBLE_SWEEP_ATTEMPT:-1}" = 1 ]; then echo "error: transient I/O failure" >&2; exit 1; fi ;;
   15) sleep 1000 ;;
   16) scene=$(printf '%s' "$scene" | sed 's/"seed": [0-9]*/"seed": 999/') ;;
-  17) echo "error: $out/snapshots.h5: cannot write frame snapshot_000050: No space left on device (disk full: free space, then run again)" >&2; exit 4 ;;
+  17) echo "error: $out/snapshots.h5: cannot write frame snapshot_000050: No space left on device (disk full: free space, then run again)" >&2; exit 1 ;;
 esac
 sleep "${FAKE_SLEEP:-1}"
 m=$(awk -v v="$v" 'BEGIN { printf "%.6f", 1 - v / 100 }')

@@ -421,14 +421,14 @@ TEST(HostileSweep, TwoRunnersStartingTogetherOnANewDatabase) {
 }
 
 TEST(HostileSweep, AFullDiskStopsTheRunAndLosesNothing) {
-  // A case whose output does not fit (exit 4: disk full, quota or file size limit; the fake solver's 17 m/s)
+  // A case whose output does not fit (exit 1 with the disk-full advice; the fake solver's 17 m/s)
   // is not the case's fault: it goes back to pending, not failed, is not retried, and no further case
   // starts (each would fail the same way); what finished before is kept, and the next run continues.
   Sandbox box("full");
   const auto yaml = box.write("c.yaml", campaign_yaml("full", "17, 5, 6"));
   int rc = -1;
   const auto out = run(box, yaml, "--jobs 1", &rc);
-  EXPECT_EQ(rc, 4) << out;
+  EXPECT_EQ(rc, 1) << out; // an I/O error (docs/result.md)
   EXPECT_NE(out.find("no further case starts"), std::string::npos) << out;
   EXPECT_NE(out.find("still pending: free space"), std::string::npos) << out;
   EXPECT_EQ(out.find("retry"), std::string::npos) << out;
