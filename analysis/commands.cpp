@@ -40,6 +40,23 @@ void figures_report(const std::vector<FigureRecord>& figures, const fs::path& di
   }
 }
 
+// The fits into the database's fits table (docs/database.md); a database that cannot be written (a read-only
+// copy, a full disk) keeps the summary files only, and says so.
+void fits_store(const AnalyzeOptions& opt, const std::vector<sweep::FitRow>& rows, std::ostream& out) {
+  if (opt.campaign.empty()) {
+    out << "note: fits are stored per campaign: with --campaign they go to the database's fits table\n";
+    return;
+  }
+  try {
+    auto store = sweep::Store::open(opt.db);
+    store.fits_replace(opt.campaign, rows);
+    out << fmt::format("fits: {} rows in table fits of {} (rubble.load_summary reads them)\n", rows.size(),
+                       opt.db);
+  } catch (const std::exception& e) {
+    out << fmt::format("note: fits not stored in the database ({}); the summary files hold them\n", e.what());
+  }
+}
+
 // Cases that differ in scene keys beyond the grid axes (N_t, eps_n, ...): one analysis per setting in
 // DIR/<setting>/, never a pooled fit; DIR/summary.json lists the settings (and their groups, tagged with the
 // setting) and, when the settings differ in N_t alone (N_p at a fixed fraction of it), the resolution ladder
@@ -61,6 +78,7 @@ int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
   const auto settings = settings_split(rows, store.scene_keys_of_cases(opt.campaign, keys));
   std::vector<Summary> summaries;
   summaries.reserve(settings.size());
+  std::vector<sweep::FitRow> fit_rows;
   nlohmann::json top;
   top["campaign"] = opt.campaign;
   top["varying_keys"] = nlohmann::json::object();
@@ -78,6 +96,7 @@ int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
     const auto j = summary_to_json(summary);
     nlohmann::json keys = nlohmann::json::object();
     for (const auto& [k, v] : setting.keys) keys[k] = nlohmann::json::parse(v, nullptr, false);
+    for (auto& row : summary_fit_rows(summary, keys.dump())) fit_rows.push_back(std::move(row));
     top["settings"].push_back({{"keys", keys},
                                {"label", label},
                                {"dir", slug},
@@ -134,6 +153,7 @@ int settings_analyze(const sweep::Store& store, const AnalyzeOptions& opt,
   }
   file_write_atomic(dir / "summary.json", top.dump(2) + "\n");
   file_write_atomic(dir / "summary.md", md);
+  fits_store(opt, fit_rows, out);
   out << fmt::format("wrote {}, {} (and one sub-directory per setting)\n", (dir / "summary.json").string(),
                      (dir / "summary.md").string());
   if (failed > 0) {
@@ -167,6 +187,7 @@ int analyze_command_run(const AnalyzeOptions& opt, std::ostream& out, std::ostre
   auto summary = summary_compute(rows, opt.campaign);
   const int failed = summary_write(summary, dir, env);
   out << summary_to_terminal(summary);
+  fits_store(opt, summary_fit_rows(summary), out);
   out << fmt::format("wrote {}, {}\n", (dir / "summary.json").string(), (dir / "summary.md").string());
   figures_report(summary.figures, dir, out);
   if (failed > 0) {

@@ -248,6 +248,53 @@ nlohmann::json one_target_json(const OneTargetK& o) {
 
 } // namespace
 
+std::vector<sweep::FitRow> summary_fit_rows(const Summary& s, const std::string& setting) {
+  std::vector<sweep::FitRow> rows;
+  const auto add = [&](sweep::FitRow r, double value, double stderr_, const Interval& ci, long long n) {
+    r.setting = setting;
+    r.value = value;
+    r.stderr_ = stderr_;
+    r.ci_lo = ci.lo;
+    r.ci_hi = ci.hi;
+    r.n_runs = n;
+    rows.push_back(std::move(r));
+  };
+  for (std::size_t gi = 0; gi < s.fits.size(); ++gi) {
+    const GroupFit& f = s.fits[gi];
+    sweep::FitRow r;
+    r.b = f.key.b;
+    r.delta_deg = f.key.delta_deg;
+    r.P_spin_h = f.key.P_spin_h;
+    const auto n = static_cast<long long>(f.n);
+    r.estimator = "qstar_vline";
+    add(r, f.vline.value_J_kg, f.vline.std_error_J_kg, at(s.bootstrap.vline, gi), n);
+    r.estimator = "qstar_law";
+    add(r, f.law.value_J_kg, f.law.std_error_J_kg, at(s.bootstrap.law, gi), n);
+  }
+  long long runs = 0;
+  for (const auto& g : s.groups) runs += static_cast<long long>(g.rows.size());
+  const auto campaign_wide = [&](const char* name, double value, double stderr_, const Interval& ci) {
+    sweep::FitRow r;
+    r.estimator = name;
+    add(r, value, stderr_, ci, runs);
+  };
+  campaign_wide("K_vline", s.spin.K_vline.value, s.spin.K_vline.std_error, s.bootstrap.K_vline);
+  campaign_wide("K_law", s.spin.K_law.value, s.spin.K_law.std_error, s.bootstrap.K_law);
+  campaign_wide("cstar_vline", s.spin.cstar_vline.value, s.spin.cstar_vline.std_error,
+                s.bootstrap.cstar_vline);
+  campaign_wide("cstar_law", s.spin.cstar_law.value, s.spin.cstar_law.std_error, s.bootstrap.cstar_law);
+  for (const auto& o : s.oblique) {
+    sweep::FitRow r;
+    r.b = o.abs_b;
+    r.delta_deg = o.delta_deg;
+    r.estimator = "alpha";
+    add(r, o.constrained.alpha, not_a_number, o.constrained.alpha_ci95, static_cast<long long>(o.n_points));
+    r.estimator = "A";
+    add(r, o.constrained.A, not_a_number, o.constrained.A_ci95, static_cast<long long>(o.n_points));
+  }
+  return rows;
+}
+
 nlohmann::json summary_to_json(const Summary& s) {
   const auto& d = s.bodies;
   nlohmann::json j;

@@ -67,6 +67,10 @@ nlohmann::json interval_json(const Interval& interval);
 // {"value": ..., "ci95": [lo, hi] | null}.
 nlohmann::json value_ci_json(double value, const Interval& ci);
 
+// The summary's fitted values as rows of the database's fits table: per group Q*_RD by both estimators,
+// K and c* by both, the constrained (alpha, A) per oblique geometry; value, stderr, 95% interval, runs.
+std::vector<sweep::FitRow> summary_fit_rows(const Summary& summary, const std::string& setting_json = "{}");
+
 nlohmann::json summary_to_json(const Summary& summary);
 std::string summary_to_markdown(const Summary& summary);
 std::string summary_to_terminal(const Summary& summary);

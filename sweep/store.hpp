@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -45,6 +46,19 @@ struct OutcomeRow {
 // Refuse when a -wal holds transactions (immutable reading would skip them: a copy of a live database).
 enum class ReadOnlyOpen { Normal, Immutable, Refuse };
 ReadOnlyOpen store_read_only_open_mode(const std::filesystem::path& path, bool dir_writable);
+
+// One fitted value of `rubble analyze` (the fits table, docs/database.md). Group estimates carry their group
+// (b, delta, P; P inf = no spin, stored as NULL like every spin); campaign-wide ones (K, c*) and per-|b| ones
+// (alpha, A) leave what does not apply NaN (NULL).
+struct FitRow {
+  std::string setting = "{}"; // the setting's keys as JSON ({} when the campaign is one setting)
+  double b = std::numeric_limits<double>::quiet_NaN(), delta_deg = std::numeric_limits<double>::quiet_NaN();
+  double P_spin_h = std::numeric_limits<double>::quiet_NaN();
+  std::string estimator; // qstar_vline, qstar_law, K_vline, K_law, cstar_vline, cstar_law, alpha, A
+  double value = std::numeric_limits<double>::quiet_NaN(), stderr_ = std::numeric_limits<double>::quiet_NaN();
+  double ci_lo = std::numeric_limits<double>::quiet_NaN(), ci_hi = std::numeric_limits<double>::quiet_NaN();
+  long long n_runs = 0;
+};
 
 // scene_keys_not_setting (the keys that vary within one setting by design): solver/scene/scene_identity.hpp.
 using rubble::scene_keys_not_setting;
@@ -172,6 +186,9 @@ public:
   // For the same cases: case id -> the value of each of `keys` in its scene (JSON text, "null" when absent).
   std::map<std::string, std::map<std::string, std::string>>
   scene_keys_of_cases(const std::string& campaign, const std::set<std::string>& keys) const;
+  // `rubble analyze`: the campaign's rows of the fits table replaced by `rows`, in one transaction (the table
+  // is made if absent; it is not part of the schema version: an older database gains it when analysed).
+  void fits_replace(const std::string& campaign, const std::vector<FitRow>& rows);
   // For the same cases: case id -> its whole scene.
   std::map<std::string, nlohmann::json> done_scenes(const std::string& campaign) const;
 

@@ -368,6 +368,33 @@ std::map<std::string, std::set<std::string>> Store::scene_keys_varying(const std
   return varying;
 }
 
+void Store::fits_replace(const std::string& campaign, const std::vector<FitRow>& rows) {
+  auto* db = impl_->db;
+  Transaction t(db);
+  db_exec(db, "CREATE TABLE IF NOT EXISTS fits (campaign TEXT NOT NULL, setting TEXT NOT NULL, b REAL, "
+              "delta_deg REAL, P_spin_h REAL, estimator TEXT NOT NULL, value REAL, stderr REAL, ci_lo REAL, "
+              "ci_hi REAL, n_runs INTEGER, analyzed_unix REAL)");
+  Stmt(db, "DELETE FROM fits WHERE campaign = ?").bind(1, campaign).run();
+  const auto real = [](double x) { return std::isfinite(x) ? std::optional<double>(x) : std::nullopt; };
+  const double now = unix_now();
+  for (const auto& r : rows)
+    Stmt(db, "INSERT INTO fits VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+        .bind(1, campaign)
+        .bind(2, r.setting)
+        .bind(3, real(r.b))
+        .bind(4, real(r.delta_deg))
+        .bind(5, std::isnan(r.P_spin_h) ? std::nullopt : spin_to_sql(r.P_spin_h))
+        .bind(6, r.estimator)
+        .bind(7, real(r.value))
+        .bind(8, real(r.stderr_))
+        .bind(9, real(r.ci_lo))
+        .bind(10, real(r.ci_hi))
+        .bind(11, static_cast<std::int64_t>(r.n_runs))
+        .bind(12, now)
+        .run();
+  t.commit();
+}
+
 std::map<std::string, nlohmann::json> Store::done_scenes(const std::string& campaign) const {
   std::map<std::string, nlohmann::json> out;
   done_scenes_each(impl_->db, campaign,

@@ -12,7 +12,7 @@ import math
 import os
 import sqlite3
 
-__all__ = ["load_result", "load_snapshots", "results_frame", "Snapshots", "PARTICLE_UNITS"]
+__all__ = ["load_result", "load_snapshots", "load_summary", "results_frame", "Snapshots", "PARTICLE_UNITS"]
 __version__ = "0.1.0"
 
 # The per-particle datasets of final.h5 and snapshots.h5 (solver/io/hdf5_io.hpp) and their units.
@@ -150,3 +150,35 @@ def results_frame(db, campaign=None, all_columns=False):
     if not all_columns and "result_json" in df:
         df = df.drop(columns="result_json")
     return df
+
+
+def load_summary(db, campaign=None):
+    """The fits `rubble analyze` stored (table fits, docs/database.md) as a pandas DataFrame: one row per fitted
+    value, columns campaign, setting (its keys as JSON, "{}" for a campaign of one setting) and one column per
+    setting key, b, delta_deg, P_spin_h (inf for no spin, the same as results_frame; NaN where it does not
+    apply: K, c*, alpha, A), estimator (qstar_vline, qstar_law, K_vline, K_law, cstar_vline, cstar_law, alpha,
+    A), value, stderr, ci_lo, ci_hi (the 95% interval), n_runs. Every campaign when campaign is None. The
+    database is opened read-only."""
+    import pandas as pd
+
+    path = os.path.abspath(os.fspath(db))
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{db}: no such database")
+    uri = "file:" + path + "?mode=ro"
+    with sqlite3.connect(uri, uri=True) as con:
+        has = con.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'fits'").fetchone()
+        if not has:
+            raise LookupError(f"{db}: no fits yet: run `rubble analyze --db {db} --campaign NAME --out DIR` first")
+        sql = "SELECT * FROM fits" + (" WHERE campaign = ?" if campaign else "") + " ORDER BY rowid"
+        df = pd.read_sql_query(sql, con, params=(campaign,) if campaign else None)
+        if campaign and df.empty:
+            names = [r[0] for r in con.execute("SELECT DISTINCT campaign FROM fits ORDER BY campaign")]
+            raise KeyError(f"{db}: no fits of campaign '{campaign}' (analysed: {', '.join(names)})")
+    group = df["estimator"].str.startswith("qstar")
+    df["P_spin_h"] = [math.inf if g and (p is None or p != p) else (math.nan if p is None else float(p))
+                      for g, p in zip(group, df["P_spin_h"])]
+    settings = [json.loads(t) for t in df["setting"]]
+    for key in sorted({k for s in settings for k in s}):
+        if key not in df.columns:
+            df[key] = [s.get(key) for s in settings]
+    return df.drop(columns=["analyzed_unix"])

@@ -85,4 +85,39 @@ def test_result_doc_lists_every_key():
     assert not missing, f"keys of result.json missing from docs/result.md: {missing}"
 
 
-main([test_load_result, test_load_snapshots, test_results_frame, test_result_doc_lists_every_key])
+def test_load_summary():
+    # `rubble analyze --campaign` stores its fits; load_summary reads them back equal to summary.json's.
+    import tempfile
+
+    from common import run
+
+    with tempfile.TemporaryDirectory() as out:
+        run("analyze", "--db", DB, "--campaign", "tinyhist", "--out", out)
+        summary = json.load(open(os.path.join(out, "summary.json")))
+    df = rubble.load_summary(DB, "tinyhist")
+    k = df[df["estimator"] == "K_vline"]
+    assert len(k) == 1 and math.isclose(k["value"].iloc[0], summary["spin"]["K_vline"]["value"], rel_tol=1e-12)
+    q = df[df["estimator"] == "qstar_vline"]
+    assert sorted(q["P_spin_h"].tolist()) == [3.0, math.inf], q  # no spin: inf, as in results_frame
+    assert math.isnan(k["P_spin_h"].iloc[0])  # K has no spin period of its own
+    for g in summary["groups"]:
+        row = q[q["P_spin_h"] == (math.inf if g["P_spin_h"] is None else g["P_spin_h"])]
+        assert math.isclose(row["value"].iloc[0], g["qstar_vline"]["value"], rel_tol=1e-12), (row, g)
+        ci = g["qstar_vline"]["ci95"]
+        if ci:
+            assert math.isclose(row["ci_lo"].iloc[0], ci[0], rel_tol=1e-12)
+    for bad, kind in (("/nonexistent/x.sqlite", FileNotFoundError),):
+        try:
+            rubble.load_summary(bad)
+            raise AssertionError("no error")
+        except kind as e:
+            assert bad in str(e)
+    try:
+        rubble.load_summary(DB, "nope")
+        raise AssertionError("no error for an unanalysed campaign")
+    except KeyError as e:
+        assert "tinyhist" in str(e)
+
+
+main([test_load_result, test_load_snapshots, test_results_frame, test_result_doc_lists_every_key,
+      test_load_summary])
