@@ -14,7 +14,7 @@ void register_analysis_commands(CLI::App& app) {
                                     "summary (json, md) and the figures");
   analyze->add_option("--db", a->db, "Results database")->capture_default_str();
   analyze->add_option("--campaign", a->campaign, "Only this campaign (default: every finished case)");
-  analyze->add_option("--out", a->out, "Output directory (created)")->required();
+  analyze->add_option("--out", a->out, "Output directory (created)")->required()->check(non_empty);
   analyze->add_flag("--accuracy", a->accuracy,
                     "The accuracy study instead: each case against the reference (the campaign's defaults) "
                     "of its scene; writes accuracy.csv, accuracy.md, accuracy.png (docs/accuracy.md)");
@@ -37,7 +37,7 @@ void register_analysis_commands(CLI::App& app) {
       ->expected(1, 2);
   compare->add_option("--a", c->select_a, "KEY=VALUE: side A's cases have this scene value (repeatable)");
   compare->add_option("--b", c->select_b, "KEY=VALUE: side B's cases have this scene value (repeatable)");
-  compare->add_option("--out", c->out, "Output directory (created)")->required();
+  compare->add_option("--out", c->out, "Output directory (created)")->required()->check(non_empty);
   compare->add_option("--resamples", c->resamples, "Bootstrap resamples")
       ->capture_default_str()
       ->check(CLI::Range(100, 1000000));

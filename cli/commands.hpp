@@ -2,7 +2,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
+#include <string>
 #include <type_traits>
 
 namespace rubble::cli {
@@ -11,6 +13,23 @@ void register_solver_commands(CLI::App& app);   // solve, build-pile        (cli
 void register_sweep_commands(CLI::App& app);    // run, status, results, query (cli/sweep_commands.cpp)
 void register_analysis_commands(CLI::App& app); // analyze, import          (cli/analysis_commands.cpp)
 void register_show_commands(CLI::App& app);     // show, report             (cli/show_commands.cpp)
+
+// Option checks every command shares: a number that is finite (CLI::Range lets NaN through) and a path that
+// is not empty (`--out ""`).
+inline const CLI::Validator finite_number{
+    [](std::string& text) {
+      double x = 0;
+      try {
+        x = std::stod(text);
+      } catch (const std::exception&) {
+        return std::string("expected a number, got '") + text.substr(0, 64) + "'";
+      }
+      return std::isfinite(x) ? std::string() : "must be a finite number, got " + text.substr(0, 64);
+    },
+    "FINITE"};
+inline const CLI::Validator non_empty{
+    [](std::string& text) { return text.empty() ? std::string("must not be empty") : std::string(); },
+    "PATH"};
 
 // Exit code set by the subcommand that ran (0 by default).
 void set_exit_code(int code);

@@ -17,8 +17,8 @@
 namespace {
 
 std::string version_text() {
-  return fmt::format("rubble {} (physics version {}, SIMD target {})", rubble::code_version(),
-                     rubble::kPhysicsVersion, rubble::simd::target_name());
+  return fmt::format("rubble {} ({}, physics version {}, SIMD target {})", rubble::release_version(),
+                     rubble::code_version(), rubble::kPhysicsVersion, rubble::simd::target_name());
 }
 
 // CLI11's messages may quote the offending argument whole; a bounded prefix is enough to find it.
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   }
   CLI::App app{"rubble: rubble-pile collision campaigns (soft-sphere DEM + self-gravity)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", version_text(),
+  app.set_version_flag("-V,--version", version_text(),
                        "Print the version, physics version and SIMD target, then exit");
   rubble::cli::register_solver_commands(app);
   rubble::cli::register_sweep_commands(app);

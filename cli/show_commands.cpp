@@ -227,7 +227,9 @@ void register_show_commands(CLI::App& app) {
                                               "intervals, figures, runs, campaign file, versions");
   report->add_option("--db", r->db, "Results database")->capture_default_str();
   report->add_option("--campaign", r->campaign, "The campaign")->required();
-  report->add_option("--out", r->out, "Output folder: report.html and analysis/ (created)")->required();
+  report->add_option("--out", r->out, "Output folder: report.html and analysis/ (created)")
+      ->required()
+      ->check(non_empty);
   report->add_option("--compare-with", r->compare_with,
                      "A second campaign: a paired comparison section (this campaign as A; rubble compare)");
   report->add_option("--compare-db", r->compare_db, "Results database of --compare-with, when not --db");

@@ -39,13 +39,14 @@ void checkpoint_interval_parse(const std::string& text, SolveOptions& opt) {
   }
   const std::string unit = text.substr(used);
   const double scale = unit == "s" ? 1 : unit == "m" ? 60 : unit == "h" ? 3600 : 0;
-  if (used == 0 || !(x > 0) || !std::isfinite(x) || (unit != "steps" && scale == 0))
-    throw ConfigError(
-        fmt::format("--checkpoint-every {}: expected <n>steps or a wall interval <x>s, <x>m, <x>h "
-                    "(e.g. 5000steps, 30m)",
-                    text.substr(0, 64)));
+  if (used == 0 || !(x > 0) || !std::isfinite(x) || (unit != "steps" && scale == 0) ||
+      (unit == "steps" && x != std::floor(x)))
+    throw ConfigError(fmt::format(
+        "--checkpoint-every {}: expected <n>steps (a whole number) or a wall interval <x>s, <x>m, <x>h "
+        "(e.g. 5000steps, 30m)",
+        text.substr(0, 64)));
   if (unit == "steps")
-    opt.checkpoint_every_steps = static_cast<std::int64_t>(std::ceil(x));
+    opt.checkpoint_every_steps = static_cast<std::int64_t>(x);
   else
     opt.checkpoint_every_s = x * scale;
 }
@@ -78,7 +79,7 @@ void register_solver_commands(CLI::App& app) {
   solve->add_option("--set", solve_args->overrides, "Override a scene key: key=value (repeatable)");
   solve->add_option("--threads", solve_args->threads, "OpenMP threads (default 0: all cores)")
       ->check(CLI::Range(0, kMaxThreads));
-  solve->add_option("--out", solve_args->out, "Output directory")->required();
+  solve->add_option("--out", solve_args->out, "Output directory")->required()->check(non_empty);
   solve->add_flag("--quiet", solve_args->quiet, "No log lines or progress on stderr");
   solve->add_option("--checkpoint-every", solve_args->checkpoint_every,
                     "Write DIR/checkpoint.bin every <n>steps or every <x>s/m/h of wall time");
@@ -86,11 +87,11 @@ void register_solver_commands(CLI::App& app) {
                   "Continue from DIR/checkpoint.bin if it holds this scene (else start from step 0)");
   solve->add_option("--max-steps", solve_args->max_steps, "Refuse scenes needing more steps")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 1e15));
+      ->check(finite_number & CLI::Range(1.0, 1e15));
   solve
       ->add_option("--max-memory-gb", solve_args->max_memory_gb,
                    "Refuse scenes estimated to need more memory (default: half of this machine's)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finite_number & CLI::Range(0.0, 1e9));
   solve
       ->add_option("--halt-after-checkpoints", solve_args->halt_after_checkpoints,
                    "TEST ONLY: stop (exit 75) after this many checkpoints")
@@ -122,7 +123,7 @@ void register_solver_commands(CLI::App& app) {
   pile->add_option("--threads", pile_args->threads, "OpenMP threads")->check(CLI::Range(0, kMaxThreads));
   pile->add_option("--max-memory-gb", pile_args->max_memory_gb,
                    "Refuse piles estimated to need more memory (default: half of this machine's)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finite_number & CLI::Range(0.0, 1e9));
   pile->callback([pile_args] {
     command_run([&] {
       const SceneParams params = scene_load(pile_args->scene, pile_args->overrides);

@@ -192,7 +192,7 @@ void register_sweep_commands(CLI::App& app) {
   run->add_flag("--rerun-failed", run_opt->rerun_failed, "Solve every failed case of the campaign again");
   run->add_option("--timeout", run_opt->timeout_s, "Seconds per case before it is killed (0: none)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finite_number & CLI::Range(0.0, 1e9));
   run->add_option("--checkpoint-every", run_opt->checkpoint_every,
                   "Each case checkpoints this often (<n>steps or <x>s/m/h; empty: never) and resumes from it "
                   "when run again (after a kill, a timeout, a lost node)")
@@ -202,11 +202,11 @@ void register_sweep_commands(CLI::App& app) {
       ->check(CLI::Range(1.0, 1e9));
   run->add_option("--max-steps", run_opt->limits.resources.max_steps, "Refuse cases needing more steps")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 1e15));
+      ->check(finite_number & CLI::Range(1.0, 1e15));
   auto max_memory_gb = std::make_shared<double>(0);
   run->add_option("--max-memory-gb", *max_memory_gb,
                   "Refuse cases estimated to need more memory (default: half of this machine's)")
-      ->check(CLI::Range(0.0, 1e9));
+      ->check(finite_number & CLI::Range(0.0, 1e9));
   // Test-only knobs (docs/sweep.md, "Testing the runner"): hidden from --help.
   run->add_option("--solver-cmd", run_opt->solver_cmd, "TEST ONLY: program run instead of `rubble solve`")
       ->group("");

@@ -62,7 +62,7 @@ target_include_directories(rubble_solver PUBLIC ${CMAKE_SOURCE_DIR})
 set(RUBBLE_GIT_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/solver/git_version.hpp)
 configure_file(core/git_version.hpp.in ${RUBBLE_GIT_VERSION_HEADER} @ONLY)
 add_custom_target(rubble_git_version
-  COMMAND ${CMAKE_COMMAND} -DRUBBLE_GIT_DIR=${CMAKE_SOURCE_DIR}
+  COMMAND ${CMAKE_COMMAND} -DRUBBLE_GIT_DIR=${CMAKE_SOURCE_DIR} -DRUBBLE_RELEASE_VERSION=${PROJECT_VERSION}
           -DIN=${CMAKE_CURRENT_SOURCE_DIR}/core/git_version.hpp.in -DOUT=${RUBBLE_GIT_VERSION_HEADER}
           -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake
   BYPRODUCTS ${RUBBLE_GIT_VERSION_HEADER}

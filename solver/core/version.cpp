@@ -6,4 +6,7 @@ namespace rubble {
 const char* code_version() {
   return RUBBLE_GIT_VERSION;
 }
+const char* release_version() {
+  return RUBBLE_RELEASE_VERSION;
+}
 } // namespace rubble

@@ -13,5 +13,7 @@ constexpr int kPhysicsVersionCoulomb = 2;
 
 // git describe --always --dirty of the build.
 const char* code_version();
+// The release (CMake's project VERSION; CITATION.cff and python/pyproject.toml give the same, a test checks).
+const char* release_version();
 
 } // namespace rubble

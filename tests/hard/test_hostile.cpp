@@ -2,6 +2,7 @@
 // refusal is exit 2 with a bounded message naming the key, before anything large is allocated; checkpoints
 // resume bit-identically; a failed run keeps what it wrote.
 #include "hard_cli.hpp"
+#include "solver/core/version.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -106,7 +107,9 @@ TEST(Hostile, CommandLineErrorsExitTwoWithShortMessages) {
   for (const std::string& args :
        {"solve " + scene + " --threads -3" + out, "solve " + scene + " --threads x" + out,
         "solve " + quote((dir / "missing.yaml").string()) + out, "solve " + quote(dir.string()) + out,
-        std::string("frob"), "run " + scene + " --jobs 0", "run " + scene + " --threads-per-job -3"}) {
+        std::string("frob"), "run " + scene + " --jobs 0", "run " + scene + " --threads-per-job -3",
+        "solve " + scene + " --max-memory-gb nan" + out, "solve " + scene + " --out ''",
+        "solve " + scene + " --checkpoint-every 1.5steps" + out, "run " + scene + " --max-memory-gb inf"}) {
     const auto r = rubble_cli(args, dir / "cli.log");
     EXPECT_EQ(r.rc, 2) << args << "\n" << r.log;
     EXPECT_EQ(r.log.rfind("error: ", 0), 0u) << args << "\n" << r.log;
@@ -117,10 +120,20 @@ TEST(Hostile, CommandLineErrorsExitTwoWithShortMessages) {
   EXPECT_EQ(frob.rc, 2) << frob.log;
   EXPECT_EQ(frob.log.rfind("error: unknown command 'frob' (commands: solve, ", 0), 0u) << frob.log;
   EXPECT_EQ(std::count(frob.log.begin(), frob.log.end(), '\n'), 1) << frob.log;
-  const auto v = rubble_cli("--version", dir / "v.log");
-  EXPECT_EQ(v.rc, 0) << v.log;
-  EXPECT_NE(v.log.find("physics version"), std::string::npos) << v.log;
-  EXPECT_NE(v.log.find("SIMD target "), std::string::npos) << v.log;
+  // rubble 0.x.y (<git describe>, physics version N, SIMD target T), also as -V; the release is the one
+  // CITATION.cff and the Python package give.
+  for (const char* flag : {"--version", "-V"}) {
+    const auto v = rubble_cli(flag, dir / "v.log");
+    EXPECT_EQ(v.rc, 0) << flag << v.log;
+    EXPECT_EQ(v.log.rfind(std::string("rubble ") + rubble::release_version() + " (", 0), 0u) << v.log;
+    EXPECT_NE(v.log.find("physics version"), std::string::npos) << v.log;
+    EXPECT_NE(v.log.find("SIMD target "), std::string::npos) << v.log;
+  }
+  const std::string citation = hard::file_read(fs::path(RUBBLE_SOURCE_DIR) / "CITATION.cff");
+  const std::string pyproject = hard::file_read(fs::path(RUBBLE_SOURCE_DIR) / "python" / "pyproject.toml");
+  EXPECT_NE(citation.find(std::string("\nversion: ") + rubble::release_version() + "\n"), std::string::npos);
+  EXPECT_NE(pyproject.find(std::string("version = \"") + rubble::release_version() + "\""),
+            std::string::npos);
 }
 
 Particles final_state(const fs::path& out) {
