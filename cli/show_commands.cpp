@@ -122,7 +122,11 @@ int show_run(const ShowArgs& a) {
   const fs::path out = a.out.empty() ? dir / "show" : fs::path(a.out);
   fs::create_directories(out);
   std::ifstream in(dir / "result.json");
-  const nlohmann::json result = nlohmann::json::parse(in);
+  const nlohmann::json result = nlohmann::json::parse(in, nullptr, false);
+  if (result.is_discarded() || !result.is_object())
+    throw std::runtime_error(
+        fmt::format("{}: not a valid result.json (truncated or edited?): solve the case again",
+                    (dir / "result.json").string()));
 
   std::vector<std::uint8_t> in_lr;
   const Particles final_p = particles_read_h5(dir / "final.h5", nullptr, &in_lr);

@@ -35,8 +35,12 @@ def load_result(case_dir):
     import h5py
 
     d = _case_dir(case_dir)
-    with open(os.path.join(d, "result.json")) as f:
-        result = json.load(f)
+    path = os.path.join(d, "result.json")
+    with open(path) as f:
+        try:
+            result = json.load(f)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}: not a valid result.json ({e}): truncated or edited?") from e
     with h5py.File(os.path.join(d, "final.h5"), "r") as h5:
         result["particles"] = {k: h5[k][()] for k in _MOVING + _CONSTANT + ("in_LR",) if k in h5}
         result["final_attrs"] = {k: _attr(v) for k, v in h5.attrs.items() if k != "xxh64"}
@@ -119,8 +123,15 @@ def results_frame(db, campaign=None, all_columns=False):
     out, and so is result_json, unless all_columns). The database is opened read-only."""
     import pandas as pd
 
-    uri = "file:" + os.path.abspath(os.fspath(db)) + "?mode=ro"
+    path = os.path.abspath(os.fspath(db))
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{db}: no such database")
+    uri = "file:" + path + "?mode=ro"
     with sqlite3.connect(uri, uri=True) as con:
+        try:
+            con.execute("SELECT 1 FROM sqlite_master LIMIT 1").fetchall()
+        except sqlite3.DatabaseError as e:
+            raise ValueError(f"{db}: not a rubble results database ({e})") from e
         sql = "SELECT * FROM campaign_results" + (" WHERE campaign = ?" if campaign else "")
         sql += " ORDER BY campaign, b, delta_deg, P_spin_h IS NULL, P_spin_h, v_imp_mps, case_id"
         try:

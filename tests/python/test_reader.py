@@ -119,5 +119,33 @@ def test_load_summary():
         assert "tinyhist" in str(e)
 
 
+def test_errors_name_the_file():
+    # A truncated result.json, a missing database and a file that is not one: each error names the path
+    # (issue 26), in Python and in `rubble show`.
+    import shutil
+    import tempfile
+
+    from common import run
+
+    with tempfile.TemporaryDirectory() as tmp:
+        case = os.path.join(tmp, "case")
+        shutil.copytree(CASE, case)
+        text = open(os.path.join(case, "result.json")).read()
+        open(os.path.join(case, "result.json"), "w").write(text[:100])
+        text_db = os.path.join(tmp, "notes.sqlite")
+        open(text_db, "w").write("not a database\n")
+        for call, arg, kind, needle in (
+                (rubble.load_result, case, ValueError, os.path.join(case, "result.json")),
+                (rubble.results_frame, os.path.join(tmp, "missing.sqlite"), FileNotFoundError, "missing.sqlite"),
+                (rubble.results_frame, text_db, ValueError, "notes.sqlite: not a rubble results database")):
+            try:
+                call(arg)
+                raise AssertionError(f"no error from {call.__name__}({arg})")
+            except kind as e:
+                assert needle in str(e), (needle, str(e))
+        p = run("show", case, "--no-movie", check=False)
+        assert p.returncode == 1 and "result.json: not a valid result.json" in p.stderr, p.stderr
+
+
 main([test_load_result, test_load_snapshots, test_results_frame, test_result_doc_lists_every_key,
-      test_load_summary])
+      test_load_summary, test_errors_name_the_file])
