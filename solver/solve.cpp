@@ -99,11 +99,21 @@ void snapshots_carry_over(const std::filesystem::path& path, std::int64_t upto_s
 
 using Say = std::function<void(const std::string&)>;
 
-// Fail before hours of simulation, not after: the output directory must exist and take a file.
+// Fail before hours of simulation, not after: the output directory must exist and take a file. Temporary
+// files an earlier session of this run left (killed with SIGKILL before it could remove them) go: a case
+// folder belongs to one run.
 void output_dir_probe(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
   file_write_atomic(dir / ".rubble-write-probe", "");
   std::filesystem::remove(dir / ".rubble-write-probe");
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    for (const char* output :
+         {".snapshots.h5.tmp.", ".final.h5.tmp.", ".result.json.tmp.", ".final.xdmf.tmp.",
+          ".snapshots.xdmf.tmp.", ".checkpoint.bin.tmp.", ".failed.h5.tmp."})
+      if (name.rfind(output, 0) == 0) std::filesystem::remove(e.path(), ec);
+  }
 }
 
 // The piles, a replica's target turned: the same pile in another orientation is a statistically independent

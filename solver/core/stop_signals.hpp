@@ -1,8 +1,10 @@
-// The one place SIGINT and SIGTERM get a handler (the solve loop's checkpoint-and-stop, the sweep's
-// drain-and-exit): sigaction, no flags, an empty mask.
+// The one place the stop signals get a handler (the solve loop's checkpoint-and-stop, the sweep's
+// drain-and-exit): SIGTERM, SIGINT, SIGHUP (the terminal or the ssh session went away) and SIGQUIT, by
+// sigaction, no flags, an empty mask.
 #pragma once
 
 #include <csignal>
+#include <initializer_list>
 
 namespace rubble {
 
@@ -10,8 +12,7 @@ inline void stop_signals_handle(void (*handler)(int)) {
   struct sigaction sa {};
   sa.sa_handler = handler;
   sigemptyset(&sa.sa_mask);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
+  for (const int sig : {SIGTERM, SIGINT, SIGHUP, SIGQUIT}) sigaction(sig, &sa, nullptr);
 }
 
 } // namespace rubble

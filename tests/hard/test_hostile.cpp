@@ -191,30 +191,37 @@ TEST(Hostile, CheckpointedRunResumesBitIdentically) {
 }
 
 TEST(Hostile, SigtermDuringTheRunSavesACheckpoint) {
-  const auto dir = sandbox_make("sigterm");
-  file_write(dir / "scene.yaml",
-             "N_t: 50\nN_p: 5\nt_end_tdyn: 50\npile_cache: " + pile_cache_dir().string() + "\n");
-  const auto log = dir / "run.log";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execl(RUBBLE_BINARY, RUBBLE_BINARY, "solve", (dir / "scene.yaml").c_str(), "--threads", "1", "--out",
-          (dir / "out").c_str(), "--max-steps", "1e9", static_cast<char*>(nullptr));
-    _exit(127);
+  // SIGTERM, and SIGHUP (the terminal or ssh session went away: it used to end the run without a checkpoint).
+  for (const int sig : {SIGTERM, SIGHUP}) {
+    const auto dir = sandbox_make("sigterm" + std::to_string(sig));
+    file_write(dir / "scene.yaml",
+               "N_t: 50\nN_p: 5\nt_end_tdyn: 50\npile_cache: " + pile_cache_dir().string() + "\n");
+    // A temporary file a SIGKILLed session left behind: the next session removes it.
+    fs::create_directories(dir / "out");
+    file_write(dir / "out" / ".snapshots.h5.tmp.Ab12Cd", "left by a killed run");
+    const auto log = dir / "run.log";
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      execl(RUBBLE_BINARY, RUBBLE_BINARY, "solve", (dir / "scene.yaml").c_str(), "--threads", "1", "--out",
+            (dir / "out").c_str(), "--max-steps", "1e9", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    // Wait until the step loop runs (the scene line is printed just before it).
+    for (int i = 0; i < 400 && file_read(log).find("scene: N=") == std::string::npos; ++i) usleep(25000);
+    usleep(200000);
+    EXPECT_FALSE(fs::exists(dir / "out" / ".snapshots.h5.tmp.Ab12Cd"));
+    kill(pid, sig);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << sig << file_read(log);
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig) << file_read(log);
+    EXPECT_TRUE(fs::exists(dir / "out" / "checkpoint.bin")) << file_read(log);
+    EXPECT_NE(file_read(log).find("--resume"), std::string::npos) << file_read(log);
+    EXPECT_GE(snapshots_count_h5(dir / "out" / "snapshots.h5"), 1u); // kept, not deleted with its temporary
   }
-  // Wait until the step loop runs (the scene line is printed just before it).
-  for (int i = 0; i < 400 && file_read(log).find("scene: N=") == std::string::npos; ++i) usleep(25000);
-  usleep(200000);
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << file_read(log);
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << file_read(log);
-  EXPECT_TRUE(fs::exists(dir / "out" / "checkpoint.bin")) << file_read(log);
-  EXPECT_NE(file_read(log).find("--resume"), std::string::npos) << file_read(log);
-  EXPECT_GE(snapshots_count_h5(dir / "out" / "snapshots.h5"), 1u); // kept, not deleted with its temporary
 }
 
 TEST(Hostile, StoppedRunKeepsItsSnapshots) {
