@@ -196,6 +196,7 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
 
   SceneParams base;
   ReplicaSpec base_replicas;
+  std::string replica_where; // where `defaults` sets the scene key `replica`, if it does
   if (const auto defaults = root["defaults"]) {
     if (!defaults.IsMap())
       throw ConfigError(fmt::format("{}: key 'defaults': expected a mapping", where(source, defaults)));
@@ -206,6 +207,7 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
         replica_key_apply(base_replicas, key, kv.second, source);
       else
         scene_keys_only.force_insert(kv.first, kv.second);
+      if (key == "replica") replica_where = where(source, kv.first);
     }
     scene_apply(base, scene_keys_only, source);
   }
@@ -242,6 +244,16 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
       key_check(key, kv.first, source);
       keys.push_back(key);
       values.push_back(grid_values(key, kv.second, source));
+    }
+    // `replicas` gives each case its replica index: a `replica` beside it would be overwritten unseen.
+    if (replicas.count >= 2) {
+      const auto at = std::find(keys.begin(), keys.end(), "replica");
+      const std::string set_at = at != keys.end() ? origin : replica_where;
+      if (!set_at.empty())
+        throw ConfigError(
+            fmt::format("{}: key 'replica' beside 'replicas: {}' (block {}): replicas sets each "
+                        "case's replica, 0 to {}; give one of them",
+                        set_at, replicas.count, origin, replicas.count - 1));
     }
     const bool has_speed = std::find(keys.begin(), keys.end(), "v_imp_mps") != keys.end();
     if (search && has_speed)

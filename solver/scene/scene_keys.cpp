@@ -415,6 +415,11 @@ const std::vector<std::string>& scene_preset_names() {
 void scene_set(SceneParams& p, const std::string& key, const YAML::Node& value, const std::string& where) {
   const KeyDef* def = key_find(key);
   if (!def) throw key_unknown(where, key);
+  // An explicit YAML tag (!!float 50, !!str 0) would decide the type over the key's own rule: refused. Plain
+  // scalars carry "?", quoted ones "!".
+  if (const std::string& tag = value.Tag(); !tag.empty() && tag != "?" && tag != "!")
+    throw ConfigError(where + ": key '" + key + "': YAML tags are not accepted (" + tag.substr(0, 64) +
+                      "): write the value plainly");
   try {
     def->set(p, value);
   } catch (const ValueError& e) {

@@ -464,3 +464,20 @@ TEST(SceneConfig, DocsListEveryKey) {
   const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const auto& k : scene_keys()) EXPECT_CONTAINS(doc, "| `" + k + "` |") << k;
 }
+
+TEST(SceneConfig, YamlTagsAreRefused) {
+  // `N_t: !!float 50` and `b: !!str 0` used to be read as if untagged; a quoted value stays a plain string.
+  for (const char* text : {"N_t: !!float 50\n", "b: !!str 0\n", "v_imp_mps: !custom 5\n"}) {
+    const auto path =
+        std::filesystem::temp_directory_path() / ("rubble_tag_" + std::to_string(::getpid()) + ".yaml");
+    std::ofstream(path) << text;
+    try {
+      scene_load(path.string());
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("YAML tags are not accepted"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(":1: key '"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove(path);
+  }
+}

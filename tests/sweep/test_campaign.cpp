@@ -337,6 +337,26 @@ TEST(Campaign, ReplicasMultiplyEveryPointAndReplicaZeroKeepsItsId) {
   EXPECT_EQ(block.cases[1].params.replica, 1);
 }
 
+TEST(Campaign, ReplicaBesideReplicasIsRefused) {
+  // replicas: 2 gives the cases replica 0 and 1: a replica: 3 beside it used to vanish without a word.
+  for (const char* text : {"name: r\ngrid:\n  - {v_imp_mps: 5, replicas: 2, replica: 3}\n",
+                           "name: r\ndefaults: {replica: 3}\ngrid:\n  - {v_imp_mps: 5, replicas: 2}\n"}) {
+    try {
+      campaign_parse(text, "r.yaml");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("key 'replica' beside 'replicas: 2'"), std::string::npos)
+          << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind("r.yaml:", 0), 0u) << e.what();
+    }
+  }
+  // One replica (the default) leaves an explicit replica alone: that is how a single turned pile is asked
+  // for.
+  EXPECT_EQ(
+      campaign_parse("name: r\ngrid:\n  - {v_imp_mps: 5, replica: 3}\n", "r.yaml").cases.at(0).params.replica,
+      3);
+}
+
 TEST(Campaign, ReplicaAndSearchErrorsNameTheKey) {
   EXPECT_NE(
       error_of("name: r\ndefaults: {replicas: 0}\ngrid:\n  - {b: 0}\n").find("bad.yaml:2: key 'replicas'"),
