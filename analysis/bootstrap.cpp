@@ -12,15 +12,11 @@
 namespace rubble::analysis {
 namespace {
 
-bool same_speed(double a, double b) {
-  return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
-}
-
 // Row indices of each point of a group (group rows are sorted by speed).
 std::vector<std::vector<std::size_t>> point_rows(const Group& g) {
   std::vector<std::vector<std::size_t>> out;
   for (std::size_t i = 0; i < g.v_imp_mps.size(); ++i) {
-    if (out.empty() || !same_speed(g.v_imp_mps[out.back().front()], g.v_imp_mps[i])) out.emplace_back();
+    if (out.empty() || !speed_equal(g.v_imp_mps[out.back().front()], g.v_imp_mps[i])) out.emplace_back();
     out.back().push_back(i);
   }
   return out;

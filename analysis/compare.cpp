@@ -12,13 +12,9 @@
 namespace rubble::analysis {
 namespace {
 
-bool same_speed(double a, double b) {
-  return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
-}
-
 bool same_point(const sweep::OutcomeRow& a, const sweep::OutcomeRow& b) {
   return group_key_equal({a.b, a.delta_deg, a.P_spin_h}, {b.b, b.delta_deg, b.P_spin_h}) &&
-         same_speed(a.v_imp_mps, b.v_imp_mps);
+         speed_equal(a.v_imp_mps, b.v_imp_mps);
 }
 
 struct Pair {
@@ -59,39 +55,28 @@ PairedGroups paired_groups(const std::vector<Pair>& pairs) {
   return out;
 }
 
+// Per point: each side's replica mean and spread (group_points), and the same of the paired differences.
 std::vector<PairedPoint> paired_points(const PairedGroups& groups) {
   std::vector<PairedPoint> out;
   for (std::size_t gi = 0; gi < groups.a.size(); ++gi) {
     const Group &ga = groups.a[gi], &gb = groups.b[gi];
-    for (std::size_t i = 0; i < ga.v_imp_mps.size();) {
-      std::size_t j = i;
-      while (j < ga.v_imp_mps.size() && same_speed(ga.v_imp_mps[j], ga.v_imp_mps[i])) ++j;
+    Group d = ga; // the pairs' differences, in the same order
+    for (std::size_t k = 0; k < d.M_LR_over_M_tot.size(); ++k)
+      d.M_LR_over_M_tot[k] = gb.M_LR_over_M_tot[k] - ga.M_LR_over_M_tot[k];
+    const auto pa = group_points(ga), pb = group_points(gb), pd = group_points(d);
+    for (std::size_t i = 0; i < pa.size(); ++i) {
       PairedPoint p;
       p.key = ga.key;
-      p.v_imp_mps = ga.v_imp_mps[i];
-      p.n_pairs = static_cast<int>(j - i);
-      const auto mean = [&](const std::vector<double>& x) {
-        double s = 0;
-        for (std::size_t k = i; k < j; ++k) s += x[k];
-        return s / p.n_pairs;
-      };
-      const auto sd = [&](const std::vector<double>& x, double m) {
-        if (p.n_pairs < 2) return not_a_number;
-        double ss = 0;
-        for (std::size_t k = i; k < j; ++k) ss += (x[k] - m) * (x[k] - m);
-        return std::sqrt(ss / (p.n_pairs - 1));
-      };
-      std::vector<double> d(ga.v_imp_mps.size(), 0.0);
-      for (std::size_t k = i; k < j; ++k) d[k] = gb.M_LR_over_M_tot[k] - ga.M_LR_over_M_tot[k];
-      p.mean_a = mean(ga.M_LR_over_M_tot);
-      p.mean_b = mean(gb.M_LR_over_M_tot);
-      p.sd_a = sd(ga.M_LR_over_M_tot, p.mean_a);
-      p.sd_b = sd(gb.M_LR_over_M_tot, p.mean_b);
-      p.d_mean = mean(d);
-      p.sd = sd(d, p.d_mean);
+      p.v_imp_mps = pa[i].v_imp_mps;
+      p.n_pairs = pa[i].n;
+      p.mean_a = pa[i].mean;
+      p.mean_b = pb[i].mean;
+      p.sd_a = pa[i].sd;
+      p.sd_b = pb[i].sd;
+      p.d_mean = pd[i].mean;
+      p.sd = pd[i].sd;
       p.se = p.sd / std::sqrt(static_cast<double>(p.n_pairs));
       out.push_back(p);
-      i = j;
     }
   }
   return out;

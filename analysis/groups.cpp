@@ -30,6 +30,10 @@ bool group_key_equal(const GroupKey& a, const GroupKey& b) {
   return key_tuple(a) == key_tuple(b);
 }
 
+bool speed_equal(double a, double b) {
+  return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
+}
+
 std::string group_key_label(const GroupKey& k) {
   const std::string P = std::isinf(k.P_spin_h) ? "inf" : fmt::format("{:g}h", k.P_spin_h);
   return fmt::format("b={:g} delta={:g} P={}", k.b, k.delta_deg, P);

@@ -14,6 +14,8 @@ struct GroupKey {
 
 // Same group: keys equal to 1e-6 (the grid is given to a few digits; inf equals inf).
 bool group_key_equal(const GroupKey& a, const GroupKey& b);
+// Same impact speed: equal to 1e-9 relative (one grid point's replicas).
+bool speed_equal(double a, double b);
 // "b=0.5 delta=90 P=6h" / "P=inf" for messages and file names.
 std::string group_key_label(const GroupKey& key);
 // A file-name-safe form, e.g. "b+0.50_d90".

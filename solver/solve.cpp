@@ -106,14 +106,7 @@ void output_dir_probe(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
   file_write_atomic(dir / ".rubble-write-probe", "");
   std::filesystem::remove(dir / ".rubble-write-probe");
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    for (const char* output :
-         {".snapshots.h5.tmp.", ".final.h5.tmp.", ".result.json.tmp.", ".final.xdmf.tmp.",
-          ".snapshots.xdmf.tmp.", ".checkpoint.bin.tmp.", ".failed.h5.tmp."})
-      if (name.rfind(output, 0) == 0) std::filesystem::remove(e.path(), ec);
-  }
+  atomic_temps_remove(dir);
 }
 
 // The piles, a replica's target turned: the same pile in another orientation is a statistically independent

@@ -26,6 +26,8 @@ bool output_full_said(const std::string& text) {
 
 namespace {
 
+constexpr const char* kTempInfix = ".tmp."; // a temporary of TARGET is ".TARGET.tmp." + 6 mkstemp characters
+
 [[noreturn]] void file_fail(const std::filesystem::path& path, const std::string& what, int err) {
   const std::string text = path.string() + ": " + what + ": " + std::strerror(err);
   if (errno_means_full(err)) throw OutputFull(text + output_full_advice(err));
@@ -42,7 +44,8 @@ int file_create_temp(const std::filesystem::path& path, std::filesystem::path& t
   // Built piecewise: `"." + string` trips a GCC 12 -Wrestrict false positive.
   std::string leaf = ".";
   leaf += path.filename().string();
-  leaf += ".tmp.XXXXXX";
+  leaf += kTempInfix;
+  leaf += "XXXXXX";
   const std::string name = (file_directory(path) / leaf).string();
   std::vector<char> buf(name.begin(), name.end());
   buf.push_back('\0');
@@ -130,6 +133,18 @@ void AtomicPath::commit() {
   }
   committed_ = true;
   file_sync_directory(target_);
+}
+
+void atomic_temps_remove(const std::filesystem::path& dir) {
+  std::error_code ec;
+  const std::string infix = kTempInfix;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const auto at = name.rfind(infix);
+    if (name.size() > 1 && name[0] == '.' && at != std::string::npos && at > 1 &&
+        name.size() == at + infix.size() + 6)
+      std::filesystem::remove(e.path(), ec);
+  }
 }
 
 } // namespace rubble

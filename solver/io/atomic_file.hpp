@@ -30,6 +30,10 @@ void file_write_atomic(const std::filesystem::path& path, std::string_view conte
 // For writers that create the file themselves (HDF5): reserves a unique temporary path next to the target;
 // the writer writes temp(), then commit() fsyncs and renames it onto target(). If commit() was not reached
 // (exception, early return) the destructor removes the temporary file.
+// Removes the temporaries that file_write_atomic and AtomicPath leave in dir when their process is killed
+// (SIGKILL: no destructor runs), for every target. Only for a folder one writer owns (a run's output).
+void atomic_temps_remove(const std::filesystem::path& dir);
+
 class AtomicPath {
 public:
   // Throws std::runtime_error if no temporary file can be created in target's directory.
