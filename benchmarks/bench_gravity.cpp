@@ -17,7 +17,6 @@ namespace {
 const bool simd_chosen = [] {
   rubble::simd::target_from_environment();
   benchmark::AddCustomContext("simd_target", rubble::simd::target_name());
-  benchmark::AddCustomContext("cpu_target", rubble::simd::cpu_target_name());
   return true;
 }();
 

@@ -135,7 +135,7 @@ nlohmann::json solve_result_document(const RunSetup& u, const Simulation& sim, c
         {"theta", s.theta},
         {"gravity_every", s.gravity_every},
         {"simd_target", simd::target_name()},
-        {"cpu_target", simd::cpu_target_name()},
+        {"cpu_target", integrate_rows_target()},
         {"neighbour_builds", sim.neighbour_builds()},
         {"retirement", retirement_to_json(sim.debris(), R_t)},
         {"spin_relax", spin_relax_to_json(*u.relax, s)},

@@ -1,7 +1,6 @@
 #include "solver/contact/contacts.hpp"
 
 #include "solver/core/parallel.hpp"
-#include "solver/core/simd_target.hpp"
 
 #include <algorithm>
 #include <array>
@@ -107,9 +106,45 @@ constexpr double kRecordSlack = 1.0 - 1e-12;
 // contact).
 constexpr double kTangentSmall = 1e-6;
 
-// contacts_rows: rows [lo, hi) of the pair list, once per CPU level (cpu_v4, cpu_v3, cpu_base).
-#define RUBBLE_CPU_LEVEL_BODY "solver/contact/contacts_rows.inc"
-#include "solver/core/cpu_levels.hpp"
+} // namespace
+
+// contacts_rows: rows [lo, hi) of the pair list, once per SIMD target (Highway's foreach_target, as the
+// gravity kernels), chosen by effect bits through one table per target.
+namespace contact_rows {
+// The kernel table's index: entry `bits` is the kernel compiled for the effects whose bits are set. Twisting
+// without the tangential spring does nothing (material_twisting), so those entries are the kernel without it.
+constexpr unsigned kEffectTangential = 1, kEffectRolling = 2, kEffectTwisting = 4, kEffectUniformMass = 8;
+constexpr unsigned kEffectCombinations = 16;
+using RowsFn = void (*)(std::size_t lo, std::size_t hi, const Particles& p, const Vec3Array& vel,
+                        const Vec3Array& spin, NeighbourList& nl, const KernelConstants& c,
+                        double uniform_dscale, Vec3Array& f, Vec3Array& tq, ContactTotals& out);
+} // namespace contact_rows
+} // namespace rubble
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "solver/contact/contacts_rows.inc"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+// clang-format off: the rows for the static target, after the others
+#include "solver/contact/contacts_rows.inc"
+// clang-format on
+
+namespace rubble {
+namespace contact_rows {
+HWY_EXPORT(RowsPick);
+HWY_EXPORT(RowsTarget);
+// The rows function for the effect bits, for the target Highway dispatches to now.
+RowsFn rows_dispatched(unsigned bits) {
+  return HWY_DYNAMIC_DISPATCH(RowsPick)(bits);
+}
+} // namespace contact_rows
+
+std::string contacts_rows_target() {
+  using namespace contact_rows;
+  return HWY_DYNAMIC_DISPATCH(RowsTarget)();
+}
+
+namespace {
+using namespace contact_rows; // kEffect*
 
 template <bool kTangential, bool kRolling, bool kTwisting, bool kUniformMass>
 ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const Vec3Array& spin,
@@ -119,7 +154,9 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
   const std::size_t n = p.size();
   const int threads = threads_for(n);
   const KernelConstants c(mat, dt);
-  const simd::CpuLevel level = simd::cpu_level(); // the kernel's version: RUBBLE_CPU_DISPATCH below
+  constexpr unsigned kBits = (kTangential ? kEffectTangential : 0u) | (kRolling ? kEffectRolling : 0u) |
+                             (kTwisting ? kEffectTwisting : 0u) | (kUniformMass ? kEffectUniformMass : 0u);
+  const RowsFn rows = rows_dispatched(kBits); // this target's version of the kernel's rows
   if constexpr (kTangential) {
     // The live flags, from the stretches, for a list not built by neighbours_build (or built without them).
     ContactHistory& h = nl.history;
@@ -144,8 +181,7 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     zero_from(force, 0);
     zero_from(torque, 0);
     ContactTotals tot;
-    RUBBLE_CPU_DISPATCH(level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
-                                   0, n, p, vel, spin, nl, c, uniform_dscale, force, torque, tot));
+    rows(0, n, p, vel, spin, nl, c, uniform_dscale, force, torque, tot);
     return tot;
   }
 
@@ -175,9 +211,7 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
     zero_from(f, first[t]);
     if (kTorque || t == 0) zero_from(tq, first[t]);
 #pragma omp barrier
-    RUBBLE_CPU_DISPATCH(
-        level, contacts_rows<kTangential, kRolling, kTwisting, kUniformMass>(
-                   first[t], first[t + 1], p, vel, spin, nl, c, uniform_dscale, f, tq, ws.partial[t]));
+    rows(first[t], first[t + 1], p, vel, spin, nl, c, uniform_dscale, f, tq, ws.partial[t]);
 #pragma omp barrier
     // Row i of out += the buffers of the threads that may have written it, added in thread order.
     const auto add_buffers = [](Vec3Array& out, const std::vector<Vec3Array>& buffers, std::size_t i,
@@ -220,11 +254,6 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
 
 namespace {
 // The kernel table: entry `bits` is the kernel compiled for the effects whose bits are set (kEffect*).
-// Twisting without the tangential spring does nothing (material_twisting), so those entries are the kernel
-// without it.
-constexpr unsigned kEffectTangential = 1, kEffectRolling = 2, kEffectTwisting = 4, kEffectUniformMass = 8;
-constexpr unsigned kEffectCombinations = 16;
-
 template <unsigned kBits>
 constexpr ContactKernel kernel_for() {
   constexpr bool tangential = (kBits & kEffectTangential) != 0;

@@ -69,4 +69,8 @@ using ContactKernel = ContactTotals (*)(const Particles& p, const Vec3Array& vel
 
 ContactKernel contacts_kernel_select(const ContactEffects& effects);
 
+// The SIMD target (simd::target_name()'s names) the kernel's rows run on now: Highway dispatches them as it
+// dispatches gravity, so this is the forced or best target.
+std::string contacts_rows_target();
+
 } // namespace rubble

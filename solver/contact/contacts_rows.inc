@@ -1,6 +1,8 @@
-// The contact kernel's rows, compiled once per CPU level (solver/core/cpu_levels.hpp, included by
-// contacts.cpp inside its anonymous namespace, after KernelConstants and the helpers it calls). No includes
-// and no include guard: this file is included three times.
+// The contact kernel's rows, compiled once per SIMD target by Highway (contacts.cpp includes this file through
+// hwy/foreach_target.h, then once more for the static target) and chosen at run time by HWY_DYNAMIC_DISPATCH,
+// the mechanism the gravity kernels use: RUBBLE_SIMD and simd::target_force steer both. The loops are plain
+// C++ that g++ vectorises for each target's instruction set (HWY_BEFORE_NAMESPACE sets it). No include guard:
+// included once per target. KernelConstants and the helpers it calls come from contacts.cpp.
 //
 // The normal force is every contact's; each further effect is one function of the touching pair (its terms:
 // force, torques, stored energy, dissipation, history) and one of the separated pair (its spring released),
@@ -9,6 +11,11 @@
 //
 // The sliding contact is written out in components: Eigen's 3-vectors (a 2-wide packet plus a scalar) cost
 // shuffles and stack round trips here (stores of halves reloaded as a packet defeat store forwarding).
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace rubble::contact_rows {
+namespace HWY_NAMESPACE {
 
 // One touching pair as the effects see it (i the row, j its partner, k the pair's history slot).
 struct TouchingPair {
@@ -337,3 +344,29 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
   }
   out = tot;
 }
+
+// The rows function for the effect bits (kEffect* of contacts.cpp), for this target.
+template <unsigned kBits>
+constexpr RowsFn rows_for() {
+  constexpr bool tangential = (kBits & kEffectTangential) != 0;
+  constexpr bool rolling = (kBits & kEffectRolling) != 0;
+  constexpr bool twisting = tangential && (kBits & kEffectTwisting) != 0;
+  constexpr bool uniform_mass = (kBits & kEffectUniformMass) != 0;
+  return &contacts_rows<tangential, rolling, twisting, uniform_mass>;
+}
+template <unsigned... kBits>
+constexpr std::array<RowsFn, sizeof...(kBits)> rows_table(std::integer_sequence<unsigned, kBits...>) {
+  return {rows_for<kBits>()...};
+}
+// This version's target, for tests that check the dispatch follows a forced target.
+const char* RowsTarget() {
+  return hwy::TargetName(HWY_TARGET);
+}
+RowsFn RowsPick(unsigned bits) {
+  static constexpr auto table = rows_table(std::make_integer_sequence<unsigned, kEffectCombinations>{});
+  return table[bits];
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace rubble::contact_rows
+HWY_AFTER_NAMESPACE();

@@ -1,5 +1,11 @@
-// The integrator's passes, compiled once per CPU level (solver/core/cpu_levels.hpp, included by
-// simulation.cpp inside its anonymous namespace). No includes and no include guard: included three times.
+// The integrator's passes, compiled once per SIMD target by Highway (simulation.cpp includes this file through
+// hwy/foreach_target.h, then once more for the static target; HWY_DYNAMIC_DISPATCH chooses, as for the
+// gravity and contact kernels). No include guard: included once per target.
+#include <hwy/highway.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace rubble::integrate_rows {
+namespace HWY_NAMESPACE {
 
 // Rows [lo, hi) of kick_drift_predict (see there). Returns a non-finite flag and a moved-too-far flag:
 // integer OR reductions, which vectorise (floating-point sums and maxima would not, without reassociation).
@@ -88,3 +94,38 @@ void close_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, 
     }
   }
 }
+
+// The passes for the flag bits (kPass* and kClose* of simulation.cpp), for this target.
+template <unsigned kBits>
+constexpr PassFn pass_for() {
+  return &pass_rows<(kBits & kPassGravity) != 0, (kBits & kPassTwoKicks) != 0 ? 2 : 1,
+                    (kBits & kPassSpins) != 0, (kBits & kPassStale) != 0>;
+}
+template <unsigned kBits>
+constexpr CloseFn close_for() {
+  return &close_rows<(kBits & kCloseGravity) != 0, (kBits & kCloseSpins) != 0>;
+}
+template <unsigned... kBits>
+constexpr std::array<PassFn, sizeof...(kBits)> pass_table(std::integer_sequence<unsigned, kBits...>) {
+  return {pass_for<kBits>()...};
+}
+template <unsigned... kBits>
+constexpr std::array<CloseFn, sizeof...(kBits)> close_table(std::integer_sequence<unsigned, kBits...>) {
+  return {close_for<kBits>()...};
+}
+// This version's target, for tests that check the dispatch follows a forced target.
+const char* RowsTarget() {
+  return hwy::TargetName(HWY_TARGET);
+}
+PassFn PassPick(unsigned bits) {
+  static constexpr auto table = pass_table(std::make_integer_sequence<unsigned, kPassCombinations>{});
+  return table[bits];
+}
+CloseFn ClosePick(unsigned bits) {
+  static constexpr auto table = close_table(std::make_integer_sequence<unsigned, kCloseCombinations>{});
+  return table[bits];
+}
+
+} // namespace HWY_NAMESPACE
+} // namespace rubble::integrate_rows
+HWY_AFTER_NAMESPACE();

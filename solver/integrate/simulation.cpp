@@ -1,9 +1,9 @@
 #include "solver/integrate/simulation.hpp"
 
 #include "solver/core/parallel.hpp"
-#include "solver/core/simd_target.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -116,23 +116,54 @@ struct PassArrays {
   const double *inv_m, *inv_i;
 };
 
-namespace {
+// pass_rows and close_rows, once per SIMD target (Highway's foreach_target), chosen by flag bits through one
+// table per target; the wrappers below dispatch.
+namespace integrate_rows {
+constexpr unsigned kPassGravity = 1, kPassTwoKicks = 2, kPassSpins = 4, kPassStale = 8;
+constexpr unsigned kPassCombinations = 16;
+constexpr unsigned kCloseGravity = 1, kCloseSpins = 2;
+constexpr unsigned kCloseCombinations = 4;
+using PassFn = std::pair<bool, bool> (*)(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
+                                         double gravity_h);
+using CloseFn = void (*)(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, double gravity_h);
+} // namespace integrate_rows
+} // namespace rubble
 
-// pass_rows and close_rows, once per CPU level (cpu_v4, cpu_v3, cpu_base); the wrappers below dispatch.
-#define RUBBLE_CPU_LEVEL_BODY "solver/integrate/integrate_rows.inc"
-#include "solver/core/cpu_levels.hpp"
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "solver/integrate/integrate_rows.inc"
+#include <hwy/foreach_target.h> // IWYU pragma: keep
+// clang-format off: the rows for the static target, after the others
+#include "solver/integrate/integrate_rows.inc"
+// clang-format on
+
+namespace rubble {
+namespace integrate_rows {
+HWY_EXPORT(PassPick);
+HWY_EXPORT(ClosePick);
+HWY_EXPORT(RowsTarget);
+} // namespace integrate_rows
+
+std::string integrate_rows_target() {
+  using namespace integrate_rows;
+  return HWY_DYNAMIC_DISPATCH(RowsTarget)();
+}
+
+namespace {
 
 template <bool kGravity, int kKicks, bool kSpins>
 std::pair<bool, bool> pass_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt,
                                 double gravity_h, bool stale) {
-  const simd::CpuLevel l = simd::cpu_level();
-  return stale ? RUBBLE_CPU_DISPATCH(l, pass_rows<kGravity, kKicks, kSpins, true>(a, lo, hi, dt, gravity_h))
-               : RUBBLE_CPU_DISPATCH(l, pass_rows<kGravity, kKicks, kSpins, false>(a, lo, hi, dt, gravity_h));
+  using namespace integrate_rows;
+  constexpr unsigned kBits =
+      (kGravity ? kPassGravity : 0u) | (kKicks == 2 ? kPassTwoKicks : 0u) | (kSpins ? kPassSpins : 0u);
+  return HWY_DYNAMIC_DISPATCH(PassPick)(kBits | (stale ? kPassStale : 0u))(a, lo, hi, dt, gravity_h);
 }
 
 template <bool kGravity, bool kSpins>
 void close_rows(const PassArrays& a, std::size_t lo, std::size_t hi, double dt, double gravity_h) {
-  RUBBLE_CPU_DISPATCH(simd::cpu_level(), close_rows<kGravity, kSpins>(a, lo, hi, dt, gravity_h));
+  using namespace integrate_rows;
+  constexpr unsigned kBits = (kGravity ? kCloseGravity : 0u) | (kSpins ? kCloseSpins : 0u);
+  HWY_DYNAMIC_DISPATCH(ClosePick)(kBits)(a, lo, hi, dt, gravity_h);
 }
 
 // Runs rows(lo, hi) over [0, n) on `threads` threads, contiguous blocks in thread order; one thread runs

@@ -75,6 +75,9 @@ struct SimulationState {
   double time = 0.0;
 };
 
+// The SIMD target the integrator's passes run on now (as contacts_rows_target()).
+std::string integrate_rows_target();
+
 class Simulation {
 public:
   Simulation(Particles particles, SimulationConfig config);

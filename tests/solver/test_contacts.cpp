@@ -54,8 +54,8 @@ Bounce head_on(double eps_n, double v, const ContactLaw& law = ContactLaw::coulo
   return {(p.vel.x[1] - p.vel.x[0]) / v, sim.max_overlap()};
 }
 
-// Every contact test runs once per compiled SIMD target the CPU supports (the contact kernel's CPU level
-// follows it: solver/core/simd_target.hpp), so each version of the kernel meets the analytical results.
+// Every contact test runs once per compiled SIMD target the CPU supports (the contact rows are dispatched
+// by it: solver/core/simd_target.hpp), so each version of the kernel meets the analytical results.
 class Contacts : public ::testing::TestWithParam<std::string> {
 protected:
   void SetUp() override { simd::target_force(GetParam()); }

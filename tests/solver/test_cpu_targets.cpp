@@ -1,6 +1,6 @@
-// The scalar hot loops (contact kernel, integrator passes) under each CPU level: the level follows the forced
-// SIMD target, every version runs, results agree across versions to rounding-level differences and repeat
-// bit for bit at a fixed version.
+// The scalar-written hot loops (contact kernel, integrator passes) under each SIMD target: the dispatched
+// version follows the forced target, every version runs, results agree across versions to rounding-level
+// differences and repeat bit for bit at a fixed version.
 #include "benchmarks/bench_pack.hpp"
 #include "solver/contact/contacts.hpp"
 #include "solver/core/simd_target.hpp"
@@ -19,26 +19,19 @@ struct TargetsReset {
   ~TargetsReset() { simd::target_force(""); }
 };
 
-// The expected level of a forced Highway target on this CPU.
-simd::CpuLevel level_expected(const std::string& target) {
-  __builtin_cpu_init();
-  const bool avx512 = target.rfind("AVX3", 0) == 0; // AVX3, AVX3_DL, AVX3_ZEN4, ...
-  if (RUBBLE_CPU_LEVELS && avx512 && __builtin_cpu_supports("x86-64-v4")) return simd::CpuLevel::V4;
-  if (RUBBLE_CPU_LEVELS && (avx512 || target == "AVX2") && __builtin_cpu_supports("x86-64-v3"))
-    return simd::CpuLevel::V3;
-  return simd::CpuLevel::Baseline;
-}
-
-TEST(CpuTargets, LevelFollowsForcedTarget) {
+// Every compiled version of the contact rows and the integrator passes is the one dispatched when its target
+// is forced (so the packed-run test below runs each of them), and the best returns with "".
+TEST(CpuTargets, HotLoopsFollowForcedTarget) {
   const TargetsReset reset;
   for (const std::string& t : simd::targets_available()) {
     simd::target_force(t);
-    EXPECT_EQ(simd::cpu_level(), level_expected(t)) << t;
+    EXPECT_EQ(contacts_rows_target(), t);
+    EXPECT_EQ(integrate_rows_target(), t);
+    EXPECT_EQ(simd::target_name(), t);
   }
-  simd::target_force(simd::targets_available().back()); // the scalar fallback
-  EXPECT_EQ(simd::cpu_target_name(), "baseline");
   simd::target_force("");
-  EXPECT_EQ(simd::cpu_level(), level_expected(simd::target_name()));
+  EXPECT_EQ(contacts_rows_target(), simd::targets_available().front());
+  EXPECT_EQ(integrate_rows_target(), simd::targets_available().front());
 }
 
 // One contact evaluation on a packed ball (tangential friction, history from a few steps) and a run of
@@ -94,7 +87,7 @@ TEST(CpuTargets, PackedRunAgreesAcrossTargetsAndRepeats) {
   const TargetsReset reset;
   constexpr int kBlocks = 20; // 100 steps (3.3 contact durations), 20 gravity evaluations
   const std::vector<std::string> targets = simd::targets_available();
-  simd::target_force(targets.back()); // the scalar fallback: baseline kernels, EMU128/SCALAR gravity
+  simd::target_force(targets.back()); // the scalar fallback (SCALAR or EMU128)
   const PackRun ref = run_pack(kBlocks);
   const std::size_t n = ref.state.size() / 9;
   for (const std::string& t : targets) {
@@ -103,13 +96,14 @@ TEST(CpuTargets, PackedRunAgreesAcrossTargetsAndRepeats) {
     // At a fixed target: bit for bit.
     EXPECT_EQ(a.force, b.force) << t;
     EXPECT_EQ(a.state, b.state) << t;
-    // Across targets: FMA contraction (x86-64-v3/v4 fuse a * b + c, the baseline rounds twice) and the
-    // gravity kernels' target-specific float rounding (docs/gravity.md: force error <= 5e-6 against double)
-    // differ in the last bits. The net forces of a packed ball are small differences of large contact forces
-    // (measured 6e-13 of the largest net force between x86-64-v3 and the baseline on an AVX2 EPYC), and the
-    // stiff contacts amplify differences over the run (after 100 steps: positions 2e-14 of the largest
-    // coordinate, velocities 6e-11 and spins 1.6e-10 of their largest values). The bounds leave a factor
-    // 15-60 of margin and stay far below any physical effect.
+    // Across targets: FMA contraction (the AVX2 and AVX3 targets fuse a * b + c, the others round twice) and
+    // the gravity kernels' target-specific float rounding (docs/gravity.md: force error <= 5e-6 against
+    // double) differ in the last bits. The net forces of a packed ball are small differences of large contact
+    // forces (measured 6e-13 of the largest net force between x86-64-v3 and the baseline on an AVX2 EPYC,
+    // with the loops then compiled per CPU level), and the stiff contacts amplify differences over the run
+    // (after 100 steps: positions 2e-14 of the largest coordinate, velocities 6e-11 and spins 1.6e-10 of
+    // their largest values). The bounds leave a factor 15-60 of margin and stay far below any physical
+    // effect.
     EXPECT_LT(rel_diff(a.force, ref.force, 0, a.force.size()), 1e-11) << t;
     EXPECT_NEAR(a.totals_energy, ref.totals_energy, 1e-11 * ref.totals_energy) << t;
     EXPECT_LT(rel_diff(a.state, ref.state, 0, 3 * n), 1e-12) << t;
