@@ -103,7 +103,7 @@ nlohmann::json scene_identity_json(const nlohmann::json& scene) {
       out[key] = value;
       break;
     case KeyIdentity::OmittedAtDefault:
-      if (value != id->default_value) out[key] = value;
+      if (value != (id->legacy_default.is_null() ? id->default_value : id->legacy_default)) out[key] = value;
       break;
     case KeyIdentity::LegacyDefault:
       out[key] = value == id->default_value ? id->legacy_default : value;

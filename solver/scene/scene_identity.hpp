@@ -12,7 +12,8 @@ namespace rubble {
 
 enum class KeyIdentity {
   Physics,          // hashed, whatever its value
-  OmittedAtDefault, // hashed unless at its default, which does what the code did before the key existed
+  OmittedAtDefault, // hashed unless it does what the code did before the key existed: its default, or its
+                    // legacy_default once the default has changed since (then that value is left out)
   LegacyDefault,    // at its default, hashed as the value it replaced (KeyIdentityInfo::legacy_default)
   SpinRelax,        // hashed only when the target relaxes while spinning (spin_relax_tdyn > 0, finite P)
   ContactLaw,       // left out when the three law keys make the Coulomb law: physics version 2's, bit for bit
@@ -22,7 +23,7 @@ enum class KeyIdentity {
 struct KeyIdentityInfo {
   KeyIdentity identity = KeyIdentity::Physics;
   bool axis = false; // a grid axis, the seed or the replica: varies within one setting by design
-  nlohmann::json default_value, legacy_default;
+  nlohmann::json default_value, legacy_default; // legacy_default: null unless the rule names one
 };
 
 // The key's entry of the key table; nullptr for an unknown key (its value is then hashed as given).

@@ -26,6 +26,9 @@ namespace {
 // the reference, bias 0.016 +- 0.035 in M_LR/M_tot at N_t 500), standard (the study's numerics), paper
 // (stricter tree and gravity updates at 1.4x the cost; no difference from standard is resolvable at
 // N_t 500). Each preset sets all four knobs, so the result does not depend on what was set before it.
+// The gravity intervals of fast and standard are 5x those the study measured (20 and 10 until 2026-12-23):
+// on 16 piles and on the four reference scenes no change of M_LR/M_tot, Q*_RD or K is resolved
+// (docs/measurements.md section 8), and the study's resolution runs 1.8x faster for it.
 // Values are YAML scalars, checked by the same code as a scene file.
 struct Preset {
   const char* name;
@@ -34,9 +37,9 @@ struct Preset {
 const std::vector<Preset>& preset_table() {
   static const std::vector<Preset> table = {
       {"fast",
-       {{"steps_per_contact", "15"}, {"theta", "0.7"}, {"gravity_every", "20"}, {"early_stop", "true"}}},
+       {{"steps_per_contact", "15"}, {"theta", "0.7"}, {"gravity_every", "100"}, {"early_stop", "true"}}},
       {"standard",
-       {{"steps_per_contact", "30"}, {"theta", "0.5"}, {"gravity_every", "10"}, {"early_stop", "false"}}},
+       {{"steps_per_contact", "30"}, {"theta", "0.5"}, {"gravity_every", "50"}, {"early_stop", "false"}}},
       {"paper",
        {{"steps_per_contact", "30"}, {"theta", "0.3"}, {"gravity_every", "5"}, {"early_stop", "false"}}},
   };
@@ -244,8 +247,10 @@ const std::vector<KeyDef>& key_table() {
     // Neighbour search
     t.push_back(key_real("skin_frac", &P::skin_frac, non_negative()));
     // Far-flung debris
+    // 0 retires nothing: the code before the key, and the default until 2026-12-23 (so 0 is left out of ids
+    // and the default 3 is hashed: cases from before keep their ids, new defaults are new cases).
     t.push_back(with(key_real("retire_beyond_Rt", &P::retire_beyond_Rt, non_negative()),
-                     KeyIdentity::OmittedAtDefault)); // 0 retires nothing
+                     KeyIdentity::OmittedAtDefault, 0.0));
     // Pile preparation and spin set-up
     t.push_back(with(key_real("pile_collapse_mu_s", &P::pile_collapse_mu_s, non_negative()),
                      KeyIdentity::OmittedAtDefault)); // the builder's friction before the key

@@ -53,14 +53,15 @@ struct SceneParams {
   int gravity_direct_below =
       -1; // -1: the cost model's crossover for the dispatched target (gravity_cost.hpp)
   double theta = 0.5;
-  int gravity_every = 10; // gravity recomputed every n contact steps (r-RESPA kicks)
+  int gravity_every = 50; // gravity recomputed every n contact steps (r-RESPA kicks); standard's interval
 
   // Neighbour search
   double skin_frac = 0.2; // Verlet skin / r
 
   // Far-flung debris (solver/integrate/far_debris.hpp): escaped particles beyond this many target radii from
-  // the active mass leave the contact search and the pairwise gravity sum. 0 = never.
-  double retire_beyond_Rt = 0.0;
+  // the active mass leave the contact search and the pairwise gravity sum. 0 = never. On by default since
+  // its bias was bounded on 16 piles (docs/measurements.md section 8: +0.4-0.8% in Q*_RD, dK -0.005).
+  double retire_beyond_Rt = 3.0;
 
   // Pile preparation (solver/scene/pile_builder.hpp): static friction of the collapse that builds both piles.
   double pile_collapse_mu_s = 0.5;

@@ -241,9 +241,10 @@ TEST(Hostile, StoppedRunKeepsItsSnapshots) {
 
 // Passes validation (dt = tau/5 is the normal spring's limit) but the tangential spring, as stiff as the
 // normal one and never capped by friction, is not resolved at 5 steps per contact: unstable within ~25 steps,
-// inside the target before any impact, for every seed tried (1, 2, 3).
+// inside the target before any impact, for every seed tried (1, 2, 3). Gravity blocks of 10 steps: frames are
+// written at block ends, so the run writes some before it fails.
 std::vector<std::string> unstable() {
-  return tiny({"kt_over_kn=1", "mu_s=1e9", "steps_per_contact=5", "snapshot_every=10"});
+  return tiny({"kt_over_kn=1", "mu_s=1e9", "steps_per_contact=5", "snapshot_every=10", "gravity_every=10"});
 }
 
 TEST(Hostile, FailedRunKeepsItsSnapshotsAndLastState) {

@@ -271,7 +271,7 @@ TEST_F(SceneConfigTest, PresetsThenFileThenOverrides) {
   const SceneParams fast = scene_load(write("preset: fast\n"));
   EXPECT_EQ(fast.steps_per_contact, 15.0);
   EXPECT_EQ(fast.theta, 0.7);
-  EXPECT_EQ(fast.gravity_every, 20);
+  EXPECT_EQ(fast.gravity_every, 100);
   EXPECT_TRUE(fast.early_stop);
   EXPECT_EQ(fast.preset, "fast");
   const SceneParams paper = scene_load(write("preset: paper\n"));
@@ -280,12 +280,13 @@ TEST_F(SceneConfigTest, PresetsThenFileThenOverrides) {
   EXPECT_EQ(paper.gravity_every, 5);
   EXPECT_FALSE(paper.early_stop);
   const SceneParams standard = scene_load(write("preset: standard\n"));
-  EXPECT_EQ(standard.gravity_every, 10);
+  EXPECT_EQ(standard.gravity_every, 50);
+  EXPECT_EQ(standard.gravity_every, SceneParams{}.gravity_every); // the defaults are standard's
 
   // A key in the file beats its preset even when it comes before the preset line.
   const SceneParams a = scene_load(write("theta: 0.9\npreset: fast\n"));
   EXPECT_EQ(a.theta, 0.9);
-  EXPECT_EQ(a.gravity_every, 20);
+  EXPECT_EQ(a.gravity_every, 100);
   // An override beats both.
   const SceneParams b = scene_load(write("theta: 0.9\npreset: fast\n"), {"theta=0.4"});
   EXPECT_EQ(b.theta, 0.4);

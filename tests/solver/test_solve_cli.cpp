@@ -60,7 +60,7 @@ TEST(SolveCli, WritesResultAndFinalState) {
   EXPECT_GE(f, 0.0);
   EXPECT_LE(f, 1.0);
   EXPECT_EQ(j["effects"], nlohmann::json({"normal", "tangential", "normal_clamp:false", "slip_reset_b:0",
-                                          "spring_rotation", "gravity:direct", "gravity_every:10"}));
+                                          "spring_rotation", "gravity:direct", "gravity_every:50", "retire_debris"}));
   EXPECT_GT(j["timing"]["particle_steps_per_s"].get<double>(), 0.0);
   // The final state holds every particle, the exact total mass (bit-for-bit sum of the same doubles is not
   // guaranteed across orders, so 1e-12 relative), and an LR flag count matching n_LR.

@@ -1,4 +1,5 @@
 // Campaign files: expansion, de-duplication, case identity, cost model, error messages.
+#include "solver/scene/scene_identity.hpp"
 #include "solver/solve.hpp"
 #include "sweep/campaign.hpp"
 
@@ -157,11 +158,17 @@ TEST(Campaign, CaseYamlRoundTripsToTheSameCase) {
 
 // Existing databases resume only if ids never change: these are the ids of rubble before the campaign path
 // stopped converting through JSON (aaf285b). A change here means the canonical hash input changed.
+// The numerical defaults of 2026-12-22 written out (gravity every 10 steps, no debris retirement): cases made
+// then keep their ids when these are in the file.
+constexpr const char* kKnobsBefore = ", gravity_every: 10, retire_beyond_Rt: 0";
+
 TEST(Campaign, CaseIdsArePinned) {
-  const auto c =
-      campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75}\ngrid:\n  - {P_spin_h: [inf, 4.5], "
-                     "v_imp_mps: 6, replicas: 2}\n",
-                     "pin");
+  const auto parse = [](const std::string& knobs) {
+    return campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75" + knobs +
+                              "}\ngrid:\n  - {P_spin_h: [inf, 4.5], v_imp_mps: 6, replicas: 2}\n",
+                          "pin");
+  };
+  const auto c = parse(kKnobsBefore);
   ASSERT_EQ(c.cases.size(), 4u);
   // Physics version 3 (the study's contact law as the default): every id changed with it, as it must. At
   // version 2 they were b762b6dab8af7aa2, 3f34c0def95fc2b5, 261c926909951cf6, d90ed5698c2935b9 (the Coulomb
@@ -170,15 +177,21 @@ TEST(Campaign, CaseIdsArePinned) {
   const char* const expected[] = {"515f848198ef7384", "edfe84b0d26b9e0b", "2ab56591c9f0aa56",
                                   "91aed753f6460805"};
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(c.cases[i].id, expected[i]) << i;
+  // Today's defaults (gravity every 50 steps, debris retired beyond 3 R_t): other cases.
+  const auto now = parse("");
+  const char* const expected_now[] = {"1f1cb210b15eae74", "22591117fd25cfba", "af3f68ec34e25f1e",
+                                      "e2630f5908956f87"};
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(now.cases[i].id, expected_now[i]) << i;
 }
 
 TEST(Campaign, CoulombLawKeepsVersion2Ids) {
   // The Coulomb law computes physics version 2 bit for bit, so its cases keep their version-2 ids (the ones
   // CaseIdsArePinned had before the study's law became the default): old databases' results stay theirs.
-  const auto c = campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75, slip_reset_b: 1, normal_clamp: "
-                                "true, spring_rotation: false}\ngrid:\n  - {P_spin_h: [inf, 4.5], "
-                                "v_imp_mps: 6, replicas: 2}\n",
-                                "pin");
+  const auto c =
+      campaign_parse(std::string("name: pin\ndefaults: {N_t: 123, eps_n: 0.75, slip_reset_b: 1, "
+                                 "normal_clamp: true, spring_rotation: false") +
+                         kKnobsBefore + "}\ngrid:\n  - {P_spin_h: [inf, 4.5], v_imp_mps: 6, replicas: 2}\n",
+                     "pin");
   ASSERT_EQ(c.cases.size(), 4u);
   const char* const version2[] = {"b762b6dab8af7aa2", "3f34c0def95fc2b5", "261c926909951cf6",
                                   "d90ed5698c2935b9"};
@@ -193,10 +206,11 @@ TEST(Campaign, CoulombLawKeepsVersion2Ids) {
   EXPECT_EQ(case_id_compute(scene_to_json(scene_from_json(old_scene))), version2[0]);
   // Any one part of the study's law makes it another case, of version 3.
   for (const char* part : {"slip_reset_b: 0.5", "normal_clamp: false", "spring_rotation: true"}) {
-    const auto d = campaign_parse(std::string("name: pin\ndefaults: {N_t: 123, eps_n: 0.75, slip_reset_b: 1, "
-                                              "normal_clamp: true, spring_rotation: false}\ngrid:\n  - {") +
-                                      part + ", P_spin_h: inf, v_imp_mps: 6}\n",
-                                  "pin");
+    const auto d =
+        campaign_parse(std::string("name: pin\ndefaults: {N_t: 123, eps_n: 0.75, slip_reset_b: 1, "
+                                   "normal_clamp: true, spring_rotation: false") +
+                           kKnobsBefore + "}\ngrid:\n  - {" + part + ", P_spin_h: inf, v_imp_mps: 6}\n",
+                       "pin");
     EXPECT_NE(d.cases.at(0).id, version2[0]) << part;
     EXPECT_EQ(scene_physics_version(d.cases.at(0).scene), kPhysicsVersion) << part;
   }
@@ -206,7 +220,7 @@ TEST(Campaign, GravityDirectBelowDefaultKeepsIds) {
   // The default gravity_direct_below (-1: the cost model) hashes as the former default 2000, so cases from
   // before keep their ids (CaseIdsArePinned); another explicit value is another case.
   const auto id_of = [](const std::string& extra) {
-    return campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75" + extra +
+    return campaign_parse("name: pin\ndefaults: {N_t: 123, eps_n: 0.75" + std::string(kKnobsBefore) + extra +
                               "}\ngrid:\n  - {P_spin_h: [inf], v_imp_mps: 6}\n",
                           "pin")
         .cases.at(0)
@@ -286,10 +300,18 @@ std::string id(const std::string& extra) {
 } // namespace
 
 TEST(Campaign, RetirementOffKeepsTheIdAndOnChangesIt) {
-  // retire_beyond_Rt 0 is what every case before the key meant: same id. Any other value is other physics.
-  EXPECT_EQ(id(""), id(", retire_beyond_Rt: 0"));
-  EXPECT_NE(id(""), id(", retire_beyond_Rt: 3"));
+  // retire_beyond_Rt 0 is what every case before the key meant: left out of the id. Any other value is other
+  // physics, the default 3 included (so a default case is not an old case without retirement).
+  EXPECT_EQ(id(", retire_beyond_Rt: 3"), id(""));
+  EXPECT_NE(id(", retire_beyond_Rt: 0"), id(""));
   EXPECT_NE(id(", retire_beyond_Rt: 3"), id(", retire_beyond_Rt: 5"));
+  const nlohmann::json off = scene_identity_json(scene_to_json([] {
+    SceneParams p;
+    p.retire_beyond_Rt = 0.0;
+    return p;
+  }()));
+  EXPECT_FALSE(off.contains("retire_beyond_Rt"));
+  EXPECT_EQ(scene_identity_json(scene_to_json(SceneParams{})).at("retire_beyond_Rt"), 3.0);
 }
 
 TEST(Campaign, SpinRelaxationOffOrWithoutSpinKeepsTheId) {

@@ -330,7 +330,7 @@ TEST(HostileSweep, UnstableCaseIsNotRetriedAndKeepsWhatItWrote) {
   // at 5 steps per contact: exit 3 within ~25 steps (tests/hard/test_hostile.cpp, the same scene).
   const auto yaml = box.write(
       "c.yaml", "name: unstable\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3, kt_over_kn: 1, mu_s: 1e9, "
-                "steps_per_contact: 5, snapshot_every: 10, pile_cache: " +
+                "steps_per_contact: 5, snapshot_every: 10, gravity_every: 10, pile_cache: " +
                     (box.dir / "piles").string() + "}\ngrid:\n  - {v_imp_mps: 9}\n");
   std::string out;
   EXPECT_EQ(run_real(box, yaml, "--retries 2 --backoff 0.05", &out), 1) << out;
