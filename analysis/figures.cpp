@@ -154,6 +154,12 @@ void universal_figures(Drawer& d) {
     }
   }
   d.draw("universal_law", "universal_law", plain, "plot_universal.py", {"--ylabel", "M_LR / M_tot"});
+  if (d.s.oblique.empty()) {
+    // Without oblique groups the rescaled figure would repeat the plain one's head-on points.
+    d.skip("universal_law_rescaled",
+           "no oblique groups: nothing to rescale (universal_law has the head-on points)");
+    return;
+  }
   d.draw(
       "universal_law_rescaled", "universal_law_rescaled", rescaled, "plot_universal.py",
       {"--ylabel", "M_LR / M^A_tot (oblique: constrained alpha, A)", "--xlabel", "Q^A_R / Q*_RD (head-on)"});

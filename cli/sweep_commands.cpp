@@ -31,7 +31,40 @@ std::string csv_field(const std::optional<std::string>& v) {
   return out + "\"";
 }
 
-void table_print(const Store::Table& t, bool csv, std::ostream& out) {
+// The columns of t named in `names` (comma-separated, in that order); an unknown name is bad input listing
+// the valid ones.
+Store::Table table_columns(const Store::Table& t, const std::string& names) {
+  std::vector<std::size_t> pick;
+  std::size_t from = 0;
+  while (from <= names.size()) {
+    const std::size_t comma = std::min(names.find(',', from), names.size());
+    const std::string name = names.substr(from, comma - from);
+    const auto it = std::find(t.columns.begin(), t.columns.end(), name);
+    if (it == t.columns.end()) {
+      std::string valid;
+      for (const auto& c : t.columns) valid += (valid.empty() ? "" : ", ") + c;
+      throw ConfigError(fmt::format("--columns: no column '{}' (valid: {})", name, valid));
+    }
+    pick.push_back(static_cast<std::size_t>(it - t.columns.begin()));
+    from = comma + 1;
+  }
+  Store::Table out;
+  for (const std::size_t c : pick) out.columns.push_back(t.columns[c]);
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    std::vector<std::optional<std::string>> row;
+    std::vector<int> types;
+    for (const std::size_t c : pick) {
+      row.push_back(t.rows[r][c]);
+      if (!t.types.empty()) types.push_back(t.types[r][c]);
+    }
+    out.rows.push_back(std::move(row));
+    if (!t.types.empty()) out.types.push_back(std::move(types));
+  }
+  return out;
+}
+
+// digits > 0: real numbers in the aligned table to that many significant digits (CSV and JSON keep all).
+void table_print(const Store::Table& t, bool csv, std::ostream& out, int digits = 0) {
   if (csv) {
     for (std::size_t c = 0; c < t.columns.size(); ++c) out << (c ? "," : "") << csv_field(t.columns[c]);
     out << "\n";
@@ -41,21 +74,29 @@ void table_print(const Store::Table& t, bool csv, std::ostream& out) {
     }
     return;
   }
+  std::vector<std::vector<std::string>> cells;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    std::vector<std::string> line_cells;
+    for (std::size_t c = 0; c < t.rows[r].size(); ++c) {
+      const auto& v = t.rows[r][c];
+      const bool real = !t.types.empty() && t.types[r][c] == SQLITE_FLOAT;
+      line_cells.push_back(!v                   ? "NULL"
+                           : digits > 0 && real ? fmt::format("{:.{}g}", std::stod(*v), digits)
+                                                : *v);
+    }
+    cells.push_back(std::move(line_cells));
+  }
   std::vector<std::size_t> width;
   for (const auto& c : t.columns) width.push_back(c.size());
-  for (const auto& row : t.rows)
-    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c] ? row[c]->size() : 4);
-  auto line = [&](const std::vector<std::string>& cells) {
-    for (std::size_t c = 0; c < cells.size(); ++c)
-      out << (c ? "  " : "") << fmt::format("{:<{}}", cells[c], width[c]);
+  for (const auto& row : cells)
+    for (std::size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size());
+  auto line = [&](const std::vector<std::string>& row) {
+    for (std::size_t c = 0; c < row.size(); ++c)
+      out << (c ? "  " : "") << fmt::format("{:<{}}", row[c], width[c]);
     out << "\n";
   };
   line(t.columns);
-  for (const auto& row : t.rows) {
-    std::vector<std::string> cells;
-    for (const auto& v : row) cells.push_back(v ? *v : "NULL");
-    line(cells);
-  }
+  for (const auto& row : cells) line(row);
   out << fmt::format("({} row{})\n", t.rows.size(), t.rows.size() == 1 ? "" : "s");
 }
 
@@ -237,15 +278,24 @@ void register_sweep_commands(CLI::App& app) {
   results->add_option("--format", *format, "table | csv | json")
       ->capture_default_str()
       ->check(CLI::IsMember({"table", "csv", "json"}));
+  auto columns = std::make_shared<std::string>();
+  auto digits = std::make_shared<int>(4);
+  results->add_option("--columns", *columns, "Only these columns, in this order (comma-separated names)");
+  results
+      ->add_option("--digits", *digits,
+                   "Significant digits of real numbers in the table (0: all; csv, json: all)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 17));
   results->callback([=] {
     command_run([&] {
       auto store = Store::open(*db, true);
       campaign_check(store, *db, *campaign);
-      const auto t = store.results_table(*campaign);
+      auto t = store.results_table(*campaign);
+      if (!columns->empty()) t = table_columns(t, *columns);
       if (*format == "json")
         json_print(t, std::cout);
       else
-        table_print(t, *format == "csv", std::cout);
+        table_print(t, *format == "csv", std::cout, *digits);
     });
   });
 

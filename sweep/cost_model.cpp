@@ -4,8 +4,10 @@
 #include "sweep/child.hpp"
 
 #include <cstdlib>
+#include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 namespace rubble::sweep {
 namespace fs = std::filesystem;
@@ -19,8 +21,16 @@ fs::path cost_model_path() {
 }
 
 namespace {
+// The model, {} when there is none yet or it is not a JSON object (a cache: rebuilt from the next runs). A
+// path that cannot be a file is an error naming it (a directory would otherwise fail deep in the stream).
 nlohmann::json cost_model_read() {
-  std::ifstream in(cost_model_path());
+  const fs::path path = cost_model_path();
+  if (fs::is_directory(path))
+    throw std::runtime_error(
+        fmt::format("cost model {} is a directory, not a file (set RUBBLE_COST_MODEL to a "
+                    "file path, or remove the directory)",
+                    path.string()));
+  std::ifstream in(path);
   if (!in) return nlohmann::json::object();
   const auto j = nlohmann::json::parse(in, nullptr, false);
   return j.is_object() ? j : nlohmann::json::object();

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 #include <memory>
+#include <set>
 #include <xxhash.h>
 
 namespace rubble::sweep {
@@ -267,7 +268,9 @@ Store::Table Store::results_table(const std::string& campaign) const {
       "SELECT r.b, r.delta_deg, " + sql_spin_text("r.P_spin_h") +
       " AS P_spin_h, r.v_imp_mps, r.M_LR_over_M_tot, r.M_SLR_over_M_tot, r.n_fragments, r.M_proj_in_LR_kg, "
       "r.LR_spin_period_h, r.LR_axis_ratio_b_over_a, r.M_t_kg, r.M_p_kg, r.N_t, r.N_p, r.energy_drift_rel, "
-      "r.solve_wall_s, r.case_id" +
+      "r.solve_wall_s, r.case_id, r.replica, (SELECT group_concat(g.name, ' ') FROM campaign_cases cc JOIN "
+      "campaigns g ON g.campaign_id = cc.campaign_id WHERE cc.case_id = r.case_id AND cc.superseded_unix IS "
+      "NULL) AS campaigns" +
       varying + " FROM results r JOIN cases c ON c.case_id = r.case_id WHERE c.state = 'done' " +
       (campaign.empty() ? std::string() : "AND " + sql_in_campaign("r.case_id")) + " ORDER BY " +
       sql_by_grid("r");
@@ -278,9 +281,14 @@ namespace {
 
 // Refuses what a read-only connection would still allow: attaching (and so creating) another database file,
 // and PRAGMAs that set something.
-int query_authorizer(void*, int action, const char*, const char* arg2, const char*, const char*) {
+int query_authorizer(void*, int action, const char* arg1, const char* arg2, const char*, const char*) {
   if (action == SQLITE_ATTACH || action == SQLITE_DETACH) return SQLITE_DENY;
-  if (action == SQLITE_PRAGMA && arg2 != nullptr) return SQLITE_DENY;
+  if (action == SQLITE_PRAGMA && arg2 != nullptr) {
+    // A PRAGMA with an argument sets something, except these, whose argument names what to describe.
+    static const std::set<std::string> describe{"table_info", "table_xinfo", "index_list",
+                                                "index_info", "index_xinfo", "foreign_key_list"};
+    return arg1 != nullptr && describe.count(arg1) ? SQLITE_OK : SQLITE_DENY;
+  }
   return SQLITE_OK;
 }
 
@@ -299,10 +307,19 @@ void Store::query_readonly(const std::string& sql,
   const AuthorizerScope auth(impl_->db);
   sqlite3_stmt* raw = nullptr;
   const char* tail = nullptr;
-  if (sqlite3_prepare_v2(impl_->db, sql.c_str(), static_cast<int>(sql.size()), &raw, &tail) != SQLITE_OK)
+  if (sqlite3_prepare_v2(impl_->db, sql.c_str(), static_cast<int>(sql.size()), &raw, &tail) != SQLITE_OK) {
+    // A damaged file is not a bad query: name the file, and exit as an I/O error does.
+    const int code = sqlite3_errcode(impl_->db);
+    if (code == SQLITE_CORRUPT || code == SQLITE_NOTADB) {
+      const char* file = sqlite3_db_filename(impl_->db, "main");
+      throw DbError(fmt::format("database {} is damaged ({}): restore it from a copy, or run the campaign "
+                                "into a new database",
+                                file && *file ? file : "(in memory)", sqlite3_errmsg(impl_->db)));
+    }
     throw ConfigError(fmt::format("SQL error: {}", sqlite3_errmsg(impl_->db)));
+  }
   std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> stmt(raw, sqlite3_finalize);
-  if (!stmt) throw DbError("SQL error: no statement");
+  if (!stmt) throw ConfigError("no SQL statement given (the text is empty or only comments)");
   // The rest must be empty (or only comments): SQLite would otherwise silently ignore it.
   if (tail && *tail) {
     sqlite3_stmt* next = nullptr;

@@ -98,5 +98,4 @@ def place_labels(ax, rows):
 ax_rows = {ax: [r for r in rows if r["scene"] == scene] for ax, scene in zip(axes.flat, scenes)}
 for ax, sel_rows in labels:
     place_labels(ax, sel_rows)
-fig.savefig(args.png, dpi=120)
-pc.plt.close(fig)
+pc.save(fig, args.png, tight=False)  # the layout above leaves room for the legend

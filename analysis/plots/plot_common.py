@@ -55,7 +55,13 @@ def by_period(rows):
     return sorted(groups.items(), key=lambda kv: -kv[0])
 
 
-def save(fig, path):
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+def save(fig, path, tight=True):
+    """PATH (PNG, 200 dpi: sharp on a page and a screen), and beside it the same figure as PDF and SVG (vector:
+    for papers and slides). tight=False keeps a layout the caller set."""
+    if tight:
+        fig.tight_layout()
+    fig.savefig(path, dpi=200)
+    stem = path[:-4] if path.lower().endswith(".png") else path
+    for ext in ("pdf", "svg"):
+        fig.savefig(f"{stem}.{ext}")
     plt.close(fig)

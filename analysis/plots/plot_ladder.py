@@ -35,7 +35,8 @@ for ax, (prefix, title) in zip(axes[0], panels):
     span = []  # the rungs' intervals and the limits: the y range (a limit's interval may run far off it)
     for i, ((quantity, _), srows) in enumerate(sorted(series.items(), key=lambda kv: str(kv[0]))):
         period = srows[0]["P_spin_h"]
-        colour = f"C{i}"
+        # Q* series: the spin's colour (as in every figure); K's two estimators: C0 and C1.
+        colour = f"C{i}" if prefix == "K" else pc.period_colour(period)
         if prefix == "K":
             label, mk = ("universal law" if quantity.endswith("law") else "line (study)"), "o"
         else:

@@ -13,8 +13,8 @@ ap.add_argument("--title", default="")
 args = ap.parse_args()
 
 fig, ax = pc.plt.subplots(figsize=(6, 4.5))
-for i, (period, rows) in enumerate(pc.by_period(pc.rows_read(args.csv))):
-    colour = f"C{i}"
+for period, rows in pc.by_period(pc.rows_read(args.csv)):
+    colour = pc.period_colour(period)
     v = [r["v_imp_mps"] for r in rows]
     replicas = any(r.get("point_n", 1) >= 2 for r in rows)
     ax.plot(v, [r["M_LR_over_M_tot"] for r in rows], pc.marker(period), color=colour, linestyle="none",

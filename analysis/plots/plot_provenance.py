@@ -13,9 +13,9 @@ args = ap.parse_args()
 rows = pc.rows_read(args.csv)
 fig, axes = pc.plt.subplots(1, 2, figsize=(10, 4.2))
 for ax, kind, xlabel in ((axes[0], "lon", "original longitude (deg)"), (axes[1], "lat", "original |latitude| (deg)")):
-    for i, (period, prow) in enumerate(pc.by_period([r for r in rows if r["kind"] == kind])):
+    for period, prow in pc.by_period([r for r in rows if r["kind"] == kind]):
         centres = [0.5 * (r["bin_lo_deg"] + r["bin_hi_deg"]) for r in prow]
-        ax.plot(centres, [r["fraction_held"] for r in prow], pc.marker(period) + "-", color=f"C{i}",
+        ax.plot(centres, [r["fraction_held"] for r in prow], pc.marker(period) + "-", color=pc.period_colour(period),
                 label=f"{pc.period_label(period)}, v = {prow[0]['v_imp_mps']:g} m/s")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("mass fraction of the bin in the LR")

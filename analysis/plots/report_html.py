@@ -1,5 +1,5 @@
 """One self-contained HTML page for a campaign (`rubble report`): figures embedded, fit tables with their
-intervals, the groups, the runs (state, cost, provenance), the campaign file, the code and physics versions.
+intervals (the replica bootstrap's, the regression's standard error beside them), the settings, the groups, the runs (state, cost, provenance), the campaign file, the code and physics versions.
 Usage: report_html.py SUMMARY.json REPORT.html --db DB --campaign NAME --rubble-version V --physics-version N
 SUMMARY.json is `rubble analyze`'s, its figures beside it. Standard library only (sqlite3, base64, html), so
 the page renders from any browser with nothing else. The database is opened read-only."""
@@ -43,10 +43,25 @@ def num(x, fmt="{:.4g}"):
     return fmt.format(x) if isinstance(x, (int, float)) else esc(str(x))
 
 
-def pm(value, err, fmt="{:.4g}"):
-    if value is None:
+def ci_text(entry, fmt="{:.4g}"):
+    """A fit's value with its 95% replica-bootstrap interval, the regression standard error after it (small)."""
+    if not entry or entry.get("value") is None:
         return "&ndash;"
-    return num(value, fmt) + ("" if err is None else f" &plusmn; {num(err, fmt)}")
+    out = num(entry["value"], fmt)
+    ci = entry.get("ci95")
+    if ci:
+        out += f" [{num(ci[0], fmt)}, {num(ci[1], fmt)}]"
+    if entry.get("stderr") is not None:
+        out += f' <span class="se">&plusmn; {num(entry["stderr"], fmt)} se</span>'
+    return out
+
+
+def resolved_from(entry, x):
+    """'yes' / 'no' whether the 95% interval excludes x; '&ndash;' without an interval."""
+    ci = (entry or {}).get("ci95")
+    if not ci:
+        return "&ndash;"
+    return "no" if ci[0] <= x <= ci[1] else "yes"
 
 
 def period(p):
@@ -78,17 +93,44 @@ parts.append(table(["", ""], [
                f"R_p {num(b.get('R_p_m'))} m"],
 ], "meta"))
 
+# Settings: the scene keys every case of the campaign shares, and those that vary (beyond the grid's axes).
+scenes = [json.loads(r[0]) for r in con.execute(
+    "SELECT c.scene_json FROM cases c JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
+    "g.campaign_id = cc.campaign_id WHERE g.name = ? AND c.scene_json IS NOT NULL", (args.campaign,))]
+if scenes:
+    axes = {"b", "delta_deg", "P_spin_h", "v_imp_mps", "seed", "replica"}
+    keys = sorted(set().union(*(s.keys() for s in scenes)) - axes)
+    shared, varying = [], []
+    for k in keys:
+        values = sorted({json.dumps(s.get(k), sort_keys=True) for s in scenes})
+        (shared if len(values) == 1 else varying).append([f"<code>{esc(k)}</code>", esc(", ".join(values))])
+    parts.append('<h2 id="settings">Settings</h2>')
+    parts.append(f"<p>The scene keys of the campaign's {len(scenes)} cases (docs/scene.md), the grid's axes (b, "
+                 "&delta;, P, v, seed, replica) left out: first those that vary between its settings, then those "
+                 "all cases share.</p>")
+    if varying:
+        parts.append(table(["varies", "values"], varying, "meta"))
+    # Shared keys in three column pairs: a short table, not a page of rows.
+    third = (len(shared) + 2) // 3
+    rows = [sum((shared[i + k * third] if i + k * third < len(shared) else ["", ""] for k in range(3)), [])
+            for i in range(third)]
+    parts.append(table(["key", "value"] * 3, rows, "meta"))
+
 # Fits per group.
 parts.append('<h2 id="groups">Q*<sub>RD</sub> per group</h2>')
 parts.append("<p>Two estimators (docs/method.md): the study's line through M_LR/M_tot = 0.5 and the universal-law "
-             "fit; &plusmn; one standard error. * = extrapolated (the points do not cross 0.5).</p>")
+             "fit. Each value is followed by its 95% interval from the replica bootstrap "
+             f"({num(summary.get('bootstrap', {}).get('resamples'), '{}')} resamples of "
+             f"{esc(str(summary.get('bootstrap', {}).get('unit', 'replicas')))}; none without replicas) and, in grey, "
+             "the regression's standard error, which ignores the scatter between piles. * = extrapolated (the points "
+             "do not cross 0.5).</p>")
 rows = []
 for g in summary.get("groups", []):
     vl, law = g.get("qstar_vline", {}), g.get("qstar_law", {})
     rows.append([num(g["b"], "{:g}"), num(g["delta_deg"], "{:g}"), period(g.get("P_spin_h")), g["n"],
-                 pm(vl.get("value"), vl.get("stderr")) + (" *" if vl.get("extrapolated") else ""),
+                 ci_text(vl) + (" *" if vl.get("extrapolated") else ""),
                  num(vl.get("v_star_mps"), "{:.3f}"),
-                 pm(law.get("value"), law.get("stderr")) + (" *" if law.get("extrapolated") else ""),
+                 ci_text(law) + (" *" if law.get("extrapolated") else ""),
                  num(g.get("max_residual"), "{:.3f}")])
 parts.append(table(["b", "&delta; (deg)", "spin", "n", "Q* line (J/kg)", "v* (m/s)", "Q* law (J/kg)",
                     "max residual"], rows, "fits"))
@@ -99,10 +141,12 @@ if spin:
     rows = []
     for est, name in (("vline", "line (study)"), ("law", "universal law")):
         K, c = spin.get(f"K_{est}", {}), spin.get(f"cstar_{est}", {})
-        rows.append([name, pm(K.get("value"), K.get("stderr")), K.get("n_groups", "&ndash;"),
-                     num(K.get("max_deviation"), "{:.3f}"), pm(c.get("value"), c.get("stderr"))])
-    parts.append(table(["estimator", "K", "groups", "max deviation", "c*"], rows, "fits"))
-    parts.append("<p>The study: K = 0.3814, c* = 4.83 (docs/method.md lists what its numbers imply).</p>")
+        rows.append([name, ci_text(K), resolved_from(K, 0.0), K.get("n_groups", "&ndash;"),
+                     num(K.get("max_deviation"), "{:.3f}"), ci_text(c)])
+    parts.append(table(["estimator", "K [95%]", "K resolved from 0", "groups", "max deviation", "c* [95%]"], rows,
+                       "fits"))
+    parts.append("<p>The study: K = 0.3814, c* = 4.83 (docs/method.md lists what its numbers imply). "
+                 "&ldquo;Resolved from 0&rdquo;: whether the interval excludes K = 0 (no spin effect).</p>")
 
 if summary.get("oblique"):
     parts.append('<h2 id="oblique">Oblique impacts: (&alpha;, A)</h2>')
@@ -224,6 +268,7 @@ figcaption {{ font-size: 0.8em; color: #555; }}
 pre {{ background: #f6f6f6; padding: 0.8em; overflow-x: auto; }}
 .state.done {{ color: #070; }} .state.failed {{ color: #b00; font-weight: bold; }}
 .note {{ color: #a50; }}
+.se {{ color: #888; font-size: 0.85em; }}
 </style>
 <script>
 // For headless checks (tests/python/test_report.py): errors and loaded images end up as attributes of the body.

@@ -255,6 +255,8 @@ void checkpoint_write(const std::filesystem::path& path, const RunCheckpoint& c)
 }
 
 RunCheckpoint checkpoint_read(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path))
+    throw std::runtime_error(fmt::format("{}: is a directory, not a checkpoint", path.string()));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot read the checkpoint", path.string()));
   Reader r(std::string(std::istreambuf_iterator<char>(in), {}), path);

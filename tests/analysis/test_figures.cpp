@@ -187,15 +187,20 @@ TEST(FiguresSkip, NoProvenanceIsNotedAndMissingScriptsAreFailures) {
   auto s = summary_compute(test::law_group(bodies, 0, 90, test::no_spin, qstar0, {0.9, 1.0, 1.1}));
   PlotEnvironment env; // no scripts dir
   const int failures = figures_write(s, out, env);
-  EXPECT_EQ(failures, 3); // outcomes, universal_law, universal_law_rescaled; provenance and spin are skips
-  bool provenance_noted = false;
+  // outcomes and universal_law; provenance, spin and universal_law_rescaled (no oblique groups: it would
+  // repeat universal_law) are skips with a note.
+  EXPECT_EQ(failures, 2);
+  bool provenance_noted = false, rescaled_noted = false;
   for (const auto& f : s.figures) {
     if (f.kind == "provenance")
       provenance_noted = !f.written && f.note.find("provenance") != std::string::npos;
+    if (f.kind == "universal_law_rescaled")
+      rescaled_noted = !f.written && f.note.find("no oblique groups") != std::string::npos;
     EXPECT_FALSE(f.written);
     EXPECT_FALSE(f.note.empty());
   }
   EXPECT_TRUE(provenance_noted);
+  EXPECT_TRUE(rescaled_noted);
   fs::remove_all(out);
 }
 

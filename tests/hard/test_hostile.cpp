@@ -266,6 +266,25 @@ TEST(Hostile, FailedRunKeepsItsSnapshotsAndLastState) {
   EXPECT_LT(rubble::snapshot_read_h5(r.out / "snapshots.h5", frames).step, step);
 }
 
+TEST(Hostile, CheckpointThatIsADirectoryIsNamed) {
+  // --resume with DIR/checkpoint.bin a directory: the warning names it (not a stream error), the run starts
+  // from step 0 and completes.
+  const auto dir = sandbox_make("checkpoint_dir");
+  fs::create_directories(dir / "out" / "checkpoint.bin");
+  const fs::path scene = dir / "scene.yaml";
+  file_write(scene, "# every key from --set\n");
+  std::string args = "solve " + quote(scene.string());
+  for (const auto& s : tiny({"pile_cache=" + pile_cache_dir().string()})) args += " --set " + quote(s);
+  const auto r =
+      rubble_cli(args + " --threads 1 --resume --out " + quote((dir / "out").string()), dir / "r.log");
+  EXPECT_NE(r.log.find((dir / "out" / "checkpoint.bin").string() + ": is a directory, not a checkpoint"),
+            std::string::npos)
+      << r.log;
+  EXPECT_EQ(r.log.find("underflow"), std::string::npos) << r.log;
+  EXPECT_EQ(r.rc, 0) << r.log;
+  EXPECT_TRUE(fs::exists(dir / "out" / "result.json"));
+}
+
 TEST(Hostile, ResumedRunContinuesTheSnapshotSeries) {
   const auto dir = sandbox_make("series");
   const auto sets = tiny({"seed=3", "snapshot_every=5000"});

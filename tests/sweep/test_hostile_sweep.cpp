@@ -11,9 +11,11 @@
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -438,4 +440,92 @@ TEST(HostileSweep, AFullDiskStopsTheRunAndLosesNothing) {
                 count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"),
             3);
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM attempts WHERE error LIKE '%disk full%'"), 1);
+}
+
+TEST(HostileSweep, CostModelThatIsADirectoryIsNamed) {
+  // RUBBLE_COST_MODEL pointing at a directory: the estimate needs the model (no run in the database yet), so
+  // the error names the path and what to do, instead of a stream error from deep inside (exit 1:
+  // environment).
+  Sandbox box("costdir");
+  const auto yaml = box.write("c.yaml", campaign_yaml("costdir", "5"));
+  fs::create_directories(box.dir / "model.d");
+  std::string out;
+  const int rc =
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out,
+                 "RUBBLE_COST_MODEL=" + quote((box.dir / "model.d").string()));
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find((box.dir / "model.d").string() + " is a directory, not a file"), std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("underflow"), std::string::npos) << out;
+}
+
+TEST(HostileSweep, DamagedDatabaseIsNamedNotCalledBadSql) {
+  // A database whose pages were overwritten (a disk fault, a copy cut short): `rubble query` names the file
+  // and exits 1 as other I/O faults do, instead of "SQL error" and the bad-input code 2.
+  Sandbox box("damaged");
+  const auto yaml = box.write("c.yaml", campaign_yaml("damaged", "5, 6"));
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  // The last connection's close folded the WAL into the main file, so the damage below is all of it.
+  {
+    std::fstream f(box.db(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(2000); // the end of page 1 (4096 bytes), where the schema table's cells are
+    const std::string junk(2096, '\xa5');
+    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  std::string out;
+  rc = rubble_cli("query --db " + quote(box.db().string()) + " " + quote("SELECT COUNT(*) FROM results"),
+                  &out);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find(box.db().string()), std::string::npos) << out;
+  EXPECT_NE(out.find("damaged"), std::string::npos) << out;
+}
+
+TEST(HostileSweep, ResultsTableIsReadable) {
+  // The aligned table rounds reals to 4 significant digits (CSV keeps them all), carries the replica and the
+  // campaigns of each case, and --columns picks and orders columns (an unknown one is bad input naming the
+  // valid ones).
+  Sandbox box("readable");
+  const auto yaml = box.write("c.yaml", campaign_yaml("readable", "5, 6", ", replicas: 2"));
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  const std::string db = " --db " + quote(box.db().string()) + " --campaign readable";
+  std::string out;
+  ASSERT_EQ(rubble_cli("results" + db + " --columns v_imp_mps,replica,campaigns,M_LR_over_M_tot", &out), 0);
+  std::istringstream lines(out);
+  std::string header, first;
+  std::getline(lines, header);
+  std::getline(lines, first);
+  EXPECT_EQ(header.rfind("v_imp_mps  replica  campaigns  M_LR_over_M_tot", 0), 0u) << out;
+  EXPECT_NE(first.find("readable"), std::string::npos) << out;
+  EXPECT_NE(out.find("(4 rows)"), std::string::npos) << out;
+  // 4 significant digits at most in the table's reals; the CSV has the stored value.
+  std::string csv;
+  ASSERT_EQ(rubble_cli("results" + db + " --format csv --columns M_LR_over_M_tot", &csv), 0);
+  const std::string value =
+      csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n') - 1);
+  EXPECT_NE(out.find(fmt::format("{:.4g}", std::stod(value))), std::string::npos) << out << csv;
+  EXPECT_EQ(rubble_cli("results" + db + " --columns v_imp_mps,nope", &out), 2);
+  EXPECT_NE(out.find("--columns: no column 'nope' (valid: b, delta_deg"), std::string::npos) << out;
+}
+
+TEST(HostileSweep, QueryDescribesTablesAndRefusesAnEmptyStatement) {
+  // Describing PRAGMAs are reads (table_info and its kin); setting ones stay refused; no statement at all is
+  // bad input (exit 2), as a bad one is.
+  Sandbox box("pragma");
+  const auto yaml = box.write("c.yaml", campaign_yaml("pragma", "5"));
+  int rc = -1;
+  run(box, yaml, "", &rc);
+  ASSERT_EQ(rc, 0);
+  const std::string q = "query --db " + quote(box.db().string()) + " ";
+  std::string out;
+  EXPECT_EQ(rubble_cli(q + quote("PRAGMA table_info(results)"), &out), 0) << out;
+  EXPECT_NE(out.find("M_LR_over_M_tot"), std::string::npos) << out;
+  EXPECT_NE(rubble_cli(q + quote("PRAGMA journal_mode = DELETE"), &out), 0) << out;
+  EXPECT_NE(out.find("not authorized"), std::string::npos) << out;
+  EXPECT_EQ(rubble_cli(q + quote(""), &out), 2) << out;
+  EXPECT_NE(out.find("no SQL statement given"), std::string::npos) << out;
+  EXPECT_EQ(rubble_cli(q + quote("-- only a comment"), &out), 2) << out;
 }
