@@ -115,6 +115,18 @@ namespace contact_rows {
 // without the tangential spring does nothing (material_twisting), so those entries are the kernel without it.
 constexpr unsigned kEffectTangential = 1, kEffectRolling = 2, kEffectTwisting = 4, kEffectUniformMass = 8;
 constexpr unsigned kEffectCombinations = 16;
+// The index of a set of effects, and back: one rule for the driver's table and each target's rows table.
+constexpr unsigned effect_bits(bool tangential, bool rolling, bool twisting, bool uniform_mass) {
+  return (tangential ? kEffectTangential : 0u) | (rolling ? kEffectRolling : 0u) |
+         (twisting ? kEffectTwisting : 0u) | (uniform_mass ? kEffectUniformMass : 0u);
+}
+template <unsigned kBits>
+struct EffectsOf {
+  static constexpr bool tangential = (kBits & kEffectTangential) != 0;
+  static constexpr bool rolling = (kBits & kEffectRolling) != 0;
+  static constexpr bool twisting = tangential && (kBits & kEffectTwisting) != 0;
+  static constexpr bool uniform_mass = (kBits & kEffectUniformMass) != 0;
+};
 using RowsFn = void (*)(std::size_t lo, std::size_t hi, const Particles& p, const Vec3Array& vel,
                         const Vec3Array& spin, NeighbourList& nl, const KernelConstants& c,
                         double uniform_dscale, Vec3Array& f, Vec3Array& tq, ContactTotals& out);
@@ -154,9 +166,8 @@ ContactTotals contacts_compute(const Particles& p, const Vec3Array& vel, const V
   const std::size_t n = p.size();
   const int threads = threads_for(n);
   const KernelConstants c(mat, dt);
-  constexpr unsigned kBits = (kTangential ? kEffectTangential : 0u) | (kRolling ? kEffectRolling : 0u) |
-                             (kTwisting ? kEffectTwisting : 0u) | (kUniformMass ? kEffectUniformMass : 0u);
-  const RowsFn rows = rows_dispatched(kBits); // this target's version of the kernel's rows
+  // This target's version of the kernel's rows.
+  const RowsFn rows = rows_dispatched(effect_bits(kTangential, kRolling, kTwisting, kUniformMass));
   if constexpr (kTangential) {
     // The live flags, from the stretches, for a list not built by neighbours_build (or built without them).
     ContactHistory& h = nl.history;
@@ -256,11 +267,8 @@ namespace {
 // The kernel table: entry `bits` is the kernel compiled for the effects whose bits are set (kEffect*).
 template <unsigned kBits>
 constexpr ContactKernel kernel_for() {
-  constexpr bool tangential = (kBits & kEffectTangential) != 0;
-  constexpr bool rolling = (kBits & kEffectRolling) != 0;
-  constexpr bool twisting = tangential && (kBits & kEffectTwisting) != 0;
-  constexpr bool uniform_mass = (kBits & kEffectUniformMass) != 0;
-  return &contacts_compute<tangential, rolling, twisting, uniform_mass>;
+  using E = EffectsOf<kBits>;
+  return &contacts_compute<E::tangential, E::rolling, E::twisting, E::uniform_mass>;
 }
 template <unsigned... kBits>
 constexpr std::array<ContactKernel, sizeof...(kBits)>
@@ -271,9 +279,7 @@ kernel_table(std::integer_sequence<unsigned, kBits...>) {
 
 ContactKernel contacts_kernel_select(const ContactEffects& e) {
   static constexpr auto table = kernel_table(std::make_integer_sequence<unsigned, kEffectCombinations>{});
-  const unsigned bits = (e.tangential ? kEffectTangential : 0u) | (e.rolling ? kEffectRolling : 0u) |
-                        (e.twisting ? kEffectTwisting : 0u) | (e.uniform_mass ? kEffectUniformMass : 0u);
-  return table[bits];
+  return table[effect_bits(e.tangential, e.rolling, e.twisting, e.uniform_mass)];
 }
 
 } // namespace rubble

@@ -345,14 +345,11 @@ void contacts_rows(std::size_t lo, std::size_t hi, const Particles& p, const Vec
   out = tot;
 }
 
-// The rows function for the effect bits (kEffect* of contacts.cpp), for this target.
+// The rows function for the effect bits (kEffect* and EffectsOf of contacts.cpp), for this target.
 template <unsigned kBits>
 constexpr RowsFn rows_for() {
-  constexpr bool tangential = (kBits & kEffectTangential) != 0;
-  constexpr bool rolling = (kBits & kEffectRolling) != 0;
-  constexpr bool twisting = tangential && (kBits & kEffectTwisting) != 0;
-  constexpr bool uniform_mass = (kBits & kEffectUniformMass) != 0;
-  return &contacts_rows<tangential, rolling, twisting, uniform_mass>;
+  using E = EffectsOf<kBits>;
+  return &contacts_rows<E::tangential, E::rolling, E::twisting, E::uniform_mass>;
 }
 template <unsigned... kBits>
 constexpr std::array<RowsFn, sizeof...(kBits)> rows_table(std::integer_sequence<unsigned, kBits...>) {

@@ -48,6 +48,14 @@ std::string run(const Sandbox& box, const fs::path& yaml, const std::string& ext
   return out;
 }
 
+// Writes c.yaml (campaign_yaml's) and runs it with the fake solver; the exit code.
+int campaign_run(const Sandbox& box, const std::string& name, const std::string& speeds,
+                 const std::string& more = "") {
+  int rc = -1;
+  run(box, box.write("c.yaml", campaign_yaml(name, speeds, more)), "", &rc);
+  return rc;
+}
+
 } // namespace
 
 TEST(HostileSweep, EditedCampaignIsItsCurrentFile) {
@@ -162,10 +170,7 @@ TEST(HostileSweep, LockIsOnTheDatabaseItself) {
 
 TEST(HostileSweep, QueryRunsOneReadOnlyStatementAndStreamsCsv) {
   Sandbox box("query");
-  const auto yaml = box.write("c.yaml", campaign_yaml("query", "5, 6"));
-  int rc = -1;
-  run(box, yaml, "", &rc);
-  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(campaign_run(box, "query", "5, 6"), 0);
   const std::string db = " --db " + quote(box.db().string()) + " ";
   std::string out;
   const auto copy = box.dir / "copy.sqlite";
@@ -184,10 +189,7 @@ TEST(HostileSweep, QueryRunsOneReadOnlyStatementAndStreamsCsv) {
 
 TEST(HostileSweep, ReportCommandsAnswerPrecisely) {
   Sandbox box("report");
-  const auto yaml = box.write("c.yaml", campaign_yaml("report", "5"));
-  int rc = -1;
-  run(box, yaml, "", &rc);
-  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(campaign_run(box, "report", "5"), 0);
   const std::string db = " --db " + quote(box.db().string());
   std::string out;
   EXPECT_EQ(rubble_cli("results" + db + " --campaign nope", &out), 2) << out;
@@ -463,10 +465,7 @@ TEST(HostileSweep, DamagedDatabaseIsNamedNotCalledBadSql) {
   // A database whose pages were overwritten (a disk fault, a copy cut short): `rubble query` names the file
   // and exits 1 as other I/O faults do, instead of "SQL error" and the bad-input code 2.
   Sandbox box("damaged");
-  const auto yaml = box.write("c.yaml", campaign_yaml("damaged", "5, 6"));
-  int rc = -1;
-  run(box, yaml, "", &rc);
-  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(campaign_run(box, "damaged", "5, 6"), 0);
   // The last connection's close folded the WAL into the main file, so the damage below is all of it.
   {
     std::fstream f(box.db(), std::ios::in | std::ios::out | std::ios::binary);
@@ -475,8 +474,8 @@ TEST(HostileSweep, DamagedDatabaseIsNamedNotCalledBadSql) {
     f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
   }
   std::string out;
-  rc = rubble_cli("query --db " + quote(box.db().string()) + " " + quote("SELECT COUNT(*) FROM results"),
-                  &out);
+  const int rc = rubble_cli(
+      "query --db " + quote(box.db().string()) + " " + quote("SELECT COUNT(*) FROM results"), &out);
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find(box.db().string()), std::string::npos) << out;
   EXPECT_NE(out.find("damaged"), std::string::npos) << out;
@@ -487,10 +486,7 @@ TEST(HostileSweep, ResultsTableIsReadable) {
   // campaigns of each case, and --columns picks and orders columns (an unknown one is bad input naming the
   // valid ones).
   Sandbox box("readable");
-  const auto yaml = box.write("c.yaml", campaign_yaml("readable", "5, 6", ", replicas: 2"));
-  int rc = -1;
-  run(box, yaml, "", &rc);
-  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(campaign_run(box, "readable", "5, 6", ", replicas: 2"), 0);
   const std::string db = " --db " + quote(box.db().string()) + " --campaign readable";
   std::string out;
   ASSERT_EQ(rubble_cli("results" + db + " --columns v_imp_mps,replica,campaigns,M_LR_over_M_tot", &out), 0);
@@ -515,10 +511,7 @@ TEST(HostileSweep, QueryDescribesTablesAndRefusesAnEmptyStatement) {
   // Describing PRAGMAs are reads (table_info and its kin); setting ones stay refused; no statement at all is
   // bad input (exit 2), as a bad one is.
   Sandbox box("pragma");
-  const auto yaml = box.write("c.yaml", campaign_yaml("pragma", "5"));
-  int rc = -1;
-  run(box, yaml, "", &rc);
-  ASSERT_EQ(rc, 0);
+  ASSERT_EQ(campaign_run(box, "pragma", "5"), 0);
   const std::string q = "query --db " + quote(box.db().string()) + " ";
   std::string out;
   EXPECT_EQ(rubble_cli(q + quote("PRAGMA table_info(results)"), &out), 0) << out;
