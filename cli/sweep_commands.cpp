@@ -183,10 +183,11 @@ void status_print(const std::string& db, const std::string& campaign) {
     }
   }
   // The cost model, refreshed from this database (and recorded for the machine): remaining work and ETA.
-  const auto estimate = sweep::cost_estimate(&store);
-  const double left_core_s = store.cost_unfinished(campaign) * estimate.seconds_per_cost;
-  std::cout << fmt::format("cost model: {:.3g} s per particle-step ({}); unfinished work {:.3g} core-hours\n",
-                           estimate.seconds_per_cost, estimate.source, left_core_s / 3600.0);
+  const auto model = sweep::cost_estimate(&store);
+  double left_core_s = 0;
+  for (const auto& f : store.cost_unfinished(campaign)) left_core_s += model.core_seconds(f);
+  std::cout << fmt::format("cost model: {}; unfinished work {:.3g} core-hours\n", model.describe(),
+                           left_core_s / 3600.0);
   const auto failures = store.failures(campaign);
   for (const auto& f : failures.rows)
     std::cout << fmt::format(
@@ -248,6 +249,9 @@ void register_sweep_commands(CLI::App& app) {
   run->add_option("--max-memory-gb", *max_memory_gb,
                   "Refuse cases estimated to need more memory (default: half of this machine's)")
       ->check(finite_number & CLI::Range(0.0, 1e9));
+  auto run_set = std::make_shared<std::vector<std::string>>();
+  run->add_option("--set", *run_set,
+                  "Set a scene key in every case: key=value (repeatable); runs as campaign NAME@key=value");
   // Test-only knobs (docs/sweep.md, "Testing the runner"): hidden from --help.
   run->add_option("--solver-cmd", run_opt->solver_cmd, "TEST ONLY: program run instead of `rubble solve`")
       ->group("");
@@ -256,7 +260,12 @@ void register_sweep_commands(CLI::App& app) {
   run->callback([=] {
     command_run([&] {
       run_opt->limits.resources.max_memory_bytes = *max_memory_gb * 1e9;
-      const auto c = sweep::campaign_load(*campaign_path, run_opt->limits);
+      const auto c = sweep::campaign_load(*campaign_path, run_opt->limits, *run_set);
+      if (!run_set->empty())
+        std::cerr << fmt::format(
+            "campaign '{}': the file's campaign with --set applied to every case (a campaign "
+            "of its own: the file's campaign keeps its cases)\n",
+            c.name);
       run_opt->db = *db;
       if (run_opt->dry_run) {
         sweep::campaign_dry_run(c, *run_opt, std::cout);

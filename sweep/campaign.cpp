@@ -16,7 +16,7 @@
 namespace rubble::sweep {
 namespace {
 
-const std::set<std::string> kTopKeys{"name", "description", "defaults", "grid"};
+const std::set<std::string> kTopKeys{"name", "description", "defaults", "grid", "set"};
 
 std::string where(const std::string& source, const YAML::Node& node) {
   return fmt::format("{}:{}", source, node.Mark().line + 1);
@@ -176,7 +176,8 @@ std::string case_yaml(const Case& c) {
   return scene_to_yaml(c.params);
 }
 
-Campaign campaign_parse(const std::string& text, const std::string& source, const CampaignLimits& limits) {
+Campaign campaign_parse(const std::string& text, const std::string& source, const CampaignLimits& limits,
+                        const std::vector<std::string>& extra_set) {
   Campaign c;
   c.source = source;
   c.text = text;
@@ -186,7 +187,7 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();
     if (!kTopKeys.count(key))
-      throw ConfigError(fmt::format("{}: unknown key '{}' (allowed: name, description, defaults, grid)",
+      throw ConfigError(fmt::format("{}: unknown key '{}' (allowed: name, description, defaults, grid, set)",
                                     where(source, kv.first), key));
   }
   if (!root["name"] || !root["name"].IsScalar() || root["name"].Scalar().empty())
@@ -212,6 +213,32 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
     scene_apply(base, scene_keys_only, source);
   }
   c.defaults = base;
+
+  // `set`: key=value applied to every case after the file's own keys (what `rubble run --set` adds).
+  std::vector<std::string> set_list;
+  if (const auto set = root["set"]) {
+    if (!set.IsSequence())
+      throw ConfigError(fmt::format("{}: key 'set': expected a list of key=value", where(source, set)));
+    for (const auto& item : set) {
+      if (!item.IsScalar())
+        throw ConfigError(fmt::format("{}: key 'set': each item is one key=value", where(source, item)));
+      set_list.push_back(item.Scalar());
+    }
+    try {
+      SceneParams probe = base;
+      scene_apply_overrides(probe, set_list);
+    } catch (const ConfigError& e) {
+      throw ConfigError(fmt::format("{}: key 'set': {}", where(source, set), e.what()));
+    }
+  }
+  if (!extra_set.empty()) {
+    SceneParams probe = base;
+    scene_apply_overrides(probe, extra_set); // errors name the --set item
+    set_list.insert(set_list.end(), extra_set.begin(), extra_set.end());
+  }
+  const bool set_speed = std::any_of(set_list.begin(), set_list.end(), [](const std::string& o) {
+    return o.substr(0, o.find('=')).find("v_imp_mps") != std::string::npos;
+  });
 
   const auto grid = root["grid"];
   if (!grid) throw ConfigError(fmt::format("{}:1: key 'grid': required (a list of blocks)", source));
@@ -255,10 +282,11 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
                         "case's replica, 0 to {}; give one of them",
                         set_at, replicas.count, origin, replicas.count - 1));
     }
-    const bool has_speed = std::find(keys.begin(), keys.end(), "v_imp_mps") != keys.end();
+    const bool has_speed = std::find(keys.begin(), keys.end(), "v_imp_mps") != keys.end() || set_speed;
     if (search && has_speed)
-      throw ConfigError(
-          fmt::format("{}: a block with 'search' proposes its own speeds: remove 'v_imp_mps'", origin));
+      throw ConfigError(fmt::format("{}: a block with 'search' proposes its own speeds: remove 'v_imp_mps' "
+                                    "(from the block or from set / --set)",
+                                    origin));
     if (search && search->max_runs < 2 * replicas.count)
       throw ConfigError(fmt::format("{}: key 'search.max_runs' ({}) must allow two speeds of {} replicas",
                                     origin, search->max_runs, replicas.count));
@@ -277,6 +305,7 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
       k.params = base;
       for (std::size_t i = 0; i < keys.size(); ++i)
         scene_set(k.params, keys[i], values[i][index[i]], where(source, values[i][index[i]]));
+      scene_apply_overrides(k.params, set_list);
       try {
         scene_validate(k.params);
         scene_limits_check(k.params, limits.resources);
@@ -319,12 +348,38 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
   return c;
 }
 
-Campaign campaign_load(const std::filesystem::path& path, const CampaignLimits& limits) {
+Campaign campaign_load(const std::filesystem::path& path, const CampaignLimits& limits,
+                       const std::vector<std::string>& overrides) {
   std::ifstream in(path);
   if (!in) throw ConfigError(fmt::format("{}: cannot read the campaign file", path.string()));
   std::stringstream ss;
   ss << in.rdbuf();
-  return campaign_parse(ss.str(), path.string(), limits);
+  return campaign_with_overrides(ss.str(), path.string(), limits, overrides);
+}
+
+Campaign campaign_with_overrides(const std::string& text, const std::string& source,
+                                 const CampaignLimits& limits, const std::vector<std::string>& overrides) {
+  Campaign c = campaign_parse(text, source, limits, overrides);
+  if (overrides.empty()) return c;
+  // The variant is a campaign of its own (so the file's campaign keeps its cases), named after what it sets,
+  // and stored as the file re-emitted with that name and the overrides in its `set` key (comments dropped):
+  // re-parsing the stored text gives the same cases.
+  YAML::Node root = yaml_parse(text, source);
+  YAML::Node set(YAML::NodeType::Sequence);
+  if (root["set"])
+    for (const auto& item : root["set"]) set.push_back(item.Scalar());
+  std::string suffix;
+  for (const auto& o : overrides) {
+    set.push_back(o);
+    suffix += (suffix.empty() ? "" : ",") + o;
+  }
+  c.name += "@" + suffix;
+  root["name"] = c.name;
+  root["set"] = set;
+  YAML::Emitter out;
+  out << root;
+  c.text = std::string(out.c_str()) + "\n";
+  return c;
 }
 
 } // namespace rubble::sweep

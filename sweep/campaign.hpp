@@ -77,10 +77,15 @@ struct CampaignLimits {
   ResourceLimits resources;
 };
 
-// Parse and expand a campaign; throws ConfigError naming file:line and key.
-Campaign campaign_load(const std::filesystem::path& path, const CampaignLimits& limits = {});
-Campaign campaign_parse(const std::string& text, const std::string& source,
-                        const CampaignLimits& limits = {});
+// Parse and expand a campaign; throws ConfigError naming file:line and key. Overrides (`rubble run --set
+// key=value`) make a variant: the campaign `<name>@<key=value,...>`, its `set` list extended by them.
+Campaign campaign_load(const std::filesystem::path& path, const CampaignLimits& limits = {},
+                       const std::vector<std::string>& overrides = {});
+Campaign campaign_with_overrides(const std::string& text, const std::string& source,
+                                 const CampaignLimits& limits, const std::vector<std::string>& overrides);
+// extra_set: items after the file's `set` (no renaming: campaign_with_overrides names the variant).
+Campaign campaign_parse(const std::string& text, const std::string& source, const CampaignLimits& limits = {},
+                        const std::vector<std::string>& extra_set = {});
 
 // Case identity: scene_case_id (solver/scene/scene_identity.hpp), XXH3-64 of the physics version and the
 // scene's canonical text (scene_canonical), as 16 hex digits. Reordered or reformatted input gives the same

@@ -1,16 +1,130 @@
 #include "sweep/cost_model.hpp"
 
 #include "solver/io/atomic_file.hpp"
+#include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_physics.hpp"
+#include "sweep/campaign.hpp"
 #include "sweep/child.hpp"
+#include "sweep/store.hpp"
 
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 
 namespace rubble::sweep {
 namespace fs = std::filesystem;
+
+CostFeatures cost_features(const SceneParams& p) {
+  CostFeatures f;
+  f.particle_steps = case_cost(p);
+  f.particles = p.N_t + scene_projectile_count(p);
+  f.gravity_every = std::max(1, p.gravity_every);
+  f.early_stop = p.early_stop;
+  return f;
+}
+
+namespace {
+// The three terms of the model for `steps` particle-steps taken.
+std::array<double, 3> cost_terms(const CostFeatures& f, double particle_steps) {
+  const double log_n = std::log2(std::max(2.0, f.particles));
+  return {particle_steps, particle_steps * log_n / f.gravity_every, f.particles};
+}
+
+double model_eval(const std::array<double, 3>& coef, const std::array<double, 3>& terms) {
+  return coef[0] * terms[0] + coef[1] * terms[1] + coef[2] * terms[2];
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Relative least squares, min sum ((model - y) / y)^2, with every coefficient >= 0: the unconstrained
+// solution on each subset of the three terms (7 of them), keeping the best one with no negative coefficient.
+// Three unknowns make the exhaustive active set the simplest exact method.
+std::array<double, 3> fit_nonnegative(const std::vector<std::array<double, 3>>& terms,
+                                      const std::vector<double>& y) {
+  std::array<double, 3> best{0, 0, 0};
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (int mask = 1; mask < 8; ++mask) {
+    std::vector<int> cols;
+    for (int j = 0; j < 3; ++j)
+      if (mask & (1 << j)) cols.push_back(j);
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(y.size()), static_cast<Eigen::Index>(cols.size()));
+    Eigen::VectorXd rhs = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(y.size()));
+    for (std::size_t i = 0; i < y.size(); ++i)
+      for (std::size_t k = 0; k < cols.size(); ++k)
+        A(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = terms[i][cols[k]] / y[i];
+    const Eigen::VectorXd x = A.colPivHouseholderQr().solve(rhs);
+    if ((x.array() < 0).any() || !x.allFinite()) continue;
+    const double cost = (A * x - rhs).squaredNorm();
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = {0, 0, 0};
+      for (std::size_t k = 0; k < cols.size(); ++k) best[cols[k]] = x(static_cast<Eigen::Index>(k));
+    }
+  }
+  return best;
+}
+} // namespace
+
+double CostModel::core_seconds(const CostFeatures& f) const {
+  const double steps = f.particle_steps * (f.early_stop ? stop_fraction : 1.0);
+  return model_eval({a, b, c}, cost_terms(f, steps));
+}
+
+std::string CostModel::describe() const {
+  return fmt::format("{:.3g} + {:.3g} log2 N / gravity_every s per particle-step + {:.3g} s per particle, "
+                     "early-stopped runs reach {:.2f} of t_end; {}",
+                     a, b, c, stop_fraction, source);
+}
+
+CostModel cost_model_fit(const std::vector<CostSample>& samples, const CostModel& start) {
+  std::vector<std::array<double, 3>> terms;
+  std::vector<double> y, fractions;
+  std::set<std::pair<long, long>> settings; // (round log2 N, gravity_every): what separates a from b
+  for (const auto& s : samples) {
+    if (!(s.core_s > 0) || !(s.features.particles > 0) || !(s.steps_fraction > 0)) continue;
+    terms.push_back(cost_terms(s.features, s.features.particle_steps * s.steps_fraction));
+    y.push_back(s.core_s);
+    if (s.features.early_stop) fractions.push_back(s.steps_fraction);
+    settings.insert({std::lround(std::log2(s.features.particles)), std::lround(s.features.gravity_every)});
+  }
+  if (y.empty()) return start;
+  CostModel m = start;
+  if (!fractions.empty()) m.stop_fraction = median(fractions);
+  if (settings.size() >= 3 && y.size() >= 6) {
+    const auto coef = fit_nonnegative(terms, y);
+    if (coef[0] + coef[1] > 0) {
+      std::tie(m.a, m.b, m.c) = std::tuple{coef[0], coef[1], coef[2]};
+      m.source = fmt::format("fitted to {} finished run(s) in this database", y.size());
+      return m;
+    }
+  }
+  // Too few settings to tell the terms apart: the start's shape, scaled to these runs (relative least
+  // squares of one factor: s = sum(p/y) / sum((p/y)^2)).
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    const double r = model_eval({start.a, start.b, start.c}, terms[i]) / y[i];
+    num += r;
+    den += r * r;
+  }
+  if (den > 0 && num > 0) {
+    const double s = num / den;
+    m.a *= s, m.b *= s, m.c *= s;
+  }
+  m.source = fmt::format("the {} model scaled to {} finished run(s) in this database",
+                         start.source.rfind("prior", 0) == 0 ? "prior" : "machine's", y.size());
+  return m;
+}
 
 fs::path cost_model_path() {
   if (const char* p = std::getenv("RUBBLE_COST_MODEL"); p && *p) return p;
@@ -21,7 +135,7 @@ fs::path cost_model_path() {
 }
 
 namespace {
-// The model, {} when there is none yet or it is not a JSON object (a cache: rebuilt from the next runs). A
+// The file, {} when there is none yet or it is not a JSON object (a cache: rebuilt from the next runs). A
 // path that cannot be a file is an error naming it (a directory would otherwise fail deep in the stream).
 nlohmann::json cost_model_read() {
   const fs::path path = cost_model_path();
@@ -35,21 +149,31 @@ nlohmann::json cost_model_read() {
   const auto j = nlohmann::json::parse(in, nullptr, false);
   return j.is_object() ? j : nlohmann::json::object();
 }
+
+bool positive_number(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() && j[key].get<double>() >= 0;
+}
 } // namespace
 
-double cost_model_machine() {
+CostModel cost_model_machine() {
   const auto j = cost_model_read();
   const auto it = j.find(host_name());
-  if (it == j.end() || !it->is_object() || !it->contains("seconds_per_particle_step")) return 0;
-  const auto& v = (*it)["seconds_per_particle_step"];
-  return v.is_number() && v.get<double>() > 0 ? v.get<double>() : 0;
+  CostModel m;
+  // An entry of the one-constant form (seconds_per_particle_step) is not used: the next fit replaces it.
+  if (it == j.end() || !it->is_object()) return m;
+  const auto& e = *it;
+  for (const char* key : {"a", "b", "c", "stop_fraction"})
+    if (!positive_number(e, key)) return m;
+  if (!(e["a"].get<double>() + e["b"].get<double>() > 0)) return m;
+  m.a = e["a"], m.b = e["b"], m.c = e["c"], m.stop_fraction = e["stop_fraction"];
+  m.source = "measured on this machine (" + cost_model_path().string() + ")";
+  return m;
 }
 
-void cost_model_record(double seconds_per_cost) {
-  if (!(seconds_per_cost > 0)) return;
+void cost_model_record(const CostModel& m) {
   try {
     auto j = cost_model_read();
-    j[host_name()] = {{"seconds_per_particle_step", seconds_per_cost}};
+    j[host_name()] = {{"a", m.a}, {"b", m.b}, {"c", m.c}, {"stop_fraction", m.stop_fraction}};
     fs::create_directories(cost_model_path().parent_path());
     file_write_atomic(cost_model_path(), j.dump(2) + "\n");
   } catch (const std::exception&) {
@@ -57,16 +181,17 @@ void cost_model_record(double seconds_per_cost) {
   }
 }
 
-CostEstimate cost_estimate(const Store* store) {
+CostModel cost_estimate(const Store* store) {
+  const CostModel machine = cost_model_machine();
   if (store) {
-    if (const double spc = store->seconds_per_cost(); spc > 0) {
-      cost_model_record(spc);
-      return {spc, "measured in this database"};
+    const auto samples = store->cost_samples();
+    if (!samples.empty()) {
+      const CostModel m = cost_model_fit(samples, machine);
+      cost_model_record(m);
+      return m;
     }
   }
-  if (const double spc = cost_model_machine(); spc > 0)
-    return {spc, "measured on this machine (" + cost_model_path().string() + ")"};
-  return {kPriorSecondsPerCost, "prior (nothing measured yet)"};
+  return machine;
 }
 
 } // namespace rubble::sweep

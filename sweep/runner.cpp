@@ -136,8 +136,10 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
                    [](const Case* a, const Case* b) { return a->cost > b->cost; });
   std::optional<Store> store;
   if (std::filesystem::exists(opt.db)) store.emplace(Store::open(opt.db, true));
-  const CostEstimate estimate = cost_estimate(store ? &*store : nullptr);
-  const double spc = estimate.seconds_per_cost;
+  const CostModel model = cost_estimate(store ? &*store : nullptr);
+  const auto case_s = [&](const Case& k) {
+    return model.core_seconds(cost_features(k.params)) / opt.threads_per_job;
+  };
   int done = 0;
   std::vector<double> pending_s; // wall seconds of each pending case on threads_per_job threads
   for (const auto* k : order) {
@@ -146,10 +148,9 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
                               : it->second.state == "done" ? "done"
                                                            : "pending";
     done += state == "done";
-    if (state != "done") pending_s.push_back(k->cost * spc / opt.threads_per_job);
+    if (state != "done") pending_s.push_back(case_s(*k));
     out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s))\n", k->id, state,
-                       case_label(*k), k->cost, duration_text(k->cost * spc / opt.threads_per_job),
-                       opt.threads_per_job);
+                       case_label(*k), k->cost, duration_text(case_s(*k)), opt.threads_per_job);
   }
   int n = static_cast<int>(c.cases.size());
   // Search blocks: the cases they have registered, then the ones they would propose now.
@@ -177,8 +178,8 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
         ++n;
         out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s); search, "
                            "proposed)\n",
-                           k.id, "pending", case_label(k), k.cost,
-                           duration_text(k.cost * spc / opt.threads_per_job), opt.threads_per_job);
+                           k.id, "pending", case_label(k), k.cost, duration_text(case_s(k)),
+                           opt.threads_per_job);
       }
     }
     if (store)
@@ -196,10 +197,10 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
     *std::min_element(lane.begin(), lane.end()) += s;
     core_s += s * opt.threads_per_job;
   }
-  out << fmt::format("estimated: {:.3g} core-hours, wall ~{} with --jobs {} x {} thread(s) ({:.3g} s per "
-                     "particle-step, {})\n",
-                     core_s / 3600.0, duration_text(*std::max_element(lane.begin(), lane.end())), lanes,
-                     opt.threads_per_job, spc, estimate.source);
+  out << fmt::format(
+      "estimated: {:.3g} core-hours, wall ~{} with --jobs {} x {} thread(s) (cost model: {})\n",
+      core_s / 3600.0, duration_text(*std::max_element(lane.begin(), lane.end())), lanes, opt.threads_per_job,
+      model.describe());
 }
 
 Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, const std::string& backend)
@@ -224,7 +225,7 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
   search_expand(true);
   std::stable_sort(queue_.begin(), queue_.end(),
                    [&](const Queued& a, const Queued& b) { return by_id_[a.id]->cost > by_id_[b.id]->cost; });
-  spc_ = cost_estimate(&store_).seconds_per_cost;
+  cost_ = cost_estimate(&store_);
   progress_line(
       fmt::format("campaign '{}': {} cases, {} done, {} to run; {} x {} thread(s), backend {}; db {}", c.name,
                   total_, done_, queue_.size(), workers_, opt.threads_per_job, backend, opt.db.string()));
@@ -408,7 +409,7 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
     store_.attempt_record(a, "done", &*o.result_json);
     ++done_;
     // Measured speed replaces the prior as soon as there is one.
-    spc_ = cost_estimate(&store_).seconds_per_cost;
+    cost_ = cost_estimate(&store_);
     progress_line(fmt::format("done    {} ({}) in {}", job.case_id, case_label(k), duration_text(o.wall_s)));
     search_expand(false);
     return;
@@ -481,12 +482,13 @@ bool Scheduler::all_done() const {
 }
 
 double Scheduler::eta_s() const {
-  const double per_thread = spc_ / opt_.threads_per_job;
+  const auto case_s = [&](const std::string& id) {
+    return cost_.core_seconds(cost_features(by_id_.at(id)->params)) / opt_.threads_per_job;
+  };
   double remaining = 0;
-  for (const auto& q : queue_) remaining += by_id_.at(q.id)->cost * per_thread;
+  for (const auto& q : queue_) remaining += case_s(q.id);
   const double now = monotonic_time();
-  for (const auto& [id, t0] : running_)
-    remaining += std::max(0.0, by_id_.at(id)->cost * per_thread - (now - t0));
+  for (const auto& [id, t0] : running_) remaining += std::max(0.0, case_s(id) - (now - t0));
   const auto lanes =
       std::max<std::size_t>(1, std::min<std::size_t>(workers_, queue_.size() + running_.size()));
   return remaining / static_cast<double>(lanes);
@@ -517,7 +519,7 @@ void Scheduler::tick() {
     std::vector<std::string> ids;
     for (const auto& [id, t0] : running_) ids.push_back(id);
     store_.cases_heartbeat(ids);
-    store_.run_update(run_id_, eta_s(), spc_);
+    store_.run_update(run_id_, eta_s(), cost_.a);
     if (!tty_ && !running_.empty())
       progress_line(fmt::format("progress {}/{} done, {} running, {} failed, ETA {}", done_, total_,
                                 running_.size(), failed_, duration_text(eta_s())));
@@ -533,7 +535,7 @@ int Scheduler::exit_code() const {
 
 void Scheduler::end(const std::string& how) {
   const std::string ended = output_full_.empty() ? how : "stopped (output full)";
-  store_.run_update(run_id_, 0, spc_);
+  store_.run_update(run_id_, 0, cost_.a);
   store_.run_end(run_id_, ended);
   progress_line(
       fmt::format("{}: {}/{} done ({} recovered), {} failed", ended, done_, total_, recovered_, failed_));

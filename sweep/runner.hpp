@@ -5,6 +5,7 @@
 
 #include "sweep/campaign.hpp"
 #include "sweep/child.hpp"
+#include "sweep/cost_model.hpp"
 #include "sweep/store.hpp"
 
 #include <cstdint>
@@ -122,7 +123,7 @@ private:
   std::map<std::string, double> running_; // case id -> monotonic start
   int total_ = 0, done_ = 0, failed_ = 0, recovered_ = 0;
   std::string output_full_; // why a case could not write its output: no case starts after it
-  double spc_ = 0;          // thread-seconds per particle-step, measured (or the prior)
+  CostModel cost_;          // thread-seconds per case, fitted to the finished runs (or the prior)
   double last_heartbeat_ = 0, last_draw_ = 0;
   bool tty_ = false;
 };

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "solver/scene/scene_identity.hpp"
+#include "sweep/cost_sample.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -147,8 +148,8 @@ public:
   void run_update(std::int64_t run_id, double eta_s, double s_per_cost);
   void run_end(std::int64_t run_id, const std::string& how);
 
-  // Seconds of wall time per unit of cost over finished attempts (0 when none).
-  double seconds_per_cost() const;
+  // Every finished run of the database as the cost model sees it (sweep/cost_model.hpp).
+  std::vector<CostSample> cost_samples() const;
 
   // Arbitrary SQL, for tests and tools: column names and rows as text (NULL as std::nullopt). Each `?`
   // (or `?N`) is bound to params[N - 1] as text: a value is never spliced into the SQL. On a read-only store
@@ -165,7 +166,8 @@ public:
   // The latest runner session: run_id, campaign, host, pid, backend, jobs, threads_per_job, heartbeat_unix,
   // end_unix, ended_how, eta_s (no row when none).
   Table run_last(const std::string& campaign) const;
-  double cost_unfinished(const std::string& campaign) const; // particle-steps of pending and running cases
+  // What the cost model needs of each pending and running case.
+  std::vector<CostFeatures> cost_unfinished(const std::string& campaign) const;
   // Failed cases: case_id, b, delta_deg, P_spin_h (inf as text), v_imp_mps, attempts, the last error.
   Table failures(const std::string& campaign) const;
   // One row per done case: fixed columns first (the CSV header starts with exactly these; the analysis and

@@ -3,6 +3,7 @@
 #include "sweep/campaign.hpp"
 #include "sweep/store_sql.hpp"
 
+#include <algorithm>
 #include <fmt/format.h>
 
 namespace rubble::sweep {
@@ -366,15 +367,27 @@ void Store::run_end(std::int64_t run_id, const std::string& how) {
   t.commit();
 }
 
-double Store::seconds_per_cost() const {
+std::vector<CostSample> Store::cost_samples() const {
+  // One row per successful attempt whose result is kept: its thread-seconds without pile building, and the
+  // steps it took of those planned (a resumed attempt took only those after its checkpoint).
   Stmt s(impl_->db,
-         "SELECT SUM(a.wall_s * a.threads), SUM(c.cost_particle_steps) FROM attempts a JOIN cases c ON "
-         "c.case_id = a.case_id WHERE a.status = 'ok' AND c.cost_particle_steps > 0 AND a.threads > 0");
-  if (!s.step() || s.is_null(0) || s.real(1) <= 0) return 0;
-  const double r = s.real(0) / s.real(1);
+         "SELECT r.N_t + r.N_p, c.cost_particle_steps, COALESCE(r.gravity_every, 1), "
+         "COALESCE(json_extract(c.scene_json, '$.early_stop'), 0), "
+         "(r.steps - COALESCE(json_extract(r.result_json, '$.timing.resumed_from_step'), 0)) * r.dt_s / "
+         "r.t_end_s, "
+         "(a.wall_s - COALESCE(r.phase_pile_s, 0)) * a.threads "
+         "FROM attempts a JOIN cases c ON c.case_id = a.case_id JOIN results r ON r.case_id = a.case_id "
+         "WHERE a.status = 'ok' AND a.threads > 0 AND c.cost_particle_steps > 0 AND r.t_end_s > 0 AND r.dt_s "
+         "> 0");
+  std::vector<CostSample> out;
   while (s.step()) {
+    CostSample x;
+    x.features = {s.real(1), s.real(0), std::max(1.0, s.real(2)), s.real(3) != 0};
+    x.steps_fraction = s.real(4);
+    x.core_s = s.real(5);
+    out.push_back(x);
   }
-  return r;
+  return out;
 }
 
 void Store::case_reset(const std::string& case_id) {

@@ -239,12 +239,19 @@ Store::Table Store::run_last(const std::string& campaign) const {
   return query(sql + " WHERE campaign = ?1" + last, {campaign});
 }
 
-double Store::cost_unfinished(const std::string& campaign) const {
-  const std::string sql = "SELECT COALESCE(SUM(cost_particle_steps), 0) FROM cases c WHERE " +
-                          (campaign.empty() ? std::string() : sql_in_campaign("c.case_id") + " AND ") +
-                          "c.state IN ('pending', 'running')";
+std::vector<CostFeatures> Store::cost_unfinished(const std::string& campaign) const {
+  const std::string sql =
+      "SELECT c.cost_particle_steps, c.N_t + CASE WHEN c.N_p = -1 THEN c.N_t / 10 ELSE c.N_p END, "
+      "COALESCE(json_extract(c.scene_json, '$.gravity_every'), 1), "
+      "COALESCE(json_extract(c.scene_json, '$.early_stop'), 0) FROM cases c WHERE " +
+      (campaign.empty() ? std::string() : sql_in_campaign("c.case_id") + " AND ") +
+      "c.state IN ('pending', 'running')";
   const auto t = campaign.empty() ? query(sql) : query(sql, {campaign});
-  return std::stod(t.rows.at(0).at(0).value_or("0"));
+  std::vector<CostFeatures> out;
+  for (const auto& r : t.rows)
+    out.push_back({std::stod(r.at(0).value_or("0")), std::stod(r.at(1).value_or("0")),
+                   std::max(1.0, std::stod(r.at(2).value_or("1"))), r.at(3).value_or("0") != "0"});
+  return out;
 }
 
 Store::Table Store::failures(const std::string& campaign) const {

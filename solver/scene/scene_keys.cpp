@@ -373,7 +373,12 @@ std::vector<Entry> entries_from_overrides(const std::vector<std::string>& overri
     if (!key_find(key)) throw key_unknown(where, key);
     YAML::Node value;
     try {
-      value = YAML::Load(o.substr(eq + 1));
+      const auto docs = YAML::LoadAll(o.substr(eq + 1));
+      // A second document (`b=0.5\n---\nb: 1`) would be dropped unseen.
+      if (docs.size() > 1)
+        throw ConfigError(where + ": key '" + key + "': the value holds " + std::to_string(docs.size()) +
+                          " YAML documents; give one value");
+      if (!docs.empty()) value = docs[0];
     } catch (const YAML::Exception& e) {
       throw ConfigError(where + ": key '" + key + "': YAML syntax error: " + e.msg);
     }

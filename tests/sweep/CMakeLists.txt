@@ -1,6 +1,8 @@
 rubble_add_test(test_campaign SOURCES test_campaign.cpp LIBS rubble_sweep LABELS sweep)
 rubble_add_test(test_search SOURCES test_search.cpp LIBS rubble_sweep LABELS sweep)
 rubble_add_test(test_store SOURCES test_store.cpp LIBS rubble_sweep LABELS sweep)
+rubble_add_test(test_cost_model SOURCES test_cost_model.cpp LIBS rubble_sweep LABELS sweep)
+target_compile_definitions(test_cost_model PRIVATE COST_RUNS="${CMAKE_CURRENT_SOURCE_DIR}/data/cost_runs.csv")
 # The runner tests drive the real `rubble` binary (with a fake solver script, and once with the real one).
 rubble_add_test(test_runner SOURCES test_runner.cpp LIBS rubble_sweep LABELS sweep)
 add_dependencies(test_runner rubble)

@@ -429,3 +429,58 @@ TEST(Campaign, SearchBlocksMakeGroupsNotCases) {
   EXPECT_EQ(l.searches[0].label, "b=0 delta=90 P=inf N_t=125");
   EXPECT_EQ(l.searches[1].label, "b=0 delta=90 P=inf N_t=250");
 }
+
+TEST(Campaign, SetOverridesEveryCaseAsACampaignOfItsOwn) {
+  const std::string text = "name: s\ndefaults: {N_t: 50}\n# a comment\ngrid:\n"
+                           "  - {b: [0, 0.5], v_imp_mps: 5}\n  - {b: 0, v_imp_mps: 6, N_t: 60}\n";
+  const auto plain = campaign_with_overrides(text, "s.yaml", {}, {});
+  const auto varied = campaign_with_overrides(text, "s.yaml", {}, {"N_t=70", "mu_s=0.2"});
+  EXPECT_EQ(plain.name, "s");
+  EXPECT_EQ(varied.name, "s@N_t=70,mu_s=0.2");
+  ASSERT_EQ(varied.cases.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    // --set wins over the block's own N_t, and every case is a new one (the scene, hence the id, changed).
+    EXPECT_EQ(varied.cases[i].params.N_t, 70);
+    EXPECT_DOUBLE_EQ(varied.cases[i].params.mu_s, 0.2);
+    EXPECT_NE(varied.cases[i].id, plain.cases[i].id);
+  }
+  // The stored text re-parses to the same campaign: same name, same cases (status and analyze read it back).
+  const auto again = campaign_parse(varied.text, "stored");
+  EXPECT_EQ(again.name, varied.name);
+  ASSERT_EQ(again.cases.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(again.cases[i].id, varied.cases[i].id);
+  // The file's own `set` key does the same, under the file's name.
+  const auto in_file = campaign_parse(text + "set: [N_t=70, mu_s=0.2]\n", "s.yaml");
+  EXPECT_EQ(in_file.name, "s");
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(in_file.cases[i].id, varied.cases[i].id);
+}
+
+TEST(Campaign, SetErrorsNameTheItem) {
+  const std::string text = "name: s\ngrid: [{v_imp_mps: 5}]\n";
+  const auto error_with = [&](const std::vector<std::string>& set) {
+    try {
+      campaign_with_overrides(text, "s.yaml", {}, set);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_with({"N_tt=5"}).find("--set N_tt=5: unknown key 'N_tt'"), std::string::npos);
+  EXPECT_NE(error_with({"N_t"}).find("expected key=value"), std::string::npos);
+  // A second YAML document in the value is refused, not dropped.
+  EXPECT_NE(error_with({"b=0.5\n---\nb: 1"}).find("2 YAML documents"), std::string::npos);
+  // A searched block proposes its own speeds.
+  const std::string search = "name: s\ndefaults: {N_t: 50, t_end_tdyn: 0.3}\n"
+                             "grid: [{search: {target: 0.9, v_imp_mps: [4, 16], max_runs: 4}}]\n";
+  try {
+    campaign_with_overrides(search, "s.yaml", {}, {"v_imp_mps=5"});
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.yaml:3: a block with 'search'"), std::string::npos) << e.what();
+  }
+  // In the file: the key and its line.
+  EXPECT_NE(error_of("name: s\nset: [N_tt=5]\ngrid: [{v_imp_mps: 5}]\n").find("bad.yaml:2: key 'set'"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: s\nset: N_t=5\ngrid: [{v_imp_mps: 5}]\n").find("expected a list"),
+            std::string::npos);
+}

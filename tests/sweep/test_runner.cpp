@@ -76,7 +76,33 @@ TEST(Runner, DryRunListsCasesAndEndsWithTheCount) {
   // left, from the speed this database measured.
   EXPECT_NE(out.find("\n4 cases (3 done, 1 pending)\nestimated: "), std::string::npos) << out;
   EXPECT_NE(out.find("core-hours, wall ~"), std::string::npos) << out;
-  EXPECT_NE(out.find("measured in this database"), std::string::npos) << out;
+  EXPECT_NE(out.find("finished run(s) in this database"), std::string::npos) << out;
+}
+
+TEST(Runner, SetRunsAVariantCampaignAndLeavesTheFilesCampaignAlone) {
+  Sandbox box("set");
+  const auto yaml = box.write("c.yaml", campaign_yaml("v", "5, 6"));
+  const std::string run = "run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " " + fake();
+  std::string out;
+  ASSERT_EQ(rubble_cli(run, &out), 0) << out;
+  ASSERT_EQ(rubble_cli(run + " --set N_t=60 --set mu_s=0.2", &out), 0) << out;
+  EXPECT_NE(out.find("campaign 'v@N_t=60,mu_s=0.2'"), std::string::npos) << out;
+  // Two new cases under the variant's name; the file's campaign keeps its two (nothing superseded).
+  ASSERT_EQ(rubble_cli("results --db " + quote(box.db().string()) +
+                           " --campaign 'v@N_t=60,mu_s=0.2' "
+                           "--format csv --columns v_imp_mps",
+                       &out),
+            0)
+      << out;
+  EXPECT_EQ(out, "v_imp_mps\n5.0\n6.0\n");
+  const auto s = rubble::sweep::Store::open(box.db(), true);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM campaign_cases cc JOIN campaigns g USING (campaign_id) WHERE "
+                     "g.name = 'v' AND cc.superseded_unix IS NULL"),
+            2);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM results"), 4);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE json_extract(scene_json, '$.mu_s') = 0.2 AND "
+                     "json_extract(scene_json, '$.N_t') = 60"),
+            2);
 }
 
 TEST(Runner, RerunCaseAndRerunFailedSolveAgain) {

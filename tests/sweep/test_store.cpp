@@ -29,7 +29,7 @@ std::string result_text(double m_lr) {
       {"seed", 1},
       {"bodies",
        {{"N_t", 50}, {"N_p", 5}, {"M_t_kg", 8.0e12}, {"M_p_kg", 8.0e11}, {"R_t_m", 990.0}, {"R_p_m", 460.0}}},
-      {"numerics", {{"steps", 1234}, {"stop_reason", "t_end"}}},
+      {"numerics", {{"steps", 1234}, {"stop_reason", "t_end"}, {"dt_s", 0.5}, {"t_end_s", 1234.0}}},
       {"outcome",
        {{"M_LR_over_M_tot", m_lr},
         {"LR_spin_period_h", nullptr},
@@ -112,8 +112,16 @@ TEST(Store, RecordsAResultWithEveryColumnAndProvenance) {
   const auto e = s.query("SELECT energy_kinetic_J, energy_total_J FROM results LIMIT 1");
   ASSERT_TRUE(e.rows[0][0].has_value());
   EXPECT_DOUBLE_EQ(std::stod(*e.rows[0][0]), 2.5e8);
-  // thread-seconds per particle-step from the two attempts
-  EXPECT_NEAR(s.seconds_per_cost(), 4.0 / (c.cases[0].cost + c.cases[1].cost), 1e-12 * s.seconds_per_cost());
+  // The cost model's view of the two attempts: 2 thread-s each, half the planned steps (1234 of 1234 / 0.5),
+  // the 55 particles of the result.
+  const auto samples = s.cost_samples();
+  ASSERT_EQ(samples.size(), 2u);
+  for (const auto& x : samples) {
+    EXPECT_DOUBLE_EQ(x.core_s, 2.0);
+    EXPECT_DOUBLE_EQ(x.steps_fraction, 0.5);
+    EXPECT_DOUBLE_EQ(x.features.particles, 55);
+    EXPECT_GT(x.features.particle_steps, 0);
+  }
 }
 
 TEST(Store, ABadResultFileChangesNothing) {
