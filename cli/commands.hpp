@@ -9,7 +9,7 @@
 
 namespace rubble::cli {
 
-void register_solver_commands(CLI::App& app);   // solve, build-pile        (cli/solver_commands.cpp)
+void register_solver_commands(CLI::App& app);   // solve, build-pile, export (cli/solver_commands.cpp)
 void register_sweep_commands(CLI::App& app);    // run, status, results, query (cli/sweep_commands.cpp)
 void register_analysis_commands(CLI::App& app); // analyze, import          (cli/analysis_commands.cpp)
 void register_show_commands(CLI::App& app);     // show, report             (cli/show_commands.cpp)

@@ -1,7 +1,8 @@
-// `rubble solve` and `rubble build-pile`.
+// `rubble solve`, `rubble build-pile` and `rubble export`.
 #include "cli/commands.hpp"
 #include "solver/integrate/progress.hpp"
 #include "solver/integrate/simulation.hpp"
+#include "solver/io/export_formats.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/solve.hpp"
@@ -142,6 +143,34 @@ void register_solver_commands(CLI::App& app) {
             pl->from_cache ? "cached" : fmt::format("built in {:.1f} s", pl->build_seconds), pl->build_steps,
             pl->cache_file.string());
       }
+    });
+  });
+
+  struct ExportArgs {
+    std::string case_dir, format, out;
+    std::size_t frame = 0;
+  };
+  auto export_args = std::make_shared<ExportArgs>();
+  CLI::App* exp = app.add_subcommand(
+      "export",
+      "Write a run's final state (or a snapshot frame) as a LAMMPS data or dump file, or pkdgrav ss");
+  exp->add_option("case_dir", export_args->case_dir, "A solve's output folder (final.h5, snapshots.h5)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  exp->add_option("--format", export_args->format, "lammps-data | lammps-dump | ss (docs/export.md)")
+      ->required()
+      ->check(CLI::IsMember(export_format_names()));
+  exp->add_option("--frame", export_args->frame, "Snapshot frame (1-based) instead of the final state")
+      ->check(CLI::Range(std::size_t{1}, std::numeric_limits<std::size_t>::max()));
+  exp->add_option("--out", export_args->out, "Output file")->required()->check(non_empty);
+  exp->callback([export_args] {
+    command_run([&] {
+      const auto frame = export_frame_read(export_args->case_dir,
+                                           export_args->frame ? std::optional<std::size_t>(export_args->frame)
+                                                              : std::nullopt);
+      export_write(frame, export_format_parse(export_args->format), export_args->out);
+      std::cout << fmt::format("{}: {} particles at t = {:.6g} s (step {}) as {}\n", export_args->out,
+                               frame.particles.size(), frame.time_s, frame.step, export_args->format);
     });
   });
 }

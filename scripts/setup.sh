@@ -8,7 +8,8 @@ build=${1:-$here/build}
 packages=(cmake g++ make libeigen3-dev libyaml-cpp-dev libsqlite3-dev libhdf5-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libopenmpi-dev openmpi-bin libxxhash-dev libhwy-dev libboost-dev
   nlohmann-json3-dev hdf5-tools python3-matplotlib python3-numpy
-  python3-h5py python3-pandas python3-meshio chromium ffmpeg) # the last five: rubble show/report, python/
+  python3-h5py python3-pandas python3-meshio chromium ffmpeg # these five: rubble show/report, python/
+  lammps) # reads back what rubble export writes (tests/solver/test_export.cpp)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -48,6 +48,7 @@ add_library(rubble_solver
   io/hdf5_snapshots.cpp
   io/result_io.cpp
   io/xdmf.cpp
+  io/export_formats.cpp
   # the pipeline: scene -> integrate -> outcome -> io
   solve.cpp
   solve_result.cpp

@@ -1,5 +1,6 @@
 rubble_add_test(test_scene_config SOURCES test_scene_config.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_hdf5_io SOURCES test_hdf5_io.cpp LIBS rubble_solver hdf5::hdf5 LABELS solver)
+rubble_add_test(test_export SOURCES test_export.cpp LIBS rubble_solver hdf5::hdf5 LABELS solver)
 rubble_add_test(test_gravity SOURCES test_gravity.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_gravity_simd SOURCES test_gravity_simd.cpp LIBS rubble_solver LABELS solver)
 rubble_add_test(test_outcome SOURCES test_outcome.cpp LIBS rubble_solver LABELS solver)
