@@ -185,9 +185,9 @@ void status_print(const std::string& db, const std::string& campaign) {
   // The cost model, refreshed from this database (and recorded for the machine): remaining work and ETA.
   const auto model = sweep::cost_estimate(&store);
   double left_core_s = 0;
-  for (const auto& f : store.cost_unfinished(campaign)) left_core_s += model.core_seconds(f);
-  std::cout << fmt::format("cost model: {}; unfinished work {:.3g} core-hours\n", model.describe(),
-                           left_core_s / 3600.0);
+  for (const auto& f : store.cost_unfinished(campaign)) left_core_s += model.thread_seconds(f);
+  std::cout << fmt::format("cost model: {}; unfinished work {:.3g} core-hours on one thread per case\n",
+                           model.describe(), left_core_s / 3600.0);
   const auto failures = store.failures(campaign);
   for (const auto& f : failures.rows)
     std::cout << fmt::format(

@@ -76,15 +76,20 @@ std::array<double, 3> fit_nonnegative(const std::vector<std::array<double, 3>>& 
 }
 } // namespace
 
-double CostModel::core_seconds(const CostFeatures& f) const {
+double CostModel::speedup(int threads) const {
+  const double t = std::max(1, threads);
+  return 1.0 / ((1.0 - parallel_fraction) + parallel_fraction / t);
+}
+
+double CostModel::thread_seconds(const CostFeatures& f) const {
   const double steps = f.particle_steps * (f.early_stop ? stop_fraction : 1.0);
   return model_eval({a, b, c}, cost_terms(f, steps));
 }
 
 std::string CostModel::describe() const {
-  return fmt::format("{:.3g} + {:.3g} log2 N / gravity_every s per particle-step + {:.3g} s per particle, "
-                     "early-stopped runs reach {:.2f} of t_end; {}",
-                     a, b, c, stop_fraction, source);
+  return fmt::format("{:.3g} + {:.3g} log2 N / gravity_every s per particle-step + {:.3g} s per particle on "
+                     "one thread, parallel fraction {:.2f}, early-stopped runs reach {:.2f} of t_end; {}",
+                     a, b, c, parallel_fraction, stop_fraction, source);
 }
 
 CostModel cost_model_fit(const std::vector<CostSample>& samples, const CostModel& start) {
@@ -94,7 +99,7 @@ CostModel cost_model_fit(const std::vector<CostSample>& samples, const CostModel
   for (const auto& s : samples) {
     if (!(s.core_s > 0) || !(s.features.particles > 0) || !(s.steps_fraction > 0)) continue;
     terms.push_back(cost_terms(s.features, s.features.particle_steps * s.steps_fraction));
-    y.push_back(s.core_s);
+    y.push_back(s.core_s / std::max(1, s.threads) * start.speedup(s.threads)); // one thread's seconds
     if (s.features.early_stop) fractions.push_back(s.steps_fraction);
     settings.insert({std::lround(std::log2(s.features.particles)), std::lround(s.features.gravity_every)});
   }

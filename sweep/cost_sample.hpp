@@ -16,6 +16,7 @@ struct CostSample {
   CostFeatures features;
   double steps_fraction = 1; // steps taken / planned steps
   double core_s = 0;         // (wall - pile building) x threads
+  int threads = 1;           // the run's solver threads
 };
 
 } // namespace rubble::sweep

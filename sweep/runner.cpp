@@ -57,9 +57,18 @@ std::string exit_text(int code) {
     return "exit 2 (bad input)";
   case 3:
     return "exit 3 (numerically unstable)";
+  case 75:
+    return "exit 75 (stopped after its test checkpoints)";
   case 127:
     return "exit 127 (solver could not be executed)";
   default:
+    // The solver's own exit on a stop signal (SIGTERM from outside the runner, SIGHUP, SIGUSR1, ...): it
+    // saved a checkpoint, so the retry continues from it.
+    if (code > 128 && code < 128 + 65) {
+      const char* name = strsignal(code - 128);
+      return fmt::format("exit {} (the solver stopped on signal {} ({}) and saved a checkpoint)", code,
+                         code - 128, name ? name : "?");
+    }
     return fmt::format("exit {}", code);
   }
 }
@@ -87,8 +96,10 @@ std::vector<std::string> solve_argv(const RunOptions& opt, const std::filesystem
   if (opt.limits.resources.max_memory_bytes > 0)
     argv.insert(argv.end(),
                 {"--max-memory-gb", fmt::format("{}", opt.limits.resources.max_memory_bytes / 1e9)});
-  if (!opt.checkpoint_every.empty())
-    argv.insert(argv.end(), {"--checkpoint-every", opt.checkpoint_every, "--resume"});
+  if (!opt.checkpoint_every.empty()) argv.insert(argv.end(), {"--checkpoint-every", opt.checkpoint_every});
+  // Always: a stopped solve (a timeout's SIGTERM, a signal) saves a checkpoint even without
+  // --checkpoint-every, and the retry must continue from it; without one it starts from step 0.
+  argv.push_back("--resume");
   return argv;
 }
 
@@ -138,7 +149,7 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
   if (std::filesystem::exists(opt.db)) store.emplace(Store::open(opt.db, true));
   const CostModel model = cost_estimate(store ? &*store : nullptr);
   const auto case_s = [&](const Case& k) {
-    return model.core_seconds(cost_features(k.params)) / opt.threads_per_job;
+    return model.wall_seconds(cost_features(k.params), opt.threads_per_job);
   };
   int done = 0;
   std::vector<double> pending_s; // wall seconds of each pending case on threads_per_job threads
@@ -483,7 +494,7 @@ bool Scheduler::all_done() const {
 
 double Scheduler::eta_s() const {
   const auto case_s = [&](const std::string& id) {
-    return cost_.core_seconds(cost_features(by_id_.at(id)->params)) / opt_.threads_per_job;
+    return cost_.wall_seconds(cost_features(by_id_.at(id)->params), opt_.threads_per_job);
   };
   double remaining = 0;
   for (const auto& q : queue_) remaining += case_s(q.id);

@@ -375,7 +375,7 @@ std::vector<CostSample> Store::cost_samples() const {
          "COALESCE(json_extract(c.scene_json, '$.early_stop'), 0), "
          "(r.steps - COALESCE(json_extract(r.result_json, '$.timing.resumed_from_step'), 0)) * r.dt_s / "
          "r.t_end_s, "
-         "(a.wall_s - COALESCE(r.phase_pile_s, 0)) * a.threads "
+         "(a.wall_s - COALESCE(r.phase_pile_s, 0)) * a.threads, a.threads "
          "FROM attempts a JOIN cases c ON c.case_id = a.case_id JOIN results r ON r.case_id = a.case_id "
          "WHERE a.status = 'ok' AND a.threads > 0 AND c.cost_particle_steps > 0 AND r.t_end_s > 0 AND r.dt_s "
          "> 0");
@@ -385,6 +385,7 @@ std::vector<CostSample> Store::cost_samples() const {
     x.features = {s.real(1), s.real(0), std::max(1.0, s.real(2)), s.real(3) != 0};
     x.steps_fraction = s.real(4);
     x.core_s = s.real(5);
+    x.threads = static_cast<int>(s.real(6));
     out.push_back(x);
   }
   return out;

@@ -6,15 +6,19 @@
 #include "solver/integrate/simulation.hpp"
 #include "solver/io/hdf5_io.hpp"
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fmt/format.h>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <omp.h>
 #include <random>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <unordered_map>
 #include <xxhash.h>
 
@@ -206,7 +210,19 @@ std::filesystem::path pile_cache_default() {
     return std::filesystem::path(xdg) / "rubble" / "piles";
   if (const char* home = std::getenv("HOME"); home && *home)
     return std::filesystem::path(home) / ".cache" / "rubble" / "piles";
-  return std::filesystem::temp_directory_path() / "rubble-piles";
+  // No home: a folder of this user's own under /tmp, never a shared one (another user could plant a pile
+  // whose checksum matches: a checksum is not an authentication).
+  const auto dir = std::filesystem::temp_directory_path() / fmt::format("rubble-piles-{}", geteuid());
+  if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
+    throw std::runtime_error(
+        fmt::format("{}: cannot create the pile cache: {}", dir.string(), std::strerror(errno)));
+  struct stat st {};
+  if (::lstat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != geteuid() || (st.st_mode & 077))
+    throw std::runtime_error(fmt::format(
+        "{}: the fallback pile cache is not a private folder of this user (a symlink, another owner, "
+        "or open to others): set RUBBLE_PILE_CACHE to a folder of your own",
+        dir.string()));
+  return dir;
 }
 
 Pile pile_obtain(const PileRequest& q, const std::filesystem::path& cache_dir) {

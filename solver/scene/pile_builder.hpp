@@ -62,7 +62,9 @@ Pile pile_obtain(const PileRequest& request, const std::filesystem::path& cache_
 
 std::string pile_key(const PileRequest& request);
 
-// Default cache directory: $RUBBLE_PILE_CACHE, else $XDG_CACHE_HOME/rubble/piles, else ~/.cache/rubble/piles.
+// Default cache directory: $RUBBLE_PILE_CACHE, else $XDG_CACHE_HOME/rubble/piles, else ~/.cache/rubble/piles,
+// else (no home) /tmp/rubble-piles-<uid>, created 0700 and refused (std::runtime_error) unless it is a folder
+// of this user closed to others.
 std::filesystem::path pile_cache_default();
 
 } // namespace rubble

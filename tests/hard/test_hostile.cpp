@@ -191,8 +191,9 @@ TEST(Hostile, CheckpointedRunResumesBitIdentically) {
 }
 
 TEST(Hostile, SigtermDuringTheRunSavesACheckpoint) {
-  // SIGTERM, and SIGHUP (the terminal or ssh session went away: it used to end the run without a checkpoint).
-  for (const int sig : {SIGTERM, SIGHUP}) {
+  // SIGTERM, SIGHUP (the terminal or ssh session went away), SIGUSR1 (a batch system's warning before its
+  // time limit) and SIGPIPE: the last three used to end the run without a checkpoint.
+  for (const int sig : {SIGTERM, SIGHUP, SIGUSR1, SIGPIPE}) {
     const auto dir = sandbox_make("sigterm" + std::to_string(sig));
     file_write(dir / "scene.yaml",
                "N_t: 50\nN_p: 5\nt_end_tdyn: 50\npile_cache: " + pile_cache_dir().string() + "\n");
@@ -316,6 +317,27 @@ TEST(Hostile, ResumedRunContinuesTheSnapshotSeries) {
 TEST(Hostile, BoundOrbitIsBadInput) {
   const auto dir = sandbox_make("bound");
   expect_bad_input(solve_cli(dir, tiny({"v_imp_mps=0.3"})), "key 'v_imp_mps'");
+}
+
+TEST(Hostile, PileCacheWithoutAHomeIsPrivate) {
+  // No RUBBLE_PILE_CACHE, XDG_CACHE_HOME or HOME: the piles go to TMPDIR/rubble-piles-<uid>, made 0700. One
+  // left open to others (another user could plant a pile there) is refused, naming it and what to set.
+  const auto dir = sandbox_make("nohome");
+  file_write(dir / "scene.yaml", "N_t: 50\nN_p: 5\nt_end_tdyn: 0.01\nexpect_contact: false\n");
+  const std::string env = "env -u RUBBLE_PILE_CACHE -u XDG_CACHE_HOME -u HOME TMPDIR=" + quote(dir.string());
+  const fs::path cache = dir / ("rubble-piles-" + std::to_string(geteuid()));
+  const std::string args = "build-pile " + quote((dir / "scene.yaml").string()) + " --threads 1";
+  const auto ok = rubble_cli(args, dir / "ok.log", env);
+  ASSERT_EQ(ok.rc, 0) << ok.log;
+  EXPECT_EQ(fs::status(cache).permissions() & fs::perms::all, fs::perms::owner_all);
+  EXPECT_FALSE(fs::is_empty(cache));
+  fs::permissions(cache, fs::perms::all); // 0777: anyone could write
+  const auto open = rubble_cli(args, dir / "open.log", env);
+  EXPECT_EQ(open.rc, 1) << open.log;
+  EXPECT_NE(open.log.find(cache.string() + ": the fallback pile cache is not a private folder"),
+            std::string::npos)
+      << open.log;
+  EXPECT_NE(open.log.find("set RUBBLE_PILE_CACHE"), std::string::npos) << open.log;
 }
 
 } // namespace

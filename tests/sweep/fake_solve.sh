@@ -8,6 +8,7 @@
 #   otherwise: sleeps FAKE_SLEEP seconds (default 1) and writes result.json atomically.
 #   16: writes a result.json of another scene (the runner must refuse it)
 #   17: its output does not fit (exit 1, "error: ... No space left on device (disk full ...)")
+#   18: stopped by a signal from outside on the first attempt (exit 143, as the solver on SIGTERM), then succeeds
 # Every completed solve appends a line to DIR/completions (the tests count re-runs with it).
 yaml=$2
 out=$6
@@ -21,13 +22,14 @@ scene=$(awk -F': ' '
     else if (v == "auto" && (k == "k_n" || k == "dt_s")) v = "null"
     else if (v !~ /^"/ && v !~ /^(true|false|[-+0-9.eE]+)$/) v = "\"" v "\""
     printf "%s\"%s\": %s", (n++ ? ", " : ""), k, v }' "$yaml")
-echo "fake solve of $yaml (v_imp_mps=$v, attempt ${RUBBLE_SWEEP_ATTEMPT:-?})"
+echo "fake solve of $yaml (v_imp_mps=$v, attempt ${RUBBLE_SWEEP_ATTEMPT:-?}): $*"
 case "$v" in
   13) echo "error: numerically unstable: overlap 0.6 r between particles 3 and 7 at step 42 (t = 0.1 s)" >&2; exit 3 ;;
   14) if [ "${RUBBLE_SWEEP_ATTEMPT:-1}" = 1 ]; then echo "error: transient I/O failure" >&2; exit 1; fi ;;
   15) sleep 1000 ;;
   16) scene=$(printf '%s' "$scene" | sed 's/"seed": [0-9]*/"seed": 999/') ;;
   17) echo "error: $out/snapshots.h5: cannot write frame snapshot_000050: No space left on device (disk full: free space, then run again)" >&2; exit 1 ;;
+  18) if [ "${RUBBLE_SWEEP_ATTEMPT:-1}" = 1 ]; then echo "stopped by signal 15 at step 40: state saved in $out/checkpoint.bin" >&2; exit 143; fi ;;
 esac
 sleep "${FAKE_SLEEP:-1}"
 m=$(awk -v v="$v" 'BEGIN { printf "%.6f", 1 - v / 100 }')

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,7 +23,7 @@ CostSample sample_of(const CostModel& m, double particles, double gravity_every,
   s.steps_fraction = fraction;
   CostModel full = m;
   full.stop_fraction = fraction;
-  s.core_s = full.core_seconds(s.features);
+  s.core_s = full.thread_seconds(s.features);
   return s;
 }
 
@@ -87,8 +89,8 @@ TEST(CostModel, EarlyStoppedRunsSetTheStopFraction) {
   CostFeatures f{1e9, 1100, 100, true};
   CostFeatures g = f;
   g.early_stop = false;
-  EXPECT_NEAR(fit.core_seconds(f) - fit.c * 1100, 0.45 * (fit.core_seconds(g) - fit.c * 1100),
-              1e-9 * fit.core_seconds(g));
+  EXPECT_NEAR(fit.thread_seconds(f) - fit.c * 1100, 0.45 * (fit.thread_seconds(g) - fit.c * 1100),
+              1e-9 * fit.thread_seconds(g));
 }
 
 TEST(CostModel, NoSamplesKeepTheStart) {
@@ -96,3 +98,4 @@ TEST(CostModel, NoSamplesKeepTheStart) {
   start.source = "x";
   EXPECT_EQ(cost_model_fit({}, start).source, "x");
 }
+

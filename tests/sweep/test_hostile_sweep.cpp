@@ -368,30 +368,36 @@ TEST(HostileSweep, TimedOutCaseResumesFromItsCheckpointBitIdentically) {
   // A time limit of 40% of the whole run (measured now, under this machine's load): about three attempts,
   // each killed (SIGTERM: checkpoint, exit 143) and retried from its checkpoint, the last one finishing.
   const double timeout = std::max(0.5, 0.4 * wall);
-  const auto yaml = box.write("c.yaml", "name: limit\ndefaults: {" + keys + "}\ngrid:\n  - {b: 0}\n");
-  ASSERT_EQ(
-      run_real(box, yaml,
-               "--retries 8 --backoff 0.01 --checkpoint-every 2000steps --timeout " + std::to_string(timeout),
-               &out),
-      0)
-      << out;
-  auto s = Store::open(box.db(), true);
-  const auto a = s.query("SELECT a.status, c.case_id FROM attempts a JOIN cases c ON c.case_id = a.case_id "
-                         "ORDER BY a.attempt_id");
-  ASSERT_GE(a.rows.size(), 2u) << out;
-  EXPECT_EQ(*a.rows.front()[0], "timeout") << out;
-  EXPECT_EQ(*a.rows.back()[0], "ok") << out;
-  const fs::path dir = box.dir / "r.cases" / *a.rows[0][1];
-  const auto whole = json_read(box.dir / "whole" / "result.json"), parts = json_read(dir / "result.json");
-  EXPECT_GT(parts["timing"]["resumed_from_step"].get<std::int64_t>(), 0);
-  EXPECT_EQ(parts["scene"], whole["scene"]);
-  EXPECT_EQ(parts["numerics"], whole["numerics"]);
-  EXPECT_EQ(parts["outcome"], whole["outcome"]);
-  EXPECT_EQ(parts["diagnostics"], whole["diagnostics"]);
-  const auto fa = rubble::particles_read_h5(box.dir / "whole" / "final.h5"),
-             fb = rubble::particles_read_h5(dir / "final.h5");
-  EXPECT_TRUE(same_bytes(fa.pos, fb.pos) && same_bytes(fa.vel, fb.vel) && same_bytes(fa.spin, fb.spin));
-  EXPECT_FALSE(fs::exists(dir / "checkpoint.bin")); // done: nothing left to resume
+  // With periodic checkpoints, and without any (`--checkpoint-every ''`): the stop on the timeout's SIGTERM
+  // saves one either way, and the retry must resume from it (it used to start again from step 0).
+  for (const std::string every : {"2000steps", "''"}) {
+    SCOPED_TRACE("--checkpoint-every " + every);
+    const fs::path db = box.dir / (every == "''" ? "never.sqlite" : "r.sqlite");
+    const auto yaml = box.write("c.yaml", "name: limit\ndefaults: {" + keys + "}\ngrid:\n  - {b: 0}\n");
+    ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(db.string()) +
+                             " --retries 8 --backoff 0.01 --checkpoint-every " + every + " --timeout " +
+                             std::to_string(timeout),
+                         &out),
+              0)
+        << out;
+    auto s = Store::open(db, true);
+    const auto a = s.query("SELECT a.status, c.case_id FROM attempts a JOIN cases c ON c.case_id = a.case_id "
+                           "ORDER BY a.attempt_id");
+    ASSERT_GE(a.rows.size(), 2u) << out;
+    EXPECT_EQ(*a.rows.front()[0], "timeout") << out;
+    EXPECT_EQ(*a.rows.back()[0], "ok") << out;
+    const fs::path dir = db.parent_path() / (db.stem().string() + ".cases") / *a.rows[0][1];
+    const auto whole = json_read(box.dir / "whole" / "result.json"), parts = json_read(dir / "result.json");
+    EXPECT_GT(parts["timing"]["resumed_from_step"].get<std::int64_t>(), 0);
+    EXPECT_EQ(parts["scene"], whole["scene"]);
+    EXPECT_EQ(parts["numerics"], whole["numerics"]);
+    EXPECT_EQ(parts["outcome"], whole["outcome"]);
+    EXPECT_EQ(parts["diagnostics"], whole["diagnostics"]);
+    const auto fa = rubble::particles_read_h5(box.dir / "whole" / "final.h5"),
+               fb = rubble::particles_read_h5(dir / "final.h5");
+    EXPECT_TRUE(same_bytes(fa.pos, fb.pos) && same_bytes(fa.vel, fb.vel) && same_bytes(fa.spin, fb.spin));
+    EXPECT_FALSE(fs::exists(dir / "checkpoint.bin")); // done: nothing left to resume
+  }
 }
 
 TEST(HostileSweep, TwoRunnersStartingTogetherOnANewDatabase) {
@@ -442,6 +448,30 @@ TEST(HostileSweep, AFullDiskStopsTheRunAndLosesNothing) {
                 count(s, "SELECT COUNT(*) FROM cases WHERE state = 'done'"),
             3);
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM attempts WHERE error LIKE '%disk full%'"), 1);
+}
+
+TEST(HostileSweep, ASolverStoppedBySignalIsSaidSoAndResumed) {
+  // A solve stopped by a signal from outside the runner (an operator's kill, SIGHUP) exits 128 + signal after
+  // its stop checkpoint: the attempt says which signal (it used to read "exit 143"), and the retry is passed
+  // --resume even without --checkpoint-every.
+  Sandbox box("sig143");
+  std::string out;
+  int rc = -1;
+  out = run(box, box.write("c.yaml", campaign_yaml("sig", "18")), "--checkpoint-every ''", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const auto s = Store::open(box.db(), true);
+  const auto a = s.query("SELECT status, error FROM attempts ORDER BY attempt_id");
+  ASSERT_EQ(a.rows.size(), 2u) << out;
+  EXPECT_EQ(*a.rows[0][0], "failed");
+  EXPECT_NE(
+      a.rows[0][1]->find("exit 143 (the solver stopped on signal 15 (Terminated) and saved a checkpoint)"),
+      std::string::npos)
+      << *a.rows[0][1];
+  EXPECT_EQ(*a.rows[1][0], "ok");
+  const auto ids = s.query("SELECT case_id FROM cases");
+  std::ifstream log(box.dir / "r.cases" / *ids.rows.at(0).at(0) / "solve.log");
+  const std::string text{std::istreambuf_iterator<char>(log), {}};
+  EXPECT_NE(text.find("--resume"), std::string::npos) << text; // the fake echoes its arguments
 }
 
 TEST(HostileSweep, CostModelThatIsADirectoryIsNamed) {
