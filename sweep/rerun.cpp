@@ -10,6 +10,17 @@
 
 namespace rubble::sweep {
 
+void rerun_ids_check(const Campaign& c, const RunOptions& opt) {
+  std::set<std::string> in_campaign;
+  for (const auto& k : c.cases) in_campaign.insert(k.id);
+  for (const auto& id : opt.rerun)
+    if (!in_campaign.count(id))
+      throw ConfigError(
+          fmt::format("--rerun {}: not a case of campaign '{}' (`rubble run {} --dry-run` lists "
+                      "them)",
+                      id.substr(0, 64), c.name, c.source));
+}
+
 int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostream& out) {
   if (opt.rerun.empty() && !opt.rerun_failed) return 0;
   // The runner's lock (on the database file itself, as the runner takes it): resetting cases under a running
@@ -24,13 +35,8 @@ int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostrea
   std::set<std::string> in_campaign;
   for (const auto& k : c.cases) in_campaign.insert(k.id);
   std::vector<std::string> ids;
-  for (const auto& id : opt.rerun) {
-    if (!in_campaign.count(id))
-      throw std::runtime_error(fmt::format("--rerun {}: not a case of campaign '{}' (`rubble run {} "
-                                           "--dry-run` lists them)",
-                                           id, c.name, c.name));
-    ids.push_back(id);
-  }
+  rerun_ids_check(c, opt);
+  ids = opt.rerun;
   if (opt.rerun_failed)
     for (const auto& [id, st] : states)
       if (st.state == "failed" && in_campaign.count(id)) ids.push_back(id);

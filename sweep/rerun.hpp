@@ -14,4 +14,7 @@ namespace rubble::sweep {
 // Returns the number of cases reset.
 int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostream& out);
 
+// Every --rerun id is a case of the campaign; ConfigError (exit 2) naming the id and how to list them.
+void rerun_ids_check(const Campaign& c, const RunOptions& opt);
+
 } // namespace rubble::sweep

@@ -139,6 +139,7 @@ void case_prepare(const std::filesystem::path& dir, const std::string& yaml_text
 }
 
 void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& out) {
+  rerun_ids_check(c, opt); // what --rerun would solve again is listed as `rerun`, nothing is reset
   std::map<std::string, Store::CaseStatus> states;
   if (std::filesystem::exists(opt.db)) states = Store::open(opt.db, true).case_statuses();
   std::vector<const Case*> order;
@@ -155,7 +156,10 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
   std::vector<double> pending_s; // wall seconds of each pending case on threads_per_job threads
   for (const auto* k : order) {
     const auto it = states.find(k->id);
-    const std::string state = it == states.end()           ? "pending"
+    const bool rerun = std::find(opt.rerun.begin(), opt.rerun.end(), k->id) != opt.rerun.end() ||
+                       (opt.rerun_failed && it != states.end() && it->second.state == "failed");
+    const std::string state = rerun                        ? "rerun"
+                              : it == states.end()         ? "pending"
                               : it->second.state == "done" ? "done"
                                                            : "pending";
     done += state == "done";
@@ -219,6 +223,7 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
     : campaign_(c), opt_(opt), lock_fd_(db_lock_take(opt.db)), store_(Store::open(opt.db)),
       workers_(std::max(1, workers)), backend_(backend) {
   tty_ = isatty(STDERR_FILENO);
+  const auto linked_before = store_.case_statuses(c.name); // the campaign's cases as its last file had them
   const auto campaign_id = store_.campaign_ensure(c.name, c.description);
   store_.campaign_cases_add(campaign_id, c.text, c.cases);
   run_id_ = store_.run_begin(c.name, host_name(), getpid(), workers_, opt.threads_per_job, backend);
@@ -234,6 +239,18 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
       queue_.push_back({k.id, 0, 1}); // running: alive on another host
   }
   search_expand(true);
+  // A campaign is its current file: cases the edit (or another file of the same name) dropped are superseded,
+  // and said so, not silently.
+  const auto linked_now = store_.case_statuses(c.name);
+  int dropped = 0, dropped_done = 0;
+  for (const auto& [id, st] : linked_before)
+    if (!linked_now.count(id)) ++dropped, dropped_done += st.state == "done";
+  if (dropped)
+    progress_line(
+        fmt::format("campaign '{}': {} case(s) of its previous file ({} done) are not in this one: kept "
+                    "in the database with their results, left out of status, results and analyze "
+                    "(running the previous file again brings them back)",
+                    c.name, dropped, dropped_done));
   std::stable_sort(queue_.begin(), queue_.end(),
                    [&](const Queued& a, const Queued& b) { return by_id_[a.id]->cost > by_id_[b.id]->cost; });
   cost_ = cost_estimate(&store_);

@@ -128,6 +128,11 @@ Store Store::open(const std::filesystem::path& path, bool read_only) {
                                          path.string(), path.string()));
   if (read_only && !std::filesystem::exists(path))
     throw std::runtime_error(fmt::format("{}: no such database", path.string()));
+  // /dev/null, a FIFO, a socket: SQLite would "open" it and leave a -journal beside it.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(fmt::format("{}: not a regular file; a results database is a file (e.g. "
+                                         "--db results.sqlite)",
+                                         path.string()));
   std::string name = path.string();
   // A WAL database needs its -shm file; in a directory we cannot write (a shared, archived or read-only
   // copy) SQLite cannot create it. Nobody can be writing there, so read it as immutable, unless a -wal file
@@ -164,6 +169,21 @@ Store Store::open(const std::filesystem::path& path, bool read_only) {
     if (version > kSchemaVersion)
       throw std::runtime_error(fmt::format(
           "schema version {} is newer than this rubble's ({}); upgrade rubble", version, kSchemaVersion));
+    if (version == 0) {
+      // Never rubble's (rubble sets user_version with its first tables): another program's database gets no
+      // tables of ours added, and an empty read is said for what it likely is.
+      Stmt t(impl->db, "SELECT COUNT(*), group_concat(name, ', ') FROM sqlite_master WHERE type = 'table'");
+      const bool has_tables = t.step() && t.integer(0) > 0;
+      if (has_tables)
+        throw std::runtime_error(
+            fmt::format("an SQLite database of another program (tables: {}), not rubble's: "
+                        "rubble adds nothing to it; give another --db",
+                        t.text(1).substr(0, 200)));
+      if (read_only)
+        throw std::runtime_error(
+            "holds no rubble tables: an empty database, or a copy of a running campaign's "
+            "database made without its -wal file (copy DB and DB-wal together)");
+    }
     if (!read_only) {
       db_exec(impl->db, "PRAGMA journal_mode=WAL");
       db_exec(impl->db, "PRAGMA foreign_keys=ON");

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
@@ -67,6 +68,10 @@ TEST(HostileSweep, EditedCampaignIsItsCurrentFile) {
   box.write("c.yaml", campaign_yaml("edit", "5, 8", ", eps_n: 0.5"));
   const auto out = run(box, yaml, "", &rc);
   ASSERT_EQ(rc, 0) << out;
+  // Said, not silent: 3 cases of the previous file (all done) are no longer in the campaign.
+  EXPECT_NE(out.find("campaign 'edit': 3 case(s) of its previous file (3 done) are not in this one"),
+            std::string::npos)
+      << out;
   std::string csv;
   ASSERT_EQ(rubble_cli("results --db " + quote(box.db().string()) + " --campaign edit --format csv", &csv),
             0);
@@ -472,6 +477,43 @@ TEST(HostileSweep, ASolverStoppedBySignalIsSaidSoAndResumed) {
   std::ifstream log(box.dir / "r.cases" / *ids.rows.at(0).at(0) / "solve.log");
   const std::string text{std::istreambuf_iterator<char>(log), {}};
   EXPECT_NE(text.find("--resume"), std::string::npos) << text; // the fake echoes its arguments
+}
+
+TEST(HostileSweep, ADatabaseThatIsNotRubblesIsLeftAlone) {
+  Sandbox box("foreign");
+  const auto yaml = box.write("c.yaml", campaign_yaml("foreign", "5"));
+  std::string out;
+  // Another program's SQLite file: refused, and no table of ours added to it.
+  const auto other = box.dir / "notes.sqlite";
+  const auto sql = [&](const char* statement) { // the C API: the sqlite3 program need not be installed
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open(other.c_str(), &db), SQLITE_OK);
+    std::string names;
+    sqlite3_exec(
+        db, statement,
+        [](void* acc, int, char** v, char**) {
+          *static_cast<std::string*>(acc) += std::string(v[0] ? v[0] : "") + ";";
+          return 0;
+        },
+        &names, nullptr);
+    sqlite3_close(db);
+    return names;
+  };
+  sql("CREATE TABLE notes(t TEXT)");
+  EXPECT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(other.string()) + fake(), &out), 1);
+  EXPECT_NE(out.find("notes.sqlite: an SQLite database of another program (tables: notes)"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(sql("SELECT name FROM sqlite_master"), "notes;");
+  // Not a file at all: /dev/null gets no -journal beside it.
+  EXPECT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db /dev/null" + fake(), &out), 1);
+  EXPECT_NE(out.find("/dev/null: not a regular file"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists("/dev/null-journal"));
+  // An empty file (a copy of a live database made without its -wal looks the same): said for what it is.
+  const auto empty = box.write("empty.sqlite", "");
+  EXPECT_EQ(rubble_cli("status --db " + quote(empty.string()), &out), 1);
+  EXPECT_NE(out.find("holds no rubble tables"), std::string::npos) << out;
+  EXPECT_NE(out.find("copy DB and DB-wal together"), std::string::npos) << out;
 }
 
 TEST(HostileSweep, CostModelThatIsADirectoryIsNamed) {

@@ -141,9 +141,26 @@ TEST(Runner, RerunCaseAndRerunFailedSolveAgain) {
   EXPECT_EQ(*v.rows[0][0], "rerun");
   EXPECT_EQ(*v.rows[0][2], "50");
   EXPECT_EQ(std::stod(*v.rows[1][3]), 6.0);
-  // An id that is not in the campaign is refused, naming it.
-  EXPECT_EQ(rubble_cli(run + " --rerun 0123456789abcdef", &out), 1) << out;
-  EXPECT_NE(out.find("0123456789abcdef: not a case of campaign 'rerun'"), std::string::npos) << out;
+  // An id that is not in the campaign is bad input (exit 2), naming it and a listing command that works.
+  EXPECT_EQ(rubble_cli(run + " --rerun 0123456789abcdef", &out), 2) << out;
+  EXPECT_NE(out.find("0123456789abcdef: not a case of campaign 'rerun' (`rubble run " + yaml.string() +
+                     " --dry-run` lists them)"),
+            std::string::npos)
+      << out;
+  std::string listing;
+  EXPECT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run",
+                       &listing),
+            0)
+      << listing;
+  // --dry-run with --rerun lists what would be solved again and resets nothing.
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) +
+                           " --dry-run --rerun " + id5,
+                       &out),
+            0)
+      << out;
+  EXPECT_NE(out.find(id5 + "  rerun  "), std::string::npos) << out;
+  EXPECT_NE(out.find("3 cases (1 done, 2 pending)"), std::string::npos) << out;
+  EXPECT_EQ(count(Store::open(box.db(), true), "SELECT COUNT(*) FROM results"), 2);
 }
 
 TEST(Runner, KillNineAndResumeLosesAndRepeatsNothing) {
