@@ -258,13 +258,28 @@ sweep::Bodies import_bodies(const ImportOptions& opt) {
 int import_command_run(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
   const auto bodies = import_bodies(opt);
   auto table = outcome_table_read(opt.csv, bodies);
+  for (const auto& w : table.warnings) err << "warning: " << w << "\n";
   for (const auto& e : table.errors) err << "error: " << e << "\n";
   if (!table.errors.empty() && !opt.skip_malformed) {
     err << fmt::format("error: {} malformed row(s): nothing imported (--skip-malformed imports the rest)\n",
                        table.errors.size());
     return exit_bad_input;
   }
+  // A table with no rows would replace the campaign's imported rows with nothing.
+  if (table.rows.empty())
+    throw ConfigError(fmt::format("{}: no rows (a header only): nothing imported, campaign '{}' unchanged",
+                                  opt.csv, opt.campaign));
   auto store = sweep::Store::open(opt.db);
+  // A campaign a campaign file runs: imported rows would mix with its runs (and its next run would supersede
+  // them unseen).
+  const auto owned = store.query("SELECT COUNT(*) FROM campaign_cases cc JOIN campaigns g ON g.campaign_id = "
+                                 "cc.campaign_id WHERE g.name = ? AND cc.case_id NOT LIKE 'import%'",
+                                 {opt.campaign});
+  if (const int n = std::stoi(owned.rows.at(0).at(0).value_or("0")); n > 0)
+    throw ConfigError(
+        fmt::format("--campaign {}: the campaign holds {} case(s) that `rubble run` made; import "
+                    "into a campaign of its own (e.g. --campaign {}-imported)",
+                    opt.campaign, n, opt.campaign));
   store.campaign_ensure(opt.campaign, "imported from " + fs::path(opt.csv).filename().string());
   // Re-importing replaces the campaign's imported rows (all in one transaction): a shorter file leaves no
   // stale rows, and rows are identified by content, not by the file's name.

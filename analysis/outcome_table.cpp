@@ -1,5 +1,6 @@
 #include "analysis/outcome_table.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -21,15 +22,35 @@ std::string trim(const std::string& s) {
   return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
 }
 
+// RFC 4180 fields: a field may be quoted ("a,b", "say ""x"""), as spreadsheets write headers; each field
+// trimmed of the blanks around it.
 std::vector<std::string> fields_split(const std::string& line) {
   std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
+  std::string field;
+  bool quoted = false, was_quoted = false;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    const char ch = i < line.size() ? line[i] : ',';
+    if (quoted) {
+      if (ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (ch == '"') {
+        quoted = false;
+      } else {
+        field += ch;
+      }
+    } else if (ch == '"' && trim(field).empty()) {
+      quoted = was_quoted = true;
+      field.clear();
+    } else if (ch == ',') {
+      out.push_back(was_quoted ? field : trim(field));
+      field.clear();
+      was_quoted = false;
+    } else if (!(was_quoted && (ch == ' ' || ch == '\t' || ch == '\r'))) {
+      field += ch;
+    }
   }
+  return out;
 }
 
 // The whole field must be a number; strtod accepts "inf"/"infinity" in any case. A number beyond double
@@ -40,6 +61,8 @@ struct Parsed {
 };
 Parsed number_parse(const std::string& s) {
   if (s.empty()) return {};
+  // strtod reads hexadecimal (0x1p3) too; an outcome table's numbers are decimal (the scene parser agrees).
+  if (s.find_first_of("xX") != std::string::npos) return {};
   errno = 0;
   char* end = nullptr;
   const double x = std::strtod(s.c_str(), &end);
@@ -91,18 +114,26 @@ OutcomeTable outcome_table_parse(std::istream& in, const std::string& name, cons
       have_header = true;
       n_fields = fields.size();
       std::array<bool, 5> seen{};
+      std::vector<std::string> unknown;
       for (std::size_t f = 0; f < fields.size(); ++f) {
         std::size_t c = 0;
         while (c < columns.size() && fields[f] != columns[c]) ++c;
         if (c == columns.size()) {
-          error(
-              fmt::format("unknown column '{}' (expected {})", excerpt(fields[f]), fmt::join(columns, ",")));
+          unknown.push_back(fields[f]);
           continue;
         }
         if (seen[c]) error(fmt::format("column '{}' appears twice", fields[f]));
         seen[c] = true;
         index[c] = f;
       }
+      const bool complete = std::all_of(seen.begin(), seen.end(), [](bool b) { return b; });
+      // Extra columns are ignored, and said; with a column missing they are the likely typos, so errors.
+      for (const auto& u : unknown)
+        if (complete)
+          table.warnings.push_back(fmt::format("{}:{}: column '{}' ignored (not one of {})", name, line_no,
+                                               excerpt(u), fmt::join(columns, ",")));
+        else
+          error(fmt::format("unknown column '{}' (expected {})", excerpt(u), fmt::join(columns, ",")));
       for (std::size_t c = 0; c < columns.size(); ++c)
         if (!seen[c]) error(fmt::format("missing column '{}'", columns[c]));
       if (!table.errors.empty()) return table; // no row can be read without its header

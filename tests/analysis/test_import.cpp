@@ -68,6 +68,30 @@ TEST(OutcomeTable, BadHeaderStopsWithReason) {
   EXPECT_EQ(t.errors[1], "h.csv:1: missing column 'delta_deg'");
 }
 
+TEST(OutcomeTable, QuotedFieldsAndExtraColumnsAsSpreadsheetsWriteThem) {
+  // A spreadsheet's export: quoted header names, a quoted number, an extra column (a note with a comma in
+  // it).
+  std::istringstream in("\"b\",\"delta_deg\",\"P_spin_h\",\"v_imp_mps\",\"M_LR_over_M_tot\",\"note\"\n"
+                        "0,90,inf,\"6\",0.81,\"first, \"\"best\"\" run\"\n");
+  const auto t = outcome_table_parse(in, "s.csv", bodies);
+  EXPECT_TRUE(t.errors.empty()) << t.errors.front();
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(t.rows[0].v_imp_mps, 6.0);
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0].rfind("s.csv:1: column 'note' ignored", 0), 0u) << t.warnings[0];
+}
+
+TEST(OutcomeTable, HexadecimalIsNotANumberHere) {
+  // strtod reads 0x0 and 0x1p3; the scene parser refuses them, and so does the table.
+  std::istringstream in(
+      "b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot\n0x0,90,inf,6,0.8\n0,90,inf,0x1p3,0.8\n");
+  const auto t = outcome_table_parse(in, "x.csv", bodies);
+  EXPECT_TRUE(t.rows.empty());
+  ASSERT_EQ(t.errors.size(), 2u);
+  EXPECT_EQ(t.errors[0], "x.csv:2: b '0x0' is not a number");
+  EXPECT_EQ(t.errors[1], "x.csv:3: v_imp_mps '0x1p3' is not a number");
+}
+
 TEST(OutcomeTable, WriteThenReadIsExact) {
   std::vector<sweep::OutcomeRow> rows(2);
   rows[0] = {"x",

@@ -258,6 +258,19 @@ TEST(HostileSweep, ReimportReplacesTheCampaignsRows) {
   const auto tiny = box.write("tiny.csv", header + "0,90,inf,1e-400,0.9\n");
   EXPECT_EQ(rubble_cli("import " + quote(tiny.string()) + db + " --campaign C", &out), 2);
   EXPECT_NE(out.find("out of the range of double precision"), std::string::npos) << out;
+  // A header-only file does not wipe the campaign's rows ("imported 0 row(s)" used to): bad input, unchanged.
+  box.write("a/table.csv", header);
+  EXPECT_EQ(rubble_cli("import " + quote(a.string()) + db + " --campaign A", &out), 2) << out;
+  EXPECT_NE(out.find("no rows (a header only): nothing imported, campaign 'A' unchanged"), std::string::npos)
+      << out;
+  EXPECT_EQ(Store::open(box.db(), true).outcomes("A").size(), 1u);
+  // A campaign that `rubble run` fills is not mixed with imported rows.
+  const auto yaml = box.write("c.yaml", campaign_yaml("ran", "5"));
+  ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + db + fake(), &out, "FAKE_SLEEP=0"), 0) << out;
+  EXPECT_EQ(rubble_cli("import " + quote(b.string()) + db + " --campaign ran", &out), 2) << out;
+  EXPECT_NE(out.find("--campaign ran: the campaign holds 1 case(s) that `rubble run` made"),
+            std::string::npos)
+      << out;
 }
 
 TEST(HostileSweep, RunCreatesTheDatabaseDirectory) {
