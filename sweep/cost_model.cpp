@@ -1,5 +1,6 @@
 #include "sweep/cost_model.hpp"
 
+#include "solver/gravity/gravity_cost.hpp"
 #include "solver/io/atomic_file.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_physics.hpp"
@@ -31,10 +32,24 @@ CostFeatures cost_features(const SceneParams& p) {
 }
 
 namespace {
+// Runs within a factor 1.5 in N of a case (and with its gravity_every and early stop) calibrate it.
+constexpr double kSimilarLog2N = 0.585;
+
+// One gravity evaluation's seconds per particle at N, by the solver's own cost model of direct summation and
+// the tree (solver/gravity/gravity_cost.hpp, its AVX2 constants: the shape in N; b scales it to the machine):
+// N-proportional below the crossover, ~N^0.4 above it.
+double gravity_s_per_particle(double n) {
+  static const gravity::CostModel m = gravity::gravity_cost_model("AVX2");
+  const auto count = static_cast<std::size_t>(std::max(2.0, n));
+  const double direct = gravity::gravity_cost_direct_s(count, m),
+               tree = gravity::gravity_cost_tree_s(count, m);
+  return std::min(direct, tree) / std::max(2.0, n);
+}
+
 // The three terms of the model for `steps` particle-steps taken.
 std::array<double, 3> cost_terms(const CostFeatures& f, double particle_steps) {
-  const double log_n = std::log2(std::max(2.0, f.particles));
-  return {particle_steps, particle_steps * log_n / f.gravity_every, f.particles};
+  return {particle_steps, particle_steps * gravity_s_per_particle(f.particles) / f.gravity_every,
+          f.particles};
 }
 
 double model_eval(const std::array<double, 3>& coef, const std::array<double, 3>& terms) {
@@ -81,15 +96,57 @@ double CostModel::speedup(int threads) const {
   return 1.0 / ((1.0 - parallel_fraction) + parallel_fraction / t);
 }
 
-double CostModel::thread_seconds(const CostFeatures& f) const {
+double CostModel::formula_seconds(const CostFeatures& f) const {
   const double steps = f.particle_steps * (f.early_stop ? stop_fraction : 1.0);
   return model_eval({a, b, c}, cost_terms(f, steps));
 }
 
+namespace {
+bool like(const CostFeatures& g, const CostFeatures& f) {
+  return g.early_stop == f.early_stop && std::lround(g.gravity_every) == std::lround(f.gravity_every) &&
+         std::abs(std::log2(g.particles / f.particles)) < kSimilarLog2N;
+}
+} // namespace
+
+std::size_t CostModel::like_runs(const CostFeatures& f) const {
+  return static_cast<std::size_t>(std::count_if(calibration.begin(), calibration.end(),
+                                                [&](const CostSample& s) { return like(s.features, f); }));
+}
+
+double CostModel::thread_seconds(const CostFeatures& f) const {
+  // Like runs: same gravity_every and early stop, N within a factor 1.5: their medians. Failing those, runs
+  // of a like N alone: their median cost per particle-step with the formula's gravity term moved from their
+  // gravity_every to the case's, and the stop fraction of the like-N early-stopped runs.
+  std::vector<double> like_cost, like_fraction, n_cost, n_fraction;
+  for (const auto& s : calibration) {
+    const auto& g = s.features;
+    if (!(std::abs(std::log2(g.particles / f.particles)) < kSimilarLog2N)) continue;
+    const double per_step =
+        s.core_s / std::max(1, s.threads) * speedup(s.threads) / (g.particle_steps * s.steps_fraction);
+    n_cost.push_back(per_step - b * gravity_s_per_particle(g.particles) / g.gravity_every);
+    if (g.early_stop) n_fraction.push_back(s.steps_fraction);
+    if (like(g, f)) {
+      like_cost.push_back(per_step);
+      like_fraction.push_back(s.steps_fraction);
+    }
+  }
+  if (!like_cost.empty())
+    return median(like_cost) * f.particle_steps * (f.early_stop ? median(like_fraction) : 1.0);
+  if (!n_cost.empty()) {
+    const double per_step =
+        std::max(0.1 * a, median(n_cost)) + b * gravity_s_per_particle(f.particles) / f.gravity_every;
+    const double fraction = !f.early_stop ? 1.0 : n_fraction.empty() ? stop_fraction : median(n_fraction);
+    return per_step * f.particle_steps * fraction;
+  }
+  return formula_seconds(f);
+}
+
 std::string CostModel::describe() const {
-  return fmt::format("{:.3g} + {:.3g} log2 N / gravity_every s per particle-step + {:.3g} s per particle on "
-                     "one thread, parallel fraction {:.2f}, early-stopped runs reach {:.2f} of t_end; {}",
-                     a, b, c, parallel_fraction, stop_fraction, source);
+  return fmt::format(
+      "medians of {} finished run(s) where the case is like them, else {:.3g} + {:.3g} G(N) / "
+      "gravity_every s per particle-step + {:.3g} s per particle on one thread, early-stopped runs "
+      "reaching {:.2f} of t_end; parallel fraction {:.2f}; {}",
+      calibration.size(), a, b, c, stop_fraction, parallel_fraction, source);
 }
 
 CostModel cost_model_fit(const std::vector<CostSample>& samples, const CostModel& start) {
@@ -105,6 +162,10 @@ CostModel cost_model_fit(const std::vector<CostSample>& samples, const CostModel
   }
   if (y.empty()) return start;
   CostModel m = start;
+  m.calibration.clear();
+  for (const auto& s : samples)
+    if (s.core_s > 0 && s.features.particles > 0 && s.steps_fraction > 0 && s.features.particle_steps > 0)
+      m.calibration.push_back(s);
   if (!fractions.empty()) m.stop_fraction = median(fractions);
   if (settings.size() >= 3 && y.size() >= 6) {
     const auto coef = fit_nonnegative(terms, y);
