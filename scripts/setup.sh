@@ -9,6 +9,7 @@ packages=(cmake g++ make libeigen3-dev libyaml-cpp-dev libsqlite3-dev libhdf5-de
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libopenmpi-dev openmpi-bin libxxhash-dev libhwy-dev libboost-dev
   nlohmann-json3-dev hdf5-tools python3-matplotlib python3-numpy
   python3-h5py python3-pandas python3-meshio chromium ffmpeg # these five: rubble show/report, python/
+  python3-xxhash # python/rubble checks the snapshot checksums
   lammps) # reads back what rubble export writes (tests/solver/test_export.cpp)
 missing=()
 for p in "${packages[@]}"; do

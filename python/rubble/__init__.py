@@ -20,6 +20,7 @@ PARTICLE_UNITS = {"position": "m", "velocity": "m/s", "spin": "rad/s", "radius":
                   "body": "0 target, 1 projectile", "origin": "index in its body's pile",
                   "in_LR": "1 if in the largest remnant"}
 _CONSTANT = ("radius", "mass", "body", "origin")
+_SCHEMA_VERSION = 3  # Store::kSchemaVersion (sweep/store.hpp): the newest layout this reader knows
 _MOVING = ("position", "velocity", "spin")
 
 
@@ -56,17 +57,48 @@ def _attr(v):
         return v
 
 
+def _checksum(group, names):
+    """xxh64 over (name, NUL, little-endian bytes) of each dataset, as the solver writes its "xxh64" attribute
+    (solver/io/hdf5_layer.hpp, Checksum)."""
+    import numpy as np
+    import xxhash
+
+    h = xxhash.xxh64(seed=0)
+    for name in names:
+        h.update(name.encode() + b"\0")
+        data = group[name][()]
+        if data.size:
+            h.update(np.ascontiguousarray(data, dtype=data.dtype.newbyteorder("<")).tobytes())
+    return h.hexdigest()
+
+
+def _verify(path, group, names, where):
+    stored = _attr(group.attrs.get("xxh64", b""))
+    computed = _checksum(group, names)
+    if stored != computed:
+        raise ValueError(f"{path}: checksum mismatch in {where} (stored xxh64 {stored or 'none'}, computed "
+                         f"{computed}): the file is corrupt")
+
+
 class Snapshots:
     """The snapshot series of a case (snapshots.h5): len(s) frames, s.times_s, s.steps, the per-particle
     constants (s.radius, s.mass, s.body, s.origin), and s[k] (0-based, negative from the end) -> dict with
-    step, time_s, position, velocity, spin. Frames are read when asked for, so long series stay cheap."""
+    step, time_s, position, velocity, spin. Frames are read when asked for, so long series stay cheap; each is
+    checked against its stored checksum as `rubble show` checks it (ValueError naming the file and frame)."""
 
     def __init__(self, path):
         import h5py
 
         self.path = path
-        with h5py.File(path, "r") as h5:
+        try:
+            h5 = h5py.File(path, "r")
+        except OSError as e:
+            raise ValueError(f"{path}: not a readable HDF5 snapshot series ({e})") from e
+        with h5:
+            if "count" not in h5.attrs:
+                raise ValueError(f"{path}: no frame count (a series its run did not close: killed?)")
             self._count = int(h5.attrs["count"])
+            _verify(path, h5, _CONSTANT, "the per-particle constants")
             for k in _CONSTANT:
                 setattr(self, k, h5[k][()])
             self.steps = [int(h5[self._group(i)].attrs["step"]) for i in range(self._count)]
@@ -88,6 +120,7 @@ class Snapshots:
             raise IndexError(f"{self.path}: frame {k} of {self._count}")
         with h5py.File(self.path, "r") as h5:
             g = h5[self._group(k)]
+            _verify(self.path, g, _MOVING, f"frame {k} (/{self._group(k)})")
             frame = {name: g[name][()] for name in _MOVING}
             frame["step"] = int(g.attrs["step"])
             frame["time_s"] = float(g.attrs["time_s"])
@@ -129,9 +162,18 @@ def results_frame(db, campaign=None, all_columns=False):
     uri = "file:" + path + "?mode=ro"
     with sqlite3.connect(uri, uri=True) as con:
         try:
-            con.execute("SELECT 1 FROM sqlite_master LIMIT 1").fetchall()
+            version = con.execute("PRAGMA user_version").fetchone()[0]
+            tables = [r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")]
         except sqlite3.DatabaseError as e:
             raise ValueError(f"{db}: not a rubble results database ({e})") from e
+        if version > _SCHEMA_VERSION:
+            raise ValueError(f"{db}: schema version {version} is newer than this reader's ({_SCHEMA_VERSION}): "
+                             "upgrade rubble (python/rubble comes with it)")
+        if version == 0:
+            raise ValueError(f"{db}: " + (f"an SQLite database of another program (tables: {', '.join(tables)})"
+                                         if tables else "holds no rubble tables: an empty database, or a copy "
+                                         "of a running campaign's database made without its -wal file (copy "
+                                         "DB and DB-wal together)"))
         sql = "SELECT * FROM campaign_results" + (" WHERE campaign = ?" if campaign else "")
         sql += " ORDER BY campaign, b, delta_deg, P_spin_h IS NULL, P_spin_h, v_imp_mps, case_id"
         try:

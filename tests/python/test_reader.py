@@ -147,5 +147,56 @@ def test_errors_name_the_file():
         assert p.returncode == 1 and "result.json: not a valid result.json" in p.stderr, p.stderr
 
 
+def test_snapshot_checksums_are_checked():
+    # A frame whose positions were damaged (a disk fault, an edit) is refused as `rubble show` refuses it, naming
+    # the file and the frame; an undamaged copy reads (its checksums verify).
+    import shutil
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        case = os.path.join(tmp, "case")
+        shutil.copytree(CASE, case)
+        path = os.path.join(case, "snapshots.h5")
+        assert len(rubble.load_snapshots(case)[1]["position"]) > 0
+        with h5py.File(path, "r+") as h5:
+            pos = h5["snapshot_000002/position"]
+            damaged = pos[()]
+            damaged[0, 0] = float("nan")
+            pos[...] = damaged
+        s = rubble.load_snapshots(case)
+        s[0]  # the first frame is intact
+        try:
+            s[1]
+            raise AssertionError("a damaged frame was read")
+        except ValueError as e:
+            assert "snapshots.h5: checksum mismatch in frame 1 (/snapshot_000002)" in str(e), str(e)
+
+
+def test_databases_that_are_not_this_readers():
+    # Newer than this reader, another program's, empty: each said for what it is, with the path.
+    import sqlite3
+    import tempfile
+
+    from common import SRC
+
+    header = open(os.path.join(SRC, "sweep", "store.hpp")).read()
+    assert f"kSchemaVersion = {rubble._SCHEMA_VERSION};" in header, "python/rubble's _SCHEMA_VERSION is stale"
+    with tempfile.TemporaryDirectory() as tmp:
+        newer, other, empty = (os.path.join(tmp, n) for n in ("newer.sqlite", "other.sqlite", "empty.sqlite"))
+        with sqlite3.connect(newer) as con:
+            con.execute(f"PRAGMA user_version = {rubble._SCHEMA_VERSION + 1}")
+        with sqlite3.connect(other) as con:
+            con.execute("CREATE TABLE notes (t TEXT)")
+        open(empty, "w").close()
+        for db, needle in ((newer, "is newer than this reader's"), (other, "another program (tables: notes)"),
+                           (empty, "copy DB and DB-wal together")):
+            try:
+                rubble.results_frame(db)
+                raise AssertionError(f"{db} read")
+            except ValueError as e:
+                assert db in str(e) and needle in str(e), str(e)
+
+
 main([test_load_result, test_load_snapshots, test_results_frame, test_result_doc_lists_every_key,
-      test_load_summary, test_errors_name_the_file])
+      test_load_summary, test_errors_name_the_file, test_snapshot_checksums_are_checked,
+      test_databases_that_are_not_this_readers])
