@@ -95,6 +95,31 @@ QstarFit qstar_law_fit(const std::vector<double>& v, const std::vector<double>& 
     max_res = std::max(max_res, std::abs(r));
   }
   fit.max_residual = max_res;
+  // The law always finds a 1/Q* > 0 for remnants below 1; if M_LR/M_tot does not fall with v_imp across the
+  // points, that number is not a threshold the data show (its interval would run through zero).
+  if (n >= 2) {
+    const stats::LineFit line = stats::line_fit({v.begin(), v.begin() + n}, {f.begin(), f.begin() + n});
+    // Flat to round-off counts as not falling: a drop over the speed range below 1e-9 of M_tot.
+    const double range_v = std::sqrt(line.Sxx / line.W) * 2.0;
+    if (line.has_slope() && !(line.slope * range_v < -1e-9)) {
+      warning_add(fit,
+                  fmt::format("M_LR/M_tot does not fall with v_imp (slope {:+.3g} per m/s): the law's Q* is "
+                              "not determined by these points",
+                              line.slope));
+      return fit;
+    }
+    // Falling, but not resolved from flat (slope within 2 standard errors of 0): a value, flagged.
+    if (line.has_slope() && n >= 3) {
+      const double se = std::sqrt(line.rss / static_cast<double>(n - 2) / line.Sxx);
+      if (line.slope + 2.0 * se >= 0) {
+        fit.extrapolated = true;
+        warning_add(fit,
+                    fmt::format("M_LR/M_tot's fall with v_imp is not resolved (slope {:.3g} +- {:.2g} per "
+                                "m/s): Q* is poorly determined",
+                                line.slope, se));
+      }
+    }
+  }
   if (!(x > 0)) {
     warning_add(fit, "the remnants do not lose mass with energy (fitted 1/Q* <= 0): no Q*");
     return fit;

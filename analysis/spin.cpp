@@ -122,6 +122,23 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
     out.K_vline =
         K_fit_propagated(in_vline, reference_eq->vline.value_J_kg, reference_eq->vline.std_error_J_kg);
     out.K_law = K_fit_propagated(in_law, reference_eq->law.value_J_kg, reference_eq->law.std_error_J_kg);
+    // A K from extrapolated Q*_RD (the points never crossed 0.5) is said to be so, not printed plain.
+    for (const bool line : {true, false}) {
+      std::string which;
+      for (const auto& g : groups) {
+        const bool used =
+            (group_is_head_on_equatorial(g.key) && !std::isinf(g.key.P_spin_h)) || &g == reference_eq;
+        const QstarFit& q = line ? g.vline : g.law;
+        if (used && q.extrapolated && std::isfinite(q.value_J_kg))
+          which += (which.empty() ? "" : ", ") + group_key_label(g.key);
+      }
+      KFit& k = line ? out.K_vline : out.K_law;
+      if (!which.empty() && std::isfinite(k.value)) {
+        k.from_extrapolated = true;
+        k.warning += (k.warning.empty() ? "" : "; ") + std::string("from extrapolated Q*_RD (") + which +
+                     "): the points never cross M_LR/M_tot = 0.5 there";
+      }
+    }
   } else {
     out.K_vline = out.K_law = spin_K_fit({}, {});
   }

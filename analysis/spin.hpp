@@ -24,6 +24,7 @@ struct KFit {
   double std_error_propagated = not_a_number; // from the groups' Q* uncertainties, delta method
   double max_deviation = not_a_number;        // largest |ratio - (1 - K s)|
   std::size_t n_groups = 0;                   // spinning groups used
+  bool from_extrapolated = false;             // a Q*_RD it rests on was extrapolated (flagged `*`)
   std::string warning;
 };
 

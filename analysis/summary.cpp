@@ -48,6 +48,7 @@ nlohmann::json K_json(const KFit& k, const Interval& ci) {
           {"stderr_residual", json_number(k.std_error_residual)},
           {"stderr_propagated", json_number(k.std_error_propagated)},
           {"max_deviation", json_number(k.max_deviation)},
+          {"extrapolated", k.from_extrapolated},
           {"n_groups", k.n_groups},
           {"warning", k.warning.empty() ? nlohmann::json(nullptr) : nlohmann::json(k.warning)}};
 }
@@ -409,11 +410,13 @@ std::string summary_to_markdown(const Summary& s) {
         "the residual and the propagated standard error.\n\n"
         "| estimator | K | groups | max deviation | c* |\n|---|---|---|---|---|\n";
   md += fmt::format(
-      "| line (study) | {}{} | {} | {} | {}{} |\n", value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error),
+      "| line (study) | {}{} | {} | {} | {}{} |\n",
+      value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error, s.spin.K_vline.from_extrapolated),
       ci_text(s.bootstrap.K_vline), s.spin.K_vline.n_groups, or_dash(s.spin.K_vline.max_deviation, "{:.3f}"),
       value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error), ci_text(s.bootstrap.cstar_vline));
   md += fmt::format(
-      "| universal law | {}{} | {} | {} | {}{} |\n", value_pm(s.spin.K_law.value, s.spin.K_law.std_error),
+      "| universal law | {}{} | {} | {} | {}{} |\n",
+      value_pm(s.spin.K_law.value, s.spin.K_law.std_error, s.spin.K_law.from_extrapolated),
       ci_text(s.bootstrap.K_law), s.spin.K_law.n_groups, or_dash(s.spin.K_law.max_deviation, "{:.3f}"),
       value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error), ci_text(s.bootstrap.cstar_law));
   if (!s.spin.points.empty()) {
@@ -533,12 +536,13 @@ std::string summary_to_terminal(const Summary& s) {
       t += fmt::format("  {}: 95% interval Q*_line{}  Q*_law{}  ({} runs)\n", group_key_label(s.fits[gi].key),
                        ci_text(at(s.bootstrap.vline, gi)), ci_text(at(s.bootstrap.law, gi)), s.fits[gi].n);
   t += fmt::format("K (line) = {}{}   c* (line) = {}{}\n",
-                   value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error), ci_text(s.bootstrap.K_vline),
+                   value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error, s.spin.K_vline.from_extrapolated),
+                   ci_text(s.bootstrap.K_vline),
                    value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error),
                    ci_text(s.bootstrap.cstar_vline));
   t += fmt::format("K (law)  = {}{}   c* (law)  = {}{}\n",
-                   value_pm(s.spin.K_law.value, s.spin.K_law.std_error), ci_text(s.bootstrap.K_law),
-                   value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error),
+                   value_pm(s.spin.K_law.value, s.spin.K_law.std_error, s.spin.K_law.from_extrapolated),
+                   ci_text(s.bootstrap.K_law), value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error),
                    ci_text(s.bootstrap.cstar_law));
   if (!s.one_target.targets.empty() && std::isfinite(s.one_target.vline.sd))
     t +=

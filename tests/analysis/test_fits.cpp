@@ -109,6 +109,14 @@ TEST(Qstar, DegenerateGroupsAreFlaggedNotSilent) {
   auto rising = group_fit(groups_from_outcomes(rows)[0], bodies);
   EXPECT_FALSE(std::isfinite(rising.vline.value_J_kg));
   EXPECT_FALSE(rising.vline.warning.empty());
+  // The law too: through (0, 1) it always finds some 1/Q* > 0, but rising or flat points show no threshold
+  // (its interval ran through zero, [-7.3, 7.7] J/kg, in the hostile review): no value, said so.
+  EXPECT_FALSE(std::isfinite(rising.law.value_J_kg));
+  EXPECT_NE(rising.law.warning.find("does not fall with v_imp"), std::string::npos) << rising.law.warning;
+  auto flat_rows = law_group(bodies, 0, 90, no_spin, qstar0, {0.9, 1.0, 1.1});
+  for (auto& r : flat_rows) r.M_LR_over_M_tot = 0.8;
+  auto flat = group_fit(groups_from_outcomes(flat_rows)[0], bodies);
+  EXPECT_FALSE(std::isfinite(flat.law.value_J_kg));
   // Two points: a value, no uncertainty, said so.
   auto two =
       group_fit(groups_from_outcomes(law_group(bodies, 0, 90, no_spin, qstar0, {0.9, 1.1}))[0], bodies);
@@ -146,6 +154,20 @@ TEST(Spin, KAndCstarRecoveredWithoutNoise) {
   // c* = (5/3)(R_C1/R_t)(M_t/M_tot)/K = (5/3)(1.30050)(1/1.1)/0.3814 = 5.1663.
   EXPECT_NEAR(s.spin.cstar_law.value, 5.1663, 1e-3);
   EXPECT_NEAR(s.spin.cstar_law.std_error / s.spin.cstar_law.value, s.spin.K_law.std_error / K, 1e-12);
+}
+
+TEST(Spin, KFromExtrapolatedQstarIsFlagged) {
+  // Every group's speeds above its threshold (all remnants below 0.5): each Q*_RD is extrapolated, and so is
+  // the K made of them: flagged (`*` in summary.md and on the terminal, "extrapolated" in summary.json).
+  const auto s = summary_compute(spin_campaign(0.3814, 0, nullptr, {1.3, 1.4, 1.5}));
+  for (const auto* k : {&s.spin.K_vline, &s.spin.K_law}) {
+    ASSERT_TRUE(std::isfinite(k->value));
+    EXPECT_TRUE(k->from_extrapolated);
+    EXPECT_NE(k->warning.find("from extrapolated Q*_RD"), std::string::npos) << k->warning;
+  }
+  const auto ok = summary_compute(spin_campaign(0.3814, 0, nullptr, near_v_star));
+  EXPECT_FALSE(ok.spin.K_vline.from_extrapolated);
+  EXPECT_FALSE(ok.spin.K_law.from_extrapolated);
 }
 
 TEST(Spin, KUncertaintyCoversTheTruthWithNoise) {
