@@ -27,6 +27,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fmt/format.h>
 #include <functional>
 #include <iostream>
@@ -307,6 +308,15 @@ std::string run_blocks(Simulation& sim, SolveLoopState& loop, const RunLoopSched
   return stop_reason;
 }
 
+// $RUBBLE_TEST_NAN_AT_STEP (TEST ONLY, RunLoopSchedule::nan_at_step): 0 when unset or not a positive number.
+std::int64_t test_nan_at_step() {
+  const char* v = std::getenv("RUBBLE_TEST_NAN_AT_STEP");
+  if (!v || !*v) return 0;
+  char* end = nullptr;
+  const long long n = std::strtoll(v, &end, 10);
+  return end && *end == '\0' && n > 0 ? n : 0;
+}
+
 // When the loop acts: the scene's cadences and the run's checkpoint options.
 RunLoopSchedule run_schedule(const SceneParams& s, const SolveOptions& opt, const RunSetup& setup) {
   return {.t_end = setup.t_end,
@@ -318,7 +328,8 @@ RunLoopSchedule run_schedule(const SceneParams& s, const SolveOptions& opt, cons
           .early_stop_tol = s.early_stop_tol,
           .checkpoint_every_steps = opt.checkpoint_every_steps,
           .checkpoint_every_s = opt.checkpoint_every_s,
-          .halt_after_checkpoints = opt.halt_after_checkpoints};
+          .halt_after_checkpoints = opt.halt_after_checkpoints,
+          .nan_at_step = test_nan_at_step()};
 }
 
 // DIR/final.h5 (with in_LR) and its XDMF sidecar, and the snapshot series committed. Returns the seconds of

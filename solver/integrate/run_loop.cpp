@@ -6,6 +6,7 @@
 #include <cmath>
 #include <csignal>
 #include <fmt/format.h>
+#include <limits>
 
 namespace rubble {
 namespace {
@@ -58,6 +59,7 @@ std::string run_loop(Simulation& sim, SolveLoopState& loop, const RunLoopSchedul
     last_checkpoint_time = Clock::now();
   };
   const StepLoopScope in_loop;
+  bool nan_injected = false;
   while (sim.time() < s.t_end) {
     sim.block_advance();
     progress.update(sim.time(), sim.step());
@@ -99,6 +101,10 @@ std::string run_loop(Simulation& sim, SolveLoopState& loop, const RunLoopSchedul
                                    "`rubble solve ... --resume` continues",
                                    stop_signal, sim.step(), sim.time(), act.checkpoint_path),
                        128 + stop_signal);
+    }
+    if (s.nan_at_step > 0 && !nan_injected && sim.step() >= s.nan_at_step) {
+      sim.particles_mutable().vel.x[0] = std::numeric_limits<double>::quiet_NaN();
+      nan_injected = true;
     }
   }
   return "t_end";

@@ -35,6 +35,10 @@ struct RunLoopSchedule {
   std::int64_t checkpoint_every_steps = 0; // 0: not by steps
   double checkpoint_every_s = 0;           // wall seconds; 0: not by time
   int halt_after_checkpoints = 0;          // TEST ONLY: RunStopped (exit 75) after this many checkpoints
+  // TEST ONLY: a NaN put into particle 0's velocity at the first block end at or after this step, so the
+  // tests of a failed run (exit 3, failed.h5, the runner's record) need no physics that happens to explode.
+  // $RUBBLE_TEST_NAN_AT_STEP (an environment variable, so it reaches a campaign's solves too).
+  std::int64_t nan_at_step = 0;
 };
 
 // What the loop asks of the run around it.

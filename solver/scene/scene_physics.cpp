@@ -12,6 +12,10 @@ StepChoice step_choose(const SceneParams& s, double m, double r) {
   StepChoice c;
   c.k_n = s.k_n ? *s.k_n : stiffness_from_speed(m, scene_v_max(s), s.x_max_frac * r);
   c.tau = contact_duration(c.k_n, 0.5 * m);
+  if (s.mu_s > 0 && s.kt_over_kn > 0) {
+    c.kt_over_kn = s.kt_over_kn;
+    c.tau_t = c.tau * std::sqrt((2.0 / 7.0) / s.kt_over_kn);
+  }
   if (s.dt_s) {
     c.dt = *s.dt_s;
     c.limited_by = "dt_s as given";
@@ -38,6 +42,16 @@ void contact_before_end_check(const SceneParams& s, double t_contact_s, const ch
 }
 
 void step_check(const StepChoice& c) {
+  if (c.tau_t > 0 && c.tau_t < c.tau && c.dt > c.tau_t / 5.0)
+    throw ConfigError(fmt::format("time step {:.4g} s is above tau_t/5 = {:.4g} s: the tangential spring "
+                                  "(kt_over_kn = {:.4g}, stiffer than "
+                                  "the 2/7 at which it oscillates with the normal one) swings in tau_t = "
+                                  "{:.4g} s, fewer than 5 steps, and "
+                                  "would gain energy. Lower kt_over_kn to 2/7 (0.2857), or raise "
+                                  "steps_per_contact to >= {:.3g}, or set "
+                                  "dt_s <= {:.4g}",
+                                  c.dt, c.tau_t / 5.0, c.kt_over_kn, c.tau_t, 5.0 * c.tau / c.tau_t,
+                                  c.tau_t / 5.0));
   if (c.dt > c.tau / 5.0)
     throw ConfigError(fmt::format(
         "time step {:.4g} s is above tau/5 = {:.4g} s (contact duration tau = pi sqrt(mu/k_n) = {:.4g} s for "

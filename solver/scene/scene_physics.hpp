@@ -65,11 +65,17 @@ void contact_before_end_check(const SceneParams& s, double t_contact_s, const ch
 
 struct StepChoice {
   double k_n = 0, tau = 0, dt = 0;
+  // The tangential spring's half-period, pi sqrt(mu_t / k_t) with mu_t = (2/7) mu (a solid sphere's contact
+  // point moves by translation and rotation: 1/m_t = 1/m + R^2/I = 7 / (2 m)): tau sqrt((2/7) / kt_over_kn),
+  // equal to tau at the default kt_over_kn = 2/7, shorter above it. 0 without tangential friction.
+  double tau_t = 0;
+  double kt_over_kn = 0;
   std::string limited_by;
 };
 StepChoice step_choose(const SceneParams& s, double m, double r);
 
-// Refuses a step above tau / 5 (a contact over fewer than 5 steps gains energy): ConfigError naming the keys.
+// Refuses a step above tau / 5 or tau_t / 5 (a contact, or its tangential oscillation, over fewer than 5
+// steps gains energy): ConfigError naming the keys, the tangential spring's when it is the shorter.
 void step_check(const StepChoice& c);
 
 } // namespace rubble

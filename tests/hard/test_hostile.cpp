@@ -240,17 +240,32 @@ TEST(Hostile, StoppedRunKeepsItsSnapshots) {
   EXPECT_TRUE(fs::exists(dir / "o" / "checkpoint.bin"));
 }
 
-// Passes validation (dt = tau/5 is the normal spring's limit) but the tangential spring, as stiff as the
-// normal one and never capped by friction, is not resolved at 5 steps per contact: unstable within ~25 steps,
-// inside the target before any impact, for every seed tried (1, 2, 3). Gravity blocks of 10 steps: frames are
-// written at block ends, so the run writes some before it fails.
-std::vector<std::string> unstable() {
-  return tiny({"kt_over_kn=1", "mu_s=1e9", "steps_per_contact=5", "snapshot_every=10", "gravity_every=10"});
+// A valid scene whose run goes bad (the test hook RUBBLE_TEST_NAN_AT_STEP puts a NaN into a velocity at the
+// first block end from step 25: the finite check catches it in the next block). Gravity blocks of 10 steps:
+// frames are written at block ends, so the run writes some before it fails.
+SolveRun unstable_run(const fs::path& dir) {
+  return solve_cli(dir, tiny({"snapshot_every=10", "gravity_every=10"}), 1, "RUBBLE_TEST_NAN_AT_STEP=25");
+}
+
+TEST(Hostile, AnUnresolvedTangentialSpringIsRefusedAtSetUp) {
+  // kt_over_kn = 1 at 5 steps per contact: the normal spring is resolved, the tangential one (half-period
+  // tau sqrt((2/7) / 1) = 0.53 tau, 2.7 steps) is not, and the run used to explode, telling the user to raise
+  // v_max_mps. Now refused before the first step, naming the tangential spring and what resolves it.
+  const auto dir = sandbox_make("kt");
+  const SolveRun r = solve_cli(dir, tiny({"kt_over_kn=1", "mu_s=1e9", "steps_per_contact=5"}));
+  EXPECT_EQ(r.rc, 2) << r.log;
+  EXPECT_NE(r.log.find("the tangential spring (kt_over_kn = 1"), std::string::npos) << r.log;
+  EXPECT_NE(r.log.find("raise steps_per_contact to >= 9.35"), std::string::npos) << r.log;
+  EXPECT_EQ(r.log.find("v_max_mps"), std::string::npos) << r.log;
+  // At the steps it names the same spring runs (5 steps per tangential half-period).
+  const SolveRun ok =
+      solve_cli(dir, tiny({"kt_over_kn=1", "mu_s=1e9", "steps_per_contact=9.4"}), 1, "", "ok");
+  EXPECT_EQ(ok.rc, 0) << ok.log;
 }
 
 TEST(Hostile, FailedRunKeepsItsSnapshotsAndLastState) {
   const auto dir = sandbox_make("failed");
-  const SolveRun r = solve_cli(dir, unstable());
+  const SolveRun r = unstable_run(dir);
   ASSERT_EQ(r.rc, 3) << r.log;
   EXPECT_NE(r.log.find("error: unstable run: "), std::string::npos) << r.log;
   EXPECT_FALSE(fs::exists(r.out / "result.json"));
@@ -263,8 +278,12 @@ TEST(Hostile, FailedRunKeepsItsSnapshotsAndLastState) {
   EXPECT_NE(r.log.find(fmt::format("at step {} ", step)), std::string::npos) << r.log;
   const std::size_t frames = snapshots_count_h5(r.out / "snapshots.h5");
   ASSERT_GE(frames, 2u); // steps 0 and 10 at least
-  EXPECT_EQ(frames, static_cast<std::size_t>((step - 1) / 10 + 1)) << "one frame per 10 steps before it";
-  EXPECT_LT(rubble::snapshot_read_h5(r.out / "snapshots.h5", frames).step, step);
+  // One frame per 10-step block up to the failing step: the bad velocity came in at the block end of step 30,
+  // after that block's frame, so the frames are steps 0-30 and the failure is named at step 30.
+  const auto last_frame = rubble::snapshot_read_h5(r.out / "snapshots.h5", frames).step;
+  EXPECT_EQ(frames, static_cast<std::size_t>(last_frame / 10 + 1)) << "one frame per 10 steps";
+  EXPECT_LE(last_frame, step);
+  EXPECT_GE(step, 25);
 }
 
 TEST(Hostile, CheckpointThatIsADirectoryIsNamed) {

@@ -327,11 +327,6 @@ TEST(HostileSweep, RerunWaitsForTheRunnerHoldingTheDatabase) {
 namespace {
 
 // Runs the campaign with the real solver (the default --solver-cmd) and the given options.
-int run_real(const Sandbox& box, const fs::path& yaml, const std::string& extra, std::string* out) {
-  return rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -t 1 " + extra,
-                    out);
-}
-
 bool same_bytes(const rubble::Vec3Array& a, const rubble::Vec3Array& b) {
   const auto eq = [](const std::vector<double>& x, const std::vector<double>& y) {
     return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
@@ -348,14 +343,18 @@ nlohmann::json json_read(const fs::path& p) {
 
 TEST(HostileSweep, UnstableCaseIsNotRetriedAndKeepsWhatItWrote) {
   Sandbox box("unstable");
-  // Valid, but the tangential spring (as stiff as the normal one, never capped by friction) is not resolved
-  // at 5 steps per contact: exit 3 within ~25 steps (tests/hard/test_hostile.cpp, the same scene).
-  const auto yaml = box.write(
-      "c.yaml", "name: unstable\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3, kt_over_kn: 1, mu_s: 1e9, "
-                "steps_per_contact: 5, snapshot_every: 10, gravity_every: 10, pile_cache: " +
-                    (box.dir / "piles").string() + "}\ngrid:\n  - {v_imp_mps: 9}\n");
+  // A valid scene whose run goes bad at step ~25 (a NaN put into a velocity by the test hook
+  // RUBBLE_TEST_NAN_AT_STEP, which reaches the campaign's solves): exit 3 (the scene that used to explode by
+  // itself, an unresolved tangential spring, is now refused at set-up: tests/hard/test_hostile.cpp).
+  const auto yaml = box.write("c.yaml", "name: unstable\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3, "
+                                        "snapshot_every: 10, gravity_every: 10, pile_cache: " +
+                                            (box.dir / "piles").string() + "}\ngrid:\n  - {v_imp_mps: 9}\n");
   std::string out;
-  EXPECT_EQ(run_real(box, yaml, "--retries 2 --backoff 0.05", &out), 1) << out;
+  EXPECT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) +
+                           " -t 1 --retries 2 --backoff 0.05",
+                       &out, "RUBBLE_TEST_NAN_AT_STEP=25"),
+            1)
+      << out;
   auto s = Store::open(box.db(), true);
   const auto a = s.query("SELECT a.exit_code, a.error, c.state, c.case_id FROM attempts a JOIN cases c ON "
                          "c.case_id = a.case_id");
