@@ -111,9 +111,20 @@ std::string massloss_csv(const TargetStart& t, const Particles& final_p,
 
 int show_run(const ShowArgs& a) {
   fs::path dir = a.case_dir;
+  if (!dir.empty() && (!a.db.empty() || !a.case_id.empty()))
+    throw ConfigError("rubble show: give CASE_DIR or --db DB --case ID, not both");
   if (dir.empty()) {
     if (a.db.empty() || a.case_id.empty())
       throw ConfigError("rubble show: give CASE_DIR, or --db DB --case ID");
+    // The id is looked up in the database (a path such as ../other.cases/ID is not an id).
+    const auto store = sweep::Store::open(a.db, true);
+    const auto states = store.case_statuses();
+    const auto it = states.find(a.case_id);
+    if (it == states.end())
+      throw ConfigError(fmt::format("--case {}: no such case in {} (`rubble results --db {}` lists them)",
+                                    a.case_id.substr(0, 64), a.db, a.db));
+    if (it->second.state != "done")
+      throw ConfigError(fmt::format("--case {}: the case is {}, not done", a.case_id, it->second.state));
     dir = sweep::case_dir(a.db, a.case_id);
   }
   if (!fs::exists(dir / "result.json") || !fs::exists(dir / "final.h5"))

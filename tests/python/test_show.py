@@ -78,8 +78,14 @@ def test_case_from_db():
     assert os.path.exists(os.path.join(out, "massloss_map.png")) and not glob.glob(os.path.join(out, "frame_*"))
     with open(os.path.join(out, "massloss.csv")) as f:
         assert sum(1 for _ in f) == 1 + 50
+    # An id the database does not hold, or a path posing as one (another database's case folder): bad input,
+    # looked up, not followed; CASE_DIR together with --db/--case is refused instead of one being ignored.
     bad = run("show", "--db", DB, "--case", "0000000000000000", check=False)
-    assert bad.returncode == 1 and "not a finished case folder" in bad.stderr, bad.stderr
+    assert bad.returncode == 2 and "--case 0000000000000000: no such case in" in bad.stderr, bad.stderr
+    path = run("show", "--db", DB, "--case", "../other.cases/" + case_id, check=False)
+    assert path.returncode == 2 and "no such case" in path.stderr, path.stderr
+    both = run("show", os.path.dirname(DB), "--db", DB, "--case", case_id, check=False)
+    assert both.returncode == 2 and "not both" in both.stderr, both.stderr
 
 
 main([test_show, test_case_from_db, test_movie])
