@@ -1,11 +1,19 @@
 """Shared look of the rubble figures: one marker per spin period, Agg backend (no display needed)."""
 import csv
 import math
+import os
+import sys
+import warnings
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+# Groups without a value (a fit with no answer) are NaN on purpose and drawn as gaps; numpy's reductions over
+# them would print "All-NaN slice" / "Mean of empty slice" into every analyze.
+warnings.filterwarnings("ignore", message="All-NaN", category=RuntimeWarning)
+warnings.filterwarnings("ignore", message="Mean of empty slice", category=RuntimeWarning)
 
 _MARKERS = {math.inf: "o", 6.0: "s", 4.5: "^", 3.0: "D"}
 _EXTRA = ["v", "P", "X", "*", "<", ">", "h"]
@@ -57,11 +65,25 @@ def by_period(rows):
 
 def save(fig, path, tight=True):
     """PATH (PNG, 200 dpi: sharp on a page and a screen), and beside it the same figure as PDF and SVG (vector:
-    for papers and slides). tight=False keeps a layout the caller set."""
+    for papers and slides). tight=False keeps a layout the caller set. Each file is written under a temporary
+    name and renamed into place, so a full disk leaves no half-written figure: one line on stderr naming the
+    file and the reason, exit 1 (no traceback)."""
     if tight:
         fig.tight_layout()
-    fig.savefig(path, dpi=200)
     stem = path[:-4] if path.lower().endswith(".png") else path
-    for ext in ("pdf", "svg"):
-        fig.savefig(f"{stem}.{ext}")
+    for target, kwargs in ((path, {"dpi": 200}), (f"{stem}.pdf", {}), (f"{stem}.svg", {})):
+        folder, name = os.path.split(target)
+        temp = os.path.join(folder, f".{name}.tmp")
+        try:
+            fig.savefig(temp, format=os.path.splitext(target)[1][1:] or "png", **kwargs)
+            os.replace(temp, target)
+        except OSError as e:
+            try:
+                os.remove(temp)
+            except OSError:
+                pass
+            full = e.errno in (28, 27, 122)  # ENOSPC, EFBIG, EDQUOT
+            sys.stderr.write(f"error: {target}: {e.strerror or e}" +
+                             (" (disk full or a file size limit: free space, then run again)" if full else "") + "\n")
+            sys.exit(1)
     plt.close(fig)
