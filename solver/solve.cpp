@@ -341,7 +341,7 @@ double run_final_write(const std::filesystem::path& dir, const Simulation& sim, 
                      {"time_s", sim.time()},
                      {"step", sim.step()},
                      {"M_LR_over_M_tot", outcome.M_LR_over_M_tot}};
-  particles_write_h5(dir / "final.h5", sim.particles(), attrs, &outcome.in_LR);
+  particles_write_h5(dir / "final.h5", sim.particles(), attrs, &outcome.in_LR, &outcome.fragment);
   xdmf_particles_write(dir / "final.h5", sim.particles().size(), true);
   const double t_snapshot_close = snapshots.finish(sim.particles().size());
   return seconds_since(t0) - t_snapshot_close;

@@ -43,7 +43,7 @@ def load_result(case_dir):
         except json.JSONDecodeError as e:
             raise ValueError(f"{path}: not a valid result.json ({e}): truncated or edited?") from e
     with h5py.File(os.path.join(d, "final.h5"), "r") as h5:
-        result["particles"] = {k: h5[k][()] for k in _MOVING + _CONSTANT + ("in_LR",) if k in h5}
+        result["particles"] = {k: h5[k][()] for k in _MOVING + _CONSTANT + ("in_LR", "fragment") if k in h5}
         result["final_attrs"] = {k: _attr(v) for k, v in h5.attrs.items() if k != "xxh64"}
     return result
 

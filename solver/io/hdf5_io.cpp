@@ -64,13 +64,16 @@ void particles_check_sizes(const Particles& p, const std::filesystem::path& path
 using namespace h5;
 
 void particles_write_h5(const std::filesystem::path& path, const Particles& p, const H5Attributes& attrs,
-                        const std::vector<std::uint8_t>* in_lr) {
+                        const std::vector<std::uint8_t>* in_lr, const std::vector<std::int32_t>* fragment) {
   h5_quiet();
   particles_check_sizes(p, path);
   if (attrs.count("xxh64"))
     throw std::invalid_argument(path.string() + ": attribute name 'xxh64' is reserved");
   if (in_lr && in_lr->size() != p.size())
     throw std::invalid_argument(path.string() + ": in_LR has " + std::to_string(in_lr->size()) +
+                                " entries for " + std::to_string(p.size()) + " particles");
+  if (fragment && fragment->size() != p.size())
+    throw std::invalid_argument(path.string() + ": fragment has " + std::to_string(fragment->size()) +
                                 " entries for " + std::to_string(p.size()) + " particles");
   std::string image;
   {
@@ -81,6 +84,8 @@ void particles_write_h5(const std::filesystem::path& path, const Particles& p, c
     vec3_write(file.get(), kSpin, p.spin, sum, path);
     constants_write(file.get(), p, sum, path);
     if (in_lr) dataset_write(file.get(), kInLR, in_lr->data(), p.size(), 0, 1, sum, path);
+    if (fragment)
+      dataset_write(file.get(), kFragment, fragment->data(), p.size(), 0, sizeof(std::int32_t), sum, path);
     attrs_write(file.get(), attrs, path);
     attr_write(file.get(), "xxh64", sum.hex(), path);
     image = file_image(file.get(), path);
@@ -90,7 +95,7 @@ void particles_write_h5(const std::filesystem::path& path, const Particles& p, c
 }
 
 Particles particles_read_h5(const std::filesystem::path& path, H5Attributes* attrs,
-                            std::vector<std::uint8_t>* in_lr) {
+                            std::vector<std::uint8_t>* in_lr, std::vector<std::int32_t>* fragment) {
   h5_quiet();
   H5Id file = file_open(path);
   Checksum sum;
@@ -108,12 +113,16 @@ Particles particles_read_h5(const std::filesystem::path& path, H5Attributes* att
   std::vector<std::uint8_t> lr;
   if (H5Lexists(file.get(), kInLR.name.c_str(), H5P_DEFAULT) > 0)
     dataset_read(file.get(), kInLR, n, 0, H5T_INTEGER, lr, sum, path);
+  std::vector<std::int32_t> frag;
+  if (H5Lexists(file.get(), kFragment.name.c_str(), H5P_DEFAULT) > 0)
+    dataset_read(file.get(), kFragment, n, 0, H5T_INTEGER, frag, sum, path);
   checksum_verify(file.get(), sum, path, "the particle datasets");
   if (attrs) {
     *attrs = attrs_read(file.get(), path);
     attrs->erase("xxh64");
   }
   if (in_lr) *in_lr = std::move(lr);
+  if (fragment) *fragment = std::move(frag);
   return p;
 }
 

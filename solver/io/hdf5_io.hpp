@@ -28,13 +28,15 @@ using H5Attributes = std::map<std::string, H5AttrValue>;
 // the path and the reason. in_lr, when given, must have one entry per particle. The attribute name "xxh64"
 // is reserved.
 void particles_write_h5(const std::filesystem::path& path, const Particles& particles,
-                        const H5Attributes& attrs = {}, const std::vector<std::uint8_t>* in_lr = nullptr);
+                        const H5Attributes& attrs = {}, const std::vector<std::uint8_t>* in_lr = nullptr,
+                        const std::vector<std::int32_t>* fragment = nullptr);
 
 // Read and verify. Throws std::runtime_error naming the path and the reason on an unreadable file, a missing
 // dataset, a wrong shape or type, or a checksum mismatch. attrs receives the file attributes (scalar ones;
-// without "xxh64"); in_lr receives /in_LR (empty if the file has none).
+// without "xxh64"); in_lr receives /in_LR, fragment /fragment (each empty if the file has none).
 Particles particles_read_h5(const std::filesystem::path& path, H5Attributes* attrs = nullptr,
-                            std::vector<std::uint8_t>* in_lr = nullptr);
+                            std::vector<std::uint8_t>* in_lr = nullptr,
+                            std::vector<std::int32_t>* fragment = nullptr);
 
 // One frame of a snapshot series.
 struct Snapshot {

@@ -183,6 +183,9 @@ inline const DatasetSpec kOrigin{"origin", H5T_STD_I32LE, H5T_NATIVE_INT32, "1",
                                  "index of the particle in its body's pile"};
 inline const DatasetSpec kInLR{"in_LR", H5T_STD_U8LE, H5T_NATIVE_UINT8, "1",
                                "1 if the particle ended in the largest remnant"};
+inline const DatasetSpec kFragment{
+    "fragment", H5T_STD_I32LE, H5T_NATIVE_INT32, "1",
+    "the particle's fragment: 0 the largest remnant, 1 the second, then by mass"};
 
 std::vector<double> vec3_interleave(const Vec3Array& v);
 Vec3Array vec3_split(const std::vector<double>& flat);

@@ -6,6 +6,21 @@
 
 namespace rubble {
 
+namespace {
+// The fragments of 2 or more particles (fragment 0 the LR, 1 the SLR, then by falling mass).
+nlohmann::json fragments_json(const Outcome& o) {
+  nlohmann::json list = nlohmann::json::array();
+  const auto vec = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  for (const auto& f : o.fragments)
+    list.push_back({{"mass_kg", f.mass_kg},
+                    {"n", f.n},
+                    {"position_m", vec(f.position)},
+                    {"velocity_mps", vec(f.velocity)},
+                    {"spin_period_h", json_number(f.spin_period_h)}});
+  return list;
+}
+} // namespace
+
 nlohmann::json outcome_to_json(const Outcome& o) {
   auto arr = [](const auto& a) { return nlohmann::json(std::vector<double>(a.begin(), a.end())); };
   return {{"M_tot_kg", o.M_tot},
@@ -22,6 +37,8 @@ nlohmann::json outcome_to_json(const Outcome& o) {
           {"LR_axis_ratio_c_over_a", o.LR_axis_ratio_c_over_a},
           {"bound_iterations", o.bound_iterations},
           {"bound_converged", o.bound_converged},
+          {"fragments", fragments_json(o)},
+          {"n_single_particles", o.n_single_particles},
           {"provenance",
            {{"lon_bin_edges_deg", arr(o.lon_bin_edges_deg)},
             {"lon_mass_kg", arr(o.lon_mass)},

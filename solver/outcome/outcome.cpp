@@ -6,9 +6,51 @@
 #include "solver/outcome/outcome_seeds.hpp"
 #include "solver/outcome/outcome_shape.hpp"
 
+#include <algorithm>
 #include <optional>
 
 namespace rubble {
+namespace {
+
+// Outcome::fragment and Outcome::fragments from the LR, the SLR and the clumps of what they left.
+void fragments_fill(const Particles& p, const std::vector<std::uint8_t>& lr,
+                    const std::vector<std::uint8_t>* slr, const Clumps& rest, Outcome& out) {
+  const std::size_t n = p.size();
+  std::vector<int> order(static_cast<std::size_t>(rest.count()));
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rest.mass[a] > rest.mass[b]; });
+  std::vector<std::int32_t> id_of_clump(order.size());
+  for (std::size_t r = 0; r < order.size(); ++r) id_of_clump[order[r]] = static_cast<std::int32_t>(2 + r);
+  out.fragment.assign(n, 0);
+  int n_ids = slr ? 2 + rest.count() : 1;
+  for (std::size_t i = 0; i < n; ++i)
+    out.fragment[i] = lr[i]                                         ? 0
+                      : (slr && (*slr)[i])                          ? 1
+                      : i < rest.label.size() && rest.label[i] >= 0 ? id_of_clump[rest.label[i]]
+                                                                    : 0;
+  std::vector<int> count(static_cast<std::size_t>(n_ids), 0);
+  for (std::size_t i = 0; i < n; ++i) ++count[out.fragment[i]];
+  for (int f = 0; f < n_ids; ++f) {
+    if (count[f] == 1) ++out.n_single_particles;
+    if (count[f] < 2) continue;
+    Fragment g;
+    std::vector<std::uint8_t> mask(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (out.fragment[i] != f) continue;
+      mask[i] = 1;
+      g.mass_kg += p.mass[i];
+      g.position += p.mass[i] * p.pos.get(i);
+      g.velocity += p.mass[i] * p.vel.get(i);
+      ++g.n;
+    }
+    g.position /= g.mass_kg;
+    g.velocity /= g.mass_kg;
+    g.spin_period_h = remnant_rotation(p, mask).spin_period_h;
+    out.fragments.push_back(g);
+  }
+}
+
+} // namespace
 
 Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const OutcomeOptions& opt) {
   const std::size_t n = p.size();
@@ -58,7 +100,9 @@ Outcome outcome_compute(const Particles& p, const TargetOrigins& origins, const 
       out.M_SLR += p.mass[i];
     }
   }
-  out.n_fragments = 1 + (second ? 1 + clumps_label(pairs, p.mass, left).count() : 0);
+  const Clumps rest = second ? clumps_label(pairs, p.mass, left) : Clumps{};
+  out.n_fragments = 1 + (second ? 1 + rest.count() : 0);
+  fragments_fill(p, first.member, second ? &second->member : nullptr, rest, out);
 
   if (out.M_tot > 0.0) {
     out.M_LR_over_M_tot = out.M_LR / out.M_tot;

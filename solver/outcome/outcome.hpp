@@ -33,6 +33,15 @@ struct TargetOrigins {
 TargetOrigins target_origins_compute(const Vec3Array& pos_relative_to_target_com,
                                      double approach_azimuth_rad = 0);
 
+// One body of the final state: the LR (fragment 0), the SLR (1), then every other clump by falling mass.
+struct Fragment {
+  double mass_kg = 0.0;
+  int n = 0;                    // particles
+  Vec3 position = Vec3::Zero(); // centre of mass, m
+  Vec3 velocity = Vec3::Zero(); // of the centre of mass, m/s
+  double spin_period_h = 0.0;   // about its centre of mass (+inf: not rotating)
+};
+
 struct Outcome {
   double M_tot = 0.0;
   double M_LR = 0.0;
@@ -51,6 +60,11 @@ struct Outcome {
   int bound_iterations = 0;    // passes of the LR's bound-material iteration (the last one changed nothing)
   bool bound_converged = true; // false if the LR's or SLR's iteration hit max_bound_iterations
   std::vector<std::uint8_t> in_LR; // per particle (index into Particles)
+  // Per particle: its fragment, 0 the LR (with its bound material), 1 the SLR, then the other clumps by
+  // falling mass (ties: the clump holding the lower particle index first). Every particle has one.
+  std::vector<std::int32_t> fragment;
+  std::vector<Fragment> fragments; // the fragments of 2 or more particles, in fragment order
+  int n_single_particles = 0;      // fragments of one particle (not listed)
 
   // Provenance: target mass per original bin, and the part of it that ended in the LR (kg).
   std::array<double, kLongitudeBins> lon_mass{}, lon_mass_in_LR{};

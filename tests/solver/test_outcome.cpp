@@ -148,6 +148,38 @@ TEST(Outcome, TwoSeparateClumpsFarApartUnbound) {
   EXPECT_TRUE(o.bound_converged);
 }
 
+TEST(Outcome, EveryParticleHasAFragmentAndTheListAddsUp) {
+  // The LR ball, the SLR ball, a receding pair and three lone grains far apart: fragments 0 (LR), 1 (SLR), 2
+  // (the pair), 3-5 (singles). The listed ones (2 or more particles) carry their mass, centre of mass and
+  // velocity; with the singles they make n_fragments and the total mass.
+  Particles p;
+  const auto a = ball_add(p, Vec3::Zero(), 6 * kRadius, Vec3::Zero());
+  const auto b = ball_add(p, Vec3(1e6, 0, 0), 4 * kRadius, Vec3(5, 0, 0));
+  particle_add(p, Vec3(0, 1e6, 0), Vec3(0, 3, 0));
+  particle_add(p, Vec3(0, 1e6 + 2 * kRadius, 0), Vec3(0, 3, 0)); // touching the one before: a pair
+  for (int k = 0; k < 3; ++k) particle_add(p, Vec3(0, 0, 1e6 * (k + 1)), Vec3(0, 0, 4));
+  for (std::size_t i = 0; i < p.size(); ++i) p.origin[i] = static_cast<std::int32_t>(i);
+  const Outcome o = outcome_compute(p, origins_of(p));
+  ASSERT_EQ(o.fragment.size(), p.size());
+  for (std::size_t i : a) EXPECT_EQ(o.fragment[i], 0);
+  for (std::size_t i : b) EXPECT_EQ(o.fragment[i], 1);
+  const std::size_t pair = a.size() + b.size();
+  EXPECT_EQ(o.fragment[pair], 2);
+  EXPECT_EQ(o.fragment[pair + 1], 2);
+  EXPECT_EQ(o.n_fragments, 6);
+  EXPECT_EQ(o.n_single_particles, 3);
+  ASSERT_EQ(o.fragments.size(), 3u);
+  EXPECT_DOUBLE_EQ(o.fragments[0].mass_kg, o.M_LR);
+  EXPECT_DOUBLE_EQ(o.fragments[1].mass_kg, o.M_SLR);
+  EXPECT_EQ(o.fragments[2].n, 2);
+  EXPECT_NEAR(o.fragments[2].position.y(), 1e6 + kRadius, 1e-6);
+  EXPECT_NEAR(o.fragments[2].velocity.y(), 3.0, 1e-12);
+  EXPECT_NEAR(o.fragments[1].velocity.x(), 5.0, 1e-12);
+  double listed = 0;
+  for (const auto& f : o.fragments) listed += f.mass_kg;
+  EXPECT_NEAR(listed + 3 * kMass, p.total_mass(), 1e-9 * p.total_mass());
+}
+
 TEST(Outcome, FastShellIsNotInTheRemnant) {
   Particles p;
   const auto core = ball_add(p, Vec3::Zero(), 8 * kRadius, Vec3::Zero());

@@ -382,9 +382,10 @@ TEST(HostileSweep, TimedOutCaseResumesFromItsCheckpointBitIdentically) {
             0)
       << out;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // A time limit of 40% of the whole run (measured now, under this machine's load): about three attempts,
-  // each killed (SIGTERM: checkpoint, exit 143) and retried from its checkpoint, the last one finishing.
-  const double timeout = std::max(0.5, 0.4 * wall);
+  // A time limit of 25% of the whole run (measured now, under this machine's load: it may fall by the next
+  // run, so well below half): about five attempts, each killed (SIGTERM: checkpoint, exit 143) and retried
+  // from its checkpoint, the last one finishing.
+  const double timeout = std::max(0.5, 0.25 * wall);
   // With periodic checkpoints, and without any (`--checkpoint-every ''`): the stop on the timeout's SIGTERM
   // saves one either way, and the retry must resume from it (it used to start again from step 0).
   for (const std::string every : {"2000steps", "''"}) {
@@ -392,7 +393,7 @@ TEST(HostileSweep, TimedOutCaseResumesFromItsCheckpointBitIdentically) {
     const fs::path db = box.dir / (every == "''" ? "never.sqlite" : "r.sqlite");
     const auto yaml = box.write("c.yaml", "name: limit\ndefaults: {" + keys + "}\ngrid:\n  - {b: 0}\n");
     ASSERT_EQ(rubble_cli("run " + quote(yaml.string()) + " --db " + quote(db.string()) +
-                             " --retries 8 --backoff 0.01 --checkpoint-every " + every + " --timeout " +
+                             " --retries 12 --backoff 0.01 --checkpoint-every " + every + " --timeout " +
                              std::to_string(timeout),
                          &out),
               0)
