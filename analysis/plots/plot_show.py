@@ -1,4 +1,5 @@
-"""Pictures of one collision (`rubble show`): the mass-loss map, the provenance curves, snapshot frames and a movie.
+"""Pictures of one collision (`rubble show`): the mass-loss map, the provenance curves, the fragments' cumulative
+mass distribution, snapshot frames and a movie.
 Usage: plot_show.py MASSLOSS.csv MASSLOSS_MAP.png --case DIR --out DIR [--color body|longitude|remnant]
                     [--fps N] [--max-frames N] [--no-movie]
 MASSLOSS.csv (written by `rubble show`): per target particle its original longitude/latitude, whether it
@@ -95,6 +96,37 @@ axes[0].set_xticks(range(-180, 181, 60))
 fig.suptitle(title, fontsize=9)
 fig.tight_layout()
 save(fig, os.path.join(args.out, "provenance.png"))
+
+# The cumulative mass distribution of the fragments: N(>= m) against m / M_tot, every fragment counted (the
+# per-particle ids of final.h5's /fragment; a run from before them: the fragments result.json lists).
+def fragment_masses():
+    import h5py
+
+    with h5py.File(os.path.join(args.case, "final.h5"), "r") as h5:
+        if "fragment" in h5:
+            ids, mass = h5["fragment"][()], h5["mass"][()]
+            return np.bincount(ids, weights=mass)
+    return np.array([f["mass_kg"] for f in result["outcome"].get("fragments", [])])
+
+
+masses = np.sort(fragment_masses())[::-1]
+if masses.size:
+    m_tot = result["outcome"]["M_tot_kg"]
+    frac = masses / m_tot
+    with open(os.path.join(args.out, "mass_distribution.csv"), "w") as f:
+        f.write("rank,mass_kg,mass_over_M_tot\n")
+        for k, (m, x) in enumerate(zip(masses, frac), start=1):
+            f.write(f"{k},{m:.9g},{x:.9g}\n")
+    fig, ax = pc.plt.subplots(figsize=(4.8, 3.6))
+    ax.step(frac, np.arange(1, frac.size + 1), where="post", color="k")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("fragment mass m / M_tot")
+    ax.set_ylabel("N(>= m)")
+    ax.set_title(f"{frac.size} fragments; largest {frac[0]:.3f}" + (f", second {frac[1]:.3f}" if frac.size > 1 else ""),
+                 fontsize=9)
+    fig.tight_layout()
+    save(fig, os.path.join(args.out, "mass_distribution.png"))
 
 # Frames of the snapshot series, two projections (looking down the spin axis +z, and from -y).
 snap_path = os.path.join(args.case, "snapshots.h5")

@@ -35,6 +35,17 @@ def test_show():
 
     with h5py.File(os.path.join(CASE, "snapshots.h5"), "r") as h5:
         assert len(frames) == int(h5.attrs["count"]), (len(frames), p.stdout)
+    # The fragments' mass distribution: one row per fragment (n_fragments of them), the first the LR, masses
+    # falling, summing to M_tot.
+    assert png_size(os.path.join(OUT, "mass_distribution.png"))[0] > 300
+    with open(os.path.join(OUT, "mass_distribution.csv")) as f:
+        dist = list(csv.DictReader(f))
+    out = result["outcome"]
+    assert len(dist) == out["n_fragments"], (len(dist), out["n_fragments"])
+    assert abs(float(dist[0]["mass_kg"]) - out["M_LR_kg"]) <= 1e-6 * out["M_LR_kg"]
+    masses = [float(r["mass_kg"]) for r in dist]
+    assert masses == sorted(masses, reverse=True)
+    assert abs(sum(masses) - out["M_tot_kg"]) <= 1e-9 * out["M_tot_kg"]
     # The map's data: one row per target particle; the retained mass is the outcome's target mass in the LR.
     with open(os.path.join(OUT, "massloss.csv")) as f:
         rows = list(csv.DictReader(f))
