@@ -22,9 +22,10 @@
 namespace rubble::sweep {
 namespace fs = std::filesystem;
 
-CostFeatures cost_features(const SceneParams& p) {
+CostFeatures cost_features(const Case& k) {
+  const SceneParams& p = k.params;
   CostFeatures f;
-  f.particle_steps = case_cost(p);
+  f.particle_steps = k.cost;
   f.particles = p.N_t + scene_projectile_count(p);
   f.gravity_every = std::max(1, p.gravity_every);
   f.early_stop = p.early_stop;
@@ -50,6 +51,16 @@ double gravity_s_per_particle(double n) {
 std::array<double, 3> cost_terms(const CostFeatures& f, double particle_steps) {
   return {particle_steps, particle_steps * gravity_s_per_particle(f.particles) / f.gravity_every,
           f.particles};
+}
+
+// A finished run the model can learn from (a resumed attempt that took no step, or a zero time, cannot).
+bool usable(const CostSample& s) {
+  return s.core_s > 0 && s.features.particles > 0 && s.features.particle_steps > 0 && s.steps_fraction > 0;
+}
+
+// The run's seconds as one thread would have taken them (runs on T threads took wall x T thread-seconds).
+double one_thread_seconds(const CostSample& s, const CostModel& m) {
+  return s.core_s / std::max(1, s.threads) * m.speedup(s.threads);
 }
 
 double model_eval(const std::array<double, 3>& coef, const std::array<double, 3>& terms) {
@@ -110,7 +121,7 @@ bool like(const CostFeatures& g, const CostFeatures& f) {
 
 std::size_t CostModel::like_runs(const CostFeatures& f) const {
   return static_cast<std::size_t>(std::count_if(calibration.begin(), calibration.end(),
-                                                [&](const CostSample& s) { return like(s.features, f); }));
+                                                [&](const Calibration& r) { return like(r.features, f); }));
 }
 
 double CostModel::thread_seconds(const CostFeatures& f) const {
@@ -118,16 +129,13 @@ double CostModel::thread_seconds(const CostFeatures& f) const {
   // of a like N alone: their median cost per particle-step with the formula's gravity term moved from their
   // gravity_every to the case's, and the stop fraction of the like-N early-stopped runs.
   std::vector<double> like_cost, like_fraction, n_cost, n_fraction;
-  for (const auto& s : calibration) {
-    const auto& g = s.features;
-    if (!(std::abs(std::log2(g.particles / f.particles)) < kSimilarLog2N)) continue;
-    const double per_step =
-        s.core_s / std::max(1, s.threads) * speedup(s.threads) / (g.particle_steps * s.steps_fraction);
-    n_cost.push_back(per_step - b * gravity_s_per_particle(g.particles) / g.gravity_every);
-    if (g.early_stop) n_fraction.push_back(s.steps_fraction);
-    if (like(g, f)) {
-      like_cost.push_back(per_step);
-      like_fraction.push_back(s.steps_fraction);
+  for (const auto& r : calibration) {
+    if (!(std::abs(std::log2(r.features.particles / f.particles)) < kSimilarLog2N)) continue;
+    n_cost.push_back(r.per_step - r.gravity_per_step);
+    if (r.features.early_stop) n_fraction.push_back(r.steps_fraction);
+    if (like(r.features, f)) {
+      like_cost.push_back(r.per_step);
+      like_fraction.push_back(r.steps_fraction);
     }
   }
   if (!like_cost.empty())
@@ -149,29 +157,40 @@ std::string CostModel::describe() const {
       calibration.size(), a, b, c, stop_fraction, parallel_fraction, source);
 }
 
+namespace {
+// The model's calibration runs, with what thread_seconds needs of each derived once (b is final by now).
+void calibration_set(CostModel& m, const std::vector<CostSample>& samples) {
+  m.calibration.clear();
+  for (const auto& s : samples) {
+    if (!usable(s)) continue;
+    const auto& g = s.features;
+    m.calibration.push_back({g, s.steps_fraction,
+                             one_thread_seconds(s, m) / (g.particle_steps * s.steps_fraction),
+                             m.b * gravity_s_per_particle(g.particles) / g.gravity_every});
+  }
+}
+} // namespace
+
 CostModel cost_model_fit(const std::vector<CostSample>& samples, const CostModel& start) {
   std::vector<std::array<double, 3>> terms;
   std::vector<double> y, fractions;
   std::set<std::pair<long, long>> settings; // (round log2 N, gravity_every): what separates a from b
   for (const auto& s : samples) {
-    if (!(s.core_s > 0) || !(s.features.particles > 0) || !(s.steps_fraction > 0)) continue;
+    if (!usable(s)) continue;
     terms.push_back(cost_terms(s.features, s.features.particle_steps * s.steps_fraction));
-    y.push_back(s.core_s / std::max(1, s.threads) * start.speedup(s.threads)); // one thread's seconds
+    y.push_back(one_thread_seconds(s, start));
     if (s.features.early_stop) fractions.push_back(s.steps_fraction);
     settings.insert({std::lround(std::log2(s.features.particles)), std::lround(s.features.gravity_every)});
   }
   if (y.empty()) return start;
   CostModel m = start;
-  m.calibration.clear();
-  for (const auto& s : samples)
-    if (s.core_s > 0 && s.features.particles > 0 && s.steps_fraction > 0 && s.features.particle_steps > 0)
-      m.calibration.push_back(s);
   if (!fractions.empty()) m.stop_fraction = median(fractions);
   if (settings.size() >= 3 && y.size() >= 6) {
     const auto coef = fit_nonnegative(terms, y);
     if (coef[0] + coef[1] > 0) {
       std::tie(m.a, m.b, m.c) = std::tuple{coef[0], coef[1], coef[2]};
       m.source = fmt::format("fitted to {} finished run(s) in this database", y.size());
+      calibration_set(m, samples);
       return m;
     }
   }
@@ -189,6 +208,7 @@ CostModel cost_model_fit(const std::vector<CostSample>& samples, const CostModel
   }
   m.source = fmt::format("the {} model scaled to {} finished run(s) in this database",
                          start.source.rfind("prior", 0) == 0 ? "prior" : "machine's", y.size());
+  calibration_set(m, samples);
   return m;
 }
 
@@ -216,7 +236,7 @@ nlohmann::json cost_model_read() {
   return j.is_object() ? j : nlohmann::json::object();
 }
 
-bool positive_number(const nlohmann::json& j, const char* key) {
+bool nonnegative_number(const nlohmann::json& j, const char* key) {
   return j.contains(key) && j[key].is_number() && j[key].get<double>() >= 0;
 }
 } // namespace
@@ -229,7 +249,7 @@ CostModel cost_model_machine() {
   if (it == j.end() || !it->is_object()) return m;
   const auto& e = *it;
   for (const char* key : {"a", "b", "c", "stop_fraction"})
-    if (!positive_number(e, key)) return m;
+    if (!nonnegative_number(e, key)) return m;
   if (!(e["a"].get<double>() + e["b"].get<double>() > 0)) return m;
   m.a = e["a"], m.b = e["b"], m.c = e["c"], m.stop_fraction = e["stop_fraction"];
   m.source = "measured on this machine (" + cost_model_path().string() + ")";

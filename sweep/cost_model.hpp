@@ -20,14 +20,12 @@
 #include <string>
 #include <vector>
 
-namespace rubble {
-struct SceneParams;
-}
-
 namespace rubble::sweep {
 class Store;
+struct Case;
 
-CostFeatures cost_features(const SceneParams& p);
+// A case's features; its planned particle-steps are the cost the case already holds (case_cost).
+CostFeatures cost_features(const Case& k);
 
 struct CostModel {
   // The prior: fitted to this project's runs on an AMD EPYC with AVX-512, 2 cores (docs/sweep.md): N_t = 1000
@@ -36,7 +34,14 @@ struct CostModel {
   double stop_fraction = 0.37; // median fraction of t_end an early-stopped run reaches
   double parallel_fraction = 0.6;
   std::string source = "prior (nothing measured yet)";
-  std::vector<CostSample> calibration; // the finished runs behind the local medians
+  // A finished run as the local medians use it: what the fit derives from its sample, once.
+  struct Calibration {
+    CostFeatures features;
+    double steps_fraction = 1;
+    double per_step = 0;         // one thread's seconds per particle-step taken
+    double gravity_per_step = 0; // the formula's gravity term of it, b G(N) / gravity_every
+  };
+  std::vector<Calibration> calibration; // the finished runs behind the local medians
 
   double thread_seconds(const CostFeatures& f) const;  // on one thread: the local medians, else the formula
   double formula_seconds(const CostFeatures& f) const; // the formula alone

@@ -23,6 +23,7 @@ void rerun_ids_check(const Campaign& c, const RunOptions& opt) {
 
 int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostream& out) {
   if (opt.rerun.empty() && !opt.rerun_failed) return 0;
+  rerun_ids_check(c, opt);
   // The runner's lock (on the database file itself, as the runner takes it): resetting cases under a running
   // campaign would hand them out twice.
   struct Unlock {
@@ -34,9 +35,7 @@ int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostrea
   const auto states = store.case_statuses(c.name);
   std::set<std::string> in_campaign;
   for (const auto& k : c.cases) in_campaign.insert(k.id);
-  std::vector<std::string> ids;
-  rerun_ids_check(c, opt);
-  ids = opt.rerun;
+  std::vector<std::string> ids = opt.rerun;
   if (opt.rerun_failed)
     for (const auto& [id, st] : states)
       if (st.state == "failed" && in_campaign.count(id)) ids.push_back(id);

@@ -150,7 +150,7 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
   if (std::filesystem::exists(opt.db)) store.emplace(Store::open(opt.db, true));
   const CostModel model = cost_estimate(store ? &*store : nullptr);
   const auto case_s = [&](const Case& k) {
-    return model.wall_seconds(cost_features(k.params), opt.threads_per_job);
+    return model.wall_seconds(cost_features(k), opt.threads_per_job);
   };
   int done = 0;
   std::vector<double> pending_s; // wall seconds of each pending case on threads_per_job threads
@@ -511,7 +511,7 @@ bool Scheduler::all_done() const {
 
 double Scheduler::eta_s() const {
   const auto case_s = [&](const std::string& id) {
-    return cost_.wall_seconds(cost_features(by_id_.at(id)->params), opt_.threads_per_job);
+    return cost_.wall_seconds(cost_features(*by_id_.at(id)), opt_.threads_per_job);
   };
   double remaining = 0;
   for (const auto& q : queue_) remaining += case_s(q.id);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -147,9 +148,8 @@ std::string file_read(const fs::path& path) {
 ExportFormat export_format_parse(const std::string& name) {
   for (const auto& [n, f] : format_table())
     if (n == name) return f;
-  std::string known;
-  for (const auto& n : export_format_names()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument(fmt::format("unknown export format '{}' (known: {})", name, known));
+  throw std::invalid_argument(
+      fmt::format("unknown export format '{}' (known: {})", name, fmt::join(export_format_names(), ", ")));
 }
 
 const std::vector<std::string>& export_format_names() {
