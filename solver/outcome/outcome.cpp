@@ -28,24 +28,22 @@ void fragments_fill(const Particles& p, const std::vector<std::uint8_t>& lr,
                       : (slr && (*slr)[i])                          ? 1
                       : i < rest.label.size() && rest.label[i] >= 0 ? id_of_clump[rest.label[i]]
                                                                     : 0;
-  std::vector<int> count(static_cast<std::size_t>(n_ids), 0);
-  for (std::size_t i = 0; i < n; ++i) ++count[out.fragment[i]];
-  for (int f = 0; f < n_ids; ++f) {
-    if (count[f] == 1) ++out.n_single_particles;
-    if (count[f] < 2) continue;
+  // Each fragment's members in one pass (ascending indices), then each fragment over its own members only.
+  std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(n_ids));
+  for (std::size_t i = 0; i < n; ++i) members[out.fragment[i]].push_back(i);
+  for (const auto& idx : members) {
+    if (idx.size() == 1) ++out.n_single_particles;
+    if (idx.size() < 2) continue;
     Fragment g;
-    std::vector<std::uint8_t> mask(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (out.fragment[i] != f) continue;
-      mask[i] = 1;
+    for (const std::size_t i : idx) {
       g.mass_kg += p.mass[i];
       g.position += p.mass[i] * p.pos.get(i);
       g.velocity += p.mass[i] * p.vel.get(i);
-      ++g.n;
     }
+    g.n = static_cast<int>(idx.size());
     g.position /= g.mass_kg;
     g.velocity /= g.mass_kg;
-    g.spin_period_h = remnant_rotation(p, mask).spin_period_h;
+    g.spin_period_h = remnant_rotation(p, idx).spin_period_h;
     out.fragments.push_back(g);
   }
 }

@@ -11,11 +11,16 @@
 namespace rubble {
 
 RemnantRotation remnant_rotation(const Particles& p, const std::vector<std::uint8_t>& member) {
-  const std::size_t n = p.size();
+  std::vector<std::size_t> members;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (member[i]) members.push_back(i);
+  return remnant_rotation(p, members);
+}
+
+RemnantRotation remnant_rotation(const Particles& p, const std::vector<std::size_t>& members) {
   double M = 0.0;
   Vec3 MX = Vec3::Zero(), MV = Vec3::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!member[i]) continue;
+  for (const std::size_t i : members) {
     M += p.mass[i];
     MX += p.mass[i] * p.pos.get(i);
     MV += p.mass[i] * p.vel.get(i);
@@ -25,8 +30,7 @@ RemnantRotation remnant_rotation(const Particles& p, const std::vector<std::uint
 
   Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
   Vec3 L = Vec3::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!member[i]) continue;
+  for (const std::size_t i : members) {
     const double m = p.mass[i];
     const double own = 0.4 * m * p.radius[i] * p.radius[i];
     const Vec3 d = p.pos.get(i) - X;

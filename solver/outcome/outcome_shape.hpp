@@ -23,5 +23,8 @@ constexpr double kSpinRateZero = 1e-12; // rad/s
 // the parallel-axis term m (|d|^2 1 - d d^T). L is the orbital part m d x (v - V) plus the particles' own
 // spins (2/5) m r^2 w. Members: particles with member[i] != 0 (at least one).
 RemnantRotation remnant_rotation(const Particles& p, const std::vector<std::uint8_t>& member);
+// The same over the members' indices (ascending: the sums run in the same order as the mask version's), in
+// time proportional to their number: many small bodies cost one pass over the particles, not one each.
+RemnantRotation remnant_rotation(const Particles& p, const std::vector<std::size_t>& members);
 
 } // namespace rubble
