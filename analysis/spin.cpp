@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace rubble::analysis {
 namespace {
@@ -88,6 +89,8 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
   SpinFit out;
   const GroupFit* reference_eq = nullptr;
   std::vector<RatioInput> in_vline, in_law;
+  std::vector<std::string> extrapolated_vline,
+      extrapolated_law; // the groups K rests on that were extrapolated
   for (const auto& g : groups) {
     if (std::abs(g.key.b) > 1e-6 || std::isinf(g.key.P_spin_h)) continue;
     const auto ref = std::find_if(groups.begin(), groups.end(), [&](const GroupFit& h) {
@@ -106,14 +109,19 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
       p.ratio_vline = g.vline.value_J_kg / q0v.value_J_kg;
       p.ratio_vline_err = ratio_err(p.ratio_vline, g.vline.value_J_kg, g.vline.std_error_J_kg, q0v.value_J_kg,
                                     q0v.std_error_J_kg);
-      if (p.head_on_equatorial)
+      if (p.head_on_equatorial) {
         in_vline.push_back({p.omega_ratio_sq, g.vline.value_J_kg, g.vline.std_error_J_kg});
+        if (g.vline.extrapolated) extrapolated_vline.push_back(group_key_label(g.key));
+      }
     }
     if (std::isfinite(g.law.value_J_kg) && std::isfinite(q0l.value_J_kg)) {
       p.ratio_law = g.law.value_J_kg / q0l.value_J_kg;
       p.ratio_law_err =
           ratio_err(p.ratio_law, g.law.value_J_kg, g.law.std_error_J_kg, q0l.value_J_kg, q0l.std_error_J_kg);
-      if (p.head_on_equatorial) in_law.push_back({p.omega_ratio_sq, g.law.value_J_kg, g.law.std_error_J_kg});
+      if (p.head_on_equatorial) {
+        in_law.push_back({p.omega_ratio_sq, g.law.value_J_kg, g.law.std_error_J_kg});
+        if (g.law.extrapolated) extrapolated_law.push_back(group_key_label(g.key));
+      }
     }
     if (p.head_on_equatorial) reference_eq = &*ref;
     out.points.push_back(p);
@@ -123,22 +131,16 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
         K_fit_propagated(in_vline, reference_eq->vline.value_J_kg, reference_eq->vline.std_error_J_kg);
     out.K_law = K_fit_propagated(in_law, reference_eq->law.value_J_kg, reference_eq->law.std_error_J_kg);
     // A K from extrapolated Q*_RD (the points never crossed 0.5) is said to be so, not printed plain.
-    for (const bool line : {true, false}) {
-      std::string which;
-      for (const auto& g : groups) {
-        const bool used =
-            (group_is_head_on_equatorial(g.key) && !std::isinf(g.key.P_spin_h)) || &g == reference_eq;
-        const QstarFit& q = line ? g.vline : g.law;
-        if (used && q.extrapolated && std::isfinite(q.value_J_kg))
-          which += (which.empty() ? "" : ", ") + group_key_label(g.key);
-      }
-      KFit& k = line ? out.K_vline : out.K_law;
-      if (!which.empty() && std::isfinite(k.value)) {
-        k.from_extrapolated = true;
-        k.warning += (k.warning.empty() ? "" : "; ") + std::string("from extrapolated Q*_RD (") + which +
-                     "): the points never cross M_LR/M_tot = 0.5 there";
-      }
-    }
+    const auto flag = [&](KFit& k, std::vector<std::string> which, const QstarFit& reference) {
+      if (reference.extrapolated) which.push_back(group_key_label(reference_eq->key));
+      if (which.empty() || !std::isfinite(k.value)) return;
+      k.from_extrapolated = true;
+      k.warning += (k.warning.empty() ? "" : "; ") +
+                   fmt::format("from extrapolated Q*_RD ({}): the points never cross M_LR/M_tot = 0.5 there",
+                               fmt::join(which, ", "));
+    };
+    flag(out.K_vline, extrapolated_vline, reference_eq->vline);
+    flag(out.K_law, extrapolated_law, reference_eq->law);
   } else {
     out.K_vline = out.K_law = spin_K_fit({}, {});
   }
