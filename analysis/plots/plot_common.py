@@ -63,27 +63,32 @@ def by_period(rows):
     return sorted(groups.items(), key=lambda kv: -kv[0])
 
 
+def savefig_atomic(fig, target, **kwargs):
+    """fig.savefig(target) under a temporary name beside it, then renamed into place, so a full disk leaves no
+    half-written figure: one line on stderr naming the file and the reason, exit 1 (no traceback)."""
+    folder, name = os.path.split(target)
+    temp = os.path.join(folder, f".{name}.tmp")
+    try:
+        fig.savefig(temp, format=os.path.splitext(target)[1][1:] or "png", **kwargs)
+        os.replace(temp, target)
+    except OSError as e:
+        try:
+            os.remove(temp)
+        except OSError:
+            pass
+        full = e.errno in (28, 27, 122)  # ENOSPC, EFBIG, EDQUOT
+        sys.stderr.write(f"error: {target}: {e.strerror or e}" +
+                         (" (disk full or a file size limit: free space, then run again)" if full else "") + "\n")
+        sys.exit(1)
+
+
 def save(fig, path, tight=True):
     """PATH (PNG, 200 dpi: sharp on a page and a screen), and beside it the same figure as PDF and SVG (vector:
-    for papers and slides). tight=False keeps a layout the caller set. Each file is written under a temporary
-    name and renamed into place, so a full disk leaves no half-written figure: one line on stderr naming the
-    file and the reason, exit 1 (no traceback)."""
+    for papers and slides), each by savefig_atomic. tight=False keeps a layout the caller set."""
     if tight:
         fig.tight_layout()
     stem = path[:-4] if path.lower().endswith(".png") else path
-    for target, kwargs in ((path, {"dpi": 200}), (f"{stem}.pdf", {}), (f"{stem}.svg", {})):
-        folder, name = os.path.split(target)
-        temp = os.path.join(folder, f".{name}.tmp")
-        try:
-            fig.savefig(temp, format=os.path.splitext(target)[1][1:] or "png", **kwargs)
-            os.replace(temp, target)
-        except OSError as e:
-            try:
-                os.remove(temp)
-            except OSError:
-                pass
-            full = e.errno in (28, 27, 122)  # ENOSPC, EFBIG, EDQUOT
-            sys.stderr.write(f"error: {target}: {e.strerror or e}" +
-                             (" (disk full or a file size limit: free space, then run again)" if full else "") + "\n")
-            sys.exit(1)
+    savefig_atomic(fig, path, dpi=200)
+    for ext in ("pdf", "svg"):
+        savefig_atomic(fig, f"{stem}.{ext}")
     plt.close(fig)

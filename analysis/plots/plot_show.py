@@ -13,7 +13,6 @@ import math
 import os
 import shutil
 import subprocess
-import tempfile
 
 import numpy as np
 
@@ -41,16 +40,8 @@ title = (f"b = {scene['b']:g}, delta = {scene['delta_deg']:g} deg, {spin}, v = {
 
 
 def save(fig, path):
-    """savefig into a temporary file beside path, then rename (atomic for readers)."""
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    """One PNG, written atomically (plot_common.savefig_atomic)."""
+    pc.savefig_atomic(fig, path, dpi=110)
     pc.plt.close(fig)
 
 
