@@ -24,11 +24,17 @@ std::vector<std::vector<std::size_t>> point_rows(const Group& g) {
 
 } // namespace
 
+double finite_fraction(const std::vector<double>& values) {
+  if (values.empty()) return 1;
+  const auto n = std::count_if(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+  return static_cast<double>(n) / static_cast<double>(values.size());
+}
+
 Interval interval_of(const std::vector<double>& values, int resamples) {
   std::vector<double> finite;
   for (double v : values)
     if (std::isfinite(v)) finite.push_back(v);
-  if (finite.size() < 0.9 * resamples) return {};
+  if (finite.size() < kResolvedFraction * resamples) return {};
   return {quantile(finite, 0.025), quantile(finite, 0.975)};
 }
 
@@ -217,7 +223,11 @@ Bootstrap bootstrap_compute(const std::vector<Group>& groups, const BodiesDerive
     const double f = clusters ? f_clusters : expansion(static_cast<int>(groups[gi].v_imp_mps.size()) - 2);
     b.vline.push_back(expand(interval_of(vline[gi], opt.resamples), full[gi].vline.value_J_kg, f));
     b.law.push_back(expand(interval_of(law[gi], opt.resamples), full[gi].law.value_J_kg, f));
+    b.vline_finite.push_back(finite_fraction(vline[gi]));
+    b.law_finite.push_back(finite_fraction(law[gi]));
   }
+  b.K_vline_finite = finite_fraction(K_vline);
+  b.K_law_finite = finite_fraction(K_law);
   std::size_t min_runs = 0;
   for (const auto& g : groups)
     min_runs = min_runs == 0 ? g.v_imp_mps.size() : std::min(min_runs, g.v_imp_mps.size());

@@ -36,7 +36,17 @@ struct Bootstrap {
   // Q*_rot / Q*_norot per point of the spin fit (spin_fit of the groups' fits, its order): the ratio of the
   // same resample's two Q*, so their correlation (the same targets) is kept.
   std::vector<Interval> spin_ratio_vline, spin_ratio_law;
+  // The fraction of resamples that gave a value (an interval needs 90%): per group, and for K. Below 0.9 the
+  // value is not resolved by the data (summary_compute warns and flags it).
+  std::vector<double> vline_finite, law_finite;
+  double K_vline_finite = 1, K_law_finite = 1;
 };
+
+// The fraction of resamples an interval needs (interval_of).
+constexpr double kResolvedFraction = 0.9;
+
+// The fraction of finite values (1 for none: nothing was resampled).
+double finite_fraction(const std::vector<double>& values);
 
 // 95% intervals by resampling the units of scatter (Q*_RD per group, K, c*, and each spin point's ratio).
 // With replicas (>= 2 replica indices among the rows) the unit is the replica: replica k is the same target

@@ -180,6 +180,17 @@ Comparison compare_compute(const std::vector<sweep::OutcomeRow>& rows_a,
                                      "{} paired runs of each side only",
                                      c.unpaired.size(), pairs.size()));
   // Each side is fitted with its own bodies (Q_R depends on them); they should agree.
+  // A pair is one target under two settings only when both sides built the same pile: piles of two SIMD
+  // targets differ (docs/sweep.md, "SIMD targets").
+  const auto two_targets = [](const Pair& p) {
+    return !p.a->simd_target.empty() && !p.b->simd_target.empty() && p.a->simd_target != p.b->simd_target;
+  };
+  if (const auto first = std::find_if(pairs.begin(), pairs.end(), two_targets); first != pairs.end())
+    c.warnings.push_back(fmt::format("{} of {} pairs ran on two SIMD targets (e.g. {} against {}): their "
+                                     "piles differ, so those pairs are not one target under two settings and "
+                                     "the paired intervals are too narrow; run both sides on one target",
+                                     std::count_if(pairs.begin(), pairs.end(), two_targets), pairs.size(),
+                                     first->a->simd_target, first->b->simd_target));
   std::vector<sweep::OutcomeRow> paired_a, paired_b;
   for (const auto& p : pairs) {
     paired_a.push_back(*p.a);

@@ -238,7 +238,7 @@ void spin_figure(Drawer& d) {
     csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", num(p.key.b), num(p.key.delta_deg),
                        num(p.key.P_spin_h), num(p.omega_ratio_sq), num(p.ratio_vline), num(p.ratio_vline_err),
                        num(cv.lo), num(cv.hi), num(p.ratio_law), num(p.ratio_law_err), num(cl.lo), num(cl.hi),
-                       p.head_on_equatorial ? 1 : 0);
+                       p.in_K_fit ? 1 : 0);
   }
   d.draw("spin", "spin_ratio", csv, "plot_spin.py",
          {"--K-vline", num(d.s.spin.K_vline.value), "--K-law", num(d.s.spin.K_law.value), "--K-study",

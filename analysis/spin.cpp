@@ -103,24 +103,33 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
     p.head_on_equatorial = group_is_head_on_equatorial(g.key);
     const double w = physics::omega_from_period_h(g.key.P_spin_h) / bodies.omega_crit_rad_s;
     p.omega_ratio_sq = w * w;
+    // A target spinning at or beyond break-up cannot hold together (an imported or hand-made row): its
+    // ratio is listed but does not enter K.
+    p.in_K_fit = p.head_on_equatorial && p.omega_ratio_sq < 1;
+    if (p.head_on_equatorial && !p.in_K_fit)
+      out.warnings.push_back(fmt::format("{}: (omega/omega_crit)^2 = {:.3g} >= 1, a spin at or beyond "
+                                         "break-up (P_crit = {:.3g} h): left out of K",
+                                         group_key_label(g.key), p.omega_ratio_sq,
+                                         2 * M_PI / bodies.omega_crit_rad_s / 3600));
     const auto& q0v = ref->vline;
     const auto& q0l = ref->law;
     if (std::isfinite(g.vline.value_J_kg) && std::isfinite(q0v.value_J_kg)) {
       p.ratio_vline = g.vline.value_J_kg / q0v.value_J_kg;
       p.ratio_vline_err = ratio_err(p.ratio_vline, g.vline.value_J_kg, g.vline.std_error_J_kg, q0v.value_J_kg,
                                     q0v.std_error_J_kg);
-      if (p.head_on_equatorial) {
+      if (p.in_K_fit) {
         in_vline.push_back({p.omega_ratio_sq, g.vline.value_J_kg, g.vline.std_error_J_kg});
-        if (g.vline.extrapolated) extrapolated_vline.push_back(group_key_label(g.key));
+        if (g.vline.extrapolated)
+          extrapolated_vline.push_back(group_key_label(g.key) + ": " + g.vline.warning);
       }
     }
     if (std::isfinite(g.law.value_J_kg) && std::isfinite(q0l.value_J_kg)) {
       p.ratio_law = g.law.value_J_kg / q0l.value_J_kg;
       p.ratio_law_err =
           ratio_err(p.ratio_law, g.law.value_J_kg, g.law.std_error_J_kg, q0l.value_J_kg, q0l.std_error_J_kg);
-      if (p.head_on_equatorial) {
+      if (p.in_K_fit) {
         in_law.push_back({p.omega_ratio_sq, g.law.value_J_kg, g.law.std_error_J_kg});
-        if (g.law.extrapolated) extrapolated_law.push_back(group_key_label(g.key));
+        if (g.law.extrapolated) extrapolated_law.push_back(group_key_label(g.key) + ": " + g.law.warning);
       }
     }
     if (p.head_on_equatorial) reference_eq = &*ref;
@@ -130,14 +139,14 @@ SpinFit spin_fit(const std::vector<GroupFit>& groups, const BodiesDerived& bodie
     out.K_vline =
         K_fit_propagated(in_vline, reference_eq->vline.value_J_kg, reference_eq->vline.std_error_J_kg);
     out.K_law = K_fit_propagated(in_law, reference_eq->law.value_J_kg, reference_eq->law.std_error_J_kg);
-    // A K from extrapolated Q*_RD (the points never crossed 0.5) is said to be so, not printed plain.
+    // A K from extrapolated Q*_RD is said to be so, with each group's own reason, not printed plain.
     const auto flag = [&](KFit& k, std::vector<std::string> which, const QstarFit& reference) {
-      if (reference.extrapolated) which.push_back(group_key_label(reference_eq->key));
+      if (reference.extrapolated)
+        which.push_back(group_key_label(reference_eq->key) + ": " + reference.warning);
       if (which.empty() || !std::isfinite(k.value)) return;
       k.from_extrapolated = true;
       k.warning += (k.warning.empty() ? "" : "; ") +
-                   fmt::format("from extrapolated Q*_RD ({}): the points never cross M_LR/M_tot = 0.5 there",
-                               fmt::join(which, ", "));
+                   fmt::format("from extrapolated Q*_RD ({})", fmt::join(which, "; "));
     };
     flag(out.K_vline, extrapolated_vline, reference_eq->vline);
     flag(out.K_law, extrapolated_law, reference_eq->law);

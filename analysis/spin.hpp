@@ -14,7 +14,8 @@ struct SpinPoint {
   double omega_ratio_sq = 0; // (omega / omega_crit)^2
   double ratio_vline = not_a_number, ratio_vline_err = not_a_number;
   double ratio_law = not_a_number, ratio_law_err = not_a_number;
-  bool head_on_equatorial = false; // only these enter the fit of K
+  bool head_on_equatorial = false; // only these enter the fit of K,
+  bool in_K_fit = false;           // and of them those spinning below break-up ((omega/omega_crit)^2 < 1)
 };
 
 struct KFit {
@@ -36,6 +37,7 @@ struct SpinFit {
   std::vector<SpinPoint> points;
   KFit K_vline, K_law;
   Estimate cstar_vline, cstar_law;
+  std::vector<std::string> warnings; // points left out of K, and why
 };
 
 // K by unweighted least squares through 1 at omega = 0: K = sum((1 - r) s) / sum(s^2), s =

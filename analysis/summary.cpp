@@ -111,6 +111,20 @@ std::string value_pm(double v, double e, bool flagged = false) {
   return flagged ? s + " *" : s;
 }
 
+// The `*` of an estimate: extrapolated, or not resolved by the bootstrap (too few resamples give a value).
+bool flagged_vline(const Summary& s, std::size_t gi) {
+  return s.fits[gi].vline.extrapolated ||
+         (gi < s.bootstrap.vline_finite.size() && s.bootstrap.vline_finite[gi] < kResolvedFraction);
+}
+bool flagged_law(const Summary& s, std::size_t gi) {
+  return s.fits[gi].law.extrapolated ||
+         (gi < s.bootstrap.law_finite.size() && s.bootstrap.law_finite[gi] < kResolvedFraction);
+}
+bool flagged_K(const Summary& s, bool vline) {
+  return vline ? s.spin.K_vline.from_extrapolated || s.bootstrap.K_vline_finite < kResolvedFraction
+               : s.spin.K_law.from_extrapolated || s.bootstrap.K_law_finite < kResolvedFraction;
+}
+
 // Group gi's interval; none when the summary was built without a bootstrap.
 Interval at(const std::vector<Interval>& v, std::size_t gi) {
   return gi < v.size() ? v[gi] : Interval{};
@@ -188,6 +202,18 @@ nlohmann::json published_json(const Summary& s) {
            "Q*_RD per group is listed with its interval, without a published value beside it"}};
 }
 
+std::string simd_targets_mixed(const std::vector<sweep::OutcomeRow>& rows) {
+  std::map<std::string, int> n;
+  for (const auto& r : rows)
+    if (!r.simd_target.empty()) ++n[r.simd_target];
+  if (n.size() < 2) return "";
+  std::vector<std::string> parts;
+  for (const auto& [t, k] : n) parts.push_back(fmt::format("{}: {}", t, k));
+  return fmt::format("the runs ran on {} SIMD targets ({} runs): their piles differ (docs/sweep.md, \"SIMD "
+                     "targets\"), so replicas of one index are not the same target everywhere",
+                     n.size(), fmt::join(parts, ", "));
+}
+
 Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::string& campaign,
                         const BootstrapOptions& bootstrap) {
   if (rows.empty())
@@ -220,6 +246,7 @@ Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::s
   s.oblique = oblique_fit_all(s.groups, s.fits, s.spin.K_law.value, s.bodies);
   s.bootstrap = bootstrap_compute(s.groups, s.bodies, bootstrap, &s.oblique);
   s.one_target = one_target_K(s.groups, s.bodies);
+  for (const auto& w : s.spin.warnings) s.warnings.push_back("spin: " + w);
   if (!s.spin.K_vline.warning.empty()) s.warnings.push_back("K (line): " + s.spin.K_vline.warning);
   if (!s.spin.K_law.warning.empty()) s.warnings.push_back("K (law): " + s.spin.K_law.warning);
   // An interval that reaches a specific energy <= 0, or a K interval wider than K's physical range (0 for no
@@ -237,8 +264,26 @@ Summary summary_compute(const std::vector<sweep::OutcomeRow>& rows, const std::s
           fmt::format("K ({}): the 95% interval [{:.4g}, {:.4g}] is wider than K's range 0-1: K "
                       "not resolved",
                       name, ci.lo, ci.hi));
+  // A value most resamples cannot give (their M_LR(v) never crosses 0.5) has no interval: said, and flagged.
+  for (std::size_t gi = 0; gi < s.groups.size() && gi < s.bootstrap.vline_finite.size(); ++gi)
+    for (const auto& [name, fraction, value] :
+         {std::tuple{"line", s.bootstrap.vline_finite[gi], s.fits[gi].vline.value_J_kg},
+          std::tuple{"law", s.bootstrap.law_finite[gi], s.fits[gi].law.value_J_kg}})
+      if (fraction < kResolvedFraction && std::isfinite(value))
+        s.warnings.push_back(fmt::format("{}, {}: {:.0f}% of the bootstrap resamples give no Q*_RD: Q* not "
+                                         "resolved, no interval",
+                                         group_key_label(s.groups[gi].key), name, 100 * (1 - fraction)));
+  for (const auto& [name, fraction, value] :
+       {std::tuple{"line", s.bootstrap.K_vline_finite, s.spin.K_vline.value},
+        std::tuple{"law", s.bootstrap.K_law_finite, s.spin.K_law.value}})
+    if (fraction < kResolvedFraction && std::isfinite(value))
+      s.warnings.push_back(
+          fmt::format("K ({}): {:.0f}% of the bootstrap resamples give no K: K not resolved, "
+                      "no interval",
+                      name, 100 * (1 - fraction)));
   for (const auto& o : s.oblique)
     for (const auto& w : o.warnings) s.warnings.push_back("oblique: " + w);
+  if (const auto w = simd_targets_mixed(usable); !w.empty()) s.warnings.push_back(w);
   return s;
 }
 
@@ -349,7 +394,7 @@ nlohmann::json summary_to_json(const Summary& s) {
                       {"ratio_law", json_number(p.ratio_law)},
                       {"ratio_law_err", json_number(p.ratio_law_err)},
                       {"ratio_law_ci95", interval_json(at(s.bootstrap.spin_ratio_law, k))},
-                      {"in_K_fit", p.head_on_equatorial}});
+                      {"in_K_fit", p.in_K_fit}});
   }
   j["spin"] = {{"K_vline", K_json(s.spin.K_vline, s.bootstrap.K_vline)},
                {"K_law", K_json(s.spin.K_law, s.bootstrap.K_law)},
@@ -407,7 +452,8 @@ std::string summary_to_markdown(const Summary& s) {
                   d.bodies.R_t_m, d.bodies.M_p_kg, d.bodies.R_p_m, d.M_tot_kg, d.R_C1_m, d.omega_crit_rad_s);
   md +=
       "## Q*_RD per group (J/kg)\n\n"
-      "`*`: extrapolated (fewer than 2 points, or the points never cross M_LR/M_tot = 0.5); see Warnings.\n\n"
+      "`*`: extrapolated (fewer than 2 points, or the line crosses M_LR/M_tot = 0.5 outside the speeds run), "
+      "or not resolved (fewer than 90% of the bootstrap resamples give a value); see Warnings.\n\n"
       "Value ± regression stderr, then the bootstrap 95% interval [lo, hi] (" +
       s.bootstrap.unit + " resampled, " + std::to_string(s.bootstrap.resamples) +
       " resamples).\n\n"
@@ -418,9 +464,9 @@ std::string summary_to_markdown(const Summary& s) {
     const auto& f = s.fits[gi];
     md += fmt::format("| {:g} | {:g} | {} | {} | {}{} | {} | {}{} | {} |\n", f.key.b, f.key.delta_deg,
                       P_label(f.key.P_spin_h), f.n,
-                      value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, f.vline.extrapolated),
+                      value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, flagged_vline(s, gi)),
                       ci_text(at(s.bootstrap.vline, gi)), or_dash(f.vline.v_star_mps, "{:.3f}"),
-                      value_pm(f.law.value_J_kg, f.law.std_error_J_kg, f.law.extrapolated),
+                      value_pm(f.law.value_J_kg, f.law.std_error_J_kg, flagged_law(s, gi)),
                       ci_text(at(s.bootstrap.law, gi)), or_dash(f.law.max_residual, "{:.3f}"));
   }
   md += "\n## Spin (head-on equatorial groups)\n\n"
@@ -430,13 +476,13 @@ std::string summary_to_markdown(const Summary& s) {
         "| estimator | K | groups | max deviation | c* |\n|---|---|---|---|---|\n";
   md += fmt::format(
       "| line (study) | {}{} | {} | {} | {}{} |\n",
-      value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error, s.spin.K_vline.from_extrapolated),
+      value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error, flagged_K(s, true)),
       ci_text(s.bootstrap.K_vline), s.spin.K_vline.n_groups, or_dash(s.spin.K_vline.max_deviation, "{:.3f}"),
       value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error), ci_text(s.bootstrap.cstar_vline));
   md += fmt::format(
       "| universal law | {}{} | {} | {} | {}{} |\n",
-      value_pm(s.spin.K_law.value, s.spin.K_law.std_error, s.spin.K_law.from_extrapolated),
-      ci_text(s.bootstrap.K_law), s.spin.K_law.n_groups, or_dash(s.spin.K_law.max_deviation, "{:.3f}"),
+      value_pm(s.spin.K_law.value, s.spin.K_law.std_error, flagged_K(s, false)), ci_text(s.bootstrap.K_law),
+      s.spin.K_law.n_groups, or_dash(s.spin.K_law.max_deviation, "{:.3f}"),
       value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error), ci_text(s.bootstrap.cstar_law));
   if (!s.spin.points.empty()) {
     md +=
@@ -447,7 +493,7 @@ std::string summary_to_markdown(const Summary& s) {
       md += fmt::format("| {:g} | {:g} | {} | {:.4f} | {}{} | {}{} | {} |\n", p.key.b, p.key.delta_deg,
                         P_label(p.key.P_spin_h), p.omega_ratio_sq, value_pm(p.ratio_vline, p.ratio_vline_err),
                         ci_text(at(s.bootstrap.spin_ratio_vline, k)), value_pm(p.ratio_law, p.ratio_law_err),
-                        ci_text(at(s.bootstrap.spin_ratio_law, k)), p.head_on_equatorial ? "yes" : "no");
+                        ci_text(at(s.bootstrap.spin_ratio_law, k)), p.in_K_fit ? "yes" : "no");
     }
   }
   if (!s.one_target.targets.empty())
@@ -558,12 +604,12 @@ std::string summary_to_terminal(const Summary& s) {
       t += fmt::format("  {}: 95% interval Q*_line{}  Q*_law{}  ({} runs)\n", group_key_label(s.fits[gi].key),
                        ci_text(at(s.bootstrap.vline, gi)), ci_text(at(s.bootstrap.law, gi)), s.fits[gi].n);
   t += fmt::format("K (line) = {}{}   c* (line) = {}{}\n",
-                   value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error, s.spin.K_vline.from_extrapolated),
+                   value_pm(s.spin.K_vline.value, s.spin.K_vline.std_error, flagged_K(s, true)),
                    ci_text(s.bootstrap.K_vline),
                    value_pm(s.spin.cstar_vline.value, s.spin.cstar_vline.std_error),
                    ci_text(s.bootstrap.cstar_vline));
   t += fmt::format("K (law)  = {}{}   c* (law)  = {}{}\n",
-                   value_pm(s.spin.K_law.value, s.spin.K_law.std_error, s.spin.K_law.from_extrapolated),
+                   value_pm(s.spin.K_law.value, s.spin.K_law.std_error, flagged_K(s, false)),
                    ci_text(s.bootstrap.K_law), value_pm(s.spin.cstar_law.value, s.spin.cstar_law.std_error),
                    ci_text(s.bootstrap.cstar_law));
   if (!s.one_target.targets.empty() && std::isfinite(s.one_target.vline.sd))
@@ -592,7 +638,7 @@ std::string summary_to_terminal(const Summary& s) {
     t += fmt::format("published ({}): K = {:g}, c* = {:g} (summary.md compares)\n", kPublished.study,
                      kPublished.K, kPublished.cstar);
   if (!s.warnings.empty())
-    t += fmt::format("{} warning(s) (* = extrapolated), see summary.md\n", s.warnings.size());
+    t += fmt::format("{} warning(s) (* = extrapolated or not resolved), see summary.md\n", s.warnings.size());
   return t;
 }
 

@@ -244,6 +244,8 @@ void register_sweep_commands(CLI::App& app) {
   run->add_option("--rerun", run_opt->rerun,
                   "Solve this case again (id from --dry-run or `rubble results`; repeatable), even if done");
   run->add_flag("--rerun-failed", run_opt->rerun_failed, "Solve every failed case of the campaign again");
+  run->add_flag("--rerun-other-target", run_opt->rerun_other_target,
+                "Solve again the done cases whose results ran on another SIMD target (their piles differ)");
   run->add_option("--timeout", run_opt->timeout_s, "Seconds per case before it is killed (0: none)")
       ->capture_default_str()
       ->check(finite_number & CLI::Range(0.0, 1e9));

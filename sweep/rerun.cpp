@@ -1,10 +1,12 @@
 #include "sweep/rerun.hpp"
 
+#include "solver/core/simd_target.hpp"
 #include "sweep/runner.hpp"
 #include "sweep/store.hpp"
 
 #include <algorithm>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <set>
 #include <unistd.h>
 
@@ -21,16 +23,32 @@ void rerun_ids_check(const Campaign& c, const RunOptions& opt) {
                       id.substr(0, 64), c.name, c.source));
 }
 
+namespace {
+
+// Back to pending under the runner's lock (on the database file itself, as the runner takes it): resetting
+// cases under a running campaign would hand them out twice. Their result.json goes too, so the next run
+// solves them instead of recovering them.
+void cases_reset(const std::filesystem::path& db, const std::vector<std::string>& ids,
+                 const std::map<std::string, Store::CaseStatus>& states, Store& store, std::ostream& out) {
+  for (const auto& id : ids) {
+    if (states.count(id)) store.case_reset(id);
+    std::error_code ec;
+    std::filesystem::remove(case_dir(db, id) / "result.json", ec);
+    out << fmt::format("rerun {}: reset to pending\n", id);
+  }
+}
+
+struct Unlock {
+  int fd;
+  ~Unlock() { ::close(fd); }
+};
+
+} // namespace
+
 int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostream& out) {
   if (opt.rerun.empty() && !opt.rerun_failed) return 0;
   rerun_ids_check(c, opt);
-  // The runner's lock (on the database file itself, as the runner takes it): resetting cases under a running
-  // campaign would hand them out twice.
-  struct Unlock {
-    int fd;
-    ~Unlock() { ::close(fd); }
-  } unlock{db_lock_take(opt.db)};
-
+  const Unlock unlock{db_lock_take(opt.db)};
   auto store = Store::open(opt.db);
   const auto states = store.case_statuses(c.name);
   std::set<std::string> in_campaign;
@@ -41,13 +59,55 @@ int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostrea
       if (st.state == "failed" && in_campaign.count(id)) ids.push_back(id);
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  for (const auto& id : ids) {
-    if (states.count(id)) store.case_reset(id);
-    std::error_code ec;
-    std::filesystem::remove(case_dir(opt.db, id) / "result.json", ec);
-    out << fmt::format("rerun {}: reset to pending\n", id);
-  }
+  cases_reset(opt.db, ids, states, store, out);
   return static_cast<int>(ids.size());
+}
+
+OtherTargetDone other_target_done(const Campaign& c, const RunOptions& opt) {
+  OtherTargetDone o;
+  if (!std::filesystem::exists(opt.db)) return o;
+  const auto store = Store::open(opt.db, true);
+  const auto all = store.case_statuses(), linked = store.case_statuses(c.name);
+  std::set<std::string> ids;
+  for (const auto& k : c.cases) ids.insert(k.id);
+  for (const auto& [id, _] : linked) ids.insert(id);
+  const std::string here = simd::target_name();
+  for (const auto& id : ids) {
+    const auto it = all.find(id);
+    if (it == all.end() || it->second.state != "done" || it->second.simd_target.empty() ||
+        it->second.simd_target == here)
+      continue;
+    o.ids.push_back(id);
+    o.targets.insert(it->second.simd_target);
+  }
+  return o;
+}
+
+void other_target_resolve(const Campaign& c, const RunOptions& opt, std::ostream& out) {
+  const auto o = other_target_done(c, opt);
+  if (o.ids.empty()) return;
+  const std::string here = simd::target_name();
+  if (!opt.rerun_other_target) {
+    const auto available = simd::targets_available();
+    std::vector<std::string> runnable;
+    for (const auto& t : o.targets)
+      if (std::find(available.begin(), available.end(), t) != available.end()) runnable.push_back(t);
+    throw ConfigError(fmt::format(
+        "{}: {} done case(s) of campaign '{}' ran on SIMD target {} and this machine runs {}: their piles "
+        "and rounding differ from the ones built here, so counting them as done would mix two sets of piles "
+        "under one case id (docs/sweep.md, \"SIMD targets\"). {}add --rerun-other-target to solve them "
+        "again here (their results are replaced)",
+        opt.db.string(), o.ids.size(), c.name, fmt::join(o.targets, ", "), here,
+        runnable.size() == 1
+            ? fmt::format("Run with RUBBLE_SIMD={} to go on with their target, or ", runnable[0])
+            : std::string("This CPU cannot run their target (or they are several): ")));
+  }
+  const Unlock unlock{db_lock_take(opt.db)};
+  auto store = Store::open(opt.db);
+  out << fmt::format("campaign '{}': {} done case(s) ran on SIMD target {}, this machine runs {}: solving "
+                     "them again (--rerun-other-target)\n",
+                     c.name, o.ids.size(), fmt::join(o.targets, ", "), here);
+  cases_reset(opt.db, o.ids, store.case_statuses(), store, out);
 }
 
 } // namespace rubble::sweep

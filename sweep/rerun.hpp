@@ -5,6 +5,9 @@
 #include "sweep/runner.hpp"
 
 #include <ostream>
+#include <set>
+#include <string>
+#include <vector>
 
 namespace rubble::sweep {
 
@@ -16,5 +19,19 @@ int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostrea
 
 // Every --rerun id is a case of the campaign; ConfigError (exit 2) naming the id and how to list them.
 void rerun_ids_check(const Campaign& c, const RunOptions& opt);
+
+// The campaign's done cases (its file's and its searches') whose result ran on another SIMD target than
+// this process's: their piles differ from the ones this machine builds (pile keys name the target), so
+// counting them as done would mix two sets of piles under one case id. Sorted ids; empty when the database
+// does not exist yet.
+struct OtherTargetDone {
+  std::vector<std::string> ids;
+  std::set<std::string> targets;
+};
+OtherTargetDone other_target_done(const Campaign& c, const RunOptions& opt);
+
+// `rubble run` on a database with such cases: ConfigError (exit 2) saying how to go on (RUBBLE_SIMD set to
+// their target, or --rerun-other-target), unless opt.rerun_other_target, which resets them to pending.
+void other_target_resolve(const Campaign& c, const RunOptions& opt, std::ostream& out);
 
 } // namespace rubble::sweep

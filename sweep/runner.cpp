@@ -1,5 +1,6 @@
 #include "sweep/runner.hpp"
 
+#include "solver/core/simd_target.hpp"
 #include "solver/core/version.hpp"
 #include "solver/io/atomic_file.hpp"
 #include "sweep/cost_model.hpp"
@@ -135,6 +136,11 @@ std::string result_problem(const std::string& case_id, const nlohmann::json& r) 
   return "";
 }
 
+std::string result_simd_target(const nlohmann::json& r) {
+  const nlohmann::json::json_pointer t("/numerics/simd_target");
+  return r.is_object() && r.contains(t) && r.at(t).is_string() ? r.at(t).get<std::string>() : "";
+}
+
 int db_lock_take(const std::filesystem::path& db) {
   std::error_code ec;
   if (std::filesystem::is_directory(db, ec))
@@ -171,10 +177,13 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
   };
   int done = 0;
   std::vector<double> pending_s; // wall seconds of each pending case on threads_per_job threads
+  const auto other = other_target_done(c, opt);
   for (const auto* k : order) {
     const auto it = states.find(k->id);
+    const bool other_target = std::binary_search(other.ids.begin(), other.ids.end(), k->id);
     const bool rerun = std::find(opt.rerun.begin(), opt.rerun.end(), k->id) != opt.rerun.end() ||
-                       (opt.rerun_failed && it != states.end() && it->second.state == "failed");
+                       (opt.rerun_failed && it != states.end() && it->second.state == "failed") ||
+                       (opt.rerun_other_target && other_target);
     const std::string state = rerun                        ? "rerun"
                               : it == states.end()         ? "pending"
                               : it->second.state == "done" ? "done"
@@ -184,6 +193,11 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
     out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s))\n", k->id, state,
                        case_label(*k), k->cost, duration_text(case_s(*k)), opt.threads_per_job);
   }
+  if (!other.ids.empty() && !opt.rerun_other_target)
+    out << fmt::format(
+        "note: {} done case(s) ran on SIMD target {}, this machine runs {}: `rubble run` "
+        "refuses them unless RUBBLE_SIMD names their target or --rerun-other-target is given\n",
+        other.ids.size(), fmt::join(other.targets, ", "), simd::target_name());
   int n = static_cast<int>(c.cases.size());
   // Search blocks: the cases they have registered, then the ones they would propose now.
   if (!c.searches.empty()) {
@@ -378,7 +392,11 @@ std::unique_ptr<Scheduler::Job> Scheduler::next() {
       std::stringstream ss;
       ss << in.rdbuf();
       const auto parsed = nlohmann::json::parse(ss.str(), nullptr, false);
-      const std::string problem = parsed.is_discarded() ? "not valid JSON" : result_problem(q.id, parsed);
+      std::string problem = parsed.is_discarded() ? "not valid JSON" : result_problem(q.id, parsed);
+      if (const auto t = result_simd_target(parsed);
+          problem.empty() && !t.empty() && t != simd::target_name())
+        problem = fmt::format("it ran on SIMD target {} and this machine runs {} (its piles differ)", t,
+                              simd::target_name());
       if (problem.empty()) {
         Store::Attempt a;
         a.case_id = q.id;
@@ -450,6 +468,11 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
       const auto r = nlohmann::json::parse(*o.result_json);
       if (r.contains("rubble_version") && r["rubble_version"].is_string())
         a.code_version = r["rubble_version"];
+      // One campaign, one set of piles: a worker on another CPU (an MPI node) builds other piles.
+      if (const auto t = result_simd_target(r); !t.empty() && t != simd::target_name())
+        progress_line(fmt::format("warning: {} ran on SIMD target {}, this runner's is {}: its pile differs "
+                                  "from the others' (set RUBBLE_SIMD to one target on every node)",
+                                  job.case_id, t, simd::target_name()));
     } catch (...) {
     }
     a.status = "ok";
@@ -677,6 +700,9 @@ int campaign_run(const Campaign& c, const RunOptions& opt) {
       throw std::runtime_error("--rerun and --rerun-failed work with the local backend only");
     campaign_rerun_prepare(c, opt, std::cerr);
   }
+  if (opt.rerun_other_target && opt.backend == "mpi")
+    throw std::runtime_error("--rerun-other-target works with the local backend only");
+  other_target_resolve(c, opt, std::cerr);
   if (opt.backend == "mpi") return campaign_run_mpi(c, opt);
   return local_run(c, opt);
 }

@@ -36,13 +36,17 @@ struct RunOptions {
   CampaignLimits limits; // passed on to each case's solver (--max-steps, --max-memory-gb)
   // Test-only: run this program instead of `<this rubble> solve` (same arguments). docs/sweep.md.
   std::string solver_cmd;
-  std::vector<std::string> rerun; // case ids to solve again (sweep/rerun.hpp)
-  bool rerun_failed = false;      // and every failed case of the campaign
+  std::vector<std::string> rerun;  // case ids to solve again (sweep/rerun.hpp)
+  bool rerun_failed = false;       // and every failed case of the campaign
+  bool rerun_other_target = false; // and every done case whose result ran on another SIMD target
 };
 
 // Why a case's result.json cannot be recorded as its result (empty when it can): it must be of this case's
 // scene (case_id_compute of its resolved scene) and hold a finite M_LR/M_tot in [0, 1].
 std::string result_problem(const std::string& case_id, const nlohmann::json& result);
+
+// The SIMD target a result.json's run used (numerics.simd_target); empty when it does not say.
+std::string result_simd_target(const nlohmann::json& result);
 
 // Takes the one-runner-per-database lock: flock on the database file itself (created empty if absent), so
 // every path to it (symlinks, relative paths) meets the same lock. Returns the descriptor; throws

@@ -40,6 +40,9 @@ struct OutcomeRow {
   std::vector<double> lon_edges_deg, lon_mass_kg, lon_mass_in_LR_kg;
   std::vector<double> lat_edges_deg, lat_mass_kg, lat_mass_in_LR_kg;
   int replica = 0; // the replica of its grid point (docs/sweep.md): the analysis's unit of scatter
+  // The SIMD target the run's kernels (and its piles) ran on; empty for imported rows. Runs of two targets
+  // are two sets of piles (they differ in the last bits, then chaotically): analyze and compare say so.
+  std::string simd_target;
 };
 
 // How a read-only open treats a database in a folder it cannot write (`dir_writable` false): Normal when its
@@ -115,6 +118,7 @@ public:
     std::int64_t runner_pid = 0;
     double heartbeat_unix = 0;
     double cost = 0;
+    std::string simd_target; // of its result (done cases; empty when unknown: imported, or older results)
   };
   // Every case of a campaign (all when empty), by case id.
   std::map<std::string, CaseStatus> case_statuses(const std::string& campaign = "") const;

@@ -202,7 +202,8 @@ std::map<std::string, Store::CaseStatus> Store::case_statuses(const std::string&
   std::map<std::string, CaseStatus> out;
   const std::string sql =
       "SELECT c.case_id, c.state, c.attempts, c.runner_host, c.runner_pid, c.heartbeat_unix, "
-      "c.cost_particle_steps "
+      "c.cost_particle_steps, (SELECT CASE WHEN json_valid(r.result_json) THEN "
+      "json_extract(r.result_json, '$.numerics.simd_target') END FROM results r WHERE r.case_id = c.case_id) "
       "FROM cases c" +
       std::string(campaign.empty() ? ""
                                    : " JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
@@ -219,6 +220,7 @@ std::map<std::string, Store::CaseStatus> Store::case_statuses(const std::string&
     c.runner_pid = s.integer(4);
     c.heartbeat_unix = s.real(5);
     c.cost = s.real(6);
+    c.simd_target = s.is_null(7) ? "" : s.text(7);
     out.emplace(c.case_id, c);
   }
   return out;

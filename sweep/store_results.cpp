@@ -131,7 +131,8 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
   const std::string sql =
       "SELECT r.case_id, r.b, r.delta_deg, r.P_spin_h, r.v_imp_mps, r.M_LR_over_M_tot, r.M_t_kg, r.R_t_m, "
       "r.M_p_kg, "
-      "r.R_p_m, c.replica FROM results r JOIN cases c ON c.case_id = r.case_id" +
+      "r.R_p_m, c.replica, CASE WHEN json_valid(r.result_json) THEN json_extract(r.result_json, "
+      "'$.numerics.simd_target') END FROM results r JOIN cases c ON c.case_id = r.case_id" +
       std::string(campaign.empty()
                       ? " WHERE c.state = 'done'"
                       : " JOIN campaign_cases cc ON cc.case_id = r.case_id JOIN campaigns g ON "
@@ -151,6 +152,7 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
     r.M_LR_over_M_tot = s.is_null(5) ? std::nan("") : s.real(5);
     r.bodies = {s.real(6), s.real(7), s.real(8), s.real(9)};
     r.replica = s.is_null(10) ? 0 : static_cast<int>(s.integer(10));
+    r.simd_target = s.is_null(11) ? "" : s.text(11);
     out.push_back(std::move(r));
   }
   Stmt pv(db, "SELECT kind, lo_deg, hi_deg, mass_kg, mass_in_LR_kg FROM provenance WHERE case_id = ? ORDER "

@@ -232,3 +232,96 @@ TEST(Stats, WeightedLineFitAndItsCrossing) {
   EXPECT_NEAR(u.intercept_variance(0.01), 0.01 * (0.25 + 2.5 * 2.5 / 5.0), 1e-15);
   EXPECT_FALSE(rubble::stats::line_fit({2, 2}, {1, 0}).has_slope());
 }
+
+namespace rubble::analysis {
+namespace {
+
+// Rows at the given speeds and remnant fractions (one group), as an import gives them.
+std::vector<sweep::OutcomeRow> rows_at(double P, const std::vector<double>& v, const std::vector<double>& f) {
+  std::vector<sweep::OutcomeRow> rows;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    sweep::OutcomeRow r;
+    r.case_id = std::to_string(i);
+    r.P_spin_h = P;
+    r.v_imp_mps = v[i];
+    r.M_LR_over_M_tot = f[i];
+    r.bodies = bodies.bodies;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(Spin, ASpinBeyondBreakUpIsLeftOutOfKAndSaidSo) {
+  // P = 1 h is beyond break-up (P_crit = 2.33 h for the study's bodies): its ratio is listed, not fitted.
+  auto rows = spin_campaign(0.3814, 0, nullptr, near_v_star);
+  const double P_crit = 2 * M_PI / bodies.omega_crit_rad_s / 3600;
+  ASSERT_GT(P_crit, 1.0);
+  const auto fast = law_group(bodies, 0, 90, 1.0, 0.2 * qstar0, near_v_star);
+  rows.insert(rows.end(), fast.begin(), fast.end());
+  const auto s = summary_compute(rows);
+  EXPECT_NEAR(s.spin.K_law.value, 0.3814, 1e-9); // as without the P = 1 h group (exact for law data)
+  EXPECT_EQ(s.spin.K_law.n_groups, 3u);
+  const auto it = std::find_if(s.spin.points.begin(), s.spin.points.end(),
+                               [](const SpinPoint& p) { return p.key.P_spin_h == 1.0; });
+  ASSERT_NE(it, s.spin.points.end());
+  EXPECT_FALSE(it->in_K_fit);
+  EXPECT_GT(it->omega_ratio_sq, 1.0);
+  const bool said = std::any_of(s.warnings.begin(), s.warnings.end(), [](const std::string& w) {
+    return w.find("beyond break-up") != std::string::npos && w.find("left out of K") != std::string::npos;
+  });
+  EXPECT_TRUE(said);
+}
+
+TEST(Spin, KFromAnExtrapolatedGroupQuotesTheGroupsReason) {
+  // The hostile review's data: the spinning group's points cross 0.5, its line crosses at 4.5 m/s, outside
+  // 5-12 m/s. The K warning must give that reason, not "the points never cross".
+  auto rows = rows_at(no_spin, {5, 7, 9, 12}, {0.80, 0.53, 0.18, 0.07});
+  const auto spin = rows_at(3, {5, 7, 9, 12}, {0.636, 0.145, 0.236, 0.164});
+  rows.insert(rows.end(), spin.begin(), spin.end());
+  const auto s = summary_compute(rows);
+  EXPECT_TRUE(s.spin.K_vline.from_extrapolated);
+  EXPECT_NE(s.spin.K_vline.warning.find("outside the speeds run"), std::string::npos)
+      << s.spin.K_vline.warning;
+  EXPECT_EQ(s.spin.K_vline.warning.find("never cross"), std::string::npos) << s.spin.K_vline.warning;
+}
+
+TEST(Qstar, AnIntervalMostResamplesCannotGiveIsWarnedAndFlagged) {
+  // The hostile review's NW5 data (one run per speed, so runs are resampled in pairs): most resamples of the
+  // spinning group give no crossing of the line. No interval, and the analysis says why and flags Q* and K.
+  auto rows = rows_at(no_spin, {5, 7, 9, 12}, {0.781818, 0.472727, 0.163636, 0.072727});
+  const auto spin = rows_at(3, {5, 7, 9, 12}, {0.636364, 0.272727, 0.218182, 0.163636});
+  rows.insert(rows.end(), spin.begin(), spin.end());
+  const auto s = summary_compute(rows);
+  ASSERT_EQ(s.bootstrap.vline_finite.size(), 2u);
+  ASSERT_EQ(s.groups[0].key.P_spin_h, 3.0); // spins by period, no spin last
+  EXPECT_LT(s.bootstrap.vline_finite[0], kResolvedFraction);
+  EXPECT_FALSE(std::isfinite(s.bootstrap.vline[0].lo));
+  const bool said = std::any_of(s.warnings.begin(), s.warnings.end(), [](const std::string& w) {
+    return w.find("P=3h, line: ") != std::string::npos &&
+           w.find("of the bootstrap resamples give no Q*_RD") != std::string::npos;
+  });
+  EXPECT_TRUE(said) << ::testing::PrintToString(s.warnings);
+  const auto md = summary_to_markdown(s);
+  EXPECT_NE(md.find("or not resolved"), std::string::npos);
+  const auto t = summary_to_terminal(s); // the K of that group is flagged too
+  const auto k = t.find("K (line) = ");
+  ASSERT_NE(k, std::string::npos) << t;
+  EXPECT_NE(t.substr(k, t.find('\n', k) - k).find(" *"), std::string::npos) << t;
+}
+
+TEST(Summary, RunsOfTwoSimdTargetsAreSaidToBeTwoSetsOfPiles) {
+  auto rows = spin_campaign(0.3814, 0, nullptr, near_v_star);
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].simd_target = i % 3 ? "AVX3" : "AVX2";
+  const auto s = summary_compute(rows);
+  const bool said = std::any_of(s.warnings.begin(), s.warnings.end(), [](const std::string& w) {
+    return w.find("ran on 2 SIMD targets") != std::string::npos;
+  });
+  EXPECT_TRUE(said) << ::testing::PrintToString(s.warnings);
+  for (auto& r : rows) r.simd_target = "AVX3";
+  const auto one = summary_compute(rows);
+  EXPECT_TRUE(std::none_of(one.warnings.begin(), one.warnings.end(),
+                           [](const std::string& w) { return w.find("SIMD") != std::string::npos; }));
+}
+
+} // namespace
+} // namespace rubble::analysis

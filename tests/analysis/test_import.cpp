@@ -106,8 +106,10 @@ TEST(OutcomeTable, WriteThenReadIsExact) {
              {},
              {},
              {},
-             {}};
-  rows[1] = {"y", -0.5, 45, 4.5, 1.0 / 3.0, 2.0 / 3.0, {}, {}, {}, {}, {}, {}, {}};
+             {},
+             0,
+             ""};
+  rows[1] = {"y", -0.5, 45, 4.5, 1.0 / 3.0, 2.0 / 3.0, {}, {}, {}, {}, {}, {}, {}, 0, ""};
   std::stringstream io;
   outcome_table_write(io, rows);
   const auto t = outcome_table_parse(io, "rt.csv", bodies);

@@ -10,6 +10,7 @@
 #   17: its output does not fit (exit 1, "error: ... No space left on device (disk full ...)")
 #   18: stopped by a signal from outside on the first attempt (exit 143, as the solver on SIGTERM), then succeeds
 # Every completed solve appends a line to DIR/completions (the tests count re-runs with it).
+# FAKE_SIMD_TARGET, when set, is written as numerics.simd_target (a result of another machine's target).
 yaml=$2
 out=$6
 v=$(sed -n 's/^v_imp_mps: *//p' "$yaml")
@@ -38,11 +39,12 @@ case "$v" in
 esac
 sleep "${FAKE_SLEEP:-1}"
 m=$(awk -v v="$v" 'BEGIN { printf "%.6f", 1 - v / 100 }')
+target=${FAKE_SIMD_TARGET:+, \"simd_target\": \"$FAKE_SIMD_TARGET\"}
 cat > "$out/result.json.tmp" <<JSON
 {"rubble_version": "fake", "physics_version": 1, "seed": 1,
  "scene": {$scene},
  "bodies": {"N_t": 50, "N_p": 5, "M_t_kg": 8.4e12, "M_p_kg": 8.4e11, "R_t_m": 1000, "R_p_m": 464},
- "numerics": {"steps": 100, "dt_s": 0.01, "t_end_s": 1.0, "stop_reason": "t_end"},
+ "numerics": {"steps": 100, "dt_s": 0.01, "t_end_s": 1.0, "stop_reason": "t_end"$target},
  "outcome": {"M_tot_kg": 9.24e12, "M_LR_kg": 9e12, "M_LR_over_M_tot": $m, "n_fragments": 3, "LR_spin_period_h": null,
    "provenance": {"lon_bin_edges_deg": [-180,-150,-120,-90,-60,-30,0,30,60,90,120,150,180],
                   "lon_mass_kg": [1,1,1,1,1,1,1,1,1,1,1,1], "lon_mass_in_LR_kg": [1,1,1,1,1,1,0.5,1,1,1,1,1],

@@ -163,6 +163,44 @@ TEST(Runner, RerunCaseAndRerunFailedSolveAgain) {
   EXPECT_EQ(count(Store::open(box.db(), true), "SELECT COUNT(*) FROM results"), 2);
 }
 
+// Results of another SIMD target are another set of piles under the same case ids (issue 26, B3): a run on
+// this machine refuses to count them as done, saying how to go on, and --rerun-other-target solves them
+// again.
+TEST(Runner, DoneCasesOfAnotherSimdTargetAreRefusedOrRerun) {
+  Sandbox box("target");
+  const auto yaml = box.write("c.yaml", campaign_yaml("target", "5, 6"));
+  std::string out;
+  const std::string run = "run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 " +
+                          fake() + " --retries 0";
+  ASSERT_EQ(rubble_cli(run, &out, "FAKE_SLEEP=0.1 FAKE_SIMD_TARGET=NOSUCH9"), 0) << out;
+  const auto completions = [&] {
+    int n = 0;
+    for (const auto& e : fs::recursive_directory_iterator(box.dir))
+      if (e.path().filename() == "completions") {
+        std::ifstream in(e.path());
+        n += static_cast<int>(std::count(std::istreambuf_iterator<char>(in), {}, '\n'));
+      }
+    return n;
+  };
+  ASSERT_EQ(completions(), 2);
+  EXPECT_EQ(rubble_cli(run, &out, "FAKE_SLEEP=0.1"), 2) << out;
+  EXPECT_NE(out.find("2 done case(s) of campaign 'target' ran on SIMD target NOSUCH9"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("--rerun-other-target"), std::string::npos) << out;
+  EXPECT_EQ(completions(), 2); // nothing ran, nothing was reset
+  EXPECT_EQ(count(Store::open(box.db(), true), "SELECT COUNT(*) FROM results"), 2);
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0)
+      << out;
+  EXPECT_NE(out.find("note: 2 done case(s) ran on SIMD target NOSUCH9"), std::string::npos) << out;
+  ASSERT_EQ(rubble_cli(run + " --rerun-other-target", &out, "FAKE_SLEEP=0.1"), 0) << out;
+  EXPECT_EQ(completions(), 4);
+  // Solved here now: the next run has nothing to refuse or to do.
+  ASSERT_EQ(rubble_cli(run, &out, "FAKE_SLEEP=0.1"), 0) << out;
+  EXPECT_NE(out.find("2 cases, 2 done, 0 to run"), std::string::npos) << out;
+  EXPECT_EQ(completions(), 4);
+}
+
 TEST(Runner, KillNineAndResumeLosesAndRepeatsNothing) {
   Sandbox box("kill");
   const auto yaml = box.write("c.yaml", campaign_yaml("kill", "5, 6, 7, 8, 9, 10, 11, 12"));
