@@ -144,7 +144,10 @@ PileMeasure pile_measure(const Particles& p) {
   return out;
 }
 
-std::string pile_key(const PileRequest& q) {
+namespace {
+
+// What a pile key hashes, as JSON text (kept in the cached file, which is checked against it).
+std::string pile_key_text(const PileRequest& q) {
   nlohmann::json j = {{"n", q.n},
                       {"particle_mass", fmt::format("{:.17g}", q.particle_mass)},
                       {"particle_radius", fmt::format("{:.17g}", q.particle_radius)},
@@ -159,8 +162,44 @@ std::string pile_key(const PileRequest& q) {
   // multiply-adds), so a pile built on another CPU is another pile. Keyed, a cache never serves one
   // machine's pile to another under the same name (the same case id then means the same pile on one target).
   j["simd"] = simd::target_name();
-  const std::string text = j.dump();
+  return j.dump();
+}
+
+std::string key_of_text(const std::string& text) {
   return fmt::format("{:016x}", XXH64(text.data(), text.size(), 0));
+}
+
+// A cached file is the pile asked for only if its attributes say what the key says: a file renamed, or its
+// key attribute rewritten, or one built on another SIMD target is not (a checksum covers the datasets only).
+void cached_pile_check(const H5Attributes& attrs, const PileRequest& q, const std::string& key) {
+  const auto text = [&](const char* name) {
+    const auto it = attrs.find(name);
+    return it != attrs.end() && std::holds_alternative<std::string>(it->second)
+               ? std::get<std::string>(it->second)
+               : std::string();
+  };
+  const auto integer = [&](const char* name) {
+    const auto it = attrs.find(name);
+    return it != attrs.end() && std::holds_alternative<std::int64_t>(it->second)
+               ? std::get<std::int64_t>(it->second)
+               : std::int64_t{-1};
+  };
+  if (text("key") != key) throw std::runtime_error("its key attribute does not match its name");
+  if (text("simd_target") != simd::target_name())
+    throw std::runtime_error(fmt::format("it was built on SIMD target {}, this machine runs {}",
+                                         text("simd_target"), simd::target_name()));
+  if (integer("n") != q.n || integer("seed") != static_cast<std::int64_t>(q.seed) ||
+      integer("builder_version") != kBuilderVersion)
+    throw std::runtime_error("its particle count, seed or builder version is not the key's");
+  if (const auto inputs = text("key_inputs");
+      !inputs.empty() && (inputs != pile_key_text(q) || key_of_text(inputs) != key))
+    throw std::runtime_error("its recorded key inputs are not this pile's");
+}
+
+} // namespace
+
+std::string pile_key(const PileRequest& q) {
+  return key_of_text(pile_key_text(q));
 }
 
 Pile pile_build(const PileRequest& q) {
@@ -274,9 +313,7 @@ Pile pile_obtain(const PileRequest& q, const std::filesystem::path& cache_dir) {
       H5Attributes attrs;
       Pile pile;
       pile.particles = particles_read_h5(file, &attrs);
-      const auto it = attrs.find("key");
-      if (it == attrs.end() || std::get<std::string>(it->second) != key)
-        throw std::runtime_error("its key attribute does not match its name");
+      cached_pile_check(attrs, q, key);
       if (static_cast<int>(pile.particles.size()) != q.n)
         throw std::runtime_error(fmt::format("it holds {} particles, not {}", pile.particles.size(), q.n));
       pile.key = key;
@@ -295,6 +332,7 @@ Pile pile_obtain(const PileRequest& q, const std::filesystem::path& cache_dir) {
   try {
     std::filesystem::create_directories(cache_dir);
     H5Attributes attrs{{"key", key},
+                       {"key_inputs", pile_key_text(q)},
                        {"builder_version", static_cast<std::int64_t>(kBuilderVersion)},
                        {"seed", static_cast<std::int64_t>(q.seed)},
                        {"n", static_cast<std::int64_t>(q.n)},

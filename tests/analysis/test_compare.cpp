@@ -145,3 +145,16 @@ TEST(Compare, NothingPairsIsAnError) {
   for (auto& r : b) r.replica += 100; // other targets
   EXPECT_THROW(compare_compute(a, b), std::invalid_argument);
 }
+
+TEST(Compare, PairsAcrossSimdTargetsAreSaidNotToBeOneTarget) {
+  auto a = side_a(), b = shifted(side_a(), -0.02, 0.005);
+  for (auto& r : a) r.simd_target = "AVX2";
+  for (auto& r : b) r.simd_target = "AVX3";
+  const auto c = compare_compute(a, b, {100, 1});
+  const bool said = std::any_of(c.warnings.begin(), c.warnings.end(), [](const std::string& w) {
+    return w.find("160 of 160 pairs ran on two SIMD targets (e.g. AVX2 against AVX3)") != std::string::npos;
+  });
+  EXPECT_TRUE(said) << ::testing::PrintToString(c.warnings);
+  for (auto& r : b) r.simd_target = "AVX2";
+  EXPECT_TRUE(compare_compute(a, b, {100, 1}).warnings.empty());
+}

@@ -3,6 +3,7 @@
 #include "solver/core/simd_target.hpp"
 #include "solver/gravity/gravity.hpp"
 #include "solver/integrate/simulation.hpp"
+#include "solver/io/hdf5_io.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 
@@ -144,6 +145,20 @@ TEST(Pile, CachedAndCorruptCacheRebuilt) {
   for (std::size_t i = 0; i < built.particles.size(); ++i)
     EXPECT_EQ(rebuilt.particles.pos.y[i], built.particles.pos.y[i]);
   EXPECT_TRUE(pile_obtain(q, dir).from_cache);
+
+  // The same particles under rewritten attributes (issue 26, NW6: a checksum covers the datasets, not the
+  // attributes): another SIMD target, or a key that is not the inputs', is not this pile: rebuilt.
+  for (const auto& [name, value] :
+       {std::pair<std::string, H5AttrValue>{"simd_target", std::string("NOSUCH9")},
+        std::pair<std::string, H5AttrValue>{"key_inputs", std::string("{}")},
+        std::pair<std::string, H5AttrValue>{"seed", std::int64_t{999}}}) {
+    H5Attributes attrs;
+    const Particles p = particles_read_h5(built.cache_file, &attrs);
+    attrs[name] = value;
+    particles_write_h5(built.cache_file, p, attrs);
+    EXPECT_FALSE(pile_obtain(q, dir).from_cache) << name;
+    EXPECT_TRUE(pile_obtain(q, dir).from_cache) << name; // the rebuilt file is whole again
+  }
   std::filesystem::remove_all(dir);
 }
 
