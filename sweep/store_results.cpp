@@ -389,12 +389,24 @@ void Store::query_readonly(const std::string& sql,
 
 namespace {
 
+// A case's stored scene is what its id hashes (the runner's cases; imported rows have ids of their own): a
+// scene edited in the database would otherwise be analysed as what it now says (issue 26, NW7).
+void stored_scene_check(sqlite3* db, const std::string& id, const nlohmann::json& scene, int id_version) {
+  if (id.starts_with("import-") || id_version < 2) return; // version 1's ids hashed another scene form
+  nlohmann::json upgraded = scene;
+  scene_json_upgrade(upgraded, id_version);
+  if (scene_case_id(upgraded) != id)
+    throw DbError(fmt::format("{}: case {}: its stored scene does not hash to its id (edited, or written by "
+                              "another program?): restore the database from a copy",
+                              sqlite3_db_filename(db, "main"), id));
+}
+
 // The scene of each done case of a campaign (all when empty): fn(case_id, scene as a JSON object).
 template <class Fn>
 void done_scenes_each(sqlite3* db, const std::string& campaign, const Fn& fn) {
   const std::string sql =
-      "SELECT c.case_id, c.scene_json, r.physics_version FROM cases c JOIN results r ON r.case_id = "
-      "c.case_id" +
+      "SELECT c.case_id, c.scene_json, r.physics_version, c.physics_version FROM cases c JOIN results r ON "
+      "r.case_id = c.case_id" +
       std::string(campaign.empty()
                       ? " WHERE c.state = 'done'"
                       : " JOIN campaign_cases cc ON cc.case_id = c.case_id JOIN campaigns g ON "
@@ -405,9 +417,12 @@ void done_scenes_each(sqlite3* db, const std::string& campaign, const Fn& fn) {
   while (s.step()) {
     auto scene = nlohmann::json::parse(s.is_null(1) ? "{}" : s.text(1), nullptr, false);
     if (!scene.is_object()) continue;
+    const std::string id = s.text(0);
+    const int version = s.is_null(2) ? kPhysicsVersion : static_cast<int>(s.integer(2));
+    stored_scene_check(db, id, scene, s.is_null(3) ? version : static_cast<int>(s.integer(3)));
     // Whole, so that a scene stored before a key existed shows the value it ran with.
-    scene_json_complete(scene, s.is_null(2) ? kPhysicsVersion : static_cast<int>(s.integer(2)));
-    fn(s.text(0), scene);
+    scene_json_complete(scene, version);
+    fn(id, scene);
   }
 }
 

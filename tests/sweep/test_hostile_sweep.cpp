@@ -845,3 +845,29 @@ TEST(HostileSweep, ACampaignFileIsNotRunUnderAnImportedCampaignsName) {
   auto s = Store::open(box.db(), true);
   EXPECT_EQ(s.outcomes("one").size(), 2u); // the imported rows are still the campaign's
 }
+
+TEST(HostileSweep, AStoredSceneEditedInTheDatabaseIsRefused) {
+  // issue 26, NW7: a case whose scene_json no longer hashes to its id is not analysed as what it now says.
+  Sandbox box("edited");
+  ASSERT_EQ(campaign_run(box, "edited", "5, 6, 7"), 0);
+  std::string out;
+  ASSERT_EQ(
+      rubble_cli("analyze --db " + quote(box.db().string()) + " --out " + quote((box.dir / "a").string()),
+                 &out),
+      0)
+      << out;
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(box.db().c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(
+                  db, "UPDATE cases SET scene_json = json_set(scene_json, '$.mu_s', 0.9) WHERE v_imp_mps = 6",
+                  nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  const int rc = rubble_cli(
+      "analyze --db " + quote(box.db().string()) + " --out " + quote((box.dir / "b").string()), &out);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("its stored scene does not hash to its id (edited"), std::string::npos) << out;
+  EXPECT_NE(out.find(box.db().string()), std::string::npos) << out;
+}
