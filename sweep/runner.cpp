@@ -3,6 +3,8 @@
 #include "solver/core/simd_target.hpp"
 #include "solver/core/version.hpp"
 #include "solver/io/atomic_file.hpp"
+#include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_identity.hpp"
 #include "sweep/cost_model.hpp"
 #include "sweep/rerun.hpp"
 #include "sweep/run_control.hpp"
@@ -19,7 +21,9 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <sys/file.h>
 #include <thread>
@@ -32,10 +36,38 @@ std::string param_text(double x) {
   return std::isinf(x) ? "inf" : fmt::format("{:g}", x);
 }
 
+// A scene value as YAML's flow form writes it: 1 not 1.0, {kind: uniform, r_max_over_r_min: 2}.
+std::string label_value(const nlohmann::json& v) {
+  if (v.is_number_float()) return fmt::format("{:g}", v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  if (!v.is_object()) return v.dump();
+  std::string s;
+  for (const auto& [k, x] : v.items())
+    s += fmt::format("{}{}: {}", s.empty() ? "{" : ", ", k, label_value(x));
+  return s + "}";
+}
+
+// The grid axes and N_t, then every physics key the case sets away from its default (its preset's, when it
+// names one), and its replica: two cases of one listing never print alike (a size distribution, a material).
 std::string case_label(const Case& c) {
-  return fmt::format("b={} delta_deg={} P_spin_h={} v_imp_mps={} N_t={}", param_text(c.params.b),
-                     param_text(c.params.delta_deg), param_text(c.params.P_spin_h),
-                     param_text(c.params.v_imp_mps), c.params.N_t);
+  std::string s = fmt::format("b={} delta_deg={} P_spin_h={} v_imp_mps={} N_t={}", param_text(c.params.b),
+                              param_text(c.params.delta_deg), param_text(c.params.P_spin_h),
+                              param_text(c.params.v_imp_mps), c.params.N_t);
+  static std::map<std::string, nlohmann::json> defaults; // per preset: labels are printed per case
+  const std::string preset = c.scene.value("preset", std::string());
+  auto it = defaults.find(preset);
+  if (it == defaults.end()) {
+    nlohmann::json j = nlohmann::json::object();
+    if (!preset.empty()) j["preset"] = preset;
+    it = defaults.emplace(preset, scene_to_json(scene_from_json(j))).first;
+  }
+  static const std::set<std::string> kShown{"N_t", "N_p", "t_end_tdyn"}; // shown, or a run's length
+  const auto& skip = scene_keys_not_setting();
+  for (const auto& [key, value] : c.scene.items())
+    if (!skip.count(key) && !kShown.count(key) && it->second.value(key, nlohmann::json()) != value)
+      s += fmt::format(" {}={}", key, label_value(value));
+  if (c.params.replica > 0) s += fmt::format(" replica={}", c.params.replica);
+  return s;
 }
 
 std::string duration_text(double s) {

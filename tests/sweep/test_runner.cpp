@@ -201,6 +201,27 @@ TEST(Runner, DoneCasesOfAnotherSimdTargetAreRefusedOrRerun) {
   EXPECT_EQ(completions(), 4);
 }
 
+TEST(Runner, LabelsNameTheKeysThatTellCasesApart) {
+  // issue 26, NW3: two cases that differ in a size distribution (or a material, or the replica) never print
+  // alike; keys at their default (or their preset's) are left out.
+  Sandbox box("labels");
+  const auto yaml =
+      box.write("c.yaml", "name: labels\ndefaults: {N_t: 50, N_p: 5, preset: fast}\ngrid:\n"
+                          "  - {b: 0, v_imp_mps: 5, replicas: 2, size_dist: [equal, {kind: uniform, "
+                          "r_max_over_r_min: 2}]}\n  - {b: 0, v_imp_mps: 5, mu_s: 0.2}\n");
+  std::string out;
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0)
+      << out;
+  const std::string base = "b=0 delta_deg=90 P_spin_h=inf v_imp_mps=5 N_t=50";
+  for (const std::string& label :
+       {base + "  cost", base + " replica=1  cost",
+        base + " size_dist={kind: uniform, r_max_over_r_min: 2}  cost",
+        base + " size_dist={kind: uniform, r_max_over_r_min: 2} replica=1  cost", base + " mu_s=0.2  cost"})
+    EXPECT_NE(out.find(label), std::string::npos) << label << "\n" << out;
+  EXPECT_EQ(out.find("theta="), std::string::npos) << out; // the preset's own values are not news
+}
+
 TEST(Runner, KillNineAndResumeLosesAndRepeatsNothing) {
   Sandbox box("kill");
   const auto yaml = box.write("c.yaml", campaign_yaml("kill", "5, 6, 7, 8, 9, 10, 11, 12"));
