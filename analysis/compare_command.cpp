@@ -4,6 +4,7 @@
 #include "analysis/compare.hpp"
 #include "analysis/figures.hpp"
 #include "solver/io/atomic_file.hpp"
+#include "solver/scene/scene_config.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>
@@ -11,6 +12,7 @@
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <yaml-cpp/yaml.h>
 
 namespace rubble::analysis {
 namespace fs = std::filesystem;
@@ -22,15 +24,38 @@ struct UsageError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-// "KEY=VALUE" -> KEY, VALUE read as JSON (a bare word that is not JSON is a string).
+// "KEY=VALUE" -> KEY and the value to match. A scene key's value is read by the scene's own parser (as
+// `--set` reads it: YAML, so JSON too; a bad value is the scene's error) and taken in its canonical form
+// (kinds in lower case, numbers as numbers). A mapping key (size_dist) given a bare kind selects by kind;
+// given a mapping, by the fields it names. A key the scene does not know (an older database's) is read as
+// JSON.
 std::pair<std::string, nlohmann::json> selection_parse(const std::string& text, const char* option) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw UsageError(fmt::format("{} '{}': expected KEY=VALUE, e.g. slip_reset_b=0", option, text));
   const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
-  auto j = nlohmann::json::parse(value, nullptr, false);
-  if (j.is_discarded()) j = value;
-  return {key, j};
+  if (rubble::scene_key_identity(key) == nullptr) {
+    auto j = nlohmann::json::parse(value, nullptr, false);
+    if (j.is_discarded()) j = value;
+    return {key, j};
+  }
+  nlohmann::json canonical;
+  try {
+    SceneParams p;
+    scene_apply_overrides(p, {text});
+    canonical = scene_to_json(p).at(key);
+  } catch (const std::exception& e) {
+    std::string why = e.what(); // "--set KEY=VALUE: key 'KEY': ..." names the option it thinks it read
+    if (const std::string set = "--set " + text + ": "; why.starts_with(set)) why.erase(0, set.size());
+    throw UsageError(fmt::format("{} {}: {}", option, text, why));
+  }
+  if (!canonical.is_object()) return {key, canonical};
+  const YAML::Node given = YAML::Load(value); // parsed above already, so well-formed
+  if (!given.IsMap()) return {key, canonical.at("kind")};
+  nlohmann::json fields = nlohmann::json::object();
+  for (const auto& kv : given)
+    if (const auto f = kv.first.as<std::string>(); canonical.contains(f)) fields[f] = canonical[f];
+  return {key, fields};
 }
 
 bool json_same(const nlohmann::json& a, const nlohmann::json& b) {
@@ -96,6 +121,20 @@ SideRuns side_load(const std::string& db, const std::string& campaign, const std
           s.setting[k] = v;
         }
     s.rows.push_back(std::move(row));
+  }
+  // A selection nothing matches: say what there is to choose from.
+  if (s.rows.empty() && !wanted.empty()) {
+    std::vector<std::string> there;
+    for (const auto& [key, _] : wanted) {
+      std::set<std::string> seen;
+      for (const auto& [id, scene] : scenes)
+        if (scene.contains(key)) seen.insert(scene[key].dump());
+      there.push_back(
+          fmt::format("{}: {}", key, seen.empty() ? "none" : fmt::format("{}", fmt::join(seen, ", "))));
+    }
+    throw UsageError(
+        fmt::format("{} {}: no finished case of campaign '{}' in {} has it; the values there are {}", option,
+                    fmt::join(select, " "), campaign, db, fmt::join(there, "; ")));
   }
   std::vector<std::string> mixed;
   for (const auto& [k, v] : values)

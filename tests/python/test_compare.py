@@ -43,6 +43,11 @@ def test_usage_errors_name_the_reason():
         (["--campaign", "nosuch", "--campaign", "tiny2u"], "no campaign 'nosuch'"),
         (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "epsn=0.5"], "has scene key 'epsn'"),
         (["--campaign", "tiny2", "--a", "eps_n", "--b", "eps_n=0.5"], "expected KEY=VALUE"),
+        # values are read by the scene's parser (its message), and one that no case has lists those there are
+        (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "eps_n=abc"], "--b eps_n=abc: key 'eps_n'"),
+        (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "eps_n=1.5"], "--b eps_n=1.5: key 'eps_n'"),
+        (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "eps_n=0.3"], "the values there are eps_n: 0.5, 0.8"),
+        (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "size_dist=gaussian"], "kind must be one of"),
     ]
     for args, needle in cases:
         p = run("compare", "--db", DB, *args, "--out", out, check=False)
