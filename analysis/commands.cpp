@@ -263,6 +263,16 @@ sweep::Bodies import_bodies(const ImportOptions& opt) {
 int import_command_run(const ImportOptions& opt, std::ostream& out, std::ostream& err) {
   const auto bodies = import_bodies(opt);
   auto table = outcome_table_read(opt.csv, bodies);
+  // A column naming a scene key of the physics (size_dist, mu_s, N_t, ...; not an axis such as replica or
+  // seed) says its rows ran with physics the import does not record (it stores the five columns and the
+  // bodies): refused, not dropped into the default's rows.
+  for (const auto& c : table.ignored)
+    if (rubble::scene_key_identity(c) != nullptr && !rubble::scene_keys_not_setting().count(c))
+      throw ConfigError(fmt::format("{}:1: column '{}' is a scene key: the import records b, delta_deg, "
+                                    "P_spin_h, v_imp_mps and M_LR_over_M_tot only, so its rows would be "
+                                    "stored as the default {}'s; import each setting into a campaign of its "
+                                    "own without the column",
+                                    opt.csv, c, c));
   for (const auto& w : table.warnings) err << "warning: " << w << "\n";
   for (const auto& e : table.errors) err << "error: " << e << "\n";
   if (!table.errors.empty() && !opt.skip_malformed) {

@@ -130,8 +130,9 @@ OutcomeTable outcome_table_parse(std::istream& in, const std::string& name, cons
       // Extra columns are ignored, and said; with a column missing they are the likely typos, so errors.
       for (const auto& u : unknown)
         if (complete)
-          table.warnings.push_back(fmt::format("{}:{}: column '{}' ignored (not one of {})", name, line_no,
-                                               excerpt(u), fmt::join(columns, ",")));
+          table.ignored.push_back(trim(u)),
+              table.warnings.push_back(fmt::format("{}:{}: column '{}' ignored (not one of {})", name,
+                                                   line_no, excerpt(u), fmt::join(columns, ",")));
         else
           error(fmt::format("unknown column '{}' (expected {})", excerpt(u), fmt::join(columns, ",")));
       for (std::size_t c = 0; c < columns.size(); ++c)

@@ -17,6 +17,7 @@ struct OutcomeTable {
       rows;                        // the well-formed rows, each with `bodies` and case_id "import:FILE:LINE"
   std::vector<std::string> errors; // "FILE:LINE: reason", one per malformed row (or header)
   std::vector<std::string> warnings; // "FILE:1: column 'x' ignored ...", one per extra column
+  std::vector<std::string> ignored;  // the extra columns' names (the import refuses scene keys among them)
 };
 
 // Header required: the five columns in any order; other columns are ignored (a warning each) when all five

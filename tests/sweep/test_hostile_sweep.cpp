@@ -768,6 +768,26 @@ TEST(HostileSweep, ImportOptionsAreCheckedAndNamed) {
   EXPECT_EQ(rubble_cli(base + " --campaign ''", &out), 2) << out;
   EXPECT_NE(out.find("--campaign: must not be empty"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(box.db()));
+  // issue 26, NW4: a column naming a physics scene key would be dropped and its rows stored as the
+  // default's: refused (exit 2, nothing written). An axis (replica) or an unknown column is ignored, and
+  // said.
+  const auto sd = box.write(
+      "sd.csv", "b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot,size_dist\n0,90,inf,5,0.8,uniform\n");
+  EXPECT_EQ(
+      rubble_cli("import " + quote(sd.string()) + " --db " + quote(box.db().string()) + " --campaign sd",
+                 &out),
+      2)
+      << out;
+  EXPECT_NE(out.find("sd.csv:1: column 'size_dist' is a scene key"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(box.db()));
+  const auto rep = box.write(
+      "rep.csv", "b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot,replica,note\n0,90,inf,5,0.8,1,x\n");
+  EXPECT_EQ(
+      rubble_cli("import " + quote(rep.string()) + " --db " + quote(box.db().string()) + " --campaign rep",
+                 &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("column 'replica' ignored"), std::string::npos) << out;
 }
 
 TEST(HostileSweep, ACostModelPathHoldingAnotherFileIsLeftAlone) {
