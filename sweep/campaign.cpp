@@ -347,7 +347,18 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
                                         "invalid scene: {}",
                                         origin, search->v_lo_mps, e.what()));
         }
-        SearchGroup g{k.params, replicas, *search, origin, group_label(k.params)};
+        // Below the escape speed (which scene_validate leaves to the solver's built piles) or too slow to
+        // touch before t_end: refused here, and the walk below the range stops at this floor.
+        std::string why;
+        SearchSpec spec = *search;
+        spec.v_floor_mps = scene_slowest_speed(slowest, &why);
+        if (search->v_lo_mps < spec.v_floor_mps)
+          throw ConfigError(
+              fmt::format("{}: key 'search.v_imp_mps': the range's lower end {} m/s is below {} "
+                          "m/s, the slowest speed at which this scene collides in time ({}); "
+                          "start the range at {} m/s or above",
+                          origin, search->v_lo_mps, spec.v_floor_mps, why, spec.v_floor_mps));
+        SearchGroup g{k.params, replicas, spec, origin, group_label(k.params)};
         // Other keys the block varies (N_t of a ladder, ...) tell its groups apart in `rubble status`.
         for (std::size_t i = 0; i < keys.size(); ++i)
           if (values[i].size() > 1 && keys[i] != "b" && keys[i] != "delta_deg" && keys[i] != "P_spin_h")

@@ -45,6 +45,9 @@ struct SearchSpec {
   double v_lo_mps = 0, v_hi_mps = 0;
   double rel_tol = 0.03; // stop once the 95% half-width of Q* is below rel_tol Q*
   int max_runs = 24;     // cases per group, replicas included
+  // The slowest speed the group's scene collides in time at (scene_slowest_speed, set when the campaign is
+  // read): the walk below the range stops there instead of proposing runs that would be refused.
+  double v_floor_mps = 0;
 };
 
 // One searched group: a grid point without its speed.

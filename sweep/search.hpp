@@ -27,7 +27,8 @@ struct SearchPoint {
 };
 
 struct SearchState {
-  std::string phase;               // start | waiting | bracketing | refining | converged | budget | failed
+  std::string phase; // start | waiting | bracketing | refining | converged | budget | at_floor |
+                     // refused_below | failed
   std::vector<SearchPoint> points; // by speed
   int runs = 0;                    // cases of the group so far (replicas and failures included)
   double bracket_lo_mps = std::numeric_limits<double>::quiet_NaN(); // last speed above target

@@ -55,6 +55,12 @@ SceneParams scene_load(const std::string& path, const std::vector<std::string>& 
 // break-up).
 std::vector<std::string> scene_validate(const SceneParams& p);
 
+// The slowest v_imp_mps at which the scene, its other keys as given, still collides in time on the nominal
+// bodies' two-body orbit: above the mutual escape speed from its start distance and touching t_end's margin
+// before t_end (both checks rise with the speed). To 1 mm/s, rounded up; 0 when expect_contact is false.
+// `why` (optional) gets the refusal just below it. A search never proposes slower (sweep/search.cpp).
+double scene_slowest_speed(const SceneParams& p, std::string* why = nullptr);
+
 // What a scene will cost, from its parameters alone (before any pile is built): the cost model of the sweep
 // (docs/sweep.md) and the memory estimate of docs/scene.md ("Resource limits").
 struct SceneEstimate {

@@ -76,6 +76,43 @@ void scene_limits_check(const SceneParams& p, const ResourceLimits& limits) {
   }
 }
 
+namespace {
+
+// Why the nominal bodies do not collide in time at p's speed ("" when they do).
+std::string nominal_collision_problem(const SceneParams& p) {
+  const BodiesNominal b = scene_bodies_nominal(p);
+  const double gm = physics::G * (b.M_t_kg + b.M_p_kg);
+  try {
+    const Approach a =
+        approach_compute(gm, p.R_t_m + b.R_p_m, p.v_imp_mps, p.b, p.delta_deg, p.start_distance_Rt * p.R_t_m);
+    contact_before_end_check(p, a.time_to_contact, "nominal radii");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+double scene_slowest_speed(const SceneParams& p, std::string* why) {
+  if (!p.expect_contact) return 0;
+  SceneParams q = p;
+  double lo = 0, hi = std::max(p.v_imp_mps, 1e-3);
+  q.v_imp_mps = hi;
+  for (int guard = 0; guard < 60 && !nominal_collision_problem(q).empty(); ++guard) q.v_imp_mps = hi *= 2;
+  // Bisection on a check that rises with the speed: 1 mm/s of 1e3 m/s in 30 halvings.
+  while (hi - lo > 5e-4) {
+    q.v_imp_mps = 0.5 * (lo + hi);
+    (nominal_collision_problem(q).empty() ? hi : lo) = q.v_imp_mps;
+  }
+  const double v = std::ceil(hi * 1000.0) / 1000.0;
+  if (why) {
+    q.v_imp_mps = std::max(lo, 1e-6);
+    *why = nominal_collision_problem(q);
+  }
+  return v;
+}
+
 std::vector<std::string> scene_validate(const SceneParams& p) {
   std::vector<std::string> warnings;
   const int n_p = scene_projectile_count(p);

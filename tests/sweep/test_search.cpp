@@ -109,6 +109,43 @@ TEST(Search, ExtendsTheRangeWhenTheTargetIsNotBracketed) {
   EXPECT_TRUE(stop.next_speeds.empty());
 }
 
+TEST(Search, TheWalkBelowTheRangeStopsAtTheSlowestSpeedThatCollides) {
+  // issue 26, W1: with the scene's floor known (scene_slowest_speed), the walk goes down to it, not below,
+  // and ends there with phase at_floor instead of running a case that would be refused.
+  SearchSpec spec{0.5, 4, 8, 0.03, 24};
+  spec.v_floor_mps = 3.5;
+  const std::vector<SearchObservation> low{{4, 0, true, 0.3}, {6, 0, true, 0.2}, {8, 0, true, 0.1}};
+  EXPECT_EQ(search_step(spec, 1, low, 1.0).next_speeds, (std::vector<double>{3.5})); // not 3.2
+  auto at = low;
+  at.push_back({3.5, 0, true, 0.4});
+  const auto stop = search_step(spec, 1, at, 1.0);
+  EXPECT_EQ(stop.phase, "at_floor");
+  EXPECT_TRUE(stop.next_speeds.empty());
+}
+
+TEST(Search, ARangeBelowTheSlowestSpeedThatCollidesIsRefusedAtParse) {
+  // 0.5 m/s is below the mutual escape speed (0.92 m/s for these bodies), and with t_end_tdyn 0.3 nothing
+  // under ~4.7 m/s touches in time: the campaign is refused, naming the floor and why.
+  const std::string text = "name: s\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3}\ngrid:\n  - b: 0\n"
+                           "    search: {v_imp_mps: [0.5, 16], max_runs: 10}\n";
+  try {
+    campaign_parse(text, "s.yaml");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("s.yaml:4: key 'search.v_imp_mps': the range's lower end 0.5 m/s is below 4.6"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("Set t_end_tdyn >="), std::string::npos) << m;
+  }
+  const auto c = campaign_parse("name: s\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3}\ngrid:\n  - b: 0\n"
+                                "    search: {v_imp_mps: [5, 16], max_runs: 10}\n",
+                                "s.yaml");
+  ASSERT_EQ(c.searches.size(), 1u);
+  EXPECT_GT(c.searches[0].spec.v_floor_mps, 4.6);
+  EXPECT_LT(c.searches[0].spec.v_floor_mps, 5.0);
+}
+
 TEST(Search, ExactLawConvergesOnTheThresholdAtOnce) {
   // Linear in v^2 is the law's form: once bracketed with 3 noise-free speeds the crossing is exact.
   const SearchSpec spec{0.5, 4, 16, 0.03, 24};
