@@ -4,6 +4,7 @@
 #include "solver/scene/scene_config.hpp"
 
 #include <iostream>
+#include <new>
 
 namespace rubble::cli {
 namespace {
@@ -30,6 +31,12 @@ int exit_code_of(const std::function<int()>& body) {
   } catch (const SolverError& e) {
     std::cerr << "error: unstable run: " << e.what() << "\n";
     return exit_unstable;
+  } catch (const std::bad_alloc&) {
+    // Before the catch-all: "std::bad_alloc" alone says nothing about what to change.
+    std::cerr << "error: out of memory (a campaign's grid too large to list, or a scene's particles too many "
+                 "for this machine or its ulimit -v): shrink the grid (rubble run --max-cases caps it) or "
+                 "N_t, or free memory\n";
+    return exit_failure;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return exit_failure;

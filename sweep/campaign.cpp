@@ -155,11 +155,14 @@ SceneParams replica_params(const SceneParams& point, int k, const ReplicaSpec& s
   return p;
 }
 
+nlohmann::json Case::scene() const {
+  return scene_to_json(params);
+}
+
 Case case_make(const SceneParams& params, const std::string& origin) {
   Case k;
   k.params = params;
-  k.scene = scene_to_json(params);
-  k.id = case_id_compute(k.scene);
+  k.id = case_id_compute(k.scene());
   k.cost = case_cost(params);
   k.origin = origin;
   return k;

@@ -19,11 +19,13 @@ using rubble::kPhysicsVersion;
 
 // One fully resolved collision of a campaign.
 struct Case {
-  std::string id;       // case_id_compute(scene): 16 hex digits
-  SceneParams params;   // defaults + block values: the case itself
-  nlohmann::json scene; // scene_to_json(params): its canonical form (the id's input, the store's scene_json)
-  double cost = 0;      // case_cost(params): particles x steps
-  std::string origin;   // "file:line" of the grid block that first produced it
+  std::string id;     // case_id_compute(scene): 16 hex digits
+  SceneParams params; // defaults + block values: the case itself
+  double cost = 0;    // case_cost(params): particles x steps
+  std::string origin; // "file:line" of the grid block that first produced it
+  // scene_to_json(params): its canonical form (the id's input, the store's scene_json). Made when asked, not
+  // kept: a JSON scene is ~5 KB, and a campaign may hold a million cases.
+  nlohmann::json scene() const;
 };
 
 // `replicas: n` and `replica_mode` (defaults or a grid block): every grid point runs n times on

@@ -54,7 +54,8 @@ std::string case_label(const Case& c) {
                               param_text(c.params.delta_deg), param_text(c.params.P_spin_h),
                               param_text(c.params.v_imp_mps), c.params.N_t);
   static std::map<std::string, nlohmann::json> defaults; // per preset: labels are printed per case
-  const std::string preset = c.scene.value("preset", std::string());
+  const nlohmann::json scene = c.scene();
+  const std::string preset = scene.value("preset", std::string());
   auto it = defaults.find(preset);
   if (it == defaults.end()) {
     nlohmann::json j = nlohmann::json::object();
@@ -63,7 +64,7 @@ std::string case_label(const Case& c) {
   }
   static const std::set<std::string> kShown{"N_t", "N_p", "t_end_tdyn"}; // shown, or a run's length
   const auto& skip = scene_keys_not_setting();
-  for (const auto& [key, value] : c.scene.items())
+  for (const auto& [key, value] : scene.items())
     if (!skip.count(key) && !kShown.count(key) && it->second.value(key, nlohmann::json()) != value)
       s += fmt::format(" {}={}", key, label_value(value));
   if (c.params.replica > 0) s += fmt::format(" replica={}", c.params.replica);

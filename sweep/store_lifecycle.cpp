@@ -185,13 +185,14 @@ void Store::campaign_cases_add(std::int64_t campaign_id, const std::string& yaml
             "SET superseded_unix = NULL");
   for (const auto& c : cases) {
     const auto& p = c.params;
+    const nlohmann::json scene = c.scene();
     ins.bind(1, c.id)
-        .bind(2, scene_physics_version(c.scene))
+        .bind(2, scene_physics_version(scene))
         .bind(3, p.b)
         .bind(4, p.delta_deg)
         .bind(5, spin_to_sql(p.P_spin_h));
     ins.bind(6, p.v_imp_mps).bind(7, p.N_t).bind(8, scene_projectile_count(p)).bind(9, p.t_end_tdyn);
-    ins.bind(10, static_cast<std::int64_t>(p.seed)).bind(11, c.scene.dump()).bind(12, c.cost).bind(13, now);
+    ins.bind(10, static_cast<std::int64_t>(p.seed)).bind(11, scene.dump()).bind(12, c.cost).bind(13, now);
     ins.bind(14, now).bind(15, p.replica).run();
     link.bind(1, campaign_id).bind(2, c.id).run();
   }

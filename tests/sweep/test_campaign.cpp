@@ -197,10 +197,10 @@ TEST(Campaign, CoulombLawKeepsVersion2Ids) {
                                   "d90ed5698c2935b9"};
   for (std::size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(c.cases[i].id, version2[i]) << i;
-    EXPECT_EQ(scene_physics_version(c.cases[i].scene), 2);
+    EXPECT_EQ(scene_physics_version(c.cases[i].scene()), 2);
   }
   // A version-2 result.json's scene has no law keys: read back as such, it is the same case.
-  nlohmann::json old_scene = c.cases[0].scene;
+  nlohmann::json old_scene = c.cases[0].scene();
   for (const char* key : {"slip_reset_b", "normal_clamp", "spring_rotation"}) old_scene.erase(key);
   scene_json_upgrade(old_scene, 2);
   EXPECT_EQ(case_id_compute(scene_to_json(scene_from_json(old_scene))), version2[0]);
@@ -212,7 +212,7 @@ TEST(Campaign, CoulombLawKeepsVersion2Ids) {
                            kKnobsBefore + "}\ngrid:\n  - {" + part + ", P_spin_h: inf, v_imp_mps: 6}\n",
                        "pin");
     EXPECT_NE(d.cases.at(0).id, version2[0]) << part;
-    EXPECT_EQ(scene_physics_version(d.cases.at(0).scene), kPhysicsVersion) << part;
+    EXPECT_EQ(scene_physics_version(d.cases.at(0).scene()), kPhysicsVersion) << part;
   }
 }
 

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <sqlite3.h>
 #include <sstream>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -235,6 +236,29 @@ TEST(HostileSweep, GridIsCountedBeforeItIsExpanded) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   EXPECT_NE(out.find("expands to at least 1e+08 cases"), std::string::npos) << out;
   EXPECT_NE(out.find("--max-cases"), std::string::npos) << out;
+}
+
+TEST(HostileSweep, ADryRunOfALargeGridStaysSmall) {
+  // issue 26, W17: each case held its scene as JSON (~5 KB): 1e5 cases took 590 MB and a bad_alloc abort
+  // under ulimit -v. The scene is now made when asked (~0.75 KB per case measured: 91 MB for 1e5). 2e4 cases
+  // here: ~30 MB with the fix, over 120 MB without; the bound 70 MB sits between.
+  Sandbox box("large");
+  std::string v;
+  for (int i = 0; i < 200; ++i) v += fmt::format("{}{:.2f}", i ? ", " : "", 5 + 0.1 * i);
+  const auto yaml =
+      box.write("c.yaml", "name: large\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n  - {b: [0, 0.1, 0.2, 0.3, "
+                          "0.4, 0.5, 0.6, 0.7, 0.8, 0.9], P_spin_h: [3, 4, 5, 6, 7, 8, 9, 10, 11, "
+                          "12], v_imp_mps: [" +
+                              v + "]}\n");
+  std::string out;
+  ASSERT_EQ(
+      rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0)
+      << out.substr(0, 2000);
+  EXPECT_NE(out.find("20000 cases (0 done, 20000 pending)"), std::string::npos)
+      << out.substr(out.size() - 2000);
+  rusage usage{};
+  getrusage(RUSAGE_CHILDREN, &usage);
+  EXPECT_LT(usage.ru_maxrss, 70 * 1024) << "max RSS of the dry run, KiB";
 }
 
 TEST(HostileSweep, ReimportReplacesTheCampaignsRows) {
