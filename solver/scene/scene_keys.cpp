@@ -387,7 +387,43 @@ ConfigError key_unknown(const std::string& where, const std::string& key) {
 
 } // namespace
 
+// yaml-cpp recurses once per level of flow nesting ([[[...]]]) and reports a deep one as "bad file": the
+// depth is checked first, so that the message says what is wrong. No scene or campaign needs more than 3
+// levels.
+constexpr int kMaxFlowDepth = 64;
+
+// `where` is a file (its line is added) or, with in_file false, an option and key.
+void flow_depth_check(const std::string& text, const std::string& where, bool in_file) {
+  int depth = 0, line = 1;
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '"' || c == '\'')
+      quote = c;
+    else if (c == '#' && (i == 0 || std::isspace(static_cast<unsigned char>(text[i - 1]))))
+      comment = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxFlowDepth)
+        throw ConfigError(fmt::format("{}{}: nesting deeper than {} levels of [ and {{", where,
+                                      in_file ? fmt::format(":{}", line) : "", kMaxFlowDepth));
+    } else if (c == ']' || c == '}')
+      depth = std::max(0, depth - 1);
+  }
+}
+
 YAML::Node yaml_load_one(const std::string& text, const std::string& source) {
+  flow_depth_check(text, source, true);
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
@@ -448,6 +484,7 @@ std::vector<Entry> entries_from_overrides(const std::vector<std::string>& overri
     if (key.empty()) throw ConfigError(where + ": expected key=value, the key is empty");
     if (!key_find(key)) throw key_unknown(where, key);
     YAML::Node value;
+    flow_depth_check(o.substr(eq + 1), where + ": key '" + key + "'", false);
     try {
       const auto docs = YAML::LoadAll(o.substr(eq + 1));
       // A second document (`b=0.5\n---\nb: 1`) would be dropped unseen.

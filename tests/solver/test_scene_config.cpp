@@ -482,3 +482,28 @@ TEST(SceneConfig, YamlTagsAreRefused) {
     std::filesystem::remove(path);
   }
 }
+
+TEST(SceneConfig, DeepNestingIsNamedNotABadFile) {
+  // issue 26, W18: 100k levels of [ were "YAML syntax error: bad file" (yaml-cpp's recursion limit). The
+  // depth is checked first, in a file (with its line) and in a --set value; brackets in quotes and comments
+  // do not count.
+  const auto path =
+      std::filesystem::temp_directory_path() / ("rubble_deep_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path) << "N_t: 50\nb: " << std::string(100000, '[') << std::string(100000, ']') << "\n";
+  try {
+    scene_load(path.string());
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: nesting deeper than 64 levels"), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "N_t: 50  # " << std::string(100, '[') << "\nseed: 3\ndescription_ignored: '"
+                      << std::string(100, '{') << "'\n";
+  try {
+    scene_load(path.string());
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).find("nesting"), std::string::npos) << e.what(); // refused for the key
+  }
+  std::filesystem::remove(path);
+  SceneParams p;
+  EXPECT_THROW(scene_apply_overrides(p, {"b=" + std::string(70, '[') + std::string(70, ']')}), ConfigError);
+}
