@@ -63,10 +63,8 @@ int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostrea
   return static_cast<int>(ids.size());
 }
 
-OtherTargetDone other_target_done(const Campaign& c, const RunOptions& opt) {
+OtherTargetDone other_target_done(const Campaign& c, const Store& store) {
   OtherTargetDone o;
-  if (!std::filesystem::exists(opt.db)) return o;
-  const auto store = Store::open(opt.db, true);
   const auto all = store.case_statuses(), linked = store.case_statuses(c.name);
   std::set<std::string> ids;
   for (const auto& k : c.cases) ids.insert(k.id);
@@ -83,8 +81,8 @@ OtherTargetDone other_target_done(const Campaign& c, const RunOptions& opt) {
   return o;
 }
 
-void other_target_resolve(const Campaign& c, const RunOptions& opt, std::ostream& out) {
-  const auto o = other_target_done(c, opt);
+void other_target_resolve(const Campaign& c, const RunOptions& opt, Store& store, std::ostream& out) {
+  const auto o = other_target_done(c, store);
   if (o.ids.empty()) return;
   const std::string here = simd::target_name();
   if (!opt.rerun_other_target) {
@@ -102,8 +100,6 @@ void other_target_resolve(const Campaign& c, const RunOptions& opt, std::ostream
             ? fmt::format("Run with RUBBLE_SIMD={} to go on with their target, or ", runnable[0])
             : std::string("This CPU cannot run their target (or they are several): ")));
   }
-  const Unlock unlock{db_lock_take(opt.db)};
-  auto store = Store::open(opt.db);
   out << fmt::format("campaign '{}': {} done case(s) ran on SIMD target {}, this machine runs {}: solving "
                      "them again (--rerun-other-target)\n",
                      c.name, o.ids.size(), fmt::join(o.targets, ", "), here);

@@ -3,6 +3,7 @@
 
 #include "sweep/campaign.hpp"
 #include "sweep/runner.hpp"
+#include "sweep/store.hpp"
 
 #include <ostream>
 #include <set>
@@ -22,16 +23,15 @@ void rerun_ids_check(const Campaign& c, const RunOptions& opt);
 
 // The campaign's done cases (its file's and its searches') whose result ran on another SIMD target than
 // this process's: their piles differ from the ones this machine builds (pile keys name the target), so
-// counting them as done would mix two sets of piles under one case id. Sorted ids; empty when the database
-// does not exist yet.
+// counting them as done would mix two sets of piles under one case id. Sorted ids.
 struct OtherTargetDone {
   std::vector<std::string> ids;
   std::set<std::string> targets;
 };
-OtherTargetDone other_target_done(const Campaign& c, const RunOptions& opt);
+OtherTargetDone other_target_done(const Campaign& c, const Store& store);
 
-// `rubble run` on a database with such cases: ConfigError (exit 2) saying how to go on (RUBBLE_SIMD set to
-// their target, or --rerun-other-target), unless opt.rerun_other_target, which resets them to pending.
-void other_target_resolve(const Campaign& c, const RunOptions& opt, std::ostream& out);
+// The runner, holding the database: ConfigError (exit 2) on such cases saying how to go on (RUBBLE_SIMD set
+// to their target, or --rerun-other-target), unless opt.rerun_other_target, which resets them to pending.
+void other_target_resolve(const Campaign& c, const RunOptions& opt, Store& store, std::ostream& out);
 
 } // namespace rubble::sweep

@@ -210,7 +210,7 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
   };
   int done = 0;
   std::vector<double> pending_s; // wall seconds of each pending case on threads_per_job threads
-  const auto other = other_target_done(c, opt);
+  const auto other = store ? other_target_done(c, *store) : OtherTargetDone{};
   for (const auto* k : order) {
     const auto it = states.find(k->id);
     const bool other_target = std::binary_search(other.ids.begin(), other.ids.end(), k->id);
@@ -293,6 +293,7 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
   store_.campaign_cases_add(campaign_id, c.text, c.cases);
   run_id_ = store_.run_begin(c.name, host_name(), getpid(), workers_, opt.threads_per_job, backend);
   recover_stale();
+  other_target_resolve(c, opt, store_, std::cerr); // before anything counts as done
   for (const auto& k : c.cases) by_id_[k.id] = &k;
   const auto states = store_.case_statuses(c.name);
   total_ = static_cast<int>(c.cases.size());
@@ -733,9 +734,6 @@ int campaign_run(const Campaign& c, const RunOptions& opt) {
       throw std::runtime_error("--rerun and --rerun-failed work with the local backend only");
     campaign_rerun_prepare(c, opt, std::cerr);
   }
-  if (opt.rerun_other_target && opt.backend == "mpi")
-    throw std::runtime_error("--rerun-other-target works with the local backend only");
-  other_target_resolve(c, opt, std::cerr);
   if (opt.backend == "mpi") return campaign_run_mpi(c, opt);
   return local_run(c, opt);
 }
