@@ -3,6 +3,7 @@
 // analysis/plots/plot_show.py (frames, MP4 via ffmpeg, the mass-loss map, the provenance curves).
 #include "analysis/commands.hpp"
 #include "analysis/figures.hpp"
+#include "analysis/summary.hpp"
 #include "cli/commands.hpp"
 #include "solver/core/version.hpp"
 #include "solver/io/atomic_file.hpp"
@@ -202,14 +203,12 @@ int report_run(const ReportArgs& a) {
   if (analyzed == analysis::exit_error) return analyzed;
   analysis::PlotEnvironment env;
   if (const auto scripts = analysis::plots_dir_find()) env.scripts_dir = *scripts;
-  std::vector<std::string> extra{"--db",
-                                 a.db,
-                                 "--campaign",
-                                 a.campaign,
-                                 "--rubble-version",
-                                 code_version(),
-                                 "--physics-version",
-                                 std::to_string(kPhysicsVersion)};
+  std::vector<std::string> extra{"--db", a.db, "--campaign", a.campaign, "--rubble-version", code_version(),
+                                 "--physics-version", std::to_string(kPhysicsVersion),
+                                 // The study's K and c* beside this campaign's (one place: kPublished).
+                                 "--study", analysis::kPublished.study, "--study-K",
+                                 fmt::format("{:g}", analysis::kPublished.K), "--study-cstar",
+                                 fmt::format("{:g}", analysis::kPublished.cstar)};
   if (!a.compare_with.empty()) {
     analysis::CompareOptions c;
     c.db = a.db;

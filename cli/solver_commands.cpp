@@ -141,8 +141,10 @@ void register_solver_commands(CLI::App& app) {
             "{:.4f}, particle radius {:.3f} m, {} ({} build steps)\n  {}\n",
             pl == &t ? "target" : "projectile", pl->particles.size(), pl->measure.bulk_radius,
             pl->measure.bulk_density, pl->measure.packing_fraction, pl->particles.radius[0],
-            pl->from_cache ? "cached" : fmt::format("built in {:.1f} s", pl->build_seconds), pl->build_steps,
-            pl->cache_file.string());
+            pl->from_file    ? std::string("from the scene's pile_file")
+            : pl->from_cache ? "cached"
+                             : fmt::format("built in {:.1f} s", pl->build_seconds),
+            pl->build_steps, pl->cache_file.string());
       }
     });
   });

@@ -16,6 +16,7 @@ add_library(rubble_solver
   scene/scene_validate.cpp
   scene/scene_physics.cpp
   scene/pile_builder.cpp
+  scene/pile_file.cpp
   scene/size_dist.cpp
   scene/replica.cpp
   scene/scene_setup.cpp

@@ -17,6 +17,7 @@
 #include "solver/io/xdmf.hpp"
 #include "solver/outcome/outcome.hpp"
 #include "solver/scene/pile_builder.hpp"
+#include "solver/scene/pile_file.hpp"
 #include "solver/scene/replica.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_physics.hpp"
@@ -25,6 +26,7 @@
 #include "solver/scene/spin_relax.hpp"
 #include "solver/solve_result.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -130,11 +132,13 @@ ScenePiles run_piles(const SceneParams& s, int threads, const Say& say) {
   ScenePiles piles = scene_piles_obtain(s, threads);
   if (s.replica > 0) pile_rotate(piles.target, replica_rotation(s.seed, s.replica));
   const Pile &target = piles.target, &projectile = piles.projectile;
+  const auto how = [](const Pile& p) {
+    return p.from_file ? "from " + p.cache_file.string() : std::string(p.from_cache ? "cached" : "built");
+  };
   say(fmt::format(
       "piles: target N={} R={:.1f} m phi={:.3f} ({}), projectile N={} R={:.1f} m ({}) in {:.1f} s", s.N_t,
-      target.measure.bulk_radius, target.measure.packing_fraction, target.from_cache ? "cached" : "built",
-      scene_projectile_count(s), projectile.measure.bulk_radius, projectile.from_cache ? "cached" : "built",
-      seconds_since(t0)));
+      target.measure.bulk_radius, target.measure.packing_fraction, how(target), scene_projectile_count(s),
+      projectile.measure.bulk_radius, how(projectile), seconds_since(t0)));
   return piles;
 }
 
@@ -292,7 +296,7 @@ public:
     if (!writer_) return 0.0;
     const auto ts = Clock::now();
     writer_->close();
-    xdmf_snapshots_write(path_, n, frames_);
+    xdmf_snapshots_write(path_, n, frames_, /*has_fragment=*/true); // every frame has its ids (take)
     const double t = seconds_since(ts);
     seconds_ += t;
     return t;
@@ -367,7 +371,7 @@ double run_final_write(const std::filesystem::path& dir, const Simulation& sim, 
                      {"step", sim.step()},
                      {"M_LR_over_M_tot", outcome.M_LR_over_M_tot}};
   particles_write_h5(dir / "final.h5", sim.particles(), attrs, &outcome.in_LR, &outcome.fragment);
-  xdmf_particles_write(dir / "final.h5", sim.particles().size(), true);
+  xdmf_particles_write(dir / "final.h5", sim.particles().size(), true, true);
   const double t_snapshot_close = snapshots.finish(sim.particles().size());
   return seconds_since(t0) - t_snapshot_close;
 }
@@ -385,11 +389,33 @@ ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {
   const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
   ScenePiles piles;
   const ContactLaw law = scene_contact_law(s);
+  // A body from a file (pile_file) is read and its particles checked against the scene's hash: a changed
+  // file is bad input, as a bad key is.
+  const auto from_file = [](const PileFileBody& body) {
+    try {
+      return pile_file_load(body);
+    } catch (const PileFileError& e) {
+      throw ConfigError(fmt::format("scene: key 'pile_file': {}", e.what()));
+    }
+  };
   piles.target =
-      pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads, s.pile_collapse_mu_s, law, s.size_dist}, cache);
+      s.pile_file.target.set()
+          ? from_file(s.pile_file.target)
+          : pile_obtain({n_t, m, r_guess, s.R_t_m, s.seed, threads, s.pile_collapse_mu_s, law, s.size_dist},
+                        cache);
+  if (s.pile_file.projectile.set()) {
+    piles.projectile = from_file(s.pile_file.projectile);
+    return piles;
+  }
   // The projectile's grains are the target's as built: the same mean-volume radius (radius[0] for equal
-  // spheres), mean mass and grain density, radii from its own seed.
-  piles.projectile = pile_obtain({n_p, m, radius_mean_volume(piles.target.particles), 0.0, s.seed + 1000003,
+  // spheres), mean mass and grain density, radii from its own seed. A target from a file gives its own grain
+  // mass (its mean when its grains differ: a cached pile of equal grains gives the mass it was built with).
+  const std::vector<double>& mass_t = piles.target.particles.mass;
+  const bool equal_t = std::all_of(mass_t.begin(), mass_t.end(), [&](double x) { return x == mass_t[0]; });
+  const double m_p = !s.pile_file.target.set() ? m
+                     : equal_t                 ? mass_t[0]
+                                               : piles.target.particles.total_mass() / n_t;
+  piles.projectile = pile_obtain({n_p, m_p, radius_mean_volume(piles.target.particles), 0.0, s.seed + 1000003,
                                   threads, s.pile_collapse_mu_s, law, s.size_dist},
                                  cache);
   return piles;

@@ -131,8 +131,9 @@ nlohmann::json solve_result_document(const RunSetup& u, const Simulation& sim, c
         {"R_t_m", R_t},
         {"R_p_m", projectile.measure.bulk_radius},
         {"r_particle_m", radius_mean_volume(target.particles)},
-        {"m_particle_kg",
-         s.size_dist.equal() ? target.particles.mass[0] : M_t / static_cast<double>(target.particles.size())},
+        {"m_particle_kg", s.size_dist.equal() && !s.pile_file.target.set()
+                              ? target.particles.mass[0]
+                              : M_t / static_cast<double>(target.particles.size())},
         {"density_t_kgm3", target.measure.bulk_density},
         {"packing_fraction_t", target.measure.packing_fraction},
         {"omega_crit_rad_s", physics::omega_crit(M_t, R_t)},

@@ -46,7 +46,8 @@ std::vector<YAML::Node> grid_values(const std::string& key, const YAML::Node& no
     if (!v.IsScalar() && !(mappings && v.IsMap()))
       throw ConfigError(fmt::format("{}: key '{}': list items must be plain values", where(source, v), key));
     SceneParams probe;
-    scene_set(probe, key, v, where(source, v)); // type and range check, message names file:line:key
+    // type and range check, message names file:line:key; a file a value names (pile_file) is read
+    scene_set(probe, key, v, where(source, v), std::filesystem::path(source).parent_path());
   }
   return values;
 }
@@ -320,7 +321,8 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
       Case k;
       k.params = base;
       for (std::size_t i = 0; i < keys.size(); ++i)
-        scene_set(k.params, keys[i], values[i][index[i]], where(source, values[i][index[i]]));
+        scene_set(k.params, keys[i], values[i][index[i]], where(source, values[i][index[i]]),
+                  std::filesystem::path(source).parent_path());
       scene_apply_overrides(k.params, set_list);
       try {
         scene_validate(k.params);

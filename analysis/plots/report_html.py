@@ -1,6 +1,7 @@
 """One self-contained HTML page for a campaign (`rubble report`): figures embedded, fit tables with their
 intervals (the replica bootstrap's, the regression's standard error beside them), the settings, the groups, the runs (state, cost, provenance), the campaign file, the code and physics versions.
 Usage: report_html.py SUMMARY.json REPORT.html --db DB --campaign NAME --rubble-version V --physics-version N
+                      [--study NAME --study-K K --study-cstar C]
 SUMMARY.json is `rubble analyze`'s, its figures beside it. Standard library only (sqlite3, base64, html), so
 the page renders from any browser with nothing else. The database is opened read-only."""
 import argparse
@@ -21,6 +22,10 @@ ap.add_argument("--campaign", required=True)
 ap.add_argument("--rubble-version", default="?")
 ap.add_argument("--physics-version", default="?")
 ap.add_argument("--compare", help="compare.json of `rubble compare` (this campaign as A): adds a section")
+# The published study's values, given by `rubble report` from one place (kPublished, analysis/summary.hpp).
+ap.add_argument("--study", default="the study", help="who published --study-K and --study-cstar")
+ap.add_argument("--study-K", type=float, help="the study's K (its line estimator)")
+ap.add_argument("--study-cstar", type=float, help="the study's c*")
 args = ap.parse_args()
 
 with open(args.summary) as f:
@@ -143,10 +148,15 @@ if spin:
         K, c = spin.get(f"K_{est}", {}), spin.get(f"cstar_{est}", {})
         rows.append([name, ci_text(K), resolved_from(K, 0.0), K.get("n_groups", "&ndash;"),
                      num(K.get("max_deviation"), "{:.3f}"), ci_text(c)])
+    if args.study_K is not None or args.study_cstar is not None:
+        rows.append([f'<span class="study">{esc(args.study)}</span>', num(args.study_K), "&ndash;", "&ndash;",
+                     "&ndash;", num(args.study_cstar)])
     parts.append(table(["estimator", "K [95%]", "K resolved from 0", "groups", "max deviation", "c* [95%]"], rows,
                        "fits"))
-    parts.append("<p>The study: K = 0.3814, c* = 4.83 (docs/method.md lists what its numbers imply). "
-                 "&ldquo;Resolved from 0&rdquo;: whether the interval excludes K = 0 (no spin effect).</p>")
+    study = (f"The last row is the published study's (its line estimator; docs/method.md lists what its numbers "
+             f"imply). " if args.study_K is not None else "")
+    parts.append(f"<p>{study}&ldquo;Resolved from 0&rdquo;: whether the interval excludes K = 0 (no spin "
+                 "effect).</p>")
 
 if summary.get("oblique"):
     parts.append('<h2 id="oblique">Oblique impacts: (&alpha;, A)</h2>')

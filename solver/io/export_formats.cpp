@@ -297,6 +297,7 @@ ExportFrame lammps_data_read(const fs::path& path) {
   Particles& p = f.particles;
   enum class Section { Header, Atoms, Velocities, Other } section = Section::Header;
   std::size_t seen_atoms = 0, seen_vel = 0;
+  std::vector<std::uint8_t> seen_id; // an id given twice would leave another particle unset
   while (std::getline(in, line)) {
     if (const auto hash = line.find('#'); hash != std::string::npos && section != Section::Header)
       line = line.substr(0, hash);
@@ -306,6 +307,7 @@ ExportFrame lammps_data_read(const fs::path& path) {
     if (section == Section::Header && line.find(" atoms") != std::string::npos) {
       n = std::stoull(first);
       p.resize(n);
+      seen_id.assign(n, 0);
       continue;
     }
     if (first == "Atoms") {
@@ -328,6 +330,7 @@ ExportFrame lammps_data_read(const fs::path& path) {
       if (!(ls >> type >> d >> rho >> x >> y >> z) || id < 1 || id > n)
         bad(path, fmt::format("bad Atoms line '{}' (id type diameter density x y z, ids 1 to {})", line, n));
       const std::size_t i = id - 1;
+      if (seen_id[i]++) bad(path, fmt::format("atom id {} given twice in Atoms", id));
       p.radius[i] = 0.5 * d;
       p.mass[i] = rho * 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
       p.body[i] = type - 1;

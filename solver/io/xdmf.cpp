@@ -27,6 +27,9 @@ const Field kConstant[] = {
     {"origin", "origin", "Scalar", "Int", 4},
 };
 const Field kInLR{"in_LR", "in_LR", "Scalar", "UInt", 1};
+// Each particle's fragment (0 the largest remnant, 1 the second, then by mass; docs/outcome.md): final.h5's
+// at the end, each frame's own in a series.
+const Field kFragment{"fragment", "fragment", "Scalar", "Int", 4};
 
 std::string data_item(const std::string& h5_name, const std::string& dataset, std::size_t n, bool vector,
                       const char* number_type, int precision, const char* indent) {
@@ -82,17 +85,19 @@ const char* const kFooter = "  </Domain>\n</Xdmf>\n";
 
 } // namespace
 
-std::string xdmf_particles_text(const std::string& h5_name, std::size_t n, bool has_in_lr) {
+std::string xdmf_particles_text(const std::string& h5_name, std::size_t n, bool has_in_lr,
+                                bool has_fragment) {
   std::string s = kHeader;
   s += "    <Grid Name=\"particles\" GridType=\"Uniform\">\n";
   s += grid_body(h5_name, "", n, "      ", topology(n, "      "));
   if (has_in_lr) s += attribute(h5_name, "", kInLR, n, "      ");
+  if (has_fragment) s += attribute(h5_name, "", kFragment, n, "      ");
   s += "    </Grid>\n";
   return s + kFooter;
 }
 
 std::string xdmf_snapshots_text(const std::string& h5_name, std::size_t n,
-                                const std::vector<XdmfFrame>& frames) {
+                                const std::vector<XdmfFrame>& frames, bool has_fragment) {
   std::string s = kHeader;
   s += "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (std::size_t k = 0; k < frames.size(); ++k) {
@@ -107,22 +112,24 @@ std::string xdmf_snapshots_text(const std::string& h5_name, std::size_t n,
                   "        <xi:include xpointer=\"xpointer(//Grid[@Name=&quot;step_{}&quot;]/Topology)\"/>\n",
                   frames[0].step);
     s += grid_body(h5_name, group, n, "        ", topo);
+    if (has_fragment) s += attribute(h5_name, group, kFragment, n, "        ");
     s += "      </Grid>\n";
   }
   s += "    </Grid>\n";
   return s + kFooter;
 }
 
-void xdmf_particles_write(const std::filesystem::path& h5, std::size_t n, bool has_in_lr) {
+void xdmf_particles_write(const std::filesystem::path& h5, std::size_t n, bool has_in_lr, bool has_fragment) {
   auto path = h5;
   file_write_atomic(path.replace_extension(".xdmf"),
-                    xdmf_particles_text(h5.filename().string(), n, has_in_lr));
+                    xdmf_particles_text(h5.filename().string(), n, has_in_lr, has_fragment));
 }
 
 void xdmf_snapshots_write(const std::filesystem::path& h5, std::size_t n,
-                          const std::vector<XdmfFrame>& frames) {
+                          const std::vector<XdmfFrame>& frames, bool has_fragment) {
   auto path = h5;
-  file_write_atomic(path.replace_extension(".xdmf"), xdmf_snapshots_text(h5.filename().string(), n, frames));
+  file_write_atomic(path.replace_extension(".xdmf"),
+                    xdmf_snapshots_text(h5.filename().string(), n, frames, has_fragment));
 }
 
 } // namespace rubble

@@ -16,15 +16,17 @@ struct XdmfFrame {
 };
 
 // The XDMF text for a particle file of n particles (the layout of particles_write_h5); h5_name is the file
-// name as referenced from the sidecar's folder.
-std::string xdmf_particles_text(const std::string& h5_name, std::size_t n, bool has_in_lr);
-// The XDMF text for a snapshot series: a temporal collection, one grid per frame (1-based as in the file).
+// name as referenced from the sidecar's folder. has_in_lr / has_fragment: the file holds /in_LR / /fragment
+// (listed as the attributes in_LR and fragment).
+std::string xdmf_particles_text(const std::string& h5_name, std::size_t n, bool has_in_lr, bool has_fragment);
+// The XDMF text for a snapshot series: a temporal collection, one grid per frame (1-based as in the file);
+// has_fragment: every frame holds its fragment ids (the attribute fragment, snapshot_NNNNNN/fragment).
 std::string xdmf_snapshots_text(const std::string& h5_name, std::size_t n,
-                                const std::vector<XdmfFrame>& frames);
+                                const std::vector<XdmfFrame>& frames, bool has_fragment);
 
 // Write the sidecar next to h5 (same stem, .xdmf), atomically.
-void xdmf_particles_write(const std::filesystem::path& h5, std::size_t n, bool has_in_lr);
+void xdmf_particles_write(const std::filesystem::path& h5, std::size_t n, bool has_in_lr, bool has_fragment);
 void xdmf_snapshots_write(const std::filesystem::path& h5, std::size_t n,
-                          const std::vector<XdmfFrame>& frames);
+                          const std::vector<XdmfFrame>& frames, bool has_fragment);
 
 } // namespace rubble

@@ -55,6 +55,7 @@ struct Pile {
   std::int64_t build_steps = 0;
   double build_seconds = 0.0;
   bool from_cache = false;
+  bool from_file = false; // taken from a file (scene key pile_file, pile_file.hpp): cache_file is that file
   std::filesystem::path cache_file;
 };
 

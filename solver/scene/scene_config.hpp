@@ -10,6 +10,7 @@
 #include "solver/scene/scene_params.hpp"
 #include "solver/scene/scene_physics.hpp"
 
+#include <filesystem>
 #include <nlohmann/json_fwd.hpp>
 #include <set>
 #include <stdexcept>
@@ -36,9 +37,12 @@ bool scene_key_takes_mapping(const std::string& key);
 // Names of the numerical-knob presets (fast, standard, paper); their values: docs/scene.md.
 const std::vector<std::string>& scene_preset_names();
 
-// Set one key from a YAML scalar (value checked for type and range). `where` is "file:line" for messages.
-// Setting "preset" applies that preset's knobs to p at once.
-void scene_set(SceneParams& p, const std::string& key, const YAML::Node& value, const std::string& where);
+// Set one key from a YAML scalar (value checked for type and range). `where` is "file:line" for messages;
+// `base` is where a relative file path of the value starts (pile_file: the scene file's directory; "" = the
+// working directory). Setting "preset" applies that preset's knobs to p at once. The key is recorded in
+// p.keys_given; with a body from a file (pile_file) the keys it determines are then checked and derived.
+void scene_set(SceneParams& p, const std::string& key, const YAML::Node& value, const std::string& where,
+               const std::filesystem::path& base = {});
 
 // Apply a YAML mapping of scene keys onto p (a preset key is applied first). source names the file.
 void scene_apply(SceneParams& p, const YAML::Node& map, const std::string& source);

@@ -114,6 +114,14 @@ nlohmann::json scene_identity_json(const nlohmann::json& scene) {
     case KeyIdentity::ContactLaw:
       if (!coulomb) out[key] = value;
       break;
+    case KeyIdentity::PileFile:
+      if (value.is_object()) {
+        nlohmann::json hashes = nlohmann::json::object();
+        for (const char* h : {"target_xxh3", "projectile_xxh3"})
+          if (value.contains(h)) hashes[h] = value[h];
+        if (!hashes.empty()) out[key] = hashes;
+      }
+      break;
     case KeyIdentity::NotPhysics:
       break;
     }

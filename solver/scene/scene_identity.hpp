@@ -17,7 +17,9 @@ enum class KeyIdentity {
   LegacyDefault,    // at its default, hashed as the value it replaced (KeyIdentityInfo::legacy_default)
   SpinRelax,        // hashed only when the target relaxes while spinning (spin_relax_tdyn > 0, finite P)
   ContactLaw,       // left out when the three law keys make the Coulomb law: physics version 2's, bit for bit
-  NotPhysics,       // never hashed: how the run is watched and written (frames, history, cache, preset name)
+  PileFile,   // pile_file: left out when no body comes from a file; else hashed as the particles' hashes
+              // only (target_xxh3, projectile_xxh3), never the paths
+  NotPhysics, // never hashed: how the run is watched and written (frames, history, cache, preset name)
 };
 
 struct KeyIdentityInfo {

@@ -3,6 +3,7 @@
 #include "solver/contact/material.hpp"
 #include "solver/core/version.hpp"
 #include "solver/scene/pile_builder.hpp"
+#include "solver/scene/pile_file.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "solver/scene/scene_identity.hpp"
 #include "solver/scene/scene_values.hpp"
@@ -54,6 +55,8 @@ struct KeyDef {
   std::function<nlohmann::json(const SceneParams&)> to_json;
   std::function<std::string(const SceneParams&)> to_yaml;
   KeyIdentityInfo identity = {}; // how it enters case ids (scene_identity.hpp); default_value filled in below
+  // A key whose value names files (pile_file): set relative to the directory of the scene that gives it.
+  std::function<void(SceneParams&, const YAML::Node&, const std::filesystem::path&)> set_in = {};
 };
 
 // The key with its identity (scene_identity.hpp).
@@ -133,7 +136,6 @@ KeyDef key_bool(const char* name, bool SceneParams::*m) {
           [=](const SceneParams& p) { return std::string(p.*m ? "true" : "false"); }};
 }
 
-// JSON string syntax is valid YAML double-quoted syntax, so it serves as the YAML escaper.
 std::string yaml_quote(const std::string& s) {
   return nlohmann::json(s).dump();
 }
@@ -213,6 +215,129 @@ std::string size_dist_yaml(const SizeDist& d) {
   return out + "}";
 }
 
+// pile_file: a path (the target) or a mapping {target: PATH, projectile: PATH}; a relative path is taken from
+// the directory of the scene (or campaign) file, from the working directory for --set. Each file is read
+// here (pile_file_inspect): a missing, unreadable or unusable one is refused at the key's line. The hashes
+// target_xxh3 / projectile_xxh3, which scene_to_yaml and scene_to_json write beside the paths, pin the
+// particles instead: the file is then read by the run, which refuses it if its particles changed.
+PileFiles pile_file_parse(const YAML::Node& n, const std::filesystem::path& base) {
+  PileFiles f;
+  if (!n.IsDefined() || n.IsNull()) return f;
+  const auto path_of = [&](const YAML::Node& v, const std::string& field) {
+    if (!v.IsScalar() || v.Scalar().empty())
+      throw ValueError{"field '" + field + "': expected a file path, got " + node_describe(v)};
+    const std::filesystem::path given = v.Scalar();
+    return given.is_absolute() ? given : base.empty() ? given : base / given;
+  };
+  const auto body_read = [&](PileFileBody& body, const char* which, const YAML::Node& v,
+                             const YAML::Node& hash) {
+    const std::filesystem::path path = path_of(v, which);
+    if (hash.IsDefined() && !hash.IsNull()) {
+      const std::string h = hash.IsScalar() ? hash.Scalar() : "";
+      if (h.size() != 16 || h.find_first_not_of("0123456789abcdef") != std::string::npos)
+        throw ValueError{fmt::format("field '{}_xxh3': expected 16 lower-case hex digits, got {}", which,
+                                     node_describe(hash))};
+      std::error_code ec;
+      const auto abs = std::filesystem::absolute(path, ec).lexically_normal();
+      body.path = (ec ? path : abs).string();
+      body.xxh3 = h;
+      return;
+    }
+    try {
+      body = pile_file_inspect(path);
+    } catch (const PileFileError& e) {
+      throw ValueError{fmt::format("{} file {}", which, e.what())};
+    }
+  };
+  if (n.IsScalar()) {
+    if (n.Scalar().empty()) return f;
+    body_read(f.target, "target", n, YAML::Node());
+    return f;
+  }
+  if (!n.IsMap())
+    throw ValueError{"expected a file path (the target) or a mapping {target: PATH, projectile: PATH}, got " +
+                     node_describe(n)};
+  const std::vector<std::string> fields = {"target", "projectile", "target_xxh3", "projectile_xxh3"};
+  std::set<std::string> seen;
+  for (const auto& kv : n) {
+    const std::string field = kv.first.IsScalar() ? kv.first.Scalar() : node_describe(kv.first);
+    if (!seen.insert(field).second) throw ValueError{"field '" + excerpt(field) + "' given twice"};
+    if (std::find(fields.begin(), fields.end(), field) == fields.end()) {
+      const std::string near = text_suggest(field, fields);
+      throw ValueError{"unknown field '" + excerpt(field) + "'" +
+                       (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                       "; fields: target, projectile"};
+    }
+  }
+  for (const char* which : {"target", "projectile"}) {
+    const YAML::Node hash = n[std::string(which) + "_xxh3"];
+    if (!n[which]) {
+      if (hash.IsDefined()) throw ValueError{fmt::format("field '{}_xxh3' without '{}'", which, which)};
+      continue;
+    }
+    body_read(std::string(which) == "target" ? f.target : f.projectile, which, n[which], hash);
+  }
+  return f;
+}
+
+nlohmann::json pile_file_json(const PileFiles& f) {
+  if (!f.any()) return nullptr;
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [which, body] : {std::pair{"target", &f.target}, std::pair{"projectile", &f.projectile}})
+    if (body->set()) {
+      j[which] = body->path;
+      j[std::string(which) + "_xxh3"] = body->xxh3;
+    }
+  return j;
+}
+
+std::string pile_file_yaml(const PileFiles& f) {
+  if (!f.any()) return "null";
+  std::string out;
+  for (const auto& [which, body] : {std::pair{"target", &f.target}, std::pair{"projectile", &f.projectile}})
+    if (body->set())
+      out += fmt::format("{}{}: {}, {}_xxh3: {}", out.empty() ? "" : ", ", which, yaml_quote(body->path),
+                         which, body->xxh3);
+  return "{" + out + "}";
+}
+
+// A body read from a file determines the keys that describe it: the target N_t, R_t_m, density_kgm3 and
+// packing_fraction, the projectile N_p. A key not given takes the file's value; one given with another value
+// is refused (naming both keys and the file). With both bodies from files, size_dist and pile_collapse_mu_s
+// shape nothing and are refused unless at their defaults. Bodies pinned by a hash (n = 0) are left as given.
+void pile_file_apply(SceneParams& p) {
+  const PileFileBody &t = p.pile_file.target, &q = p.pile_file.projectile;
+  const auto given = [&](const char* key) { return p.keys_given.count(key) > 0; };
+  const auto derive = [&](const char* key, auto& value, auto file_value, const PileFileBody& body,
+                          const char* which) {
+    if (given(key) && value != file_value)
+      throw ValueError{fmt::format(
+          "{} = {} is given, but pile_file's {} {} gives {}: a body from a file takes {} from it; remove {}",
+          key, value, which, body.path, file_value,
+          std::string(which) == "target" ? "N_t, R_t_m, density_kgm3 and packing_fraction" : "N_p", key)};
+    value = file_value;
+  };
+  if (t.n > 0) {
+    if (!(t.packing_fraction > 0 && t.packing_fraction <= 0.74))
+      throw ValueError{
+          fmt::format("pile_file's target {}: its packing fraction {:.4g} (particle volume over the "
+                      "bulk sphere's) is outside packing_fraction's range (0, 0.74]",
+                      t.path, t.packing_fraction)};
+    derive("N_t", p.N_t, t.n, t, "target");
+    derive("R_t_m", p.R_t_m, t.bulk_radius_m, t, "target");
+    derive("density_kgm3", p.density_kgm3, t.bulk_density_kgm3, t, "target");
+    derive("packing_fraction", p.packing_fraction, t.packing_fraction, t, "target");
+  }
+  if (q.n > 0) derive("N_p", p.N_p, q.n, q, "projectile");
+  if (t.set() && q.set()) {
+    if (given("size_dist") && !p.size_dist.equal())
+      throw ValueError{"size_dist shapes only built bodies, and pile_file gives both: remove size_dist"};
+    if (given("pile_collapse_mu_s") && p.pile_collapse_mu_s != kCollapseFriction)
+      throw ValueError{
+          "pile_collapse_mu_s shapes only built bodies, and pile_file gives both: remove pile_collapse_mu_s"};
+  }
+}
+
 const char* gravity_name(GravityMethod g) {
   switch (g) {
   case GravityMethod::Direct:
@@ -269,6 +394,16 @@ const std::vector<KeyDef>& key_table() {
               [](const SceneParams& p) { return size_dist_json(p.size_dist); },
               [](const SceneParams& p) { return size_dist_yaml(p.size_dist); }},
              KeyIdentity::OmittedAtDefault));
+    {
+      KeyDef pile_file{"pile_file",
+                       [](SceneParams& p, const YAML::Node& n) { p.pile_file = pile_file_parse(n, {}); },
+                       [](const SceneParams& p) { return pile_file_json(p.pile_file); },
+                       [](const SceneParams& p) { return pile_file_yaml(p.pile_file); }};
+      pile_file.set_in = [](SceneParams& p, const YAML::Node& n, const std::filesystem::path& base) {
+        p.pile_file = pile_file_parse(n, base);
+      };
+      t.push_back(with(pile_file, KeyIdentity::PileFile));
+    }
     t.push_back(axis({"seed", [](SceneParams& p, const YAML::Node& n) { p.seed = node_unsigned(n); },
                       [](const SceneParams& p) { return nlohmann::json(p.seed); },
                       [](const SceneParams& p) { return std::to_string(p.seed); }}));
@@ -408,6 +543,7 @@ struct Entry {
   std::string key;
   YAML::Node value;
   std::string where;
+  std::filesystem::path base = {}; // relative file paths start here ("" = the working directory)
 };
 
 std::string mark_where(const std::string& source, const YAML::Mark& mark) {
@@ -431,7 +567,7 @@ std::vector<Entry> entries_from_map(const YAML::Node& map, const std::string& so
     if (!inserted)
       throw ConfigError(where + ": key '" + key + "' given twice (first on line " +
                         std::to_string(it->second) + ")");
-    entries.push_back({key, kv.second, where});
+    entries.push_back({key, kv.second, where, std::filesystem::path(source).parent_path()});
   }
   return entries;
 }
@@ -470,7 +606,7 @@ void entries_apply(SceneParams& p, const std::vector<Entry>& entries) {
     if (e.key == "preset") preset = &e;
   if (preset) scene_set(p, preset->key, preset->value, preset->where);
   for (const auto& e : entries)
-    if (e.key != "preset") scene_set(p, e.key, e.value, e.where);
+    if (e.key != "preset") scene_set(p, e.key, e.value, e.where, e.base);
 }
 
 } // namespace
@@ -485,7 +621,7 @@ const std::vector<std::string>& scene_keys() {
 }
 
 bool scene_key_takes_mapping(const std::string& key) {
-  return key == "size_dist";
+  return key == "size_dist" || key == "pile_file";
 }
 
 const KeyIdentityInfo* scene_key_identity(const std::string& key) {
@@ -502,7 +638,8 @@ const std::vector<std::string>& scene_preset_names() {
   return names;
 }
 
-void scene_set(SceneParams& p, const std::string& key, const YAML::Node& value, const std::string& where) {
+void scene_set(SceneParams& p, const std::string& key, const YAML::Node& value, const std::string& where,
+               const std::filesystem::path& base) {
   const KeyDef* def = key_find(key);
   if (!def) throw key_unknown(where, key);
   // An explicit YAML tag (!!float 50, !!str 0) would decide the type over the key's own rule: refused. Plain
@@ -511,7 +648,12 @@ void scene_set(SceneParams& p, const std::string& key, const YAML::Node& value, 
     throw ConfigError(where + ": key '" + key + "': YAML tags are not accepted (" + tag.substr(0, 64) +
                       "): write the value plainly");
   try {
-    def->set(p, value);
+    if (def->set_in)
+      def->set_in(p, value, base);
+    else
+      def->set(p, value);
+    if (key != "pile_file" && key != "preset") p.keys_given.insert(key);
+    if (p.pile_file.any()) pile_file_apply(p);
   } catch (const ValueError& e) {
     throw ConfigError(where + ": key '" + key + "': " + e.reason);
   }

@@ -7,11 +7,31 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <set>
 #include <string>
 
 namespace rubble {
 
 enum class GravityMethod { Auto, Direct, Tree };
+
+// One body taken from a file (scene key pile_file; solver/scene/pile_file.hpp) instead of built.
+struct PileFileBody {
+  PileFileBody() =
+      default; // not an aggregate: GCC 12 warns of SceneParams{}'s strings otherwise (a false alarm)
+  std::string path = ""; // absolute; "" = the body is built
+  std::string xxh3 = ""; // 16 hex digits: XXH3-64 of the particles the file gives (what the case id hashes)
+  // What the file gives, when it was read as the scene was parsed (n = 0 when the scene came with the hash,
+  // as a written case scene does: the run reads the file and checks the hash).
+  int n = 0;
+  double bulk_radius_m = 0, bulk_density_kgm3 = 0, packing_fraction = 0;
+  bool set() const { return !path.empty(); }
+  bool operator==(const PileFileBody&) const = default;
+};
+struct PileFiles {
+  PileFileBody target, projectile;
+  bool any() const { return target.set() || projectile.set(); }
+  bool operator==(const PileFiles&) const = default;
+};
 
 struct SceneParams {
   // Collision (METHOD 5)
@@ -30,6 +50,9 @@ struct SceneParams {
   SizeDist size_dist = {};       // particle radii of both bodies (size_dist.hpp); default equal spheres
   std::uint64_t seed = 1;        // target pile seed; the projectile uses seed + 1000003
   int replica = 0;               // > 0: the target pile turned by a random rotation from (seed, replica)
+  // Bodies taken from files: the target's N_t, R_t_m, density_kgm3 and packing_fraction, the projectile's
+  // N_p are then the file's (docs/scene.md, "Bodies from files").
+  PileFiles pile_file = {};
 
   // Material (METHOD 2): the study's defaults
   double eps_n = 0.8;
@@ -93,6 +116,10 @@ struct SceneParams {
   int snapshot_frames = 100;   // with snapshot_every = 0: about this many frames over t_end; 0 = none
   std::string pile_cache = ""; // directory of cached piles; "" = $RUBBLE_PILE_CACHE or ~/.cache/rubble/piles
   std::string preset = "";     // named knob set applied before the other keys (docs/scene.md)
+
+  // The keys set by scene_set so far (not a scene key): a key given explicitly that a pile_file body
+  // determines is refused when it differs from the file's value, one left unset takes the file's.
+  std::set<std::string> keys_given = {};
 };
 
 } // namespace rubble

@@ -29,6 +29,9 @@ def test_report_written():
     assert "http://" not in text.replace("http://www.w3.org", "") and 'src="data:image/png;base64,' in text
     for needle in ("Q*<sub>RD</sub> per group", "Runs", "Campaign file", "name: tiny2u", "physics version"):
         assert needle in text, needle
+    # The study's K and c* beside this campaign's (rubble report passes kPublished's).
+    assert re.search(r'<tr><td><span class="study">Ballouz et al\. 2014[^<]*</span></td><td>0\.3814</td>'
+                     r'(<td>&ndash;</td>){3}<td>4\.83</td></tr>', text), text.split('id="spin"')[-1][:2000]
 
 
 def test_intervals_and_settings():
@@ -73,6 +76,9 @@ def test_browser():
     assert int(attrs["images"]) >= 3 and attrs["images"] == attrs["images-loaded"], attrs
     assert int(attrs["tables"]) >= 4, attrs
     assert p.stdout.count('<span class="state done">done</span>') == 2  # the campaign's runs
+    # The study's K in the rendered page, beside this campaign's.
+    study = re.search(r'<span class="study">Ballouz[^<]*</span></td><td>([^<]*)</td>', p.stdout)
+    assert study and study.group(1) == "0.3814", p.stdout.split('id="spin"')[-1][:2000]
     assert os.path.exists(png), p.stderr[-2000:]
     import matplotlib.image as mpimg
     import numpy as np

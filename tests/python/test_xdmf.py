@@ -19,6 +19,7 @@ def test_final():
         assert np.array_equal(mesh.point_data["mass_kg"], h5["mass"][()])
         assert np.array_equal(mesh.point_data["velocity_mps"], h5["velocity"][()])
         assert np.array_equal(mesh.point_data["in_LR"], h5["in_LR"][()])
+        assert np.array_equal(mesh.point_data["fragment"], h5["fragment"][()])
         n = h5["position"].shape[0]
     assert mesh.cells[0].type == "vertex" and len(mesh.cells[0].data) == n
 
@@ -37,6 +38,7 @@ def test_series():
             assert np.array_equal(data["position_m"], g["position"][()])
             assert np.array_equal(data["spin_radps"], g["spin"][()])
             assert np.array_equal(data["body"], h5["body"][()])
+            assert np.array_equal(data["fragment"], g["fragment"][()])
 
 
 main([test_final, test_series])

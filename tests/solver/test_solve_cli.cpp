@@ -7,8 +7,10 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -258,6 +260,61 @@ TEST(SolveCli, SnapshotFramesCarryFragmentIds) {
   ASSERT_EQ(mid.fragment.size(), p.size());
   EXPECT_EQ(mid.fragment, rubble::outcome_compute(p, origins).fragment);
   EXPECT_GE(result_of(first)["timing"]["snapshot_fragments_s"].get<double>(), 0.0);
+}
+
+// The datasets the XDMF sidecar's attribute `name` points to ("FILE:/DATASET" of each grid), in order.
+std::vector<std::string> xdmf_datasets(const fs::path& xdmf, const std::string& name) {
+  std::ifstream in(xdmf);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> out;
+  const std::string open = "<Attribute Name=\"" + name + "\"";
+  for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+    const std::size_t item = text.find("Format=\"HDF\">", at);
+    const std::size_t begin = text.find('>', item) + 1, end = text.find("</DataItem>", begin);
+    out.push_back(text.substr(begin, end - begin));
+  }
+  return out;
+}
+
+// A dataset reference "FILE:/PATH" names an int32 dataset of n rows in FILE beside the sidecar.
+void expect_dataset(const fs::path& dir, const std::string& ref, hsize_t n) {
+  const std::size_t colon = ref.find(":/");
+  ASSERT_NE(colon, std::string::npos) << ref;
+  const hid_t f = H5Fopen((dir / ref.substr(0, colon)).c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << ref;
+  const std::string path = ref.substr(colon + 1);
+  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  EXPECT_GE(d, 0) << ref;
+  if (d >= 0) {
+    const hid_t space = H5Dget_space(d), type = H5Dget_type(d);
+    hsize_t dims[2] = {0, 0};
+    EXPECT_EQ(H5Sget_simple_extent_dims(space, dims, nullptr), 1) << ref;
+    EXPECT_EQ(dims[0], n) << ref;
+    EXPECT_EQ(H5Tget_class(type), H5T_INTEGER) << ref;
+    EXPECT_EQ(H5Tget_size(type), 4u) << ref; // the sidecar says Int, Precision 4
+    H5Tclose(type);
+    H5Sclose(space);
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+}
+
+TEST(SolveCli, XdmfSidecarsListTheFragmentId) {
+  const fs::path out = scratch("xdmf");
+  ASSERT_EQ(rubble("solve " + kTiny + cache_opt() + " --threads 1 --quiet --out " + out.string()).code, 0);
+  const std::vector<std::string> final_refs = xdmf_datasets(out / "final.xdmf", "fragment");
+  ASSERT_EQ(final_refs.size(), 1u);
+  EXPECT_EQ(final_refs[0], "final.h5:/fragment");
+  expect_dataset(out, final_refs[0], 55);
+  // One per frame, each the frame's own.
+  const std::vector<std::string> frame_refs = xdmf_datasets(out / "snapshots.xdmf", "fragment");
+  const std::size_t frames = rubble::snapshots_count_h5(out / "snapshots.h5");
+  ASSERT_EQ(frame_refs.size(), frames);
+  ASSERT_GE(frames, 2u);
+  for (std::size_t k = 0; k < frames; ++k) {
+    EXPECT_EQ(frame_refs[k], "snapshots.h5:/" + fmt::format("snapshot_{:06d}", k + 1) + "/fragment");
+    expect_dataset(out, frame_refs[k], 55);
+  }
 }
 
 } // namespace

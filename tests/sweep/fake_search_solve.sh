@@ -19,7 +19,7 @@ scene=$(awk -F': ' '
       for (i = 1; i <= nf; i++) { split(f[i], kv, ": "); x = kv[2]; if (x !~ /^[-+0-9.eE]+$/) x = "\"" x "\""
         v = v (i > 1 ? ", " : "") "\"" kv[1] "\": " x }
       v = v "}" }
-    else if (v !~ /^"/ && v !~ /^(true|false|[-+0-9.eE]+)$/) v = "\"" v "\""
+    else if (v !~ /^"/ && v !~ /^(true|false|null|[-+0-9.eE]+)$/) v = "\"" v "\""
     printf "%s\"%s\": %s", (n++ ? ", " : ""), k, v }' "$yaml")
 m=$(awk -v v="$v" -v P="$P" -v k="${k:-0}" 'BEGIN {
   vs = (P == "inf" || P == ".inf") ? 8 : 7

@@ -14,7 +14,8 @@ yaml=$2
 out=$6
 v=$(sed -n 's/^v_imp_mps: *//p' "$yaml")
 b=$(sed -n 's/^b: *//p' "$yaml")
-# The resolved scene as JSON, as the real solver echoes it (the runner checks it against the case).
+# The resolved scene as JSON, as the real solver echoes it (the runner checks it against the case); null
+# (pile_file without a file) stays null.
 scene=$(awk -F': ' '
   /^#/ || NF < 2 { next }
   { k = $1; v = substr($0, length($1) + 3)
@@ -25,7 +26,7 @@ scene=$(awk -F': ' '
       for (i = 1; i <= nf; i++) { split(f[i], kv, ": "); x = kv[2]; if (x !~ /^[-+0-9.eE]+$/) x = "\"" x "\""
         v = v (i > 1 ? ", " : "") "\"" kv[1] "\": " x }
       v = v "}" }
-    else if (v !~ /^"/ && v !~ /^(true|false|[-+0-9.eE]+)$/) v = "\"" v "\""
+    else if (v !~ /^"/ && v !~ /^(true|false|null|[-+0-9.eE]+)$/) v = "\"" v "\""
     printf "%s\"%s\": %s", (n++ ? ", " : ""), k, v }' "$yaml")
 echo "fake solve of $yaml (v_imp_mps=$v, attempt ${RUBBLE_SWEEP_ATTEMPT:-?}): $*"
 case "$v" in

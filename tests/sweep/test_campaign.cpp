@@ -4,10 +4,13 @@
 #include "sweep/campaign.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
 #include <map>
 #include <set>
 #include <tuple>
+#include <unistd.h>
 
 using namespace rubble;
 using namespace rubble::sweep;
@@ -518,4 +521,43 @@ TEST(Campaign, SetErrorsNameTheItem) {
             std::string::npos);
   EXPECT_NE(error_of("name: s\nset: N_t=5\ngrid: [{v_imp_mps: 5}]\n").find("expected a list"),
             std::string::npos);
+}
+
+TEST(Campaign, PileFileGridReadsEachFileFromTheCampaignsFolder) {
+  // Two small piles (a cube of 8 touching grains, and a looser one) as LAMMPS data files beside the campaign
+  // file: a grid over them gives one case per pile, N_t from each file, and ids of their particles.
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("rubble-campaign-pile-file-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "piles");
+  const auto cube = [&](const std::string& name, double spacing) {
+    std::ofstream out(dir / "piles" / name);
+    out << "cube\n\n8 atoms\n1 atom types\n\nAtoms # sphere\n\n";
+    for (int i = 0; i < 8; ++i)
+      out << i + 1 << " 1 2 2000 " << spacing * (i & 1) << " " << spacing * ((i >> 1) & 1) << " "
+          << spacing * (i >> 2) << "\n";
+  };
+  cube("a.data", 2.0);
+  cube("b.data", 2.5);
+  const std::string source = (dir / "c.yaml").string();
+  const Campaign c = campaign_parse("name: files\ndefaults: {N_p: 1, t_end_tdyn: 0.2}\ngrid:\n"
+                                    "  - {pile_file: [piles/a.data, {target: piles/b.data}], v_imp_mps: 6}\n",
+                                    source);
+  ASSERT_EQ(c.cases.size(), 2u);
+  EXPECT_NE(c.cases[0].id, c.cases[1].id);
+  for (const auto& k : c.cases) {
+    EXPECT_EQ(k.params.N_t, 8);
+    EXPECT_TRUE(k.scene["pile_file"].contains("target_xxh3"));
+  }
+  EXPECT_EQ(c.cases[0].params.pile_file.target.path, (dir / "piles" / "a.data").string());
+  EXPECT_GT(c.cases[1].params.R_t_m, c.cases[0].params.R_t_m); // the looser cube is the larger body
+  // A defaults key the file decides, given another value, is refused naming the grid's file and line.
+  try {
+    campaign_parse("name: files\ndefaults: {N_p: 1, N_t: 9}\ngrid:\n  - {pile_file: piles/a.data}\n", source);
+    ADD_FAILURE() << "N_t: 9 beside an 8-grain pile_file was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(source + ":4: key 'pile_file': N_t = 9 is given"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
 }
