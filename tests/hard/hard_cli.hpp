@@ -97,7 +97,8 @@ inline SolveRun solve_cli(const fs::path& dir, const std::vector<std::string>& s
 
 // Every number in the document is finite. nlohmann::json writes NaN and inf as null, so a null is a
 // non-finite value unless the schema allows it (docs/result.md: LR_spin_period_h and a fragment's
-// spin_period_h null = not rotating; the scene's k_n and dt_s null = auto). Strings ("inf" for no spin) are
+// spin_period_h null = not rotating; the scene's k_n and dt_s null = auto,
+// pile_file null = no body from a file). Strings ("inf" for no spin) are
 // not numbers.
 inline void json_nonfinite_collect(const nlohmann::json& j, const std::string& path,
                                    std::vector<std::string>& bad) {
@@ -107,7 +108,7 @@ inline void json_nonfinite_collect(const nlohmann::json& j, const std::string& p
   const bool fragment_spin =
       path.find(".outcome.fragments[") != std::string::npos && ends_with(".spin_period_h");
   if (j.is_null() && !ends_with(".LR_spin_period_h") && !fragment_spin && !ends_with(".scene.k_n") &&
-      !ends_with(".scene.dt_s"))
+      !ends_with(".scene.dt_s") && !ends_with(".scene.pile_file"))
     bad.push_back(path + " (null)");
   else if (j.is_object())
     for (const auto& [k, v] : j.items()) json_nonfinite_collect(v, path + "." + k, bad);
