@@ -547,7 +547,7 @@ TEST(Campaign, PileFileGridReadsEachFileFromTheCampaignsFolder) {
   EXPECT_NE(c.cases[0].id, c.cases[1].id);
   for (const auto& k : c.cases) {
     EXPECT_EQ(k.params.N_t, 8);
-    EXPECT_TRUE(k.scene["pile_file"].contains("target_xxh3"));
+    EXPECT_TRUE(k.scene()["pile_file"].contains("target_xxh3"));
   }
   EXPECT_EQ(c.cases[0].params.pile_file.target.path, (dir / "piles" / "a.data").string());
   EXPECT_GT(c.cases[1].params.R_t_m, c.cases[0].params.R_t_m); // the looser cube is the larger body
