@@ -221,7 +221,15 @@ std::int64_t run_loop_start(Simulation& sim, SolveLoopState& loop, const ScenePa
   if (opt.resume && std::filesystem::exists(checkpoint_path)) {
     try {
       RunCheckpoint c = checkpoint_read(checkpoint_path);
-      if (c.scene_key != scene_key) {
+      const auto id_of = [](const std::string& key) { return key.substr(0, key.find('@')); };
+      if (c.scene_key != scene_key && id_of(c.scene_key) == id_of(scene_key)) {
+        // Another target's state continues another target's pile: the result would be neither's.
+        const auto at = c.scene_key.find('@');
+        say(fmt::format("warning: {} was written on SIMD target {}, this machine runs {}: its state is of "
+                        "another target's pile; starting from step 0 (RUBBLE_SIMD={} resumes it)",
+                        checkpoint_path.string(), at == std::string::npos ? "?" : c.scene_key.substr(at + 1),
+                        simd::target_name(), at == std::string::npos ? "?" : c.scene_key.substr(at + 1)));
+      } else if (c.scene_key != scene_key) {
         say(fmt::format("warning: {} is of another scene ({} vs {}); starting from step 0",
                         checkpoint_path.string(), c.scene_key, scene_key));
       } else {
@@ -379,7 +387,7 @@ double run_final_write(const std::filesystem::path& dir, const Simulation& sim, 
 } // namespace
 
 std::string checkpoint_scene_key(const SceneParams& params) {
-  return scene_case_id(scene_to_json(params));
+  return scene_case_id(scene_to_json(params)) + "@" + simd::target_name();
 }
 
 ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {

@@ -35,8 +35,8 @@ struct SolveOptions {
 // The opening of the warning of a run that ended before the bodies first touched (expect_contact: false).
 inline constexpr const char* kNoCollisionWarning = "no collision: ";
 
-// Identity of a scene for checkpoints: its case id (scene_case_id), so a checkpoint resumes only its own
-// case.
+// Identity of a scene for checkpoints: its case id (scene_case_id) and the SIMD target (`ID@AVX3`), so a
+// checkpoint resumes only its own case on the target that built its pile (docs/sweep.md, "SIMD targets").
 std::string checkpoint_scene_key(const SceneParams& params);
 
 // The scene's target and projectile piles (METHOD 1: equal particles, the projectile's radius and mass those

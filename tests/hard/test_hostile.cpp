@@ -2,6 +2,7 @@
 // refusal is exit 2 with a bounded message naming the key, before anything large is allocated; checkpoints
 // resume bit-identically; a failed run keeps what it wrote.
 #include "hard_cli.hpp"
+#include "solver/core/simd_target.hpp"
 #include "solver/core/version.hpp"
 
 #include <algorithm>
@@ -188,6 +189,22 @@ TEST(Hostile, CheckpointedRunResumesBitIdentically) {
   const auto mismatch = rubble_cli(args + " --set seed=4 --resume", dir / "parts4.log");
   EXPECT_EQ(mismatch.rc, 0) << mismatch.log;
   EXPECT_NE(mismatch.log.find("is of another scene"), std::string::npos) << mismatch.log;
+
+  // A checkpoint written on another SIMD target holds another target's pile (issue 26, N3-B2: resumed, it
+  // gave that pile's outcome under this target's name): not resumed from, said so.
+  const auto targets = rubble::simd::targets_available();
+  if (targets.size() >= 2) {
+    const std::string other_target = targets[1]; // [0] is the CPU's best: the one these runs use
+    const auto theirs =
+        rubble_cli(args + " --halt-after-checkpoints 1", dir / "parts5.log", "RUBBLE_SIMD=" + other_target);
+    ASSERT_EQ(theirs.rc, 75) << theirs.log;
+    const auto ours = rubble_cli(args + " --resume", dir / "parts6.log");
+    EXPECT_EQ(ours.rc, 0) << ours.log;
+    EXPECT_NE(ours.log.find("was written on SIMD target " + other_target), std::string::npos) << ours.log;
+    EXPECT_EQ(ours.log.find("resumed from"), std::string::npos) << ours.log;
+    const auto r3 = nlohmann::json::parse(file_read(dir / "parts" / "result.json"));
+    EXPECT_EQ(r3["outcome"], whole.result["outcome"]); // this target's own run, from step 0
+  }
 }
 
 TEST(Hostile, SigtermDuringTheRunSavesACheckpoint) {

@@ -1,4 +1,5 @@
 // Campaign files: expansion, de-duplication, case identity, cost model, error messages.
+#include "solver/core/simd_target.hpp"
 #include "solver/scene/scene_identity.hpp"
 #include "solver/solve.hpp"
 #include "sweep/campaign.hpp"
@@ -250,7 +251,7 @@ TEST(Campaign, IdentityComesFromTheKeyTable) {
   SceneParams p;
   const auto id = case_id_compute(scene_to_json(p));
   const auto checkpoint = checkpoint_scene_key(p);
-  EXPECT_EQ(checkpoint, id);
+  EXPECT_EQ(checkpoint, id + "@" + simd::target_name()); // a checkpoint resumes on its own target only
   p.snapshot_frames = 7;
   p.outcome_every_tdyn = 0.2;
   p.pile_cache = "/elsewhere";
