@@ -81,25 +81,32 @@ OtherTargetDone other_target_done(const Campaign& c, const Store& store) {
   return o;
 }
 
+ConfigError other_target_error(const RunOptions& opt, const std::string& campaign, std::size_t n,
+                               const std::set<std::string>& targets) {
+  // RUBBLE_SIMD names a target this CPU runs, and an unset RUBBLE_SIMD gives the CPU's best: the advice is
+  // to name their target if it is one of those, else to solve the cases again.
+  const auto available = simd::targets_available();
+  const bool runnable = targets.size() == 1 &&
+                        std::find(available.begin(), available.end(), *targets.begin()) != available.end();
+  const bool best = runnable && *targets.begin() == available.front();
+  const std::string advice =
+      best       ? fmt::format("Unset RUBBLE_SIMD (this CPU's best is {}) to go on with their target, or ",
+                               *targets.begin())
+      : runnable ? fmt::format("Run with RUBBLE_SIMD={} to go on with their target, or ", *targets.begin())
+                 : std::string("This CPU cannot run their target (or they are several): ");
+  return ConfigError(fmt::format(
+      "{}: {} done case(s) of campaign '{}' ran on SIMD target {} and this run uses {}: their piles and "
+      "rounding differ from the ones built here, so counting them as done would mix two sets of piles under "
+      "one case id (docs/sweep.md, \"SIMD targets\"). {}add --rerun-other-target to solve them again here "
+      "(their results are replaced)",
+      opt.db.string(), n, campaign, fmt::join(targets, ", "), simd::target_name(), advice));
+}
+
 void other_target_resolve(const Campaign& c, const RunOptions& opt, Store& store, std::ostream& out) {
   const auto o = other_target_done(c, store);
   if (o.ids.empty()) return;
   const std::string here = simd::target_name();
-  if (!opt.rerun_other_target) {
-    const auto available = simd::targets_available();
-    std::vector<std::string> runnable;
-    for (const auto& t : o.targets)
-      if (std::find(available.begin(), available.end(), t) != available.end()) runnable.push_back(t);
-    throw ConfigError(fmt::format(
-        "{}: {} done case(s) of campaign '{}' ran on SIMD target {} and this machine runs {}: their piles "
-        "and rounding differ from the ones built here, so counting them as done would mix two sets of piles "
-        "under one case id (docs/sweep.md, \"SIMD targets\"). {}add --rerun-other-target to solve them "
-        "again here (their results are replaced)",
-        opt.db.string(), o.ids.size(), c.name, fmt::join(o.targets, ", "), here,
-        runnable.size() == 1
-            ? fmt::format("Run with RUBBLE_SIMD={} to go on with their target, or ", runnable[0])
-            : std::string("This CPU cannot run their target (or they are several): ")));
-  }
+  if (!opt.rerun_other_target) throw other_target_error(opt, c.name, o.ids.size(), o.targets);
   out << fmt::format("campaign '{}': {} done case(s) ran on SIMD target {}, this machine runs {}: solving "
                      "them again (--rerun-other-target)\n",
                      c.name, o.ids.size(), fmt::join(o.targets, ", "), here);

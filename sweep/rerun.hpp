@@ -30,6 +30,10 @@ struct OtherTargetDone {
 };
 OtherTargetDone other_target_done(const Campaign& c, const Store& store);
 
+// The refusal of such cases: exit 2, saying how to go on.
+ConfigError other_target_error(const RunOptions& opt, const std::string& campaign, std::size_t n,
+                               const std::set<std::string>& targets);
+
 // The runner, holding the database: ConfigError (exit 2) on such cases saying how to go on (RUBBLE_SIMD set
 // to their target, or --rerun-other-target), unless opt.rerun_other_target, which resets them to pending.
 void other_target_resolve(const Campaign& c, const RunOptions& opt, Store& store, std::ostream& out);

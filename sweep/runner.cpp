@@ -218,6 +218,7 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
                        (opt.rerun_failed && it != states.end() && it->second.state == "failed") ||
                        (opt.rerun_other_target && other_target);
     const std::string state = rerun                        ? "rerun"
+                              : other_target               ? "other"
                               : it == states.end()         ? "pending"
                               : it->second.state == "done" ? "done"
                                                            : "pending";
@@ -226,11 +227,8 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
     out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s))\n", k->id, state,
                        case_label(*k), k->cost, duration_text(case_s(*k)), opt.threads_per_job);
   }
-  if (!other.ids.empty() && !opt.rerun_other_target)
-    out << fmt::format(
-        "note: {} done case(s) ran on SIMD target {}, this machine runs {}: `rubble run` "
-        "refuses them unless RUBBLE_SIMD names their target or --rerun-other-target is given\n",
-        other.ids.size(), fmt::join(other.targets, ", "), simd::target_name());
+  std::size_t search_other = 0; // search cases done on another target (listed `other`)
+  std::set<std::string> search_targets;
   int n = static_cast<int>(c.cases.size());
   // Search blocks: the cases they have registered, then the ones they would propose now.
   if (!c.searches.empty()) {
@@ -244,21 +242,31 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
       const auto& g = c.searches[gi];
       std::vector<SearchObservation> obs;
       for (const auto& r : stored[gi]) {
-        const bool is_done = r.state == "done";
+        const bool foreign =
+            r.state == "done" && !r.simd_target.empty() && r.simd_target != simd::target_name();
+        const bool is_done = r.state == "done" && !foreign;
         obs.push_back({r.kase.params.v_imp_mps, r.kase.params.replica, is_done || r.state == "failed",
                        is_done ? r.M_LR : std::nan("")});
         done += is_done;
         ++n;
+        if (foreign) ++search_other, search_targets.insert(r.simd_target);
         out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (search)\n", r.case_id,
-                           is_done ? "done" : "pending", case_label(r.kase), r.kase.cost);
+                           is_done   ? "done"
+                           : foreign ? "other"
+                                     : "pending",
+                           case_label(r.kase), r.kase.cost);
       }
       const auto st = search_step(g.spec, g.replicas.count, obs, search_q_per_v2(g.base));
       for (const auto& k : search_cases(g, st.next_speeds)) {
         ++n;
+        const auto it = states.find(k.id);
+        const bool foreign = it != states.end() && it->second.state == "done" &&
+                             !it->second.simd_target.empty() && it->second.simd_target != simd::target_name();
+        if (foreign) ++search_other, search_targets.insert(it->second.simd_target);
         out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s); search, "
                            "proposed)\n",
-                           k.id, "pending", case_label(k), k.cost, duration_text(case_s(k)),
-                           opt.threads_per_job);
+                           k.id, foreign ? "other" : "pending", case_label(k), k.cost,
+                           duration_text(case_s(k)), opt.threads_per_job);
       }
     }
     if (store)
@@ -266,6 +274,13 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
     else
       for (const auto& g : c.searches)
         out << fmt::format("search {} ({}): start, 0/{} runs\n", g.label, g.origin, g.spec.max_runs);
+  }
+  if ((!other.ids.empty() || search_other > 0) && !opt.rerun_other_target) {
+    search_targets.insert(other.targets.begin(), other.targets.end());
+    out << fmt::format(
+        "note: {} done case(s) ran on SIMD target {}, this run uses {} (listed `other`): `rubble run` "
+        "refuses them unless RUBBLE_SIMD names their target or --rerun-other-target is given\n",
+        other.ids.size() + search_other, fmt::join(search_targets, ", "), simd::target_name());
   }
   out << fmt::format("{} cases ({} done, {} pending)\n", n, done, n - done);
   // Wall time as the scheduler hands them out: largest first, each to the lane that frees up first.
@@ -305,6 +320,13 @@ Scheduler::Scheduler(const Campaign& c, const RunOptions& opt, int workers, cons
       queue_.push_back({k.id, 0, 1}); // running: alive on another host
   }
   search_expand(true);
+  startup_done_ = true;
+  if (!other_target_.empty()) {
+    std::set<std::string> targets;
+    for (const auto& [_, t] : other_target_) targets.insert(t);
+    store_.run_end(run_id_, "refused");
+    throw other_target_error(opt, c.name, other_target_.size(), targets);
+  }
   // A campaign is its current file: cases the edit (or another file of the same name) dropped are superseded,
   // and said so, not silently.
   const auto linked_now = store_.case_statuses(c.name);
@@ -342,15 +364,21 @@ void Scheduler::search_expand(bool startup) {
   for (std::size_t gi = 0; gi < campaign_.searches.size(); ++gi) {
     const auto& g = campaign_.searches[gi];
     std::vector<SearchObservation> obs;
-    for (const auto& r : stored[gi]) {
+    for (auto r : stored[gi]) {
+      if (r.state == "done" && !r.simd_target.empty() && r.simd_target != simd::target_name() &&
+          !other_target_.count(r.case_id))
+        r.state = other_target_reset(r.case_id, r.simd_target) ? "pending" : "other_target";
+      if (other_target_.count(r.case_id)) r.state = "other_target"; // not this target's: the walk waits
       if (startup && !by_id_.count(r.case_id)) {
         search_cases_.push_back(r.kase);
         by_id_[r.case_id] = &search_cases_.back();
         ++total_;
         if (r.state == "done")
           ++done_;
-        else if (r.state != "running")
+        else if (r.state != "running" && r.state != "other_target")
           queue_.push_back({r.case_id, 0, 1});
+      } else if (r.state == "pending" && !in_flight(r.case_id) && by_id_.count(r.case_id)) {
+        queue_.push_back({r.case_id, 0, 1}); // reset just now (--rerun-other-target)
       }
       const bool finished = (r.state == "done" || r.state == "failed") && !in_flight(r.case_id);
       obs.push_back({r.kase.params.v_imp_mps, r.kase.params.replica, finished,
@@ -381,7 +409,10 @@ void Scheduler::search_expand(bool startup) {
     by_id_[added.id] = &added;
     ++total_;
     const auto it = states.find(added.id);
-    if (it != states.end() && it->second.state == "done") {
+    const bool foreign = it != states.end() && it->second.state == "done" &&
+                         !it->second.simd_target.empty() && it->second.simd_target != simd::target_name();
+    if (foreign && !other_target_reset(added.id, it->second.simd_target)) continue; // the walk waits on it
+    if (!foreign && it != states.end() && it->second.state == "done") {
       ++done_; // the same scene was run before (another campaign): its result counts now
       known_done = true;
     } else {
@@ -389,6 +420,24 @@ void Scheduler::search_expand(bool startup) {
     }
   }
   if (known_done) search_expand(false); // terminates: every round spends budget
+}
+
+bool Scheduler::other_target_reset(const std::string& case_id, const std::string& target) {
+  if (!opt_.rerun_other_target) {
+    // At start-up these are refused together once the expansion is over; later (a proposal meeting another
+    // campaign's result) the search waits on it, and this says why.
+    if (other_target_.emplace(case_id, target).second && startup_done_)
+      progress_line(fmt::format("warning: {} (proposed by a search) is done on SIMD target {}, this run uses "
+                                "{}: not counted, its search waits (RUBBLE_SIMD={} or --rerun-other-target)",
+                                case_id, target, simd::target_name(), target));
+    return false;
+  }
+  store_.case_reset(case_id);
+  std::error_code ec;
+  std::filesystem::remove(case_dir(opt_.db, case_id) / "result.json", ec);
+  progress_line(fmt::format("rerun {}: done on SIMD target {}, solving it again here (--rerun-other-target)",
+                            case_id, target));
+  return true;
 }
 
 void Scheduler::recover_stale() {

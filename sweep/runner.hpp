@@ -108,6 +108,10 @@ private:
   void recover_stale();
   // Search blocks: queue their stored unfinished cases (startup) and register the speeds they propose now.
   void search_expand(bool startup);
+  // A done case a search reaches whose result ran on another SIMD target (docs/sweep.md, "SIMD targets"):
+  // with --rerun-other-target reset (true: run it again here); else kept aside in other_target_ (false),
+  // which the search then waits on and the start of the run refuses.
+  bool other_target_reset(const std::string& case_id, const std::string& target);
 
   const Campaign& campaign_;
   RunOptions opt_;
@@ -126,6 +130,8 @@ private:
   std::vector<Queued> queue_;             // sorted by cost, largest first
   std::map<std::string, double> running_; // case id -> monotonic start
   int total_ = 0, done_ = 0, failed_ = 0, recovered_ = 0;
+  std::map<std::string, std::string> other_target_; // case id -> the SIMD target its result ran on
+  bool startup_done_ = false;
   std::string output_full_; // why a case could not write its output: no case starts after it
   CostModel cost_;          // thread-seconds per case, fitted to the finished runs (or the prior)
   double last_heartbeat_ = 0, last_draw_ = 0;

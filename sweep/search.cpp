@@ -264,7 +264,8 @@ std::vector<std::vector<SearchCaseRow>> search_cases_stored(const Campaign& c, c
   if (c.searches.empty()) return out;
   const std::string name = c.name;
   const auto table = store.query(
-      "SELECT c.case_id, c.state, c.scene_json, r.M_LR_over_M_tot FROM cases c JOIN campaign_cases cc ON "
+      "SELECT c.case_id, c.state, c.scene_json, r.M_LR_over_M_tot, CASE WHEN json_valid(r.result_json) THEN "
+      "json_extract(r.result_json, '$.numerics.simd_target') END FROM cases c JOIN campaign_cases cc ON "
       "cc.case_id = c.case_id JOIN campaigns g ON g.campaign_id = cc.campaign_id LEFT JOIN results r ON "
       "r.case_id = c.case_id WHERE g.name = ? ORDER BY c.case_id",
       {name});
@@ -285,8 +286,9 @@ std::vector<std::vector<SearchCaseRow>> search_cases_stored(const Campaign& c, c
       if (p.replica < 0 || p.replica >= g.replicas.count) continue;
       Case k = case_make(replica_params(point, p.replica, g.replicas), g.origin);
       if (k.id != *row[0]) continue;
-      SearchCaseRow r{*row[0], row.at(1).value_or("pending"), std::move(k), kNaN};
+      SearchCaseRow r{*row[0], row.at(1).value_or("pending"), std::move(k), kNaN, ""};
       if (row.at(3)) r.M_LR = std::stod(*row[3]);
+      r.simd_target = row.at(4).value_or("");
       out[gi].push_back(std::move(r));
       break;
     }

@@ -69,6 +69,7 @@ struct SearchCaseRow {
   std::string case_id, state;
   Case kase; // rebuilt from the stored scene
   double M_LR = std::numeric_limits<double>::quiet_NaN();
+  std::string simd_target; // of its result (empty: none, or not recorded)
 };
 std::vector<std::vector<SearchCaseRow>> search_cases_stored(const Campaign& c, const Store& store);
 

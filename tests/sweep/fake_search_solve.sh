@@ -26,11 +26,13 @@ m=$(awk -v v="$v" -v P="$P" -v k="${k:-0}" 'BEGIN {
   off = 0.02 * (((k * 37 + int(v * 1000)) % 7) - 3) / 3
   f = 1 - 0.5 * (v / vs) * (v / vs) + off
   printf "%.6f", f < 0 ? 0 : f }')
+# FAKE_SIMD_TARGET, when set, is written as numerics.simd_target (a result of another machine's target).
+target=${FAKE_SIMD_TARGET:+, \"simd_target\": \"$FAKE_SIMD_TARGET\"}
 cat > "$out/result.json.tmp" <<JSON
 {"rubble_version": "fake", "physics_version": 1, "seed": 1, "replica": ${k:-0},
  "scene": {$scene},
  "bodies": {"N_t": 50, "N_p": 5, "M_t_kg": 8.4e12, "M_p_kg": 8.4e11, "R_t_m": 1000, "R_p_m": 464},
- "numerics": {"steps": 100, "dt_s": 0.01, "stop_reason": "t_end"},
+ "numerics": {"steps": 100, "dt_s": 0.01, "stop_reason": "t_end"$target},
  "outcome": {"M_tot_kg": 9.24e12, "M_LR_kg": 9e12, "M_LR_over_M_tot": $m, "n_fragments": 3},
  "diagnostics": {"energy_drift_rel": 0.001, "warnings": []},
  "timing": {"wall_s": 0.1, "threads": 1}}

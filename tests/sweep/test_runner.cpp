@@ -449,6 +449,38 @@ TEST(Runner, SearchFindsEachGroupsThresholdResumesAndDryRunAgrees) {
       << out;
 }
 
+TEST(Runner, SearchCasesOfAnotherSimdTargetAreRefusedOrRerun) {
+  // issue 26, N3-B1: a search's stored cases (and another campaign's search reaching the same case ids) done
+  // on another SIMD target are refused like grid cases, listed `other` by --dry-run, and solved again with
+  // --rerun-other-target.
+  Sandbox box("searchtarget");
+  const std::string block =
+      "defaults: {N_t: 50, N_p: 5}\ngrid:\n  - {b: 0, P_spin_h: 3, search: {target: 0.5, "
+      "v_imp_mps: [4, 16], max_runs: 6}}\n";
+  const auto a = box.write("a.yaml", "name: sA\n" + block), b = box.write("b.yaml", "name: sB\n" + block);
+  const std::string db = " --db " + quote(box.db().string()),
+                    solver = " --solver-cmd " + quote(FAKE_SEARCH_SOLVE);
+  std::string out;
+  ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver, &out, "FAKE_SIMD_TARGET=NOSUCH9"), 0) << out;
+  const int n = count(Store::open(box.db(), true), "SELECT COUNT(*) FROM cases WHERE state = 'done'");
+  ASSERT_GE(n, 3);
+  for (const auto& yaml : {a, b}) {
+    EXPECT_EQ(rubble_cli("run " + quote(yaml.string()) + db + solver, &out), 2) << out;
+    EXPECT_NE(out.find("ran on SIMD target NOSUCH9"), std::string::npos) << out;
+  }
+  ASSERT_EQ(rubble_cli("run " + quote(b.string()) + db + " --dry-run", &out), 0) << out;
+  EXPECT_NE(out.find("  other    "), std::string::npos) << out;
+  EXPECT_NE(out.find("ran on SIMD target NOSUCH9, this run uses"), std::string::npos) << out;
+  ASSERT_EQ(rubble_cli("run " + quote(b.string()) + db + solver + " --rerun-other-target", &out), 0) << out;
+  auto s = Store::open(box.db(), true);
+  EXPECT_EQ(count(s,
+                  "SELECT COUNT(*) FROM results WHERE json_extract(result_json, '$.numerics.simd_target') = "
+                  "'NOSUCH9'"),
+            0);
+  EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state != 'done'"), 0);
+  ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver, &out), 0) << out; // this target's now
+}
+
 TEST(Runner, AnalyzeOfALadderOverNtAnalysesEachRungAndExtrapolates) {
   // Cases that differ in N_t are analysed per N_t (never pooled) and put on the resolution ladder (issue 10).
   // The fake solver ignores N_t, so both rungs are the same data: the extrapolation in N^(-1/3) must be flat
