@@ -25,8 +25,11 @@ constexpr const char* kRecipePerGroup =
     "per-group Q* (the study's way): each oblique group's own Q*_RD (plain Q_R), over the head-on Q*_RD of "
     "the same delta and spin";
 
-nlohmann::json qstar_json(const QstarFit& f, const Interval& ci, std::size_t n_runs) {
+// `resolved`: at least kResolvedFraction of the bootstrap resamples gave a value (else no interval); the
+// analysis's warnings say why when it is false.
+nlohmann::json qstar_json(const QstarFit& f, const Interval& ci, std::size_t n_runs, double finite = 1) {
   nlohmann::json j{{"value", json_number(f.value_J_kg)},
+                   {"resolved", !(finite < kResolvedFraction)},
                    {"stderr", json_number(f.std_error_J_kg)},
                    {"ci95", interval_json(ci)},
                    {"n_runs", n_runs},
@@ -41,8 +44,9 @@ nlohmann::json qstar_json(const QstarFit& f, const Interval& ci, std::size_t n_r
   return j;
 }
 
-nlohmann::json K_json(const KFit& k, const Interval& ci) {
+nlohmann::json K_json(const KFit& k, const Interval& ci, double finite = 1) {
   return {{"value", json_number(k.value)},
+          {"resolved", !(finite < kResolvedFraction)},
           {"stderr", json_number(k.std_error)},
           {"ci95", interval_json(ci)},
           {"stderr_residual", json_number(k.std_error_residual)},
@@ -123,6 +127,10 @@ bool flagged_law(const Summary& s, std::size_t gi) {
 bool flagged_K(const Summary& s, bool vline) {
   return vline ? s.spin.K_vline.from_extrapolated || s.bootstrap.K_vline_finite < kResolvedFraction
                : s.spin.K_law.from_extrapolated || s.bootstrap.K_law_finite < kResolvedFraction;
+}
+
+double finite_at(const std::vector<double>& v, std::size_t gi) {
+  return gi < v.size() ? v[gi] : 1.0;
 }
 
 // Group gi's interval; none when the summary was built without a bootstrap.
@@ -375,8 +383,10 @@ nlohmann::json summary_to_json(const Summary& s) {
                            {"delta_deg", f.key.delta_deg},
                            {"P_spin_h", json_number(f.key.P_spin_h)},
                            {"n", f.n},
-                           {"qstar_vline", qstar_json(f.vline, at(s.bootstrap.vline, gi), f.n)},
-                           {"qstar_law", qstar_json(f.law, at(s.bootstrap.law, gi), f.n)},
+                           {"qstar_vline", qstar_json(f.vline, at(s.bootstrap.vline, gi), f.n,
+                                                      finite_at(s.bootstrap.vline_finite, gi))},
+                           {"qstar_law", qstar_json(f.law, at(s.bootstrap.law, gi), f.n,
+                                                    finite_at(s.bootstrap.law_finite, gi))},
                            // The universal-law fit's residual: the study's "deviation from the law".
                            {"max_residual", json_number(f.law.max_residual)},
                            {"points", pts}});
@@ -396,8 +406,8 @@ nlohmann::json summary_to_json(const Summary& s) {
                       {"ratio_law_ci95", interval_json(at(s.bootstrap.spin_ratio_law, k))},
                       {"in_K_fit", p.in_K_fit}});
   }
-  j["spin"] = {{"K_vline", K_json(s.spin.K_vline, s.bootstrap.K_vline)},
-               {"K_law", K_json(s.spin.K_law, s.bootstrap.K_law)},
+  j["spin"] = {{"K_vline", K_json(s.spin.K_vline, s.bootstrap.K_vline, s.bootstrap.K_vline_finite)},
+               {"K_law", K_json(s.spin.K_law, s.bootstrap.K_law, s.bootstrap.K_law_finite)},
                {"cstar_vline",
                 {{"value", json_number(s.spin.cstar_vline.value)},
                  {"stderr", json_number(s.spin.cstar_vline.std_error)},
@@ -593,12 +603,14 @@ std::string summary_to_markdown(const Summary& s) {
 std::string summary_to_terminal(const Summary& s) {
   std::string t = fmt::format("{:>6} {:>6} {:>6} {:>3}  {:>22}  {:>22}  {:>8}\n", "b", "delta", "P_h", "n",
                               "Q*_line (J/kg)", "Q*_law (J/kg)", "max_res");
-  for (const auto& f : s.fits)
+  for (std::size_t gi = 0; gi < s.fits.size(); ++gi) {
+    const auto& f = s.fits[gi];
     t += fmt::format("{:>6g} {:>6g} {:>6} {:>3}  {:>22}  {:>22}  {:>8}\n", f.key.b, f.key.delta_deg,
                      P_label(f.key.P_spin_h), f.n,
-                     value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, f.vline.extrapolated),
-                     value_pm(f.law.value_J_kg, f.law.std_error_J_kg, f.law.extrapolated),
+                     value_pm(f.vline.value_J_kg, f.vline.std_error_J_kg, flagged_vline(s, gi)),
+                     value_pm(f.law.value_J_kg, f.law.std_error_J_kg, flagged_law(s, gi)),
                      or_dash(f.law.max_residual, "{:.3f}"));
+  }
   for (std::size_t gi = 0; gi < s.fits.size(); ++gi)
     if (!ci_text(at(s.bootstrap.law, gi)).empty() || !ci_text(at(s.bootstrap.vline, gi)).empty())
       t += fmt::format("  {}: 95% interval Q*_line{}  Q*_law{}  ({} runs)\n", group_key_label(s.fits[gi].key),

@@ -303,7 +303,14 @@ TEST(Qstar, AnIntervalMostResamplesCannotGiveIsWarnedAndFlagged) {
   EXPECT_TRUE(said) << ::testing::PrintToString(s.warnings);
   const auto md = summary_to_markdown(s);
   EXPECT_NE(md.find("or not resolved"), std::string::npos);
-  const auto t = summary_to_terminal(s); // the K of that group is flagged too
+  const auto j = summary_to_json(s);
+  EXPECT_FALSE(j["groups"][0]["qstar_vline"]["resolved"].get<bool>()) << j["groups"][0].dump();
+  EXPECT_FALSE(j["spin"]["K_vline"]["resolved"].get<bool>());
+  EXPECT_TRUE(j["groups"][1]["qstar_vline"]["resolved"].get<bool>());
+  const auto t = summary_to_terminal(s); // the group's Q* in the table, and its K, are flagged too
+  const auto row = t.find("\n     0     90      3 ");
+  ASSERT_NE(row, std::string::npos) << t;
+  EXPECT_NE(t.substr(row, t.find('\n', row + 1) - row).find(" *"), std::string::npos) << t;
   const auto k = t.find("K (line) = ");
   ASSERT_NE(k, std::string::npos) << t;
   EXPECT_NE(t.substr(k, t.find('\n', k) - k).find(" *"), std::string::npos) << t;
