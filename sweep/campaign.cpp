@@ -327,6 +327,8 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
         scene_set(k.params, keys[i], values[i][index[i]], where(source, values[i][index[i]]),
                   std::filesystem::path(source).parent_path());
       scene_apply_overrides(k.params, set_list);
+      // A search block never runs the default speed: it is checked at its range's lower end.
+      if (search) k.params.v_imp_mps = search->v_lo_mps;
       try {
         scene_validate(k.params);
         scene_limits_check(k.params, limits.resources);

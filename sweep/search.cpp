@@ -216,11 +216,14 @@ SearchState search_step(const SearchSpec& spec, int replicas, const std::vector<
     // Below the range the walk stops at the slowest speed the scene collides in time at (v_floor_mps: phase
     // `at_floor`, no run is wasted on a refusal). A speed refused all the same (the built piles' radii differ
     // from the nominal ones the floor comes from) is not nudged and tried again: phase `refused_below`.
-    if (spec.v_floor_mps > 0 && pts.front().v_imp_mps <= spec.v_floor_mps + 5e-4) {
+    // The walk keeps kFloorMargin above the nominal floor: built piles' radii differ from the nominal ones
+    // (a uniform 1-3 pile touched 1 ms/s too late at the floor itself).
+    const double floor = spec.v_floor_mps > 0 ? std::ceil(spec.v_floor_mps * kFloorMargin * 1000) / 1000 : 0;
+    if (floor > 0 && pts.front().v_imp_mps <= floor + 5e-4) {
       s.phase = waiting ? "waiting" : "at_floor";
       return s;
     }
-    const double slower = speed_round(std::max(pts.front().v_imp_mps / 1.25, spec.v_floor_mps));
+    const double slower = speed_round(std::max(pts.front().v_imp_mps / 1.25, floor));
     if (counts.count(slower) && values.at(slower).empty()) {
       s.phase = waiting ? "waiting" : "refused_below";
       return s;
@@ -321,11 +324,11 @@ std::string search_status_lines(const Campaign& c, const Store& store) {
             : std::string("-"),
         next.empty() ? "" : "; next v_imp_mps " + next);
     if (s.phase == "at_floor")
-      out +=
-          fmt::format("  every run is at or below the target down to {:g} m/s, the slowest speed this scene "
-                      "collides in time at: its threshold lies lower; raise t_end_tdyn or lower "
-                      "start_distance_Rt to search there\n",
-                      g.spec.v_floor_mps);
+      out += fmt::format(
+          "  every run is at or below the target down to {:g} m/s, the slowest speed this scene "
+          "collides in time at (and a 3% margin): its threshold lies lower; raise t_end_tdyn or lower "
+          "start_distance_Rt to search there\n",
+          std::ceil(g.spec.v_floor_mps * kFloorMargin * 1000) / 1000);
   }
   return out;
 }

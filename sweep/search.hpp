@@ -65,6 +65,9 @@ std::vector<Case> search_cases(const SearchGroup& g, const std::vector<double>& 
 
 // The campaign's cases in the database that belong to each search group (same order as c.searches): a case
 // belongs when its scene is the group's base at its own speed and replica.
+// How far above the nominal floor (SearchSpec::v_floor_mps) the walk below the range stops.
+constexpr double kFloorMargin = 1.03;
+
 struct SearchCaseRow {
   std::string case_id, state;
   Case kase; // rebuilt from the stored scene

@@ -115,9 +115,10 @@ TEST(Search, TheWalkBelowTheRangeStopsAtTheSlowestSpeedThatCollides) {
   SearchSpec spec{0.5, 4, 8, 0.03, 24};
   spec.v_floor_mps = 3.5;
   const std::vector<SearchObservation> low{{4, 0, true, 0.3}, {6, 0, true, 0.2}, {8, 0, true, 0.1}};
-  EXPECT_EQ(search_step(spec, 1, low, 1.0).next_speeds, (std::vector<double>{3.5})); // not 3.2
+  // 3% above the nominal floor (kFloorMargin: built piles' radii differ), not 3.2
+  EXPECT_EQ(search_step(spec, 1, low, 1.0).next_speeds, (std::vector<double>{3.605}));
   auto at = low;
-  at.push_back({3.5, 0, true, 0.4});
+  at.push_back({3.605, 0, true, 0.4});
   const auto stop = search_step(spec, 1, at, 1.0);
   EXPECT_EQ(stop.phase, "at_floor");
   EXPECT_TRUE(stop.next_speeds.empty());
@@ -142,6 +143,12 @@ TEST(Search, ARangeBelowTheSlowestSpeedThatCollidesIsRefusedAtParse) {
                                 "    search: {v_imp_mps: [5, 16], max_runs: 10}\n",
                                 "s.yaml");
   ASSERT_EQ(c.searches.size(), 1u);
+  // The block is checked at its range's lower end, not the default 9 m/s it never runs (N3-W2: from 10 R_t
+  // 9 m/s would not touch in time; 20 m/s does).
+  EXPECT_NO_THROW(
+      campaign_parse("name: s\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3, start_distance_Rt: 10}\n"
+                     "grid:\n  - b: 0\n    search: {v_imp_mps: [20, 30], max_runs: 6}\n",
+                     "s.yaml"));
   EXPECT_GT(c.searches[0].spec.v_floor_mps, 4.6);
   EXPECT_LT(c.searches[0].spec.v_floor_mps, 5.0);
 }
