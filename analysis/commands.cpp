@@ -266,13 +266,28 @@ int import_command_run(const ImportOptions& opt, std::ostream& out, std::ostream
   // A column naming a scene key of the physics (size_dist, mu_s, N_t, ...; not an axis such as replica or
   // seed) says its rows ran with physics the import does not record (it stores the five columns and the
   // bodies): refused, not dropped into the default's rows.
-  for (const auto& c : table.ignored)
-    if (rubble::scene_key_identity(c) != nullptr && !rubble::scene_keys_not_setting().count(c))
-      throw ConfigError(fmt::format("{}:1: column '{}' is a scene key: the import records b, delta_deg, "
+  // Spreadsheet headers change case and spacing (Size_Dist, "size dist"): folded before the comparison.
+  const auto fold = [](const std::string& name) {
+    std::string out;
+    for (const char ch : name)
+      if (ch != '_' && ch != ' ' && ch != '-')
+        out += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return out;
+  };
+  std::map<std::string, std::string> physics_keys; // folded -> the key
+  for (const auto& k : scene_keys())
+    if (!rubble::scene_keys_not_setting().count(k)) physics_keys.emplace(fold(k), k);
+  for (const auto& column : table.ignored)
+    if (const auto it = physics_keys.find(fold(column)); it != physics_keys.end()) {
+      throw ConfigError(fmt::format("{}:1: column '{}' is {}: the import records b, delta_deg, "
                                     "P_spin_h, v_imp_mps and M_LR_over_M_tot only, so its rows would be "
                                     "stored as the default {}'s; import each setting into a campaign of its "
                                     "own without the column",
-                                    opt.csv, c, c));
+                                    opt.csv, column,
+                                    column == it->second ? std::string("a scene key")
+                                                         : "the scene key '" + it->second + "'",
+                                    it->second));
+    }
   for (const auto& w : table.warnings) err << "warning: " << w << "\n";
   for (const auto& e : table.errors) err << "error: " << e << "\n";
   if (!table.errors.empty() && !opt.skip_malformed) {

@@ -38,7 +38,7 @@ std::string param_text(double x) {
 
 // A scene value as YAML's flow form writes it: 1 not 1.0, {kind: uniform, r_max_over_r_min: 2}.
 std::string label_value(const nlohmann::json& v) {
-  if (v.is_number_float()) return fmt::format("{:g}", v.get<double>());
+  if (v.is_number_float()) return fmt::format("{}", v.get<double>()); // shortest exact: 1000.0000001
   if (v.is_string()) return v.get<std::string>();
   if (!v.is_object()) return v.dump();
   std::string s;
@@ -67,7 +67,11 @@ std::string case_label(const Case& c) {
   for (const auto& [key, value] : scene.items())
     if (!skip.count(key) && !kShown.count(key) && it->second.value(key, nlohmann::json()) != value)
       s += fmt::format(" {}={}", key, label_value(value));
-  if (c.params.replica > 0) s += fmt::format(" replica={}", c.params.replica);
+  // The base seed when it is not the default (a replica's own seed is derived from it: its index tells it).
+  if (c.params.replica > 0)
+    s += fmt::format(" replica={}", c.params.replica);
+  else if (const auto seed = it->second.value("seed", nlohmann::json()); scene.value("seed", seed) != seed)
+    s += fmt::format(" seed={}", label_value(scene["seed"]));
   return s;
 }
 

@@ -532,12 +532,23 @@ void flow_depth_check(const std::string& text, const std::string& where, bool in
   int depth = 0, line = 1;
   char quote = 0;
   bool comment = false;
+  std::size_t line_start = 0;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
       ++line;
       comment = false;
+      line_start = i + 1;
       continue;
+    }
+    // Block nesting is by indentation (and "- " items): past kMaxFlowDepth levels of 2 columns, refused
+    // alike (yaml-cpp says "bad file" there too).
+    if (i == line_start && !quote) {
+      std::size_t j = i;
+      while (j < text.size() && (text[j] == ' ' || text[j] == '-')) ++j;
+      if (j - i > 2 * kMaxFlowDepth)
+        throw ConfigError(fmt::format("{}{}: nesting deeper than {} levels (indented {} columns)", where,
+                                      in_file ? fmt::format(":{}", line) : "", kMaxFlowDepth, j - i));
     }
     if (comment) continue;
     if (quote) {

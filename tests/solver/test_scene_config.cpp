@@ -503,6 +503,20 @@ TEST(SceneConfig, DeepNestingIsNamedNotABadFile) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()).find("nesting"), std::string::npos) << e.what(); // refused for the key
   }
+  // Block style nests by indentation: 3000 levels of "x:" were "bad file" too (N3-W3).
+  {
+    std::ofstream f(path);
+    f << "x:\n";
+    for (int i = 1; i < 3000; ++i) f << std::string(2 * i, ' ') << "x:\n";
+  }
+  try {
+    scene_load(path.string());
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(":66: nesting deeper than 64 levels (indented 130 columns)"),
+              std::string::npos)
+        << e.what();
+  }
   std::filesystem::remove(path);
   SceneParams p;
   EXPECT_THROW(scene_apply_overrides(p, {"b=" + std::string(70, '[') + std::string(70, ']')}), ConfigError);

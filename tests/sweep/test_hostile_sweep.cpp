@@ -804,6 +804,14 @@ TEST(HostileSweep, ImportOptionsAreCheckedAndNamed) {
       << out;
   EXPECT_NE(out.find("sd.csv:1: column 'size_dist' is a scene key"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(box.db()));
+  const auto cap = box.write( // a spreadsheet's capitalisation (N3-W8)
+      "cap.csv", "b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot,Size_Dist\n0,90,inf,5,0.8,uniform\n");
+  EXPECT_EQ(
+      rubble_cli("import " + quote(cap.string()) + " --db " + quote(box.db().string()) + " --campaign sd",
+                 &out),
+      2)
+      << out;
+  EXPECT_NE(out.find("column 'Size_Dist' is the scene key 'size_dist'"), std::string::npos) << out;
   const auto rep = box.write(
       "rep.csv", "b,delta_deg,P_spin_h,v_imp_mps,M_LR_over_M_tot,replica,note\n0,90,inf,5,0.8,1,x\n");
   EXPECT_EQ(

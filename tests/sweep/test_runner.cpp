@@ -220,6 +220,18 @@ TEST(Runner, LabelsNameTheKeysThatTellCasesApart) {
         base + " size_dist={kind: uniform, r_max_over_r_min: 2} replica=1  cost", base + " mu_s=0.2  cost"})
     EXPECT_NE(out.find(label), std::string::npos) << label << "\n" << out;
   EXPECT_EQ(out.find("theta="), std::string::npos) << out; // the preset's own values are not news
+  // The base seed when not the default, and values to the digits that tell them apart (N3-W4).
+  const auto seeds =
+      box.write("s.yaml", "name: seeds\ndefaults: {N_t: 50, N_p: 5}\ngrid:\n  - {b: 0, v_imp_mps: 5, "
+                          "seed: [1, 2], R_t_m: [1000, 1000.0000001]}\n");
+  ASSERT_EQ(
+      rubble_cli("run " + quote(seeds.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out),
+      0)
+      << out;
+  for (const std::string& label :
+       {base + "  cost", base + " seed=2  cost", base + " R_t_m=1000.0000001  cost",
+        base + " R_t_m=1000.0000001 seed=2  cost"})
+    EXPECT_NE(out.find(label), std::string::npos) << label << "\n" << out;
 }
 
 TEST(Runner, KillNineAndResumeLosesAndRepeatsNothing) {
