@@ -5,6 +5,7 @@
 #include "analysis/figures.hpp"
 #include "solver/io/atomic_file.hpp"
 #include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_values.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>
@@ -16,6 +17,7 @@
 
 namespace rubble::analysis {
 namespace fs = std::filesystem;
+using rubble::scene_value::excerpt;
 
 namespace {
 
@@ -32,7 +34,7 @@ struct UsageError : std::invalid_argument {
 std::pair<std::string, nlohmann::json> selection_parse(const std::string& text, const char* option) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw UsageError(fmt::format("{} '{}': expected KEY=VALUE, e.g. slip_reset_b=0", option, text));
+    throw UsageError(fmt::format("{} '{}': expected KEY=VALUE, e.g. slip_reset_b=0", option, excerpt(text)));
   const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
   if (rubble::scene_key_identity(key) == nullptr) {
     auto j = nlohmann::json::parse(value, nullptr, false);
@@ -47,7 +49,7 @@ std::pair<std::string, nlohmann::json> selection_parse(const std::string& text, 
   } catch (const std::exception& e) {
     std::string why = e.what(); // "--set KEY=VALUE: key 'KEY': ..." names the option it thinks it read
     if (const std::string set = "--set " + text + ": "; why.starts_with(set)) why.erase(0, set.size());
-    throw UsageError(fmt::format("{} {}: {}", option, text, why));
+    throw UsageError(fmt::format("{} {}: {}", option, excerpt(text), why));
   }
   if (!canonical.is_object()) return {key, canonical};
   const YAML::Node given = YAML::Load(value); // parsed above already, so well-formed
@@ -95,14 +97,18 @@ SideRuns side_load(const std::string& db, const std::string& campaign, const std
         fmt::format("no campaign '{}' in {} (campaigns: {})", campaign, db, fmt::join(names, ", ")));
   const auto scenes = store.done_scenes(campaign);
   std::vector<std::pair<std::string, nlohmann::json>> wanted;
+  std::map<std::string, std::string> given; // key -> its text, for "given twice"
   for (const auto& text : select) {
     auto [key, value] = selection_parse(text, option);
+    if (const auto [it, fresh] = given.emplace(key, text); !fresh)
+      throw UsageError(fmt::format("{}: key '{}' given twice ({}, {}): one value per side", option,
+                                   excerpt(key), excerpt(it->second), excerpt(text)));
     const bool known =
         rubble::scene_key_identity(key) != nullptr ||
         std::any_of(scenes.begin(), scenes.end(), [&](const auto& kv) { return kv.second.contains(key); });
     if (!known)
       throw UsageError(fmt::format("{} {}: no finished case of campaign '{}' in {} has scene key '{}'",
-                                   option, text, campaign, db, key));
+                                   option, excerpt(text), campaign, db, excerpt(key)));
     s.side.selection[key] = value;
     wanted.emplace_back(key, value);
   }

@@ -59,6 +59,10 @@ int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostrea
       if (st.state == "failed" && in_campaign.count(id)) ids.push_back(id);
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  // Nothing is reset when the run is going to refuse (cases of another SIMD target, without the flag).
+  if (!opt.rerun_other_target)
+    if (const auto o = other_target_done(c, store); !o.ids.empty())
+      throw other_target_error(opt, c.name, o.ids.size(), o.targets);
   cases_reset(opt.db, ids, states, store, out);
   return static_cast<int>(ids.size());
 }
@@ -85,7 +89,7 @@ ConfigError other_target_error(const RunOptions& opt, const std::string& campaig
                                const std::set<std::string>& targets) {
   // RUBBLE_SIMD names a target this CPU runs, and an unset RUBBLE_SIMD gives the CPU's best: the advice is
   // to name their target if it is one of those, else to solve the cases again.
-  const auto available = simd::targets_available();
+  const auto available = simd::targets_of_cpu();
   const bool runnable = targets.size() == 1 &&
                         std::find(available.begin(), available.end(), *targets.begin()) != available.end();
   const bool best = runnable && *targets.begin() == available.front();

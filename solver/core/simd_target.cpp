@@ -5,6 +5,7 @@
 #include <hwy/highway.h>
 #include <hwy/targets.h>
 #include <stdexcept>
+#include <strings.h>
 
 namespace rubble::simd {
 namespace {
@@ -14,6 +15,12 @@ namespace {
 std::int64_t target_best() {
   const std::int64_t usable = hwy::SupportedTargets() & HWY_TARGETS;
   return usable & -usable; // lowest bit = best target in Highway's numbering
+}
+
+// The CPU's targets as they were before any target was forced (targets_available() is capped by a force).
+std::vector<std::string>& cpu_targets_seen() {
+  static std::vector<std::string> seen;
+  return seen;
 }
 
 } // namespace
@@ -28,12 +35,17 @@ std::vector<std::string> targets_available() {
   return names;
 }
 
+std::vector<std::string> targets_of_cpu() {
+  return cpu_targets_seen().empty() ? targets_available() : cpu_targets_seen();
+}
+
 void target_force(const std::string& name) {
   hwy::SetSupportedTargetsForTest(
       0); // back to the CPU's targets, so that one forced target can follow another
+  if (cpu_targets_seen().empty()) cpu_targets_seen() = targets_available();
   if (name.empty()) return;
   for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) {
-    if (name == hwy::TargetName(t)) {
+    if (strcasecmp(name.c_str(), hwy::TargetName(t)) == 0) { // avx2 is AVX2
       hwy::SetSupportedTargetsForTest(t);
       return;
     }

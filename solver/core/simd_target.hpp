@@ -17,7 +17,11 @@ std::string target_name();
 // Every target compiled into this binary that the CPU can run, best first.
 std::vector<std::string> targets_available();
 
-// Restrict dispatch to the named target (one of targets_available()); "" restores the CPU's best.
+// Every target compiled in that the CPU runs, as before any target_force (targets_available() is capped by
+// one): what RUBBLE_SIMD may name.
+std::vector<std::string> targets_of_cpu();
+
+// Restrict dispatch to the named target (one of targets_of_cpu(), in any case); "" restores the CPU's best.
 // Throws std::invalid_argument for a name not available. Not thread-safe: call between runs.
 void target_force(const std::string& name);
 

@@ -48,11 +48,17 @@ def test_usage_errors_name_the_reason():
         (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "eps_n=1.5"], "--b eps_n=1.5: key 'eps_n'"),
         (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "eps_n=0.3"], "the values there are eps_n: 0.5, 0.8"),
         (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "size_dist=gaussian"], "kind must be one of"),
+        (["--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "eps_n=0.5", "--b", "eps_n=0.3"],
+         "--b: key 'eps_n' given twice (eps_n=0.5, eps_n=0.3)"),
     ]
     for args, needle in cases:
         p = run("compare", "--db", DB, *args, "--out", out, check=False)
         assert p.returncode == 2, (args, p.returncode, p.stderr)
         assert needle in p.stderr, (args, p.stderr)
+    # a 100 kB value is echoed in part, as the scene's own messages do
+    p = run("compare", "--db", DB, "--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "size_dist=" + "x" * 100000,
+            "--out", out, check=False)
+    assert p.returncode == 2 and len(p.stderr) < 2000, (p.returncode, len(p.stderr))
 
 
 def test_report_has_the_comparison():

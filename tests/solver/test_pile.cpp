@@ -7,6 +7,7 @@
 #include "solver/scene/pile_builder.hpp"
 #include "tests/solver/study_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -97,8 +98,14 @@ TEST(Pile, DeterministicFromSeed) {
 TEST(Pile, KeyNamesTheSimdTarget) {
   // Another target sums in another order (and AVX2/AVX-512 fuse multiply-adds): another pile, another key.
   const std::string here = pile_key(small_request());
+  const auto cpu = simd::targets_of_cpu();
   for (const std::string& t : simd::targets_available()) {
-    simd::target_force(t);
+    std::string lower = t; // RUBBLE_SIMD=avx2 names AVX2 (N3-W6)
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    simd::target_force(lower);
+    EXPECT_EQ(simd::target_name(), t);
+    EXPECT_EQ(simd::targets_of_cpu(), cpu); // what RUBBLE_SIMD may name, even while one is forced
     const std::string k = pile_key(small_request());
     simd::target_force("");
     if (t == simd::target_name())
