@@ -5,6 +5,7 @@
 #include "solver/io/export_formats.hpp"
 #include "solver/scene/pile_builder.hpp"
 #include "solver/scene/scene_config.hpp"
+#include "solver/scene/scene_values.hpp"
 #include "solver/solve.hpp"
 
 #include <cmath>
@@ -152,6 +153,7 @@ void register_solver_commands(CLI::App& app) {
   struct ExportArgs {
     std::string case_dir, format, out;
     std::size_t frame = 0;
+    std::string frame_text;
   };
   auto export_args = std::make_shared<ExportArgs>();
   CLI::App* exp = app.add_subcommand("export", "Write a run's final state (or a snapshot frame) as a LAMMPS "
@@ -163,11 +165,25 @@ void register_solver_commands(CLI::App& app) {
                   "lammps-data | lammps-dump | ss | rebound (docs/export.md)")
       ->required()
       ->check(CLI::IsMember(export_format_names()));
-  exp->add_option("--frame", export_args->frame, "Snapshot frame (1-based) instead of the final state")
-      ->check(CLI::Range(std::size_t{1}, std::numeric_limits<std::size_t>::max()));
+  // Read as text: an unsigned option takes -1 as 18446744073709551615 and quotes that back.
+  exp->add_option("--frame", export_args->frame_text, "Snapshot frame (1-based) instead of the final state");
   exp->add_option("--out", export_args->out, "Output file")->required()->check(non_empty);
   exp->callback([export_args] {
     command_run([&] {
+      if (!export_args->frame_text.empty()) {
+        const std::string& t = export_args->frame_text;
+        std::size_t used = 0;
+        long long n = 0;
+        try {
+          n = std::stoll(t, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != t.size() || n < 1)
+          throw ConfigError(
+              fmt::format("--frame {}: must be a frame number, 1 or more", scene_value::excerpt(t)));
+        export_args->frame = static_cast<std::size_t>(n);
+      }
       const auto frame = [&] {
         try {
           return export_frame_read(export_args->case_dir, export_args->frame
