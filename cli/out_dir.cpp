@@ -12,6 +12,13 @@ void out_dir_check(const std::string& option, const std::filesystem::path& dir) 
   // The first part of the path that exists decides: a file there (the folder itself or one on its way) means
   // the folder can never be made.
   for (auto p = std::filesystem::absolute(dir, ec); !p.empty(); p = p.parent_path()) {
+    // A symlink loop (or a link to nowhere on the way): exists() says no, and making the folder fails deep
+    // in std::filesystem; said here with the option.
+    if (std::filesystem::is_symlink(std::filesystem::symlink_status(p, ec)) &&
+        !std::filesystem::exists(p, ec))
+      throw std::runtime_error(
+          fmt::format("{} {}: {} is a symbolic link to nowhere ({}): give another {}", option, dir.string(),
+                      p.string(), ec ? ec.message() : std::string("its target does not exist"), option));
     if (std::filesystem::exists(p, ec)) {
       if (!std::filesystem::is_directory(p, ec))
         throw std::runtime_error(

@@ -396,6 +396,15 @@ TEST(Hostile, OutputFoldersUnderAFileAreNamed) {
                        " is a file, not a folder"),
             std::string::npos)
       << a.log;
+  // A symlink loop on the way (N3-W9: a raw "filesystem error ... Too many levels of symbolic links").
+  fs::create_symlink(dir / "loopA", dir / "loopB");
+  fs::create_symlink(dir / "loopB", dir / "loopA");
+  const auto l = rubble_cli(args + " --out " + quote((dir / "loopA").string()), dir / "l.log");
+  EXPECT_EQ(l.rc, 1) << l.log;
+  EXPECT_NE(l.log.find("--out " + (dir / "loopA").string() + ": " + (dir / "loopA").string() +
+                       " is a symbolic link to nowhere"),
+            std::string::npos)
+      << l.log;
 }
 
 TEST(Hostile, ThePreContactAdviceIsAccepted) {
