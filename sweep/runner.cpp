@@ -549,17 +549,19 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
     const auto parsed = nlohmann::json::parse(*o.result_json, nullptr, false);
     result_bad =
         parsed.is_discarded() ? "result.json is not valid JSON" : result_problem(job.case_id, parsed);
+    // One campaign, one set of piles: a worker on another CPU (an MPI node) built another pile. Not recorded
+    // as done (the next run would refuse it): a failed attempt that says why (retried, maybe elsewhere).
+    if (const auto t = result_simd_target(parsed);
+        result_bad.empty() && !t.empty() && t != simd::target_name())
+      result_bad = fmt::format("it ran on SIMD target {}, this runner's is {} (its pile differs from the "
+                               "others'): set RUBBLE_SIMD to one target on every node",
+                               t, simd::target_name());
   }
   if (o.result_json && result_bad.empty()) {
     try {
       const auto r = nlohmann::json::parse(*o.result_json);
       if (r.contains("rubble_version") && r["rubble_version"].is_string())
         a.code_version = r["rubble_version"];
-      // One campaign, one set of piles: a worker on another CPU (an MPI node) builds other piles.
-      if (const auto t = result_simd_target(r); !t.empty() && t != simd::target_name())
-        progress_line(fmt::format("warning: {} ran on SIMD target {}, this runner's is {}: its pile differs "
-                                  "from the others' (set RUBBLE_SIMD to one target on every node)",
-                                  job.case_id, t, simd::target_name()));
     } catch (...) {
     }
     a.status = "ok";

@@ -172,10 +172,20 @@ TEST(Runner, DoneCasesOfAnotherSimdTargetAreRefusedOrRerun) {
   std::string out;
   const std::string run = "run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " -j 2 " +
                           fake() + " --retries 0";
-  ASSERT_EQ(rubble_cli(run, &out, "FAKE_SLEEP=0.1 FAKE_SIMD_TARGET=NOSUCH9"), 0) << out;
+  // A worker whose result ran on another target than the runner's (an MPI node on another CPU): a failed
+  // attempt saying why, not a done case the next run would refuse (N3-W10).
+  const auto worker = box.write("w.yaml", campaign_yaml("worker", "5"));
+  EXPECT_EQ(rubble_cli("run " + quote(worker.string()) + " --db " + quote((box.dir / "w.sqlite").string()) +
+                           " " + fake() + " --retries 0",
+                       &out, "FAKE_SLEEP=0.1 FAKE_SIMD_TARGET=NOSUCH9"),
+            1)
+      << out;
+  EXPECT_NE(out.find("it ran on SIMD target NOSUCH9, this runner's is"), std::string::npos) << out;
+  // Results of another target the runner ran on itself (RUBBLE_SIMD forces one; SCALAR is on every CPU).
+  ASSERT_EQ(rubble_cli(run, &out, "FAKE_SLEEP=0.1 RUBBLE_SIMD=SCALAR FAKE_SIMD_TARGET=SCALAR"), 0) << out;
   const auto completions = [&] {
     int n = 0;
-    for (const auto& e : fs::recursive_directory_iterator(box.dir))
+    for (const auto& e : fs::recursive_directory_iterator(box.dir / "r.cases"))
       if (e.path().filename() == "completions") {
         std::ifstream in(e.path());
         n += static_cast<int>(std::count(std::istreambuf_iterator<char>(in), {}, '\n'));
@@ -184,15 +194,17 @@ TEST(Runner, DoneCasesOfAnotherSimdTargetAreRefusedOrRerun) {
   };
   ASSERT_EQ(completions(), 2);
   EXPECT_EQ(rubble_cli(run, &out, "FAKE_SLEEP=0.1"), 2) << out;
-  EXPECT_NE(out.find("2 done case(s) of campaign 'target' ran on SIMD target NOSUCH9"), std::string::npos)
+  EXPECT_NE(out.find("2 done case(s) of campaign 'target' ran on SIMD target SCALAR"), std::string::npos)
       << out;
-  EXPECT_NE(out.find("--rerun-other-target"), std::string::npos) << out;
+  EXPECT_NE(out.find("Run with RUBBLE_SIMD=SCALAR to go on with their target, or add --rerun-other-target"),
+            std::string::npos)
+      << out;
   EXPECT_EQ(completions(), 2); // nothing ran, nothing was reset
   EXPECT_EQ(count(Store::open(box.db(), true), "SELECT COUNT(*) FROM results"), 2);
   ASSERT_EQ(
       rubble_cli("run " + quote(yaml.string()) + " --db " + quote(box.db().string()) + " --dry-run", &out), 0)
       << out;
-  EXPECT_NE(out.find("note: 2 done case(s) ran on SIMD target NOSUCH9"), std::string::npos) << out;
+  EXPECT_NE(out.find("note: 2 done case(s) ran on SIMD target SCALAR"), std::string::npos) << out;
   ASSERT_EQ(rubble_cli(run + " --rerun-other-target", &out, "FAKE_SLEEP=0.1"), 0) << out;
   EXPECT_EQ(completions(), 4);
   // Solved here now: the next run has nothing to refuse or to do.
@@ -473,16 +485,19 @@ TEST(Runner, SearchCasesOfAnotherSimdTargetAreRefusedOrRerun) {
   const std::string db = " --db " + quote(box.db().string()),
                     solver = " --solver-cmd " + quote(FAKE_SEARCH_SOLVE);
   std::string out;
-  ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver, &out, "FAKE_SIMD_TARGET=NOSUCH9"), 0) << out;
+  ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver, &out,
+                       "RUBBLE_SIMD=SCALAR FAKE_SIMD_TARGET=SCALAR"),
+            0)
+      << out;
   const int n = count(Store::open(box.db(), true), "SELECT COUNT(*) FROM cases WHERE state = 'done'");
   ASSERT_GE(n, 3);
   for (const auto& yaml : {a, b}) {
     EXPECT_EQ(rubble_cli("run " + quote(yaml.string()) + db + solver, &out), 2) << out;
-    EXPECT_NE(out.find("ran on SIMD target NOSUCH9"), std::string::npos) << out;
+    EXPECT_NE(out.find("ran on SIMD target SCALAR"), std::string::npos) << out;
   }
   ASSERT_EQ(rubble_cli("run " + quote(b.string()) + db + " --dry-run", &out), 0) << out;
   EXPECT_NE(out.find("  other    "), std::string::npos) << out;
-  EXPECT_NE(out.find("ran on SIMD target NOSUCH9, this run uses"), std::string::npos) << out;
+  EXPECT_NE(out.find("ran on SIMD target SCALAR, this run uses"), std::string::npos) << out;
   ASSERT_EQ(rubble_cli("run " + quote(b.string()) + db + solver + " --rerun-other-target", &out), 0) << out;
   auto s = Store::open(box.db(), true);
   EXPECT_EQ(count(s,
