@@ -502,7 +502,7 @@ TEST(Runner, SearchCasesOfAnotherSimdTargetAreRefusedOrRerun) {
   auto s = Store::open(box.db(), true);
   EXPECT_EQ(count(s,
                   "SELECT COUNT(*) FROM results WHERE json_extract(result_json, '$.numerics.simd_target') = "
-                  "'NOSUCH9'"),
+                  "'SCALAR'"),
             0);
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state != 'done'"), 0);
   ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver, &out), 0) << out; // this target's now
