@@ -333,6 +333,10 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
         scene_validate(k.params);
         scene_limits_check(k.params, limits.resources);
       } catch (const ConfigError& e) {
+        if (search)
+          throw ConfigError(fmt::format("{}: key 'search.v_imp_mps': the range's lower end {} m/s gives an "
+                                        "invalid scene: {}",
+                                        origin, search->v_lo_mps, e.what()));
         throw ConfigError(fmt::format("{}: grid block gives an invalid scene: {}", origin, e.what()));
       }
       if (search) {

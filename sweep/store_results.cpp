@@ -132,7 +132,7 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
       "SELECT r.case_id, r.b, r.delta_deg, r.P_spin_h, r.v_imp_mps, r.M_LR_over_M_tot, r.M_t_kg, r.R_t_m, "
       "r.M_p_kg, "
       "r.R_p_m, c.replica, CASE WHEN json_valid(r.result_json) THEN json_extract(r.result_json, "
-      "'$.numerics.simd_target') END FROM results r JOIN cases c ON c.case_id = r.case_id" +
+      "'$.numerics.simd_target') END, c.scene_json FROM results r JOIN cases c ON c.case_id = r.case_id" +
       std::string(campaign.empty()
                       ? " WHERE c.state = 'done'"
                       : " JOIN campaign_cases cc ON cc.case_id = r.case_id JOIN campaigns g ON "
@@ -153,6 +153,23 @@ std::vector<OutcomeRow> Store::outcomes(const std::string& campaign) const {
     r.bodies = {s.real(6), s.real(7), s.real(8), s.real(9)};
     r.replica = s.is_null(10) ? 0 : static_cast<int>(s.integer(10));
     r.simd_target = s.is_null(11) ? "" : s.text(11);
+    // The fitted columns are the case's own (its scene hashes to its id, stored_scene_check): a results row
+    // edited apart from its scene would be fitted at a speed it never ran.
+    if (!s.is_null(12) && !r.case_id.starts_with("import-")) {
+      const auto scene = nlohmann::json::parse(s.text(12), nullptr, false);
+      const auto differs = [&](const char* key, double column) {
+        if (!scene.is_object() || !scene.contains(key) || !scene[key].is_number()) return false;
+        const double v = scene[key].get<double>();
+        return std::abs(v - column) > 1e-9 * std::max(1.0, std::abs(v));
+      };
+      for (const auto& [key, column] :
+           {std::pair{"b", r.b}, std::pair{"delta_deg", r.delta_deg}, std::pair{"v_imp_mps", r.v_imp_mps}})
+        if (differs(key, column))
+          throw DbError(fmt::format("{}: case {}: its results row says {} = {:.17g}, its scene {}: edited? "
+                                    "restore the database from a copy",
+                                    sqlite3_db_filename(db, "main"), r.case_id, key, column,
+                                    scene[key].dump()));
+    }
     out.push_back(std::move(r));
   }
   Stmt pv(db, "SELECT kind, lo_deg, hi_deg, mass_kg, mass_in_LR_kg FROM provenance WHERE case_id = ? ORDER "

@@ -922,4 +922,22 @@ TEST(HostileSweep, AStoredSceneEditedInTheDatabaseIsRefused) {
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("its stored scene does not hash to its id (edited"), std::string::npos) << out;
   EXPECT_NE(out.find(box.db().string()), std::string::npos) << out;
+  // A results column edited apart from its scene (N3-W7: v_imp_mps 7 -> 6.5 was fitted at 6.5 m/s).
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(box.db().c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_exec(db,
+                     "UPDATE cases SET scene_json = json_set(scene_json, '$.mu_s', 0.5) WHERE v_imp_mps = "
+                     "6; UPDATE results SET v_imp_mps = 6.5 WHERE v_imp_mps = 7",
+                     nullptr, nullptr, nullptr),
+        SQLITE_OK);
+    sqlite3_close(db);
+  }
+  EXPECT_EQ(
+      rubble_cli("analyze --db " + quote(box.db().string()) + " --out " + quote((box.dir / "c").string()),
+                 &out),
+      1)
+      << out;
+  EXPECT_NE(out.find("its results row says v_imp_mps = 6.5"), std::string::npos) << out;
 }
