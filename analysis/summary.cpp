@@ -25,11 +25,19 @@ constexpr const char* kRecipePerGroup =
     "per-group Q* (the study's way): each oblique group's own Q*_RD (plain Q_R), over the head-on Q*_RD of "
     "the same delta and spin";
 
+// Not resolved: fewer than 90% of the resamples give a value, or the interval reaches Q* <= 0 (K: is wider
+// than K's range 0-1). The warnings say which.
+bool qstar_resolved(const Interval& ci, double finite) {
+  return !(finite < kResolvedFraction) && !(ci.lo <= 0);
+}
+bool K_resolved(const Interval& ci, double finite) {
+  return !(finite < kResolvedFraction) && !(ci.hi - ci.lo > 1.0);
+}
 // `resolved`: at least kResolvedFraction of the bootstrap resamples gave a value (else no interval); the
 // analysis's warnings say why when it is false.
 nlohmann::json qstar_json(const QstarFit& f, const Interval& ci, std::size_t n_runs, double finite = 1) {
   nlohmann::json j{{"value", json_number(f.value_J_kg)},
-                   {"resolved", !(finite < kResolvedFraction)},
+                   {"resolved", qstar_resolved(ci, finite)},
                    {"stderr", json_number(f.std_error_J_kg)},
                    {"ci95", interval_json(ci)},
                    {"n_runs", n_runs},
@@ -46,7 +54,7 @@ nlohmann::json qstar_json(const QstarFit& f, const Interval& ci, std::size_t n_r
 
 nlohmann::json K_json(const KFit& k, const Interval& ci, double finite = 1) {
   return {{"value", json_number(k.value)},
-          {"resolved", !(finite < kResolvedFraction)},
+          {"resolved", K_resolved(ci, finite)},
           {"stderr", json_number(k.std_error)},
           {"ci95", interval_json(ci)},
           {"stderr_residual", json_number(k.std_error_residual)},
@@ -116,18 +124,6 @@ std::string value_pm(double v, double e, bool flagged = false) {
 }
 
 // The `*` of an estimate: extrapolated, or not resolved by the bootstrap (too few resamples give a value).
-bool flagged_vline(const Summary& s, std::size_t gi) {
-  return s.fits[gi].vline.extrapolated ||
-         (gi < s.bootstrap.vline_finite.size() && s.bootstrap.vline_finite[gi] < kResolvedFraction);
-}
-bool flagged_law(const Summary& s, std::size_t gi) {
-  return s.fits[gi].law.extrapolated ||
-         (gi < s.bootstrap.law_finite.size() && s.bootstrap.law_finite[gi] < kResolvedFraction);
-}
-bool flagged_K(const Summary& s, bool vline) {
-  return vline ? s.spin.K_vline.from_extrapolated || s.bootstrap.K_vline_finite < kResolvedFraction
-               : s.spin.K_law.from_extrapolated || s.bootstrap.K_law_finite < kResolvedFraction;
-}
 
 double finite_at(const std::vector<double>& v, std::size_t gi) {
   return gi < v.size() ? v[gi] : 1.0;
@@ -136,6 +132,20 @@ double finite_at(const std::vector<double>& v, std::size_t gi) {
 // Group gi's interval; none when the summary was built without a bootstrap.
 Interval at(const std::vector<Interval>& v, std::size_t gi) {
   return gi < v.size() ? v[gi] : Interval{};
+}
+
+bool flagged_vline(const Summary& s, std::size_t gi) {
+  return s.fits[gi].vline.extrapolated ||
+         !qstar_resolved(at(s.bootstrap.vline, gi), finite_at(s.bootstrap.vline_finite, gi));
+}
+bool flagged_law(const Summary& s, std::size_t gi) {
+  return s.fits[gi].law.extrapolated ||
+         !qstar_resolved(at(s.bootstrap.law, gi), finite_at(s.bootstrap.law_finite, gi));
+}
+bool flagged_K(const Summary& s, bool vline) {
+  return vline ? s.spin.K_vline.from_extrapolated ||
+                     !K_resolved(s.bootstrap.K_vline, s.bootstrap.K_vline_finite)
+               : s.spin.K_law.from_extrapolated || !K_resolved(s.bootstrap.K_law, s.bootstrap.K_law_finite);
 }
 
 // " [lo, hi]" (95% interval) or "" when there is none.

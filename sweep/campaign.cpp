@@ -1,6 +1,7 @@
 #include "sweep/campaign.hpp"
 
 #include "solver/scene/replica.hpp"
+#include "sweep/search.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -363,12 +364,14 @@ Campaign campaign_parse(const std::string& text, const std::string& source, cons
         std::string why;
         SearchSpec spec = *search;
         spec.v_floor_mps = scene_slowest_speed(slowest, &why);
-        if (search->v_lo_mps < spec.v_floor_mps)
-          throw ConfigError(
-              fmt::format("{}: key 'search.v_imp_mps': the range's lower end {} m/s is below {} "
-                          "m/s, the slowest speed at which this scene collides in time ({}); "
-                          "start the range at {} m/s or above",
-                          origin, search->v_lo_mps, spec.v_floor_mps, why, spec.v_floor_mps));
+        // The walk's margin applies to the range too: built piles' radii can undercut the nominal floor.
+        const double floor = std::ceil(spec.v_floor_mps * kFloorMargin * 1000) / 1000;
+        if (search->v_lo_mps < floor)
+          throw ConfigError(fmt::format(
+              "{}: key 'search.v_imp_mps': the range's lower end {} m/s is below {} m/s: the "
+              "slowest speed at which this scene collides in time is {} m/s ({}), plus 3% for the "
+              "built piles' radii; start the range at {} m/s or above",
+              origin, search->v_lo_mps, floor, spec.v_floor_mps, why, floor));
         SearchGroup g{k.params, replicas, spec, origin, group_label(k.params)};
         // Other keys the block varies (N_t of a ladder, ...) tell its groups apart in `rubble status`.
         for (std::size_t i = 0; i < keys.size(); ++i)

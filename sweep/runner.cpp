@@ -33,7 +33,7 @@ namespace rubble::sweep {
 namespace {
 
 std::string param_text(double x) {
-  return std::isinf(x) ? "inf" : fmt::format("{:g}", x);
+  return std::isinf(x) ? "inf" : fmt::format("{}", x); // shortest exact: 6.1234567 is not 6.12346
 }
 
 // A scene value as YAML's flow form writes it: 1 not 1.0, {kind: uniform, r_max_over_r_min: 2}.
@@ -269,8 +269,8 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
         if (foreign) ++search_other, search_targets.insert(it->second.simd_target);
         out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s); search, "
                            "proposed)\n",
-                           k.id, foreign ? "other" : "pending", case_label(k), k.cost,
-                           duration_text(case_s(k)), opt.threads_per_job);
+                           k.id, foreign ? (opt.rerun_other_target ? "rerun" : "other") : "pending",
+                           case_label(k), k.cost, duration_text(case_s(k)), opt.threads_per_job);
       }
     }
     if (store)
@@ -700,7 +700,8 @@ void Scheduler::tick() {
 int Scheduler::exit_code() const {
   if (run_control_interrupted()) return kRunInterrupted;
   if (!output_full_.empty()) return kRunOutputFull;
-  return failed_ ? kRunSomeFailed : kRunOk;
+  // A search that met another target's result part-way through waits on it: the campaign is not finished.
+  return failed_ || !other_target_.empty() ? kRunSomeFailed : kRunOk;
 }
 
 void Scheduler::end(const std::string& how) {
@@ -713,6 +714,11 @@ void Scheduler::end(const std::string& how) {
     progress_line(fmt::format("stopped: {}; {} case(s) still pending: free space, then `rubble run` again "
                               "continues (finished results are kept)",
                               output_full_, total_ - done_ - recovered_ - failed_));
+  if (!other_target_.empty())
+    progress_line(fmt::format("not finished: {} search case(s) are done on another SIMD target and were not "
+                              "counted (their searches wait): run again with RUBBLE_SIMD set to it, or with "
+                              "--rerun-other-target",
+                              other_target_.size()));
 }
 
 namespace {

@@ -533,6 +533,7 @@ void flow_depth_check(const std::string& text, const std::string& where, bool in
   char quote = 0;
   bool comment = false;
   std::size_t line_start = 0;
+  std::vector<std::size_t> indents; // the indentations of the open block levels
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\n') {
@@ -541,14 +542,26 @@ void flow_depth_check(const std::string& text, const std::string& where, bool in
       line_start = i + 1;
       continue;
     }
-    // Block nesting is by indentation (and "- " items): past kMaxFlowDepth levels of 2 columns, refused
-    // alike (yaml-cpp says "bad file" there too).
-    if (i == line_start && !quote) {
+    // Block nesting is by indentation (and "- " items): the open levels are the stack of indentations
+    // deeper than the last; past kMaxFlowDepth, refused alike (yaml-cpp says "bad file" there too).
+    // Blank and comment lines do not count.
+    if (i == line_start && !quote && depth == 0) {
       std::size_t j = i;
-      while (j < text.size() && (text[j] == ' ' || text[j] == '-')) ++j;
-      if (j - i > 2 * kMaxFlowDepth)
-        throw ConfigError(fmt::format("{}{}: nesting deeper than {} levels (indented {} columns)", where,
-                                      in_file ? fmt::format(":{}", line) : "", kMaxFlowDepth, j - i));
+      while (j < text.size() && text[j] == ' ') ++j;
+      const std::size_t indent = j - i;
+      int items = 0; // "- - - x": each dash opens a level
+      while (j + 1 < text.size() && text[j] == '-' && (text[j + 1] == ' ' || text[j + 1] == '\n')) {
+        ++items;
+        j += 2;
+        while (j < text.size() && text[j] == ' ') ++j;
+      }
+      if (items > 0 || (j < text.size() && text[j] != '\n' && text[j] != '#')) {
+        while (!indents.empty() && indents.back() >= indent) indents.pop_back();
+        indents.push_back(indent);
+        if (static_cast<int>(indents.size()) + items > kMaxFlowDepth)
+          throw ConfigError(fmt::format("{}{}: nesting deeper than {} levels (by indentation)", where,
+                                        in_file ? fmt::format(":{}", line) : "", kMaxFlowDepth));
+      }
     }
     if (comment) continue;
     if (quote) {

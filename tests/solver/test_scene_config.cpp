@@ -513,10 +513,15 @@ TEST(SceneConfig, DeepNestingIsNamedNotABadFile) {
     scene_load(path.string());
     ADD_FAILURE() << "accepted";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(":66: nesting deeper than 64 levels (indented 130 columns)"),
+    EXPECT_NE(std::string(e.what()).find(":65: nesting deeper than 64 levels (by indentation)"),
               std::string::npos)
         << e.what();
   }
+  // A shallow file indented far (a comment, or 200-column indents) is not deep (round 6, N4-W3).
+  std::ofstream(path) << "N_t: 50\n"
+                      << std::string(200, ' ') << "# far\nseed:\n"
+                      << std::string(200, ' ') << "3\n";
+  EXPECT_EQ(scene_load(path.string()).seed, 3u);
   std::filesystem::remove(path);
   SceneParams p;
   EXPECT_THROW(scene_apply_overrides(p, {"b=" + std::string(70, '[') + std::string(70, ']')}), ConfigError);

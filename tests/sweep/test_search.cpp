@@ -134,7 +134,7 @@ TEST(Search, ARangeBelowTheSlowestSpeedThatCollidesIsRefusedAtParse) {
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("s.yaml:4: key 'search.v_imp_mps': the range's lower end 0.5 m/s is below 4.6"),
+    EXPECT_NE(m.find("s.yaml:4: key 'search.v_imp_mps': the range's lower end 0.5 m/s is below 4.8"),
               std::string::npos)
         << m;
     EXPECT_NE(m.find("Set t_end_tdyn >="), std::string::npos) << m;
@@ -143,6 +143,11 @@ TEST(Search, ARangeBelowTheSlowestSpeedThatCollidesIsRefusedAtParse) {
                                 "    search: {v_imp_mps: [5, 16], max_runs: 10}\n",
                                 "s.yaml");
   ASSERT_EQ(c.searches.size(), 1u);
+  // At the nominal floor itself: refused too (the walk's 3% margin applies to the range, round 6 N4-W2).
+  EXPECT_THROW(campaign_parse("name: s\ndefaults: {N_t: 50, N_p: 5, t_end_tdyn: 0.3}\ngrid:\n  - b: 0\n"
+                              "    search: {v_imp_mps: [4.7, 16], max_runs: 10}\n",
+                              "s.yaml"),
+               ConfigError);
   // The block is checked at its range's lower end, not the default 9 m/s it never runs (N3-W2: from 10 R_t
   // 9 m/s would not touch in time; 20 m/s does).
   EXPECT_NO_THROW(
