@@ -48,7 +48,8 @@ std::pair<std::string, nlohmann::json> selection_parse(const std::string& text, 
     canonical = scene_to_json(p).at(key);
   } catch (const std::exception& e) {
     std::string why = e.what(); // "--set KEY=VALUE: key 'KEY': ..." names the option it thinks it read
-    if (const std::string set = "--set " + text + ": "; why.starts_with(set)) why.erase(0, set.size());
+    if (const auto key_at = why.find(": key '"); why.starts_with("--set ") && key_at != std::string::npos)
+      why.erase(0, key_at + 2);
     throw UsageError(fmt::format("{} {}: {}", option, excerpt(text), why));
   }
   if (!canonical.is_object()) return {key, canonical};
@@ -134,13 +135,13 @@ SideRuns side_load(const std::string& db, const std::string& campaign, const std
     for (const auto& [key, _] : wanted) {
       std::set<std::string> seen;
       for (const auto& [id, scene] : scenes)
-        if (scene.contains(key)) seen.insert(scene[key].dump());
+        if (scene.contains(key)) seen.insert(excerpt(scene[key].dump()));
       there.push_back(
           fmt::format("{}: {}", key, seen.empty() ? "none" : fmt::format("{}", fmt::join(seen, ", "))));
     }
-    throw UsageError(
-        fmt::format("{} {}: no finished case of campaign '{}' in {} has it; the values there are {}", option,
-                    fmt::join(select, " "), campaign, db, fmt::join(there, "; ")));
+    throw UsageError(fmt::format(
+        "{} {}: no finished case of campaign '{}' in {} has it; the values there are {}", option,
+        excerpt(fmt::format("{}", fmt::join(select, " "))), campaign, db, fmt::join(there, "; ")));
   }
   std::vector<std::string> mixed;
   for (const auto& [k, v] : values)
@@ -194,7 +195,8 @@ int compare_command_run(const CompareOptions& opt, std::ostream& out, std::ostre
   for (const auto* s : {&a, &b})
     if (s->rows.empty()) {
       err << fmt::format("error: no finished outcome of campaign '{}' in {}{}\n", s->side.campaign,
-                         s->side.db, s->side.selection.empty() ? "" : " with " + s->side.selection.dump());
+                         s->side.db,
+                         s->side.selection.empty() ? "" : " with " + excerpt(s->side.selection.dump()));
       return exit_error;
     }
   Comparison c;

@@ -166,11 +166,12 @@ void register_solver_commands(CLI::App& app) {
       ->required()
       ->check(CLI::IsMember(export_format_names()));
   // Read as text: an unsigned option takes -1 as 18446744073709551615 and quotes that back.
-  exp->add_option("--frame", export_args->frame_text, "Snapshot frame (1-based) instead of the final state");
+  auto* frame_option = exp->add_option("--frame", export_args->frame_text,
+                                       "Snapshot frame (1-based) instead of the final state");
   exp->add_option("--out", export_args->out, "Output file")->required()->check(non_empty);
-  exp->callback([export_args] {
+  exp->callback([export_args, frame_option] {
     command_run([&] {
-      if (!export_args->frame_text.empty()) {
+      if (frame_option->count() > 0) { // given, even empty (--frame '' is not "no frame")
         const std::string& t = export_args->frame_text;
         std::size_t used = 0;
         long long n = 0;

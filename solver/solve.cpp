@@ -222,13 +222,15 @@ std::int64_t run_loop_start(Simulation& sim, SolveLoopState& loop, const ScenePa
     try {
       RunCheckpoint c = checkpoint_read(checkpoint_path);
       const auto id_of = [](const std::string& key) { return key.substr(0, key.find('@')); };
+      // A checkpoint from before keys named the target (no '@'): taken as this target's, as it was then.
+      if (c.scene_key.find('@') == std::string::npos && c.scene_key == id_of(scene_key))
+        c.scene_key = scene_key;
       if (c.scene_key != scene_key && id_of(c.scene_key) == id_of(scene_key)) {
         // Another target's state continues another target's pile: the result would be neither's.
-        const auto at = c.scene_key.find('@');
+        const std::string theirs = c.scene_key.substr(c.scene_key.find('@') + 1);
         say(fmt::format("warning: {} was written on SIMD target {}, this machine runs {}: its state is of "
                         "another target's pile; starting from step 0 (RUBBLE_SIMD={} resumes it)",
-                        checkpoint_path.string(), at == std::string::npos ? "?" : c.scene_key.substr(at + 1),
-                        simd::target_name(), at == std::string::npos ? "?" : c.scene_key.substr(at + 1)));
+                        checkpoint_path.string(), theirs, simd::target_name(), theirs));
       } else if (c.scene_key != scene_key) {
         say(fmt::format("warning: {} is of another scene ({} vs {}); starting from step 0",
                         checkpoint_path.string(), c.scene_key, scene_key));

@@ -307,6 +307,9 @@ TEST(Qstar, AnIntervalMostResamplesCannotGiveIsWarnedAndFlagged) {
   EXPECT_FALSE(j["groups"][0]["qstar_vline"]["resolved"].get<bool>()) << j["groups"][0].dump();
   EXPECT_FALSE(j["spin"]["K_vline"]["resolved"].get<bool>());
   EXPECT_TRUE(j["groups"][1]["qstar_vline"]["resolved"].get<bool>());
+  // The law's interval reaches Q* <= 0 and its K's is wider than 0-1: not resolved either (N4-W1).
+  EXPECT_FALSE(j["groups"][0]["qstar_law"]["resolved"].get<bool>()) << j["groups"][0]["qstar_law"].dump();
+  EXPECT_FALSE(j["spin"]["K_law"]["resolved"].get<bool>()) << j["spin"]["K_law"].dump();
   const auto t = summary_to_terminal(s); // the group's Q* in the table, and its K, are flagged too
   const auto row = t.find("\n     0     90      3 ");
   ASSERT_NE(row, std::string::npos) << t;

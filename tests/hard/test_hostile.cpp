@@ -431,10 +431,10 @@ TEST(Hostile, ExportFrameBeyondTheSeriesIsBadInput) {
   EXPECT_NE(e.log.find("--frame 99: the series has frames 1 to"), std::string::npos) << e.log;
   EXPECT_FALSE(fs::exists(dir / "x.ss"));
   // -1 is quoted as given (it was read as 18446744073709551615), and so is a number past 64 bits (N3-W9).
-  for (const std::string frame : {"-1", "0", "99999999999999999999", "2x"}) {
-    const auto bad = rubble_cli("export " + quote(r.out.string()) + " --format ss --frame " + frame +
-                                    " --out " + quote((dir / "x.ss").string()),
-                                dir / "e2.log");
+  for (const std::string frame : {"-1", "0", "99999999999999999999", "2x", ""}) {
+    const auto bad = rubble_cli("export " + quote(r.out.string()) + " --format ss --out " +
+                                    quote((dir / "x.ss").string()) + " --frame " + quote(frame),
+                                dir / "e2.log"); // an empty --frame is given, not "no frame" (N4-W6)
     EXPECT_EQ(bad.rc, 2) << bad.log;
     EXPECT_NE(bad.log.find("--frame " + frame + ": must be a frame number, 1 or more"), std::string::npos)
         << bad.log;

@@ -59,6 +59,10 @@ def test_usage_errors_name_the_reason():
     p = run("compare", "--db", DB, "--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "size_dist=" + "x" * 100000,
             "--out", out, check=False)
     assert p.returncode == 2 and len(p.stderr) < 2000, (p.returncode, len(p.stderr))
+    assert "--set" not in p.stderr, p.stderr  # the option the user gave is named, not --set
+    p = run("compare", "--db", DB, "--campaign", "tiny2", "--a", "eps_n=0.8", "--b", "eps_n=0." + "1" * 50000,
+            "--out", out, check=False)
+    assert p.returncode == 2 and len(p.stderr) < 2000, (p.returncode, len(p.stderr))
 
 
 def test_report_has_the_comparison():
