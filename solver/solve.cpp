@@ -222,10 +222,13 @@ std::int64_t run_loop_start(Simulation& sim, SolveLoopState& loop, const ScenePa
     try {
       RunCheckpoint c = checkpoint_read(checkpoint_path);
       const auto id_of = [](const std::string& key) { return key.substr(0, key.find('@')); };
-      // A checkpoint from before keys named the target (no '@'): taken as this target's, as it was then.
-      if (c.scene_key.find('@') == std::string::npos && c.scene_key == id_of(scene_key))
-        c.scene_key = scene_key;
-      if (c.scene_key != scene_key && id_of(c.scene_key) == id_of(scene_key)) {
+      // A checkpoint from before keys named the target (no '@'): its target is unknown, and resuming
+      // another target's pile would give that pile's outcome under this target's name: not resumed.
+      if (c.scene_key.find('@') == std::string::npos && c.scene_key == id_of(scene_key)) {
+        say(fmt::format("warning: {} was written before checkpoints named their SIMD target: its pile may "
+                        "be another target's; starting from step 0",
+                        checkpoint_path.string()));
+      } else if (c.scene_key != scene_key && id_of(c.scene_key) == id_of(scene_key)) {
         // Another target's state continues another target's pile: the result would be neither's.
         const std::string theirs = c.scene_key.substr(c.scene_key.find('@') + 1);
         say(fmt::format("warning: {} was written on SIMD target {}, this machine runs {}: its state is of "

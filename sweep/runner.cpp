@@ -253,11 +253,14 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
                        is_done ? r.M_LR : std::nan("")});
         done += is_done;
         ++n;
-        if (foreign) ++search_other, search_targets.insert(r.simd_target);
+        // Counted once: a stored search case still linked to the campaign is among other.ids already.
+        if (foreign && !std::binary_search(other.ids.begin(), other.ids.end(), r.case_id))
+          ++search_other, search_targets.insert(r.simd_target);
         out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (search)\n", r.case_id,
-                           is_done   ? "done"
-                           : foreign ? "other"
-                                     : "pending",
+                           is_done                             ? "done"
+                           : foreign && opt.rerun_other_target ? "rerun"
+                           : foreign                           ? "other"
+                                                               : "pending",
                            case_label(r.kase), r.kase.cost);
       }
       const auto st = search_step(g.spec, g.replicas.count, obs, search_q_per_v2(g.base));
