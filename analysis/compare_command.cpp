@@ -61,6 +61,13 @@ std::pair<std::string, nlohmann::json> selection_parse(const std::string& text, 
   return {key, fields};
 }
 
+// The selections as typed, each cut on its own (a long one must not hide the others' keys).
+std::string selection_text(const std::vector<std::string>& select) {
+  std::vector<std::string> parts;
+  for (const auto& t : select) parts.push_back(excerpt(t));
+  return fmt::format("{}", fmt::join(parts, " "));
+}
+
 bool json_same(const nlohmann::json& a, const nlohmann::json& b) {
   if (a.is_number() && b.is_number()) {
     const double x = a.get<double>(), y = b.get<double>();
@@ -139,9 +146,9 @@ SideRuns side_load(const std::string& db, const std::string& campaign, const std
       there.push_back(
           fmt::format("{}: {}", key, seen.empty() ? "none" : fmt::format("{}", fmt::join(seen, ", "))));
     }
-    throw UsageError(fmt::format(
-        "{} {}: no finished case of campaign '{}' in {} has it; the values there are {}", option,
-        excerpt(fmt::format("{}", fmt::join(select, " "))), campaign, db, fmt::join(there, "; ")));
+    throw UsageError(
+        fmt::format("{} {}: no finished case of campaign '{}' in {} has it; the values there are {}", option,
+                    selection_text(select), campaign, db, fmt::join(there, "; ")));
   }
   std::vector<std::string> mixed;
   for (const auto& [k, v] : values)

@@ -2,6 +2,7 @@
 
 #include "solver/core/simd_target.hpp"
 #include "sweep/runner.hpp"
+#include "sweep/search.hpp"
 #include "sweep/store.hpp"
 
 #include <algorithm>
@@ -15,6 +16,10 @@ namespace rubble::sweep {
 void rerun_ids_check(const Campaign& c, const RunOptions& opt) {
   std::set<std::string> in_campaign;
   for (const auto& k : c.cases) in_campaign.insert(k.id);
+  // A search's cases are the campaign's too (its stored ones, which --dry-run lists).
+  if (!opt.rerun.empty() && !c.searches.empty() && std::filesystem::exists(opt.db))
+    for (const auto& rows : search_cases_stored(c, Store::open(opt.db, true)))
+      for (const auto& r : rows) in_campaign.insert(r.case_id);
   for (const auto& id : opt.rerun)
     if (!in_campaign.count(id))
       throw ConfigError(
@@ -53,6 +58,8 @@ int campaign_rerun_prepare(const Campaign& c, const RunOptions& opt, std::ostrea
   const auto states = store.case_statuses(c.name);
   std::set<std::string> in_campaign;
   for (const auto& k : c.cases) in_campaign.insert(k.id);
+  for (const auto& rows : search_cases_stored(c, store))
+    for (const auto& r : rows) in_campaign.insert(r.case_id);
   std::vector<std::string> ids = opt.rerun;
   if (opt.rerun_failed)
     for (const auto& [id, st] : states)

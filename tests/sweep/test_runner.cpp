@@ -506,6 +506,11 @@ TEST(Runner, SearchCasesOfAnotherSimdTargetAreRefusedOrRerun) {
             0);
   EXPECT_EQ(count(s, "SELECT COUNT(*) FROM cases WHERE state != 'done'"), 0);
   ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver, &out), 0) << out; // this target's now
+  // A search case can be solved again by its id, as --dry-run lists it (N4-W8).
+  const auto id =
+      Store::open(box.db(), true).query("SELECT case_id FROM cases LIMIT 1").rows.at(0).at(0).value();
+  ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver + " --rerun " + id, &out), 0) << out;
+  EXPECT_NE(out.find("rerun " + id + ": reset to pending"), std::string::npos) << out;
 }
 
 TEST(Runner, AnalyzeOfALadderOverNtAnalysesEachRungAndExtrapolates) {
