@@ -248,7 +248,10 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
       for (const auto& r : stored[gi]) {
         const bool foreign =
             r.state == "done" && !r.simd_target.empty() && r.simd_target != simd::target_name();
-        const bool is_done = r.state == "done" && !foreign;
+        // --rerun ID (or --rerun-failed) of a search case: listed as what the run would do with it.
+        const bool asked = std::find(opt.rerun.begin(), opt.rerun.end(), r.case_id) != opt.rerun.end() ||
+                           (opt.rerun_failed && r.state == "failed");
+        const bool is_done = r.state == "done" && !foreign && !asked;
         obs.push_back({r.kase.params.v_imp_mps, r.kase.params.replica, is_done || r.state == "failed",
                        is_done ? r.M_LR : std::nan("")});
         done += is_done;
@@ -257,10 +260,10 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
         if (foreign && !std::binary_search(other.ids.begin(), other.ids.end(), r.case_id))
           ++search_other, search_targets.insert(r.simd_target);
         out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (search)\n", r.case_id,
-                           is_done                             ? "done"
-                           : foreign && opt.rerun_other_target ? "rerun"
-                           : foreign                           ? "other"
-                                                               : "pending",
+                           is_done                                        ? "done"
+                           : asked || (foreign && opt.rerun_other_target) ? "rerun"
+                           : foreign                                      ? "other"
+                                                                          : "pending",
                            case_label(r.kase), r.kase.cost);
       }
       const auto st = search_step(g.spec, g.replicas.count, obs, search_q_per_v2(g.base));

@@ -509,6 +509,8 @@ TEST(Runner, SearchCasesOfAnotherSimdTargetAreRefusedOrRerun) {
   // A search case can be solved again by its id, as --dry-run lists it (N4-W8).
   const auto id =
       Store::open(box.db(), true).query("SELECT case_id FROM cases LIMIT 1").rows.at(0).at(0).value();
+  ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + " --dry-run --rerun " + id, &out), 0) << out;
+  EXPECT_NE(out.find(id + "  rerun  "), std::string::npos) << out; // and the dry run says so (N6-W1)
   ASSERT_EQ(rubble_cli("run " + quote(a.string()) + db + solver + " --rerun " + id, &out), 0) << out;
   EXPECT_NE(out.find("rerun " + id + ": reset to pending"), std::string::npos) << out;
 }
