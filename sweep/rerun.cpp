@@ -36,9 +36,12 @@ namespace {
 void cases_reset(const std::filesystem::path& db, const std::vector<std::string>& ids,
                  const std::map<std::string, Store::CaseStatus>& states, Store& store, std::ostream& out) {
   for (const auto& id : ids) {
-    if (states.count(id)) store.case_reset(id);
-    std::error_code ec;
-    std::filesystem::remove(case_dir(db, id) / "result.json", ec);
+    if (states.count(id))
+      case_rerun_reset(db, store, id);
+    else {
+      std::error_code ec; // not in the database: a result.json left in its folder only
+      std::filesystem::remove(case_dir(db, id) / "result.json", ec);
+    }
     out << fmt::format("rerun {}: reset to pending\n", id);
   }
 }
@@ -80,12 +83,9 @@ OtherTargetDone other_target_done(const Campaign& c, const Store& store) {
   std::set<std::string> ids;
   for (const auto& k : c.cases) ids.insert(k.id);
   for (const auto& [id, _] : linked) ids.insert(id);
-  const std::string here = simd::target_name();
   for (const auto& id : ids) {
     const auto it = all.find(id);
-    if (it == all.end() || it->second.state != "done" || it->second.simd_target.empty() ||
-        it->second.simd_target == here)
-      continue;
+    if (it == all.end() || it->second.state != "done" || !simd_target_other(it->second.simd_target)) continue;
     o.ids.push_back(id);
     o.targets.insert(it->second.simd_target);
   }

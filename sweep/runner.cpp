@@ -178,6 +178,16 @@ std::string result_simd_target(const nlohmann::json& r) {
   return r.is_object() && r.contains(t) && r.at(t).is_string() ? r.at(t).get<std::string>() : "";
 }
 
+bool simd_target_other(const std::string& target) {
+  return !target.empty() && target != simd::target_name();
+}
+
+void case_rerun_reset(const std::filesystem::path& db, Store& store, const std::string& case_id) {
+  store.case_reset(case_id);
+  std::error_code ec;
+  std::filesystem::remove(case_dir(db, case_id) / "result.json", ec);
+}
+
 int db_lock_take(const std::filesystem::path& db) {
   std::error_code ec;
   if (std::filesystem::is_directory(db, ec))
@@ -246,8 +256,7 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
       const auto& g = c.searches[gi];
       std::vector<SearchObservation> obs;
       for (const auto& r : stored[gi]) {
-        const bool foreign =
-            r.state == "done" && !r.simd_target.empty() && r.simd_target != simd::target_name();
+        const bool foreign = r.state == "done" && simd_target_other(r.simd_target);
         // --rerun ID (or --rerun-failed) of a search case: listed as what the run would do with it.
         const bool asked = std::find(opt.rerun.begin(), opt.rerun.end(), r.case_id) != opt.rerun.end() ||
                            (opt.rerun_failed && r.state == "failed");
@@ -270,8 +279,8 @@ void campaign_dry_run(const Campaign& c, const RunOptions& opt, std::ostream& ou
       for (const auto& k : search_cases(g, st.next_speeds)) {
         ++n;
         const auto it = states.find(k.id);
-        const bool foreign = it != states.end() && it->second.state == "done" &&
-                             !it->second.simd_target.empty() && it->second.simd_target != simd::target_name();
+        const bool foreign =
+            it != states.end() && it->second.state == "done" && simd_target_other(it->second.simd_target);
         if (foreign) ++search_other, search_targets.insert(it->second.simd_target);
         out << fmt::format("{}  {:<7}  {}  cost {:.3g} particle-steps (~{} on {} thread(s); search, "
                            "proposed)\n",
@@ -375,8 +384,7 @@ void Scheduler::search_expand(bool startup) {
     const auto& g = campaign_.searches[gi];
     std::vector<SearchObservation> obs;
     for (auto r : stored[gi]) {
-      if (r.state == "done" && !r.simd_target.empty() && r.simd_target != simd::target_name() &&
-          !other_target_.count(r.case_id))
+      if (r.state == "done" && simd_target_other(r.simd_target) && !other_target_.count(r.case_id))
         r.state = other_target_reset(r.case_id, r.simd_target) ? "pending" : "other_target";
       if (other_target_.count(r.case_id)) r.state = "other_target"; // not this target's: the walk waits
       if (startup && !by_id_.count(r.case_id)) {
@@ -419,8 +427,8 @@ void Scheduler::search_expand(bool startup) {
     by_id_[added.id] = &added;
     ++total_;
     const auto it = states.find(added.id);
-    const bool foreign = it != states.end() && it->second.state == "done" &&
-                         !it->second.simd_target.empty() && it->second.simd_target != simd::target_name();
+    const bool foreign =
+        it != states.end() && it->second.state == "done" && simd_target_other(it->second.simd_target);
     if (foreign && !other_target_reset(added.id, it->second.simd_target)) continue; // the walk waits on it
     if (!foreign && it != states.end() && it->second.state == "done") {
       ++done_; // the same scene was run before (another campaign): its result counts now
@@ -442,9 +450,7 @@ bool Scheduler::other_target_reset(const std::string& case_id, const std::string
                                 case_id, target, simd::target_name(), target));
     return false;
   }
-  store_.case_reset(case_id);
-  std::error_code ec;
-  std::filesystem::remove(case_dir(opt_.db, case_id) / "result.json", ec);
+  case_rerun_reset(opt_.db, store_, case_id);
   progress_line(fmt::format("rerun {}: done on SIMD target {}, solving it again here (--rerun-other-target)",
                             case_id, target));
   return true;
@@ -486,8 +492,7 @@ std::unique_ptr<Scheduler::Job> Scheduler::next() {
       ss << in.rdbuf();
       const auto parsed = nlohmann::json::parse(ss.str(), nullptr, false);
       std::string problem = parsed.is_discarded() ? "not valid JSON" : result_problem(q.id, parsed);
-      if (const auto t = result_simd_target(parsed);
-          problem.empty() && !t.empty() && t != simd::target_name())
+      if (const auto t = result_simd_target(parsed); problem.empty() && simd_target_other(t))
         problem = fmt::format("it ran on SIMD target {} and this machine runs {} (its piles differ)", t,
                               simd::target_name());
       if (problem.empty()) {
@@ -557,8 +562,7 @@ void Scheduler::finished(const Job& job, const ChildOutcome& o) {
         parsed.is_discarded() ? "result.json is not valid JSON" : result_problem(job.case_id, parsed);
     // One campaign, one set of piles: a worker on another CPU (an MPI node) built another pile. Not recorded
     // as done (the next run would refuse it): a failed attempt that says why (retried, maybe elsewhere).
-    if (const auto t = result_simd_target(parsed);
-        result_bad.empty() && !t.empty() && t != simd::target_name())
+    if (const auto t = result_simd_target(parsed); result_bad.empty() && simd_target_other(t))
       result_bad = fmt::format("it ran on SIMD target {}, this runner's is {} (its pile differs from the "
                                "others'): set RUBBLE_SIMD to one target on every node",
                                t, simd::target_name());

@@ -48,6 +48,14 @@ std::string result_problem(const std::string& case_id, const nlohmann::json& res
 // The SIMD target a result.json's run used (numerics.simd_target); empty when it does not say.
 std::string result_simd_target(const nlohmann::json& result);
 
+// A recorded target that is not this process's (docs/sweep.md, "SIMD targets"); an empty one (imported rows,
+// older results) is not another.
+bool simd_target_other(const std::string& target);
+
+// A case back to pending for solving again: its result and provenance rows go (Store::case_reset) and its
+// result.json, so the next run solves it instead of recovering it.
+void case_rerun_reset(const std::filesystem::path& db, Store& store, const std::string& case_id);
+
 // Takes the one-runner-per-database lock: flock on the database file itself (created empty if absent), so
 // every path to it (symlinks, relative paths) meets the same lock. Returns the descriptor; throws
 // std::runtime_error "another `rubble run` is using this database" when held.

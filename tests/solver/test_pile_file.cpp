@@ -8,6 +8,7 @@
 #include "solver/scene/pile_file.hpp"
 #include "solver/scene/scene_config.hpp"
 #include "tests/expect_contains.hpp"
+#include "tests/solver/solver_cli.hpp"
 
 #include <array>
 #include <cmath>
@@ -245,34 +246,21 @@ TEST(PileFile, BadFilesAreRefusedNamingTheFileAndTheKey) {
   expect_refused("folder", "is a directory");
 }
 
-struct CliRun {
-  int code = -1;
-  std::string output;
-};
-CliRun rubble_cli(const std::string& args) {
-  const std::string cmd = std::string(RUBBLE_BINARY) + " " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using rubble::test::CliRun;
 
 TEST(PileFile, RunFromTheCachedPileIsTheRunThatBuiltIt) {
   const Scratch s("run");
   const std::string tiny = std::string(RUBBLE_SOURCE_DIR) + "/campaigns/scenes/tiny.yaml";
   const std::string common =
       " --set pile_cache=" + (s.dir / "cache").string() + " --threads 1 --quiet --out ";
-  const CliRun built = rubble_cli("solve " + tiny + common + (s.dir / "built").string());
+  const CliRun built = rubble::test::rubble("solve " + tiny + common + (s.dir / "built").string());
   ASSERT_EQ(built.code, 0) << built.output;
   std::ifstream in(s.dir / "built" / "result.json");
   const nlohmann::json a = nlohmann::json::parse(in);
   const fs::path pile = s.dir / "cache" / ("pile-" + a["bodies"]["pile_key_t"].get<std::string>() + ".h5");
   ASSERT_TRUE(fs::exists(pile)) << pile;
-  const CliRun from_file =
-      rubble_cli("solve " + tiny + " --set pile_file=" + pile.string() + common + (s.dir / "file").string());
+  const CliRun from_file = rubble::test::rubble("solve " + tiny + " --set pile_file=" + pile.string() +
+                                                common + (s.dir / "file").string());
   ASSERT_EQ(from_file.code, 0) << from_file.output;
   std::ifstream in2(s.dir / "file" / "result.json");
   const nlohmann::json b = nlohmann::json::parse(in2);
@@ -289,8 +277,9 @@ TEST(PileFile, RunFromTheCachedPileIsTheRunThatBuiltIt) {
   EXPECT_EQ(pa.vel.z, pb.vel.z);
   EXPECT_EQ(pa.mass, pb.mass);
   // A missing file is bad input: exit 2, the message naming the key and the file.
-  const CliRun missing = rubble_cli("solve " + tiny + " --set pile_file=" + (s.dir / "nope.h5").string() +
-                                    common + (s.dir / "missing").string());
+  const CliRun missing =
+      rubble::test::rubble("solve " + tiny + " --set pile_file=" + (s.dir / "nope.h5").string() + common +
+                           (s.dir / "missing").string());
   EXPECT_EQ(missing.code, 2) << missing.output;
   EXPECT_CONTAINS(missing.output, "key 'pile_file'");
   EXPECT_CONTAINS(missing.output, (s.dir / "nope.h5").string());

@@ -2,6 +2,7 @@
 #include "solver/io/hdf5_io.hpp"
 #include "solver/outcome/outcome.hpp"
 #include "tests/expect_contains.hpp"
+#include "tests/solver/solver_cli.hpp"
 
 #include <algorithm>
 #include <array>
@@ -18,21 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string output;
-};
-
-CliRun rubble(const std::string& args) {
-  const std::string cmd = std::string(RUBBLE_BINARY) + " " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe)) r.output += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using rubble::test::CliRun;
+using rubble::test::rubble;
 
 const std::string kTiny = std::string(RUBBLE_SOURCE_DIR) + "/campaigns/scenes/tiny.yaml";
 
