@@ -401,7 +401,7 @@ ScenePiles scene_piles_obtain(const SceneParams& s, int threads) {
   const double m = nominal.m_particle_kg, r_guess = nominal.r_particle_m;
   const auto cache = s.pile_cache.empty() ? pile_cache_default() : std::filesystem::path(s.pile_cache);
   ScenePiles piles;
-  const ContactLaw law = scene_contact_law(s);
+  const ContactLaw law = scene_collapse_law(s);
   // A body from a file (pile_file) is read and its particles checked against the scene's hash: a changed
   // file is bad input, as a bad key is.
   const auto from_file = [](const PileFileBody& body) {

@@ -30,9 +30,15 @@ grid:
   - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], mu_s: [0.2, 0.8]}
   # rolling friction (beta 0.5, METHOD section 2)
   - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], mu_r: 0.1}
-  # the Coulomb contact law (sliding friction at the limit, normal force never attractive)
+  # the Coulomb contact law (sliding friction at the limit, normal force never attractive; the spring turns
+  # with the pair, spring_rotation true, as in every block here). Its piles are built under that law.
   - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], slip_reset_b: 1, normal_clamp: true}
+  # ... and on the study's piles (built under the study's law): the law's effect in the collision alone
+  - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], slip_reset_b: 1, normal_clamp: true, pile_collapse_law: study}
   # size distributions (their own piles; the step falls with the lightest pair: ~4x and ~8x the steps of
-  # equal spheres, so 8 replicas and two spins here, 16 when affordable)
-  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 8, size_dist: {kind: uniform, r_max_over_r_min: 2}}
-  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 8, size_dist: {kind: powerlaw, r_max_over_r_min: 3, slope: -3}}
+  # equal spheres, so each run costs 2.5-4x an equal-sphere run)
+  - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], size_dist: {kind: uniform, r_max_over_r_min: 2}}
+  - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], size_dist: {kind: powerlaw, r_max_over_r_min: 3, slope: -3}}
+  # the Coulomb law for the size distributions, on their study-law piles (8 of them)
+  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 8, slip_reset_b: 1, normal_clamp: true, pile_collapse_law: study, size_dist: {kind: uniform, r_max_over_r_min: 2}}
+  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 8, slip_reset_b: 1, normal_clamp: true, pile_collapse_law: study, size_dist: {kind: powerlaw, r_max_over_r_min: 3, slope: -3}}

@@ -303,8 +303,9 @@ std::string pile_file_yaml(const PileFiles& f) {
 
 // A body read from a file determines the keys that describe it: the target N_t, R_t_m, density_kgm3 and
 // packing_fraction, the projectile N_p. A key not given takes the file's value; one given with another value
-// is refused (naming both keys and the file). With both bodies from files, size_dist and pile_collapse_mu_s
-// shape nothing and are refused unless at their defaults. Bodies pinned by a hash (n = 0) are left as given.
+// is refused (naming both keys and the file). With both bodies from files, size_dist, pile_collapse_mu_s and
+// pile_collapse_law shape nothing and are refused unless at their defaults. Bodies pinned by a hash (n = 0)
+// are left as given.
 void pile_file_apply(SceneParams& p) {
   const PileFileBody &t = p.pile_file.target, &q = p.pile_file.projectile;
   const auto given = [&](const char* key) { return p.keys_given.count(key) > 0; };
@@ -335,7 +336,22 @@ void pile_file_apply(SceneParams& p) {
     if (given("pile_collapse_mu_s") && p.pile_collapse_mu_s != kCollapseFriction)
       throw ValueError{
           "pile_collapse_mu_s shapes only built bodies, and pile_file gives both: remove pile_collapse_mu_s"};
+    if (given("pile_collapse_law") && p.pile_collapse_law != CollapseLaw::Scene)
+      throw ValueError{
+          "pile_collapse_law shapes only built bodies, and pile_file gives both: remove pile_collapse_law"};
   }
+}
+
+const char* collapse_law_name(CollapseLaw law) {
+  switch (law) {
+  case CollapseLaw::Study:
+    return "study";
+  case CollapseLaw::Coulomb:
+    return "coulomb";
+  case CollapseLaw::Scene:
+    break;
+  }
+  return "scene";
 }
 
 const char* gravity_name(GravityMethod g) {
@@ -465,6 +481,23 @@ const std::vector<KeyDef>& key_table() {
     // Pile preparation and spin set-up
     t.push_back(with(key_real("pile_collapse_mu_s", &P::pile_collapse_mu_s, non_negative()),
                      KeyIdentity::OmittedAtDefault)); // the builder's friction before the key
+    // scene (the run's law) is what the builder did before the key, so it is left out of ids.
+    t.push_back(
+        with({"pile_collapse_law",
+              [](SceneParams& p, const YAML::Node& n) {
+                const std::string s = n.IsScalar() ? text_lower(n.Scalar()) : "";
+                const std::vector<std::string> names = {"scene", "study", "coulomb"};
+                const auto it = std::find(names.begin(), names.end(), s);
+                if (it == names.end()) {
+                  const std::string near = n.IsScalar() ? text_suggest(s, names) : "";
+                  throw ValueError{"expected one of scene, study, coulomb, got " + node_describe(n) +
+                                   (near.empty() ? "" : " (did you mean '" + near + "'?)")};
+                }
+                p.pile_collapse_law = static_cast<CollapseLaw>(it - names.begin());
+              },
+              [](const SceneParams& p) { return nlohmann::json(collapse_law_name(p.pile_collapse_law)); },
+              [](const SceneParams& p) { return std::string(collapse_law_name(p.pile_collapse_law)); }},
+             KeyIdentity::OmittedAtDefault));
     t.push_back(
         with(key_real("spin_relax_tdyn", &P::spin_relax_tdyn, non_negative()), KeyIdentity::SpinRelax));
     t.push_back(with(key_real("spin_relax_round_tdyn", &P::spin_relax_round_tdyn, positive()),

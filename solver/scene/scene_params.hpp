@@ -13,6 +13,9 @@
 namespace rubble {
 
 enum class GravityMethod { Auto, Direct, Tree };
+// The contact law of the collapse that builds the piles: the run's own (scene), or one named law whatever the
+// run's, so that runs under two laws can collide the same piles (docs/materials.md).
+enum class CollapseLaw { Scene, Study, Coulomb };
 
 // One body taken from a file (scene key pile_file; solver/scene/pile_file.hpp) instead of built.
 struct PileFileBody {
@@ -91,6 +94,7 @@ struct SceneParams {
 
   // Pile preparation (solver/scene/pile_builder.hpp): static friction of the collapse that builds both piles.
   double pile_collapse_mu_s = 0.5;
+  CollapseLaw pile_collapse_law = CollapseLaw::Scene; // and its contact law (scene_collapse_law)
 
   // Relax-while-spinning (solver/scene/spin_relax.hpp): a spinning target is first integrated alone for this
   // many t_dyn, its rotation restored to P_spin_h every spin_relax_round_tdyn, before the collision. 0 = the

@@ -56,6 +56,19 @@ inline ContactLaw scene_contact_law(const SceneParams& s) {
       .slip_reset_b = s.slip_reset_b, .normal_clamp = s.normal_clamp, .spring_rotation = s.spring_rotation};
 }
 
+// The contact law the piles are built under (key pile_collapse_law): the scene's unless one is named.
+inline ContactLaw scene_collapse_law(const SceneParams& s) {
+  switch (s.pile_collapse_law) {
+  case CollapseLaw::Study:
+    return ContactLaw{};
+  case CollapseLaw::Coulomb:
+    return ContactLaw::coulomb();
+  case CollapseLaw::Scene:
+    break;
+  }
+  return scene_contact_law(s);
+}
+
 // A run must last at least this long after first contact (expect_contact): the contact phase of a 9 m/s
 // head-on impact alone takes ~0.05 t_dyn, so an end closer to contact leaves no collision to measure.
 constexpr double kContactMarginTdyn = 0.1;

@@ -5,6 +5,8 @@
 #include "solver/integrate/simulation.hpp"
 #include "solver/io/hdf5_io.hpp"
 #include "solver/scene/pile_builder.hpp"
+#include "solver/scene/scene_config.hpp"
+#include "solver/solve.hpp"
 #include "tests/solver/study_config.hpp"
 
 #include <algorithm>
@@ -127,6 +129,37 @@ TEST(Pile, AFrictionlessCollapsePacksDenser) {
   PileRequest d = small_request();
   d.collapse_friction = kCollapseFriction;
   EXPECT_EQ(pile_key(d), pile_key(small_request()));
+}
+
+TEST(Pile, CollapseLawNamedApartFromTheRunsLaw) {
+  // pile_collapse_law lets runs under two contact laws collide the same piles: a Coulomb run told to build
+  // under the study's law obtains the study run's cached piles (the same key, the same particles), while
+  // the default builds under the run's own law, another pile.
+  const auto dir = std::filesystem::temp_directory_path() / "rubble-test-pile-collapse-law";
+  std::filesystem::remove_all(dir);
+  const auto scene = [&](const std::vector<std::string>& extra) {
+    SceneParams p;
+    std::vector<std::string> sets = {"N_t=40", "N_p=4", "pile_cache=" + dir.string()};
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    scene_apply_overrides(p, sets);
+    return p;
+  };
+  const std::vector<std::string> coulomb = {"slip_reset_b=1", "normal_clamp=true", "spring_rotation=false"};
+  std::vector<std::string> coulomb_on_study = coulomb;
+  coulomb_on_study.push_back("pile_collapse_law=study");
+  const ScenePiles study = scene_piles_obtain(scene({}), 1);
+  const ScenePiles shared = scene_piles_obtain(scene(coulomb_on_study), 1);
+  const ScenePiles own = scene_piles_obtain(scene(coulomb), 1);
+  EXPECT_EQ(shared.target.key, study.target.key);
+  EXPECT_EQ(shared.projectile.key, study.projectile.key);
+  EXPECT_TRUE(shared.target.from_cache);
+  EXPECT_EQ(shared.target.particles.pos.x, study.target.particles.pos.x);
+  EXPECT_NE(own.target.key, study.target.key);
+  // Naming the run's own law is the default's pile.
+  std::vector<std::string> coulomb_named = coulomb;
+  coulomb_named.push_back("pile_collapse_law=coulomb");
+  EXPECT_EQ(scene_piles_obtain(scene(coulomb_named), 1).target.key, own.target.key);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Pile, CachedAndCorruptCacheRebuilt) {

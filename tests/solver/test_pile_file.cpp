@@ -207,6 +207,9 @@ TEST(PileFile, KeysTheFileDeterminesAreDerivedOrRefused) {
   EXPECT_CONTAINS(
       load_error(s.write("g.yaml", "pile_file: {target: t.data, projectile: t.data}\nsize_dist: uniform\n")),
       "key 'size_dist': size_dist shapes only built bodies");
+  EXPECT_CONTAINS(load_error(s.write("g2.yaml", "pile_file: {target: t.data, projectile: t.data}\n"
+                                                "pile_collapse_law: study\n")),
+                  "pile_collapse_law shapes only built bodies");
   // With the target only, size_dist is the built projectile's.
   EXPECT_NO_THROW(scene_load(s.write("h.yaml", "pile_file: t.data\nsize_dist: uniform\nN_p: 5\n").string()));
   EXPECT_CONTAINS(load_error(s.write("i.yaml", "pile_file: {target: t.data, projectle: t.data}\n")),

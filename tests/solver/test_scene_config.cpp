@@ -154,6 +154,8 @@ TEST_F(SceneConfigTest, WrongTypes) {
   EXPECT_CONTAINS(load_error("seed: 18446744073709551616\n"), "integer out of range");
   EXPECT_CONTAINS(load_error("N_t: 99999999999\n"), "must be >= 1");
   EXPECT_CONTAINS(load_error("pile_cache: [a]\n"), "expected a string, got a sequence");
+  EXPECT_CONTAINS(load_error("pile_collapse_law: stduy\n"),
+                  "key 'pile_collapse_law': expected one of scene, study, coulomb, got 'stduy'");
   EXPECT_CONTAINS(load_error("k_n: abc\n"), "expected a number, got 'abc' (or auto)");
 }
 

@@ -333,6 +333,17 @@ TEST(Campaign, DefaultCollapseFrictionKeepsTheId) {
   EXPECT_NE(id(""), id(", pile_collapse_mu_s: 0"));
 }
 
+TEST(Campaign, CollapseLawUnderTheScenesLawKeepsTheId) {
+  // scene (the run's own law) is what the builder did before the key: left out. A named law is hashed even
+  // when it is the run's, since the run's law keys can change beside it.
+  EXPECT_EQ(id(""), id(", pile_collapse_law: scene"));
+  EXPECT_EQ(id(""), id(", pile_collapse_law: Scene"));
+  EXPECT_NE(id(""), id(", pile_collapse_law: study"));
+  EXPECT_NE(id(", pile_collapse_law: study"), id(", pile_collapse_law: coulomb"));
+  const std::string coulomb = ", slip_reset_b: 1, normal_clamp: true, spring_rotation: false";
+  EXPECT_NE(id(coulomb), id(coulomb + ", pile_collapse_law: study"));
+}
+
 TEST(Campaign, SizeDistributionInGridsAndDefaults) {
   // Equal spheres are every case before the key: left out of the id, whichever way they are written.
   EXPECT_EQ(id(""), id(", size_dist: equal"));
