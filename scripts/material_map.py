@@ -1,19 +1,24 @@
 """Usage: /usr/bin/python3 scripts/material_map.py spin-limits --db DB [--campaign C] --out DIR [--N_t 200]
-                                              [--rubble build/cli/rubble] [P_h ...]
+                                              [--seeds 1,2,...] [--rubble build/cli/rubble] [P_h ...]
        /usr/bin/python3 scripts/material_map.py map --db DB [--campaign C] --spin-limits DIR --out DIR
 
 The material map (docs/materials.md): K, c* and Q*_RD of each material of a campaign (its settings, as
 `rubble analyze` stored them in the database's fits table) beside the bulk friction angle and spin limit of
 that material's built pile (scripts/spin_limit.py, run once per setting with the setting's keys).
 
-spin-limits: for every setting of the analysed campaign, the pile alone relaxed while spinning at each period
-(default 2.75 3 3.25 3.5 4 5 6 h), into DIR/<setting>.json. Runs already there are reused.
-map: joins the two into DIR/material_map.csv and .md and draws DIR/material_map.png (K and Q*_RD without
-spin against the friction angle bracket)."""
+spin-limits: for every setting of the analysed campaign and every pile seed, the pile alone relaxed while
+spinning at each period (default 2.75 3 3.25 3.5 4 5 6 h), into DIR/<setting>-s<seed>.json (spin_limit.py's
+rows and bracket). Solver runs already there are reused, so adding periods or seeds runs only the new ones.
+map: joins the two into DIR/material_map.json and .md and draws DIR/material_map.png (K and Q*_RD without
+spin against the friction angle); DIR/built_piles.json and .md list the runs' target piles' measured packing,
+bulk density and radii per pile family (size distribution, collapse friction and law, count). A setting's angle is each pile's bracket; the map shows their envelope
+(lowest lower bound to highest upper bound) and the median of the piles' bracket midpoints."""
 import argparse
+import glob
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -68,16 +73,46 @@ def cmd_spin_limits(args):
     _, settings = settings_of(args.db, args.campaign)
     os.makedirs(args.out, exist_ok=True)
     for _, label, keys in settings:
-        out = os.path.join(args.out, f"{label}.json")
-        if os.path.exists(out):
-            continue
-        cmd = [sys.executable, os.path.join(HERE, "spin_limit.py"), "--rubble", args.rubble, "--N_t", str(args.N_t),
-               "--out", os.path.join(args.out, "runs"), "--json", out]
-        for item in scene_sets(keys):
-            cmd += ["--set", item]
-        cmd += [f"{p:g}" for p in (args.periods or DEFAULT_PERIODS)]
-        print("$", " ".join(cmd), flush=True)
-        subprocess.run(cmd, check=True)
+        for seed in args.seeds:
+            cmd = [sys.executable, os.path.join(HERE, "spin_limit.py"), "--rubble", args.rubble, "--N_t",
+                   str(args.N_t), "--seed", str(seed), "--out", os.path.join(args.out, "runs"),
+                   "--json", os.path.join(args.out, f"{label}-s{seed}.json")]
+            for item in scene_sets(keys):
+                cmd += ["--set", item]
+            cmd += [f"{p:g}" for p in (args.periods or DEFAULT_PERIODS)]
+            print("$", " ".join(cmd), flush=True)
+            subprocess.run(cmd, check=True)
+
+
+def limits_combine(piles):
+    """One setting's spin limits from its piles' spin_limit.py documents: each pile's bracket, their envelope
+    (a bound a pile did not find is None and leaves the envelope open on that side) and the median of the
+    midpoints of the piles bracketed on both sides."""
+    rows = [{"seed": d.get("seed"), "phi_lo_deg": d.get("phi_lo_deg"), "phi_hi_deg": d.get("phi_hi_deg"),
+             "P_limit_h": d.get("P_limit_h", [None, None])} for d in piles]
+    los = [r["phi_lo_deg"] for r in rows]
+    his = [r["phi_hi_deg"] for r in rows]
+    mids = sorted(0.5 * (lo + hi) for lo, hi in zip(los, his) if lo is not None and hi is not None)
+    median = None
+    if mids:
+        n = len(mids)
+        median = mids[n // 2] if n % 2 else 0.5 * (mids[n // 2 - 1] + mids[n // 2])
+    slow = [r["P_limit_h"][0] for r in rows]  # the slowest period each pile spread at
+    fast = [r["P_limit_h"][1] for r in rows]  # the fastest it settled at
+    return {"piles": rows,
+            "phi_lo_deg": None if not rows or None in los else min(los),
+            "phi_hi_deg": None if not rows or None in his else max(his),
+            "phi_mid_deg": median,
+            "P_limit_h": [None if not rows or None in slow else min(slow),
+                          None if not rows or None in fast else max(fast)]}
+
+
+def limits_load(directory, label):
+    """The setting's piles' documents from DIR/<label>-s<seed>.json, in seed order."""
+    own = re.compile(re.escape(label) + r"-s\d+\.json")
+    paths = [p for p in glob.glob(os.path.join(glob.escape(directory), "*.json")) if own.fullmatch(os.path.basename(p))]
+    docs = [json.load(open(p)) for p in paths]
+    return limits_combine(sorted(docs, key=lambda d: d.get("seed", 0)))
 
 
 def value_of(fits, setting, estimator, P=None):
@@ -97,11 +132,8 @@ def cmd_map(args):
     table = []
     spins = sorted({p for p in fits[fits["estimator"] == "qstar_vline"]["P_spin_h"]}, key=lambda p: -p)
     for text, label, keys in settings:
-        path = os.path.join(args.spin_limits, f"{label}.json")
-        limit = json.load(open(path)) if os.path.exists(path) else {}
-        row = {"setting": label, "keys": keys,
-               "phi_lo_deg": limit.get("phi_lo_deg"), "phi_hi_deg": limit.get("phi_hi_deg"),
-               "P_limit_h": limit.get("P_limit_h", [None, None])}
+        limit = limits_load(args.spin_limits, label)
+        row = {"setting": label, "keys": keys, **limit}
         for est in ("vline", "law"):
             row[f"K_{est}"] = value_of(fits, text, f"K_{est}")
             row[f"cstar_{est}"] = value_of(fits, text, f"cstar_{est}")
@@ -114,20 +146,97 @@ def cmd_map(args):
     fmt = lambda v: "n/a" if v != v else f"{v:.3g}"  # noqa: E731
     ci = lambda t: f"{fmt(t[0])} [{fmt(t[1])}, {fmt(t[2])}]"  # noqa: E731
     md = [f"# Material map of {args.campaign}", "",
-          "| setting | bulk friction angle (deg) | spin limit (h) | K (line) [95%] | K (law) [95%] | c* (line) | "
+          "| setting | bulk friction angle per pile (deg) | median (deg) | spin limit (h) | K (line) [95%] | "
+          "K (law) [95%] | c* (line) | "
           + " | ".join(f"Q*_line {'no spin' if math.isinf(P) else f'{P:g} h'} (J/kg)" for P in spins) + " |",
-          "|" + "---|" * (6 + len(spins))]
+          "|" + "---|" * (7 + len(spins))]
+    bound = lambda x: "?" if x is None else f"{x:.1f}"  # noqa: E731
     for r in table:
-        phi = (f"{r['phi_lo_deg']:.1f}-{r['phi_hi_deg']:.1f}" if r["phi_lo_deg"] is not None and r["phi_hi_deg"]
-               is not None else "not measured")
+        phi = ", ".join(f"{bound(p['phi_lo_deg'])}-{bound(p['phi_hi_deg'])}" for p in r["piles"]) or "not measured"
+        mid = bound(r["phi_mid_deg"])
         lim = r["P_limit_h"]
         plim = f"{lim[0]:g}-{lim[1]:g}" if lim and None not in lim else "not bracketed"
-        md.append(f"| {r['setting']} | {phi} | {plim} | {ci(r['K_vline'])} | {ci(r['K_law'])} | "
+        md.append(f"| {r['setting']} | {phi} | {mid} | {plim} | {ci(r['K_vline'])} | {ci(r['K_law'])} | "
                   f"{fmt(r['cstar_vline'][0])} | " + " | ".join(ci(r[f'qstar_vline_P{P:g}']) for P in spins) + " |")
     with open(os.path.join(args.out, "material_map.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print("\n".join(md))
     figure(table, spins, os.path.join(args.out, "material_map.png"))
+    piles = built_piles(rubble.results_frame(args.db, args.campaign, all_columns=True)["result_json"])
+    with open(os.path.join(args.out, "built_piles.json"), "w") as f:
+        json.dump(piles, f, indent=1)
+    text = built_piles_markdown(piles)
+    with open(os.path.join(args.out, "built_piles.md"), "w") as f:
+        f.write(text)
+    print(text)
+
+
+def collapse_law_of(scene):
+    """The contact law a run's piles were built under, by name: the key pile_collapse_law, else the run's."""
+    named = scene.get("pile_collapse_law", "scene")
+    if named != "scene":
+        return named
+    law = (float(scene.get("slip_reset_b", 0.0)), bool(scene.get("normal_clamp", False)),
+           bool(scene.get("spring_rotation", True)))
+    return {(0.0, False, True): "study", (1.0, True, False): "coulomb"}.get(
+        law, f"slip_reset_b {law[0]:g}, normal_clamp {str(law[1]).lower()}, spring_rotation {str(law[2]).lower()}")
+
+
+def pile_family(scene):
+    """What a built target pile depends on besides its seed: the size distribution, the collapse friction and
+    law, the count."""
+    d = scene.get("size_dist") or {"kind": "equal"}
+    dist = d["kind"] + "".join(f", {k} {d[k]:g}" for k in ("r_max_over_r_min", "slope", "sigma") if k in d)
+    return (f"{dist}; collapse mu_s {float(scene.get('pile_collapse_mu_s', 0.5)):g}, {collapse_law_of(scene)} law;"
+            f" N_t {scene['N_t']}")
+
+
+def built_piles(result_jsons):
+    """The measured properties of each distinct target pile (by its cache key) of the runs, grouped by family:
+    per family the pile count and, per property, the median and range over the piles."""
+    seen, families = set(), {}
+    for text in result_jsons:
+        r = json.loads(text)
+        bodies = r["bodies"]
+        if bodies["pile_key_t"] in seen:
+            continue
+        seen.add(bodies["pile_key_t"])
+        grains = (r.get("grains") or {}).get("target") or {}
+        rv = grains.get("r_mean_volume_m") or bodies["r_particle_m"]
+        props = {"packing_fraction": bodies["packing_fraction_t"], "bulk_density_kgm3": bodies["density_t_kgm3"],
+                 "r_max_over_r_min": grains.get("r_max_over_r_min", 1.0),
+                 "r_q10_over_r_mv": grains.get("r_q10_m", rv) / rv, "r_q50_over_r_mv": grains.get("r_q50_m", rv) / rv,
+                 "r_q90_over_r_mv": grains.get("r_q90_m", rv) / rv}
+        if "powerlaw_slope_fit" in grains:
+            props["powerlaw_slope_fit"] = grains["powerlaw_slope_fit"]
+        families.setdefault(pile_family(r["scene"]), []).append(props)
+    out = []
+    for family, piles in families.items():
+        row = {"family": family, "piles": len(piles)}
+        for name in piles[0]:
+            xs = sorted(p[name] for p in piles if name in p)
+            n = len(xs)
+            row[name] = {"median": xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2]),
+                         "min": xs[0], "max": xs[-1]}
+        out.append(row)
+    return out
+
+
+def built_piles_markdown(piles):
+    cols = [("packing_fraction", "packing fraction", "{:.3f}"), ("bulk_density_kgm3", "bulk density (kg/m^3)", "{:.1f}"),
+            ("r_max_over_r_min", "r_max/r_min", "{:.2f}"), ("r_q10_over_r_mv", "r_10 / r_mv", "{:.2f}"),
+            ("r_q50_over_r_mv", "r_50 / r_mv", "{:.2f}"), ("r_q90_over_r_mv", "r_90 / r_mv", "{:.2f}"),
+            ("powerlaw_slope_fit", "fitted slope", "{:.2f}")]
+    md = ["| target piles | count | " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * (2 + len(cols))]
+    for row in piles:
+        cells = []
+        for key, _, f in cols:
+            v = row.get(key)
+            cells.append("" if v is None else
+                         f"{f.format(v['median'])} [{f.format(v['min'])}, {f.format(v['max'])}]")
+        md.append(f"| {row['family']} | {row['piles']} | " + " | ".join(cells) + " |")
+    return ("Built target piles, median [range] over the piles; radii quantiles over the mean-volume radius r_mv\n\n"
+            + "\n".join(md) + "\n")
 
 
 def figure(table, spins, path):
@@ -135,10 +244,10 @@ def figure(table, spins, path):
 
     fig, axes = pc.plt.subplots(1, 2, figsize=(10, 4.2))
     for i, r in enumerate(table):
-        lo, hi = r["phi_lo_deg"], r["phi_hi_deg"]
-        if lo is None or hi is None:
+        lo, hi, x = r["phi_lo_deg"], r["phi_hi_deg"], r["phi_mid_deg"]
+        if lo is None or hi is None or x is None:
             continue
-        x, xerr = 0.5 * (lo + hi), [[0.5 * (hi - lo)], [0.5 * (hi - lo)]]
+        xerr = [[x - lo], [hi - x]]  # the envelope of the piles' brackets about their median midpoint
         colour = f"C{i % 10}"
         K = r["K_vline"]
         if K[0] == K[0]:
@@ -148,9 +257,9 @@ def figure(table, spins, path):
         if q[0] == q[0]:
             axes[1].errorbar([x], [q[0]], xerr=xerr, yerr=[[q[0] - q[1]], [q[2] - q[0]]], fmt="o", color=colour,
                              capsize=3, label=r["setting"])
-    axes[0].set_xlabel("bulk friction angle of the built pile (deg)")
+    axes[0].set_xlabel("bulk friction angle of the built piles (deg): median, envelope")
     axes[0].set_ylabel("K (line estimator), 95% interval")
-    axes[1].set_xlabel("bulk friction angle of the built pile (deg)")
+    axes[1].set_xlabel("bulk friction angle of the built piles (deg): median, envelope")
     axes[1].set_ylabel("Q*_RD without spin (J/kg), 95% interval")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
@@ -165,6 +274,8 @@ def main():
     a.add_argument("--campaign", default="material-map-16")
     a.add_argument("--out", required=True)
     a.add_argument("--N_t", type=int, default=200)
+    a.add_argument("--seeds", type=lambda t: [int(x) for x in t.split(",")], default=[1],
+                   help="pile seeds, comma-separated (one pile each)")
     a.add_argument("--rubble", default="build/cli/rubble")
     a.add_argument("periods", nargs="*", type=float)
     m = sub.add_parser("map")

@@ -17,6 +17,9 @@ endforeach()
 # scripts/spin_limit.py's formulas against closed forms: no fixture needed.
 add_test(NAME python_spin_limit COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_spin_limit.py)
 set_tests_properties(python_spin_limit PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 120)
+# scripts/material_map.py combines each setting's piles' spin limits: no fixture needed.
+add_test(NAME python_material_map COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_material_map.py)
+set_tests_properties(python_material_map PROPERTIES ENVIRONMENT "${PY_ENV}" LABELS python SKIP_RETURN_CODE 77 TIMEOUT 60)
 # The docs name files and functions that exist (tests/python/test_docs_names.py): no fixture needed.
 add_test(NAME python_docs_names COMMAND ${RUBBLE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_docs_names.py ${CMAKE_SOURCE_DIR})
 set_tests_properties(python_docs_names PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 60)
