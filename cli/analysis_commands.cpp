@@ -12,7 +12,7 @@ void register_analysis_commands(CLI::App& app) {
   auto* analyze =
       app.add_subcommand("analyze", "Fit Q*_RD per group, K and c*, oblique (alpha, A); write the "
                                     "summary (json, md) and the figures");
-  analyze->add_option("--db", a->db, "Results database")->capture_default_str();
+  analyze->add_option("--db", a->db, "Results database")->capture_default_str()->check(non_empty);
   analyze->add_option("--campaign", a->campaign, "Only this campaign (default: every finished case)");
   analyze->add_option("--out", a->out, "Output directory (created)")->required()->check(non_empty);
   analyze->add_flag("--accuracy", a->accuracy,
@@ -31,8 +31,9 @@ void register_analysis_commands(CLI::App& app) {
       "Paired comparison of two campaigns (or two settings of one): per-point dM_LR/M_tot, dQ*_RD "
       "per group, dK and dc* with a paired bootstrap; writes compare.json, compare.md, compare.png");
   compare->add_option("--db", c->db, "Results database (of A, and of B unless --db-b)")
-      ->capture_default_str();
-  compare->add_option("--db-b", c->db_b, "Results database of B, when not --db");
+      ->capture_default_str()
+      ->check(non_empty);
+  compare->add_option("--db-b", c->db_b, "Results database of B, when not --db")->check(non_empty);
   compare
       ->add_option("--campaign", c->campaigns,
                    "Campaign A, then campaign B (one campaign: --a and --b choose "
@@ -58,7 +59,7 @@ void register_analysis_commands(CLI::App& app) {
   import->add_option("csv", i->csv, "The table (CSV with header; P_spin_h inf = no spin)")
       ->required()
       ->check(CLI::ExistingFile);
-  import->add_option("--db", i->db, "Results database (created if absent)")->required();
+  import->add_option("--db", i->db, "Results database (created if absent)")->required()->check(non_empty);
   import->add_option("--campaign", i->campaign, "Campaign the rows join (created if absent)")
       ->required()
       ->check(non_empty);

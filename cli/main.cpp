@@ -60,8 +60,19 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // CLI11 reads `--opt=` (an empty attached value) as `--opt` and takes the next argument as its value, so
+  // `--db= --dry-run` ran the campaign into a database named --dry-run: pass it on as `--opt ''` instead.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  for (std::size_t i = 0; i < args.size() && args[i] != "--"; ++i)
+    if (args[i].size() > 3 && args[i].starts_with("--") && args[i].back() == '=' &&
+        args[i].find('=') == args[i].size() - 1) {
+      args[i].pop_back();
+      args.insert(args.begin() + static_cast<std::ptrdiff_t>(i) + 1, std::string());
+      ++i;
+    }
+  std::reverse(args.begin(), args.end()); // CLI11's vector form takes the arguments last first
   try {
-    app.parse(argc, argv);
+    app.parse(args);
   } catch (const CLI::Success& e) { // --help, --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {

@@ -238,7 +238,7 @@ void register_show_commands(CLI::App& app) {
   auto* show = app.add_subcommand("show", "Pictures of one collision: frames and an MP4 of snapshots.h5, the "
                                           "mass-loss map (original lon/lat), provenance curves");
   show->add_option("case_dir", a->case_dir, "A case folder (result.json, final.h5, snapshots.h5)");
-  show->add_option("--db", a->db, "Results database (with --case)");
+  show->add_option("--db", a->db, "Results database (with --case)")->check(non_empty);
   show->add_option("--case", a->case_id, "Case id in --db");
   show->add_option("--out", a->out, "Output folder (default CASE_DIR/show)");
   show->add_option("--color", a->color, "Frame colouring: body | longitude | remnant")
@@ -256,7 +256,7 @@ void register_show_commands(CLI::App& app) {
   auto r = std::make_shared<ReportArgs>();
   auto* report = app.add_subcommand("report", "One self-contained HTML page for a campaign: fits with "
                                               "intervals, figures, runs, campaign file, versions");
-  report->add_option("--db", r->db, "Results database")->capture_default_str();
+  report->add_option("--db", r->db, "Results database")->capture_default_str()->check(non_empty);
   report->add_option("--campaign", r->campaign, "The campaign")->required();
   report->add_option("--out", r->out, "Output folder: report.html and analysis/ (created)")
       ->required()

@@ -15,7 +15,21 @@
 #include <numbers>
 
 namespace rubble::cli {
+
 namespace {
+
+// The file export writes: --out itself, or the file a symbolic link there points to (the write replaces its
+// file atomically, which would otherwise put a file in place of the link). A link that resolves nowhere (a
+// loop, a missing folder) is refused.
+std::filesystem::path export_out_resolved(const std::filesystem::path& out) {
+  std::error_code ec;
+  if (!std::filesystem::is_symlink(std::filesystem::symlink_status(out, ec))) return out;
+  const auto target = std::filesystem::weakly_canonical(out, ec);
+  if (ec || std::filesystem::is_symlink(std::filesystem::symlink_status(target, ec)))
+    throw ConfigError(fmt::format("--out {}: a symbolic link that does not resolve ({}): give another --out",
+                                  out.string(), ec ? ec.message() : "a loop"));
+  return target;
+}
 
 struct SolveArgs {
   std::string scene;
@@ -194,7 +208,7 @@ void register_solver_commands(CLI::App& app) {
           throw ConfigError(e.what()); // --frame beyond the series: bad input, exit 2
         }
       }();
-      export_write(frame, export_format_parse(export_args->format), export_args->out);
+      export_write(frame, export_format_parse(export_args->format), export_out_resolved(export_args->out));
       std::cout << fmt::format("{}: {} particles at t = {:.6g} s (step {}) as {}\n", export_args->out,
                                frame.particles.size(), frame.time_s, frame.step, export_args->format);
     });

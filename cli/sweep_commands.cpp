@@ -223,7 +223,9 @@ void register_sweep_commands(CLI::App& app) {
   run->add_option("campaign", *campaign_path, "Campaign YAML (docs/sweep.md)")
       ->required()
       ->check(CLI::ExistingFile);
-  run->add_option("--db", *db, "Results database (created if absent)")->capture_default_str();
+  run->add_option("--db", *db, "Results database (created if absent)")
+      ->capture_default_str()
+      ->check(non_empty);
   run->add_option("--jobs,-j", run_opt->jobs, "Cases run at once (local backend)")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
@@ -296,12 +298,12 @@ void register_sweep_commands(CLI::App& app) {
 
   auto* status =
       app.add_subcommand("status", "Cases by state, the running campaign's ETA, failures and reasons");
-  status->add_option("--db", *db, "Results database")->capture_default_str();
+  status->add_option("--db", *db, "Results database")->capture_default_str()->check(non_empty);
   status->add_option("--campaign", *campaign, "Only this campaign");
   status->callback([=] { command_run([&] { status_print(*db, *campaign); }); });
 
   auto* results = app.add_subcommand("results", "One row per finished case (P_spin_h inf = no spin)");
-  results->add_option("--db", *db, "Results database")->capture_default_str();
+  results->add_option("--db", *db, "Results database")->capture_default_str()->check(non_empty);
   results->add_option("--campaign", *campaign, "Only this campaign");
   results->add_option("--format", *format, "table | csv | json")
       ->capture_default_str()
@@ -329,7 +331,7 @@ void register_sweep_commands(CLI::App& app) {
 
   auto* query =
       app.add_subcommand("query", "Read-only SQL on the results database (schema: docs/database.md)");
-  query->add_option("--db", *db, "Results database")->capture_default_str();
+  query->add_option("--db", *db, "Results database")->capture_default_str()->check(non_empty);
   query
       ->add_option("sql", *sql,
                    "One SQL statement, e.g. \"SELECT state, COUNT(*) FROM cases GROUP BY state\"")

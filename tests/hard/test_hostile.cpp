@@ -441,6 +441,46 @@ TEST(Hostile, ExportFrameBeyondTheSeriesIsBadInput) {
   }
 }
 
+TEST(Hostile, ExportThroughASymlinkWritesItsFile) {
+  // --out a symbolic link: the file it points to is written and the link stays (N4-W7: the atomic write put
+  // a file in the link's place); a loop is refused (exit 2) instead of being replaced by a file.
+  const auto dir = sandbox_make("export_link");
+  const auto r = solve_cli(dir, tiny({"snapshot_frames=0"}));
+  ASSERT_EQ(r.rc, 0) << r.log;
+  std::ofstream(dir / "target.ss") << "x";
+  fs::create_symlink("target.ss", dir / "link.ss");
+  const auto e = rubble_cli("export " + quote(r.out.string()) + " --format ss --out " +
+                                quote((dir / "link.ss").string()),
+                            dir / "e.log");
+  EXPECT_EQ(e.rc, 0) << e.log;
+  EXPECT_TRUE(fs::is_symlink(dir / "link.ss"));
+  EXPECT_GT(fs::file_size(dir / "target.ss"), 1u);
+  fs::create_symlink(dir / "loopB", dir / "loopA");
+  fs::create_symlink(dir / "loopA", dir / "loopB");
+  const auto l =
+      rubble_cli("export " + quote(r.out.string()) + " --format ss --out " + quote((dir / "loopA").string()),
+                 dir / "l.log");
+  EXPECT_EQ(l.rc, 2) << l.log;
+  EXPECT_NE(l.log.find("a symbolic link that does not resolve"), std::string::npos) << l.log;
+  EXPECT_TRUE(fs::is_symlink(dir / "loopA"));
+}
+
+TEST(Hostile, AnEmptyAttachedValueIsEmpty) {
+  // `--db=` is an empty --db (refused), not `--db` taking the next argument (N5-W2: `--db= --dry-run` ran
+  // the campaign into a database named --dry-run, `--out= --quiet` solved into ./--quiet).
+  const auto dir = sandbox_make("empty_value");
+  const auto r = solve_cli(dir, tiny({"snapshot_frames=0"}));
+  ASSERT_EQ(r.rc, 0) << r.log;
+  const auto db = rubble_cli("status --db= --campaign x", dir / "db.log");
+  EXPECT_EQ(db.rc, 2) << db.log;
+  EXPECT_NE(db.log.find("--db: must not be empty"), std::string::npos) << db.log;
+  const auto out =
+      rubble_cli("export " + quote(r.out.string()) + " --format ss --out= --frame 1", dir / "o.log");
+  EXPECT_EQ(out.rc, 2) << out.log;
+  EXPECT_NE(out.log.find("--out: must not be empty"), std::string::npos) << out.log;
+  EXPECT_FALSE(fs::exists("--frame"));
+}
+
 TEST(Hostile, ResumedRunContinuesTheSnapshotSeries) {
   const auto dir = sandbox_make("series");
   const auto sets = tiny({"seed=3", "snapshot_every=5000"});
