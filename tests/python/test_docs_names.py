@@ -59,7 +59,7 @@ def problems(root):
 def main():
     root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..")
     root = os.path.abspath(root)
-    if not os.path.isdir(os.path.join(root, ".git")):
+    if not os.path.exists(os.path.join(root, ".git")):  # a folder, or a file in a git worktree
         print("not a git checkout: skipped")
         return 77
     bad = problems(root)
