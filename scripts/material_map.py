@@ -56,6 +56,24 @@ def setting_label(keys):
     return "".join(ch if ch.isalnum() or ch in ".-_" else "" for ch in label)
 
 
+# The study's material: a setting's short name lists only the keys it sets away from these.
+STUDY = {"mu_s": 0.5, "mu_r": 0.0, "slip_reset_b": 0.0, "normal_clamp": False, "size_dist": {"kind": "equal"},
+         "pile_collapse_law": "scene", "spring_rotation": True}
+
+
+def short_label(keys):
+    """A legend's name of a setting: its keys away from the study's material, or "the study's"."""
+    parts = []
+    for k in sorted(keys):
+        v = keys[k]
+        if k in STUDY and v == STUDY[k]:
+            continue
+        if isinstance(v, dict):
+            v = " ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in v.values())
+        parts.append(f"{k} {str(v).lower() if isinstance(v, bool) else v}")
+    return ", ".join(parts) or "the study's"
+
+
 def scene_sets(keys):
     """The setting as `--set key=value` items (a mapping in YAML flow style)."""
     items = []
@@ -133,7 +151,7 @@ def cmd_map(args):
     spins = sorted({p for p in fits[fits["estimator"] == "qstar_vline"]["P_spin_h"]}, key=lambda p: -p)
     for text, label, keys in settings:
         limit = limits_load(args.spin_limits, label)
-        row = {"setting": label, "keys": keys, **limit}
+        row = {"setting": label, "name": short_label(keys), "keys": keys, **limit}
         for est in ("vline", "law"):
             row[f"K_{est}"] = value_of(fits, text, f"K_{est}")
             row[f"cstar_{est}"] = value_of(fits, text, f"cstar_{est}")
@@ -192,15 +210,20 @@ def pile_family(scene):
 
 
 def built_piles(result_jsons):
-    """The measured properties of each distinct target pile (by its cache key) of the runs, grouped by family:
+    """The measured properties of each distinct target pile of the runs, grouped by family:
     per family the pile count and, per property, the median and range over the piles."""
     seen, families = set(), {}
     for text in result_jsons:
         r = json.loads(text)
         bodies = r["bodies"]
-        if bodies["pile_key_t"] in seen:
+        # One pile by its measured bulk radius and packing (17 digits), not by its cache key: the key's text
+        # changed between binaries (it names the SIMD target and its inputs since 2026-12-23) while the
+        # particles did not.
+        family = pile_family(r["scene"])
+        identity = (family, repr(bodies["R_t_m"]), repr(bodies["packing_fraction_t"]))
+        if identity in seen:
             continue
-        seen.add(bodies["pile_key_t"])
+        seen.add(identity)
         grains = (r.get("grains") or {}).get("target") or {}
         rv = grains.get("r_mean_volume_m") or bodies["r_particle_m"]
         props = {"packing_fraction": bodies["packing_fraction_t"], "bulk_density_kgm3": bodies["density_t_kgm3"],
@@ -209,7 +232,7 @@ def built_piles(result_jsons):
                  "r_q90_over_r_mv": grains.get("r_q90_m", rv) / rv}
         if "powerlaw_slope_fit" in grains:
             props["powerlaw_slope_fit"] = grains["powerlaw_slope_fit"]
-        families.setdefault(pile_family(r["scene"]), []).append(props)
+        families.setdefault(family, []).append(props)
     out = []
     for family, piles in families.items():
         row = {"family": family, "piles": len(piles)}
@@ -242,7 +265,7 @@ def built_piles_markdown(piles):
 def figure(table, spins, path):
     import plot_common as pc
 
-    fig, axes = pc.plt.subplots(1, 2, figsize=(10, 4.2))
+    fig, axes = pc.plt.subplots(1, 2, figsize=(10, 5.6))
     for i, r in enumerate(table):
         lo, hi, x = r["phi_lo_deg"], r["phi_hi_deg"], r["phi_mid_deg"]
         if lo is None or hi is None or x is None:
@@ -252,17 +275,18 @@ def figure(table, spins, path):
         K = r["K_vline"]
         if K[0] == K[0]:
             axes[0].errorbar([x], [K[0]], xerr=xerr, yerr=[[K[0] - K[1]], [K[2] - K[0]]], fmt="o", color=colour,
-                             capsize=3, label=r["setting"])
+                             capsize=3, label=r["name"])
         q = r[f"qstar_vline_P{spins[0]:g}"] if spins else (math.nan,) * 3
         if q[0] == q[0]:
             axes[1].errorbar([x], [q[0]], xerr=xerr, yerr=[[q[0] - q[1]], [q[2] - q[0]]], fmt="o", color=colour,
-                             capsize=3, label=r["setting"])
+                             capsize=3, label=r["name"])
     axes[0].set_xlabel("bulk friction angle of the built piles (deg): median, envelope")
     axes[0].set_ylabel("K (line estimator), 95% interval")
     axes[1].set_xlabel("bulk friction angle of the built piles (deg): median, envelope")
     axes[1].set_ylabel("Q*_RD without spin (J/kg), 95% interval")
-    axes[0].legend(fontsize=7)
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.2, 1, 1))
     pc.savefig_atomic(fig, path)
 
 

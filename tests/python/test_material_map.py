@@ -53,8 +53,8 @@ def test_load_reads_every_seed_of_the_setting_only():
 
 
 def result(key, phi, scene, grains=None):
-    r = {"bodies": {"pile_key_t": key, "packing_fraction_t": phi, "density_t_kgm3": 2000.0 * phi / 0.6,
-                    "r_particle_m": 10.0}, "scene": {"N_t": 1000, **scene}}
+    r = {"bodies": {"pile_key_t": key, "R_t_m": 1000.0 + phi, "packing_fraction_t": phi,
+                    "density_t_kgm3": 2000.0 * phi / 0.6, "r_particle_m": 10.0}, "scene": {"N_t": 1000, **scene}}
     if grains:
         r["grains"] = {"target": grains}
     return json.dumps(r)
@@ -63,7 +63,7 @@ def result(key, phi, scene, grains=None):
 def test_built_piles_one_row_per_pile_family():
     uniform = {"size_dist": {"kind": "uniform", "r_max_over_r_min": 2.0}}
     g = {"r_mean_volume_m": 10.0, "r_max_over_r_min": 2.0, "r_q10_m": 7.0, "r_q50_m": 9.5, "r_q90_m": 12.0}
-    rows = [result("a", 0.59, {}), result("a", 0.59, {}),  # one pile, two runs: counted once
+    rows = [result("a", 0.59, {}), result("a2", 0.59, {}),  # one pile, two runs (two key texts): counted once
             result("b", 0.61, {}),
             result("c", 0.58, {"slip_reset_b": 1.0, "normal_clamp": True, "spring_rotation": False}),
             # the Coulomb run on the study's piles is the study's family
