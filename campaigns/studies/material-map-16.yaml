@@ -39,7 +39,7 @@ grid:
   # equal spheres, so each run costs 2.5-4x an equal-sphere run)
   - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], size_dist: {kind: uniform, r_max_over_r_min: 2}}
   - {P_spin_h: [inf, 6, 3], v_imp_mps: [8, 10, 12], size_dist: {kind: powerlaw, r_max_over_r_min: 3, slope: -3}}
-  # the Coulomb law for the size distributions, on the first 4 of their study-law piles (paired on the same
-  # piles; more when affordable)
-  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 4, slip_reset_b: 1, normal_clamp: true, pile_collapse_law: study, size_dist: {kind: uniform, r_max_over_r_min: 2}}
-  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 4, slip_reset_b: 1, normal_clamp: true, pile_collapse_law: study, size_dist: {kind: powerlaw, r_max_over_r_min: 3, slope: -3}}
+  # the Coulomb law for the size distributions, on the first 8 of their study-law piles (paired on the same
+  # piles)
+  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 8, slip_reset_b: 1, normal_clamp: true, pile_collapse_law: study, size_dist: {kind: uniform, r_max_over_r_min: 2}}
+  - {P_spin_h: [inf, 3], v_imp_mps: [8, 10, 12], replicas: 8, slip_reset_b: 1, normal_clamp: true, pile_collapse_law: study, size_dist: {kind: powerlaw, r_max_over_r_min: 3, slope: -3}}
