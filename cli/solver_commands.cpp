@@ -20,14 +20,20 @@ namespace {
 
 // The file export writes: --out itself, or the file a symbolic link there points to (the write replaces its
 // file atomically, which would otherwise put a file in place of the link). A link that resolves nowhere (a
-// loop, a missing folder) is refused.
+// loop, or a target that does not exist) is refused.
 std::filesystem::path export_out_resolved(const std::filesystem::path& out) {
   std::error_code ec;
   if (!std::filesystem::is_symlink(std::filesystem::symlink_status(out, ec))) return out;
   const auto target = std::filesystem::weakly_canonical(out, ec);
-  if (ec || std::filesystem::is_symlink(std::filesystem::symlink_status(target, ec)))
+  if (ec || std::filesystem::is_symlink(std::filesystem::symlink_status(target, ec))) {
+    // weakly_canonical leaves a link to nowhere as it is (it is no loop): name where it points.
+    std::error_code read_ec;
+    const std::string why = ec ? ec.message()
+                               : fmt::format("it points to {}, which does not exist",
+                                             std::filesystem::read_symlink(out, read_ec).string());
     throw ConfigError(fmt::format("--out {}: a symbolic link that does not resolve ({}): give another --out",
-                                  out.string(), ec ? ec.message() : "a loop"));
+                                  out.string(), why));
+  }
   return target;
 }
 

@@ -19,6 +19,7 @@ import json
 import math
 import os
 import re
+import statistics
 import subprocess
 import sys
 
@@ -110,11 +111,8 @@ def limits_combine(piles):
              "P_limit_h": d.get("P_limit_h", [None, None])} for d in piles]
     los = [r["phi_lo_deg"] for r in rows]
     his = [r["phi_hi_deg"] for r in rows]
-    mids = sorted(0.5 * (lo + hi) for lo, hi in zip(los, his) if lo is not None and hi is not None)
-    median = None
-    if mids:
-        n = len(mids)
-        median = mids[n // 2] if n % 2 else 0.5 * (mids[n // 2 - 1] + mids[n // 2])
+    mids = [0.5 * (lo + hi) for lo, hi in zip(los, his) if lo is not None and hi is not None]
+    median = statistics.median(mids) if mids else None
     slow = [r["P_limit_h"][0] for r in rows]  # the slowest period each pile spread at
     fast = [r["P_limit_h"][1] for r in rows]  # the fastest it settled at
     return {"piles": rows,
@@ -237,10 +235,8 @@ def built_piles(result_jsons):
     for family, piles in families.items():
         row = {"family": family, "piles": len(piles)}
         for name in piles[0]:
-            xs = sorted(p[name] for p in piles if name in p)
-            n = len(xs)
-            row[name] = {"median": xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2]),
-                         "min": xs[0], "max": xs[-1]}
+            xs = [p[name] for p in piles if name in p]
+            row[name] = {"median": statistics.median(xs), "min": min(xs), "max": max(xs)}
         out.append(row)
     return out
 

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -342,16 +343,14 @@ void pile_file_apply(SceneParams& p) {
   }
 }
 
-const char* collapse_law_name(CollapseLaw law) {
-  switch (law) {
-  case CollapseLaw::Study:
-    return "study";
-  case CollapseLaw::Coulomb:
-    return "coulomb";
-  case CollapseLaw::Scene:
-    break;
-  }
-  return "scene";
+// pile_collapse_law's values, in CollapseLaw's order (the parser's index is the enum's value).
+const std::vector<std::string>& collapse_law_names() {
+  static const std::vector<std::string> names = {"scene", "study", "coulomb"};
+  return names;
+}
+
+const std::string& collapse_law_name(CollapseLaw law) {
+  return collapse_law_names().at(static_cast<std::size_t>(law));
 }
 
 const char* gravity_name(GravityMethod g) {
@@ -486,17 +485,18 @@ const std::vector<KeyDef>& key_table() {
         with({"pile_collapse_law",
               [](SceneParams& p, const YAML::Node& n) {
                 const std::string s = n.IsScalar() ? text_lower(n.Scalar()) : "";
-                const std::vector<std::string> names = {"scene", "study", "coulomb"};
+                const auto& names = collapse_law_names();
                 const auto it = std::find(names.begin(), names.end(), s);
                 if (it == names.end()) {
                   const std::string near = n.IsScalar() ? text_suggest(s, names) : "";
-                  throw ValueError{"expected one of scene, study, coulomb, got " + node_describe(n) +
-                                   (near.empty() ? "" : " (did you mean '" + near + "'?)")};
+                  throw ValueError{
+                      fmt::format("expected one of {}, got {}", fmt::join(names, ", "), node_describe(n)) +
+                      (near.empty() ? "" : " (did you mean '" + near + "'?)")};
                 }
                 p.pile_collapse_law = static_cast<CollapseLaw>(it - names.begin());
               },
               [](const SceneParams& p) { return nlohmann::json(collapse_law_name(p.pile_collapse_law)); },
-              [](const SceneParams& p) { return std::string(collapse_law_name(p.pile_collapse_law)); }},
+              [](const SceneParams& p) { return collapse_law_name(p.pile_collapse_law); }},
              KeyIdentity::OmittedAtDefault));
     t.push_back(
         with(key_real("spin_relax_tdyn", &P::spin_relax_tdyn, non_negative()), KeyIdentity::SpinRelax));

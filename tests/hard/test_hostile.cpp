@@ -447,22 +447,29 @@ TEST(Hostile, ExportThroughASymlinkWritesItsFile) {
   const auto dir = sandbox_make("export_link");
   const auto r = solve_cli(dir, tiny({"snapshot_frames=0"}));
   ASSERT_EQ(r.rc, 0) << r.log;
+  const auto export_to = [&](const std::string& name) {
+    return rubble_cli("export " + quote(r.out.string()) + " --format ss --out " +
+                          quote((dir / name).string()),
+                      dir / (name + ".log"));
+  };
   std::ofstream(dir / "target.ss") << "x";
   fs::create_symlink("target.ss", dir / "link.ss");
-  const auto e = rubble_cli("export " + quote(r.out.string()) + " --format ss --out " +
-                                quote((dir / "link.ss").string()),
-                            dir / "e.log");
+  const auto e = export_to("link.ss");
   EXPECT_EQ(e.rc, 0) << e.log;
   EXPECT_TRUE(fs::is_symlink(dir / "link.ss"));
   EXPECT_GT(fs::file_size(dir / "target.ss"), 1u);
   fs::create_symlink(dir / "loopB", dir / "loopA");
   fs::create_symlink(dir / "loopA", dir / "loopB");
-  const auto l =
-      rubble_cli("export " + quote(r.out.string()) + " --format ss --out " + quote((dir / "loopA").string()),
-                 dir / "l.log");
+  const auto l = export_to("loopA");
   EXPECT_EQ(l.rc, 2) << l.log;
   EXPECT_NE(l.log.find("a symbolic link that does not resolve"), std::string::npos) << l.log;
   EXPECT_TRUE(fs::is_symlink(dir / "loopA"));
+  // A link to nowhere is refused too, naming where it points (it is no loop).
+  fs::create_symlink("missing.ss", dir / "dangling.ss");
+  const auto d = export_to("dangling.ss");
+  EXPECT_EQ(d.rc, 2) << d.log;
+  EXPECT_NE(d.log.find("it points to missing.ss, which does not exist"), std::string::npos) << d.log;
+  EXPECT_TRUE(fs::is_symlink(dir / "dangling.ss"));
 }
 
 TEST(Hostile, AnEmptyAttachedValueIsEmpty) {
